@@ -1,0 +1,5 @@
+#pragma once
+namespace rig_app {
+extern const char* const kEmbeddedDefaultName;
+extern const char* const kEmbeddedDefault;
+}

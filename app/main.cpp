@@ -1,0 +1,98 @@
+// `rig`: the command-line front end of the granular-column rig emulator.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+
+#include "embedded_default.hpp"
+#include "sim/scene.hpp"
+#include "sim/yaml_input.hpp"
+
+namespace {
+
+sim::Scene load(const std::string& file) {
+  if (file.empty()) return sim::load_scene_text(rig_app::kEmbeddedDefault, rig_app::kEmbeddedDefaultName);
+  return sim::load_scene_file(file);
+}
+
+void describe(const sim::Scene& s) {
+  const sim::TimestepBound b = s.bound();
+  std::printf("scene        %s\n", s.source.c_str());
+  std::printf("particles    %zu\n", s.particles.size());
+  std::printf("walls        %zu\n", s.walls.size());
+  std::printf("duration     %g s\n", s.duration);
+  std::printf("contact law  %s\n", s.law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected");
+  std::printf("time step    %g s (%s); stable bound %g s set by the %s\n", s.effective_timestep(),
+              s.timestep ? "given" : "automatic", b.stable, b.limiting.c_str());
+  std::printf("             Rayleigh time %g s, Hertz time %g s\n", b.rayleigh, b.hertz);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rig: a virtual granular-column rig (DEM core, rig and sensor models)"};
+  app.require_subcommand(1);
+
+  std::string run_file, out_dir = "out", law;
+  int threads = 0;
+  bool quiet = false;
+  auto* run = app.add_subcommand("run", "run a scene (no file: the embedded default demo)");
+  run->add_option("file", run_file, "scene YAML file");
+  run->add_option("--out,-o", out_dir, "output directory")->capture_default_str();
+  run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)");
+  run->add_option("--law", law, "contact law: liggghts (default) or corrected")
+      ->check(CLI::IsMember({"liggghts", "corrected"}));
+  run->add_flag("--quiet,-q", quiet, "no progress lines");
+
+  std::string validate_file;
+  auto* validate = app.add_subcommand("validate", "check a scene file and print what would run");
+  validate->add_option("file", validate_file, "scene YAML file (no file: the embedded default)");
+
+  auto* show_default = app.add_subcommand("default", "print the embedded default scene");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*show_default) {
+      std::fputs(rig_app::kEmbeddedDefault, stdout);
+      return 0;
+    }
+    if (*validate) {
+      describe(load(validate_file));
+      std::printf("ok\n");
+      return 0;
+    }
+    if (*run) {
+      sim::Scene s = load(run_file);
+      if (law == "corrected") s.law = sim::ContactLaw::Corrected;
+      if (law == "liggghts") s.law = sim::ContactLaw::Liggghts;
+      describe(s);
+      sim::RunOptions opt;
+      opt.threads = threads > 0 ? threads : omp_get_num_procs();
+      opt.progress = !quiet;
+      const sim::RunSummary r = sim::run_scene(s, out_dir, opt);
+      std::printf("ran %lld steps of %g s in %.2f s on %d thread(s): %.3g particle-steps/s\n",
+                  static_cast<long long>(r.steps), r.timestep, r.wall_seconds, opt.threads,
+                  r.steps * double(s.particles.size()) / r.wall_seconds);
+      std::printf("final forces by the particles on the walls, normalised by the weight M g = %.6g N:\n",
+                  r.total_weight);
+      for (const auto& [name, f] : r.final_wall_forces)
+        std::printf("  %-10s Fz/(M g) = %+.4f   (Fx, Fy, Fz) = (%.4g, %.4g, %.4g) N\n", name.c_str(),
+                    f.z / r.total_weight, f.x, f.y, f.z);
+      std::printf("wrote %s/trajectory.csv and %s/wall_forces.csv\n", out_dir.c_str(), out_dir.c_str());
+      return 0;
+    }
+  } catch (const sim::InputError& e) {
+    std::fprintf(stderr, "rig: error: %s\n", e.what());
+    return 2;
+  } catch (const sim::SimulationError& e) {
+    std::fprintf(stderr, "rig: simulation stopped: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rig: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,291 @@
+#include "sim/dem_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <omp.h>
+#include <sstream>
+
+namespace sim {
+
+namespace {
+inline void thread_range(int n, int tid, int nt, int& begin, int& end) {
+  begin = static_cast<int>(static_cast<long long>(n) * tid / nt);
+  end = static_cast<int>(static_cast<long long>(n) * (tid + 1) / nt);
+}
+}  // namespace
+
+DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
+    : materials_(std::move(materials)), settings_(settings) {
+  if (!(settings_.timestep > 0.0)) throw std::invalid_argument("time step must be positive");
+  settings_.threads = std::max(1, settings_.threads);
+}
+
+std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3& omega, double radius,
+                                    int material) {
+  if (!(radius > 0.0)) throw std::invalid_argument("particle radius must be positive");
+  if (material < 0 || material >= materials_.size()) throw std::invalid_argument("unknown particle material");
+  const auto id = static_cast<std::int64_t>(p_.size());
+  const std::size_t i = p_.add(id, pos, vel, omega, radius, materials_.material(material).density, material);
+  for (auto& s : wall_shear_) s.emplace_back();
+  invalidate_neighbors();
+  return i;
+}
+
+std::size_t DemSystem::add_wall(const Wall& wall) {
+  walls_.push_back(wall);
+  wall_shear_.emplace_back(p_.size());
+  wall_candidates_.emplace_back();
+  wall_contrib_.emplace_back();
+  wall_touch_.emplace_back();
+  invalidate_neighbors();
+  return walls_.size() - 1;
+}
+
+bool DemSystem::displacement_exceeds_half_skin() const {
+  const std::size_t n = p_.size();
+  const double limit = 0.25 * settings_.skin * settings_.skin;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = p_.x[i] - x_at_build_[i], dy = p_.y[i] - y_at_build_[i], dz = p_.z[i] - z_at_build_[i];
+    if (dx * dx + dy * dy + dz * dz > limit) return true;
+  }
+  return false;
+}
+
+void DemSystem::rebuild_neighbors() {
+  if (settings_.skin <= 0.0) {
+    double rmin = 1e300;
+    for (double r : p_.radius) rmin = std::min(rmin, r);
+    settings_.skin = p_.size() ? 0.2 * rmin : 1e-4;
+  }
+  list_.build(p_, settings_.skin, settings_.threads);
+  const std::size_t n = p_.size();
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    auto& cand = wall_candidates_[w];
+    cand.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 nrm;
+      if (walls_[w].surface_gap(p_.position(i), p_.radius[i], nrm) < settings_.skin) {
+        cand.push_back(static_cast<int>(i));
+      } else {
+        wall_shear_[w][i] = Vec3{};  // cannot touch before the next rebuild
+      }
+    }
+    wall_contrib_[w].assign(cand.size(), Vec3{});
+    wall_touch_[w].assign(cand.size(), 0);
+  }
+  x_at_build_ = p_.x; y_at_build_ = p_.y; z_at_build_ = p_.z;
+  need_rebuild_ = false;
+  ++diag_.neighbor_rebuilds;
+  diag_.neighbor_pairs = list_.pairs();
+}
+
+void DemSystem::compute_forces(bool update_history) {
+  if (settings_.law == ContactLaw::Liggghts) compute_forces<ContactLaw::Liggghts>(update_history);
+  else compute_forces<ContactLaw::Corrected>(update_history);
+}
+
+template <ContactLaw Law>
+void DemSystem::compute_forces(bool update_history) {
+  const int n = static_cast<int>(p_.size());
+  const int nt = settings_.threads;
+  const double dt = settings_.timestep;
+  thread_buffers_.resize(nt);
+  thread_max_overlap_.assign(nt, 0.0);
+
+  // Particle-particle contacts: each thread owns a contiguous block of rows and
+  // accumulates into its own buffer; buffers are summed in thread order, so the
+  // result is bit-identical for a given thread count.
+#pragma omp parallel num_threads(nt)
+  {
+    const int tid = omp_get_thread_num();
+    std::vector<double>& buf = thread_buffers_[tid];
+    buf.assign(6 * static_cast<std::size_t>(n), 0.0);
+    double* bfx = buf.data();
+    double* bfy = bfx + n; double* bfz = bfy + n;
+    double* btx = bfz + n; double* bty = btx + n; double* btz = bty + n;
+    double max_ratio = 0.0;
+    int begin, end;
+    thread_range(n, tid, nt, begin, end);
+    for (int i = begin; i < end; ++i) {
+      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+      const int mi = p_.material[i];
+      for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+        const int j = list_.neighbor[k];
+        const double dx = xi - p_.x[j], dy = yi - p_.y[j], dz = zi - p_.z[j];
+        const double rsum = ri + p_.radius[j];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= rsum * rsum) {
+          // LIGGGHTS 3.8 keeps a separated pair's spring until the next rebuild
+          // (a quick re-contact resumes it); the corrected law forgets it at once.
+          if constexpr (Law == ContactLaw::Corrected) list_.shear_x[k] = list_.shear_y[k] = list_.shear_z[k] = 0.0;
+          continue;
+        }
+        const double r = std::sqrt(r2);
+        const double overlap = rsum - r;
+        const double rj = p_.radius[j];
+        max_ratio = std::max(max_ratio, overlap / std::min(ri, rj));
+        ContactState s;
+        s.normal = Vec3{dx, dy, dz} * (1.0 / r);
+        s.overlap = overlap;
+        s.v_rel = Vec3{p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j]};
+        const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+        s.w_lever = Vec3{ci * p_.wx[i] + cj * p_.wx[j], ci * p_.wy[i] + cj * p_.wy[j], ci * p_.wz[i] + cj * p_.wz[j]};
+        s.r_eff = ri * rj / rsum;
+        s.m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+        Vec3 shear{list_.shear_x[k], list_.shear_y[k], list_.shear_z[k]};
+        const ContactForce cf = hertz_history<Law>(materials_.pair(mi, p_.material[j]), s, dt, shear, update_history);
+        list_.shear_x[k] = shear.x; list_.shear_y[k] = shear.y; list_.shear_z[k] = shear.z;
+        const Vec3 tq = cross(s.normal, cf.tangential);
+        bfx[i] += cf.force.x; bfy[i] += cf.force.y; bfz[i] += cf.force.z;
+        bfx[j] -= cf.force.x; bfy[j] -= cf.force.y; bfz[j] -= cf.force.z;
+        btx[i] -= ci * tq.x; bty[i] -= ci * tq.y; btz[i] -= ci * tq.z;
+        btx[j] -= cj * tq.x; bty[j] -= cj * tq.y; btz[j] -= cj * tq.z;
+      }
+    }
+    thread_max_overlap_[tid] = max_ratio;
+#pragma omp barrier
+    // Fixed-order reduction, split over particles.
+    const Vec3 g = settings_.gravity;
+    for (int i = begin; i < end; ++i) {
+      double fx = p_.mass[i] * g.x, fy = p_.mass[i] * g.y, fz = p_.mass[i] * g.z;
+      double tx = 0.0, ty = 0.0, tz = 0.0;
+      for (int t = 0; t < nt; ++t) {
+        const double* b = thread_buffers_[t].data();
+        fx += b[i]; fy += b[n + i]; fz += b[2 * n + i];
+        tx += b[3 * n + i]; ty += b[4 * n + i]; tz += b[5 * n + i];
+      }
+      p_.fx[i] = fx; p_.fy[i] = fy; p_.fz[i] = fz;
+      p_.tx[i] = tx; p_.ty[i] = ty; p_.tz[i] = tz;
+    }
+  }
+
+  // Particle-wall contacts: each particle appears once per wall, so the loop is
+  // race-free; the wall tally is summed afterwards in particle order.
+  double wall_max_ratio = 0.0;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const Wall& wall = walls_[w];
+    const auto& cand = wall_candidates_[w];
+    auto& shear_hist = wall_shear_[w];
+    auto& contrib = wall_contrib_[w];
+    auto& touch = wall_touch_[w];
+    const int nc = static_cast<int>(cand.size());
+#pragma omp parallel for num_threads(nt) schedule(static) reduction(max : wall_max_ratio)
+    for (int c = 0; c < nc; ++c) {
+      const int i = cand[c];
+      const double ri = p_.radius[i];
+      Vec3 nrm;
+      const double gap = wall.surface_gap(p_.position(i), ri, nrm);
+      if (gap >= 0.0) {
+        shear_hist[i] = Vec3{};
+        touch[c] = 0;
+        continue;
+      }
+      const double overlap = -gap;
+      wall_max_ratio = std::max(wall_max_ratio, overlap / ri);
+      ContactState s;
+      s.normal = nrm;
+      s.overlap = overlap;
+      s.v_rel = p_.velocity(i);
+      const double ci = ri - 0.5 * overlap;
+      s.w_lever = p_.angular_velocity(i) * ci;
+      s.r_eff = ri;
+      s.m_eff = p_.mass[i];
+      const ContactForce cf =
+          hertz_history<Law>(materials_.pair(p_.material[i], wall.material), s, dt, shear_hist[i], update_history);
+      const Vec3 tq = cross(s.normal, cf.tangential);
+      p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
+      p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
+      contrib[c] = -cf.force;
+      touch[c] = 1;
+    }
+    WallTally& tally = walls_[w].tally;
+    tally.force = Vec3{};
+    tally.torque = Vec3{};
+    tally.contacts = 0;
+    for (auto& b : tally.bin_force) b = Vec3{};
+    const int nbins = static_cast<int>(tally.bin_force.size());
+    for (int c = 0; c < nc; ++c) {
+      if (!touch[c]) continue;
+      const int i = cand[c];
+      Vec3 nrm;
+      const Vec3 centre = p_.position(i);
+      const double gap = wall.surface_gap(centre, p_.radius[i], nrm);
+      const Vec3 contact_point = centre - nrm * (p_.radius[i] + 0.5 * gap);
+      tally.force += contrib[c];
+      tally.torque += cross(contact_point - wall.point, contrib[c]);
+      ++tally.contacts;
+      if (nbins > 0) {
+        const int b = static_cast<int>(std::floor((centre.z - tally.bin_z0) / tally.bin_dz));
+        if (b >= 0 && b < nbins) tally.bin_force[b] += contrib[c];
+      }
+    }
+  }
+  double m = wall_max_ratio;
+  for (double v : thread_max_overlap_) m = std::max(m, v);
+  diag_.max_overlap_ratio = m;
+  forces_valid_ = true;
+  if (m > settings_.max_overlap_ratio) {
+    std::ostringstream os;
+    os << "excessive overlap at t = " << time_ << " s: " << m * 100.0
+       << "% of the smaller radius (limit " << settings_.max_overlap_ratio * 100.0
+       << "%); the time step is too large for the impact speeds or the input overlaps";
+    throw SimulationError(os.str());
+  }
+}
+
+void DemSystem::step() {
+  if (!forces_valid_) {
+    // First evaluation (as LIGGGHTS' setup): forces without advancing history.
+    if (need_rebuild_) rebuild_neighbors();
+    compute_forces(false);
+  }
+  const int n = static_cast<int>(p_.size());
+  const double dt = settings_.timestep;
+  const double half = 0.5 * dt;
+  const int nt = settings_.threads;
+#pragma omp parallel for num_threads(nt) schedule(static)
+  for (int i = 0; i < n; ++i) {
+    const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
+    p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
+    p_.x[i] += dt * p_.vx[i]; p_.y[i] += dt * p_.vy[i]; p_.z[i] += dt * p_.vz[i];
+    p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
+  }
+  if (need_rebuild_ || displacement_exceeds_half_skin()) rebuild_neighbors();
+  compute_forces(true);
+#pragma omp parallel for num_threads(nt) schedule(static)
+  for (int i = 0; i < n; ++i) {
+    const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
+    p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
+    p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
+  }
+  time_ += dt;
+  ++steps_;
+}
+
+double DemSystem::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const Vec3 v = p_.velocity(i), w = p_.angular_velocity(i);
+    e += 0.5 * p_.mass[i] * dot(v, v) + 0.5 * dot(w, w) / p_.inv_inertia[i];
+  }
+  return e;
+}
+
+double DemSystem::potential_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) e -= p_.mass[i] * dot(settings_.gravity, p_.position(i));
+  return e;
+}
+
+void DemSystem::check_finite() const {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double s = p_.x[i] + p_.y[i] + p_.z[i] + p_.vx[i] + p_.vy[i] + p_.vz[i] + p_.wx[i] + p_.wy[i] + p_.wz[i];
+    if (!std::isfinite(s)) {
+      std::ostringstream os;
+      os << "particle " << p_.id[i] << " has a non-finite state at t = " << time_ << " s (blow-up)";
+      throw SimulationError(os.str());
+    }
+  }
+}
+
+}  // namespace sim

@@ -1,0 +1,143 @@
+#include "sim/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <omp.h>
+
+namespace sim {
+
+namespace {
+inline void thread_range(int n, int tid, int nt, int& begin, int& end) {
+  begin = static_cast<int>(static_cast<long long>(n) * tid / nt);
+  end = static_cast<int>(static_cast<long long>(n) * (tid + 1) / nt);
+}
+}  // namespace
+
+void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
+  const int n = static_cast<int>(p.size());
+  old_offset_.swap(offset);
+  old_neighbor_.swap(neighbor);
+  old_sx_.swap(shear_x); old_sy_.swap(shear_y); old_sz_.swap(shear_z);
+  const int old_n = old_offset_.empty() ? 0 : static_cast<int>(old_offset_.size()) - 1;
+
+  offset.assign(n + 1, 0);
+  if (n == 0) { neighbor.clear(); shear_x.clear(); shear_y.clear(); shear_z.clear(); return; }
+
+  // Grid over the bounding box; cells at least one cutoff wide.
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  double rmax = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double c[3] = {p.x[i], p.y[i], p.z[i]};
+    for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], c[a]); hi[a] = std::max(hi[a], c[a]); }
+    rmax = std::max(rmax, p.radius[i]);
+  }
+  double h = 2.0 * rmax + skin;
+  int dim[3];
+  // Cap the cell count (a stray far-away grain must not explode the grid).
+  for (;;) {
+    long long total = 1;
+    for (int a = 0; a < 3; ++a) {
+      dim[a] = static_cast<int>((hi[a] - lo[a]) / h) + 1;
+      total *= dim[a];
+    }
+    if (total <= 8LL * n + 4096) break;
+    h *= 1.5;
+  }
+  const int ncell = dim[0] * dim[1] * dim[2];
+  cell_of_.resize(n);
+  cell_start_.assign(ncell + 1, 0);
+  auto cell_coord = [&](double v, int a) {
+    return std::min(dim[a] - 1, static_cast<int>((v - lo[a]) / h));
+  };
+  for (int i = 0; i < n; ++i) {
+    const int c = (cell_coord(p.z[i], 2) * dim[1] + cell_coord(p.y[i], 1)) * dim[0] + cell_coord(p.x[i], 0);
+    cell_of_[i] = c;
+    ++cell_start_[c + 1];
+  }
+  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n);
+  {
+    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (int i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = i;
+  }
+
+  const int nt = std::max(1, threads);
+  thread_j_.resize(nt);
+  row_count_.assign(n, 0);
+#pragma omp parallel num_threads(nt)
+  {
+    const int tid = omp_get_thread_num();
+    int begin, end;
+    thread_range(n, tid, nt, begin, end);
+    std::vector<int>& out = thread_j_[tid];
+    out.clear();
+    for (int i = begin; i < end; ++i) {
+      const int c = cell_of_[i];
+      const int cx = c % dim[0], cy = (c / dim[0]) % dim[1], cz = c / (dim[0] * dim[1]);
+      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+      int count = 0;
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = cz + dz;
+        if (z < 0 || z >= dim[2]) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = cy + dy;
+          if (y < 0 || y >= dim[1]) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = cx + dx;
+            if (x < 0 || x >= dim[0]) continue;
+            const int cell = (z * dim[1] + y) * dim[0] + x;
+            for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+              const int j = cell_items_[k];
+              if (j <= i) continue;
+              const double ddx = xi - p.x[j], ddy = yi - p.y[j], ddz = zi - p.z[j];
+              const double cut = ri + p.radius[j] + skin;
+              if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) { out.push_back(j); ++count; }
+            }
+          }
+        }
+      }
+      row_count_[i] = count;
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + row_count_[i];
+      neighbor.resize(offset[n]);
+      shear_x.assign(offset[n], 0.0); shear_y.assign(offset[n], 0.0); shear_z.assign(offset[n], 0.0);
+    }
+    // Each thread copies its rows (contiguous) and carries the history over.
+    std::copy(out.begin(), out.end(), neighbor.begin() + offset[begin]);
+    for (int i = begin; i < end; ++i) {
+      if (i >= old_n) continue;
+      const int ob = old_offset_[i], oe = old_offset_[i + 1];
+      if (ob == oe) continue;
+      for (int k = offset[i]; k < offset[i + 1]; ++k) {
+        const int j = neighbor[k];
+        // Only touching pairs keep history (as LIGGGHTS at its rebuilds).
+        const double ddx = p.x[i] - p.x[j], ddy = p.y[i] - p.y[j], ddz = p.z[i] - p.z[j];
+        const double rsum = p.radius[i] + p.radius[j];
+        if (ddx * ddx + ddy * ddy + ddz * ddz >= rsum * rsum) continue;
+        for (int q = ob; q < oe; ++q) {
+          if (old_neighbor_[q] == j) {
+            shear_x[k] = old_sx_[q]; shear_y[k] = old_sy_[q]; shear_z[k] = old_sz_[q];
+            break;
+          }
+        }
+      }
+    }
+  }
+}
+
+std::vector<std::pair<int, int>> brute_force_pairs(const ParticleArrays& p, double skin) {
+  std::vector<std::pair<int, int>> out;
+  const int n = static_cast<int>(p.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double cut = p.radius[i] + p.radius[j] + skin;
+      if (dx * dx + dy * dy + dz * dz < cut * cut) out.emplace_back(i, j);
+    }
+  return out;
+}
+
+}  // namespace sim

@@ -1,0 +1,319 @@
+#include "sim/scene.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sim/yaml_input.hpp"
+
+namespace sim {
+
+namespace {
+
+// splitmix64: small, portable, seeded generator for scene fills.
+struct SplitMix64 {
+  std::uint64_t s;
+  std::uint64_t next() {
+    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return (next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+int material_index(const YamlReader& r, const MaterialTable& t, const YAML::Node& n, const std::string& path) {
+  const std::string name = r.string(n, path);
+  const int m = t.find(name);
+  if (m < 0) r.fail(n, path, "unknown material '" + name + "'");
+  return m;
+}
+
+// `fill:` places `count` grains on a jittered lattice inside a vertical
+// cylindrical region (for demos and benchmarks).
+void read_fill(const YamlReader& r, const YAML::Node& fills, Scene& s) {
+  r.expect_sequence(fills, "fill");
+  for (std::size_t k = 0; k < fills.size(); ++k) {
+    const std::string path = "fill[" + std::to_string(k) + "]";
+    const YAML::Node f = fills[k];
+    r.check_keys(f, path, {"count", "radius", "material", "center", "region_radius", "z_min", "z_max", "speed", "seed"});
+    const long long count = r.integer(r.require(f, "count", path), path + ".count", 1, 10000000);
+    const double radius = r.number(r.require(f, "radius", path), path + ".radius", positive("m"));
+    const int mat = material_index(r, s.materials, r.require(f, "material", path), path + ".material");
+    const YAML::Node c = r.require(f, "center", path);
+    if (!c.IsSequence() || c.size() != 2) r.fail(c, path + ".center", "expected [x, y] of the region's axis, m");
+    const double cx = r.number(c[0], path + ".center[0]", Range{}), cy = r.number(c[1], path + ".center[1]", Range{});
+    const double rr = r.number(r.require(f, "region_radius", path), path + ".region_radius", positive("m"));
+    const double z0 = r.number(r.require(f, "z_min", path), path + ".z_min", Range{});
+    const double z1 = r.number(r.require(f, "z_max", path), path + ".z_max", Range{});
+    const double speed = r.number(f, "speed", path, non_negative("m/s"), 0.0);
+    const long long seed = f["seed"].IsDefined() ? r.integer(f["seed"], path + ".seed", 0, (1LL << 62)) : 1;
+    SplitMix64 rng{static_cast<std::uint64_t>(seed)};
+    const double a = 2.0 * radius * 1.05;  // lattice spacing leaves room for jitter
+    const double jitter = 0.02 * radius;
+    std::vector<Vec3> sites;
+    for (double z = z0 + radius; z <= z1 - radius && static_cast<long long>(sites.size()) < count; z += a)
+      for (double y = cy - rr + radius; y <= cy + rr - radius; y += a)
+        for (double x = cx - rr + radius; x <= cx + rr - radius; x += a)
+          if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= (rr - radius) * (rr - radius) &&
+              static_cast<long long>(sites.size()) < count)
+            sites.push_back({x, y, z});
+    if (static_cast<long long>(sites.size()) < count) {
+      std::ostringstream os;
+      os << "the region holds only " << sites.size() << " grains on the fill lattice, " << count << " requested";
+      r.fail(f, path + ".count", os.str());
+    }
+    for (const Vec3& site : sites) {
+      ParticleSpec p;
+      p.position = site + Vec3{(rng.uniform() - 0.5) * jitter, (rng.uniform() - 0.5) * jitter, (rng.uniform() - 0.5) * jitter};
+      const Vec3 dir{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5};
+      p.velocity = norm(dir) > 0 ? dir * (speed * rng.uniform() / norm(dir)) : Vec3{};
+      p.radius = radius;
+      p.material = mat;
+      s.particles.push_back(p);
+    }
+  }
+}
+
+Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
+  Scene s;
+  s.source = r.file();
+  r.check_keys(root, "", {"scene", "materials", "interactions", "walls", "particles", "fill", "output"});
+  const YAML::Node sc = r.require(root, "scene", "");
+  r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed"});
+  s.duration = r.number(r.require(sc, "duration", "scene"), "scene.duration", positive("s"));
+  if (sc["timestep"].IsDefined()) s.timestep = r.number(sc["timestep"], "scene.timestep", positive("s"));
+  if (sc["gravity"].IsDefined()) s.gravity = r.vec3(sc["gravity"], "scene.gravity");
+  if (sc["contact_law"].IsDefined()) {
+    const std::string law = r.string(sc["contact_law"], "scene.contact_law");
+    if (law == "liggghts") s.law = ContactLaw::Liggghts;
+    else if (law == "corrected") s.law = ContactLaw::Corrected;
+    else r.fail(sc["contact_law"], "scene.contact_law", "unknown law '" + law + "' (allowed: liggghts, corrected)");
+  }
+  s.skin = r.number(sc, "skin", "scene", non_negative("m"), 0.0);
+  if (sc["max_impact_speed"].IsDefined())
+    s.max_impact_speed = r.number(sc["max_impact_speed"], "scene.max_impact_speed", positive("m/s"));
+
+  s.materials = read_materials(r, r.require(root, "materials", ""), r.require(root, "interactions", ""));
+  if (root["walls"].IsDefined()) s.walls = read_walls(r, root["walls"], s.materials);
+
+  std::vector<YAML::Node> particle_nodes;
+  if (root["particles"].IsDefined()) {
+    const YAML::Node ps = root["particles"];
+    r.expect_sequence(ps, "particles");
+    for (std::size_t k = 0; k < ps.size(); ++k) {
+      const std::string path = "particles[" + std::to_string(k) + "]";
+      const YAML::Node pn = ps[k];
+      r.check_keys(pn, path, {"position", "velocity", "angular_velocity", "radius", "material"});
+      ParticleSpec p;
+      p.position = r.vec3(r.require(pn, "position", path), path + ".position");
+      if (pn["velocity"].IsDefined()) p.velocity = r.vec3(pn["velocity"], path + ".velocity");
+      if (pn["angular_velocity"].IsDefined()) p.angular_velocity = r.vec3(pn["angular_velocity"], path + ".angular_velocity");
+      p.radius = r.number(r.require(pn, "radius", path), path + ".radius", positive("m"));
+      p.material = material_index(r, s.materials, r.require(pn, "material", path), path + ".material");
+      s.particles.push_back(p);
+      particle_nodes.push_back(pn);
+    }
+  }
+  if (root["fill"].IsDefined()) read_fill(r, root["fill"], s);
+  if (s.particles.empty()) r.fail(root, "particles", "the scene has no particles (give `particles:` or `fill:`)");
+
+  if (root["output"].IsDefined()) {
+    const YAML::Node o = root["output"];
+    r.check_keys(o, "output", {"trajectory_interval", "wall_force_interval"});
+    s.trajectory_interval = r.number(o, "trajectory_interval", "output", non_negative("s"), 0.0);
+    s.wall_force_interval = r.number(o, "wall_force_interval", "output", non_negative("s"), 0.0);
+  }
+
+  // Every pair that can meet needs an interaction.
+  std::vector<int> used;
+  for (const auto& p : s.particles)
+    if (std::find(used.begin(), used.end(), p.material) == used.end()) used.push_back(p.material);
+  for (int a : used) {
+    for (int b : used)
+      if (!s.materials.has_pair(a, b))
+        r.fail(root["interactions"], "interactions", "no interaction given between '" + s.materials.material(a).name +
+                                                         "' and '" + s.materials.material(b).name + "'");
+    for (const Wall& w : s.walls)
+      if (!s.materials.has_pair(a, w.material))
+        r.fail(root["interactions"], "interactions", "no interaction given between '" + s.materials.material(a).name +
+                                                         "' and '" + s.materials.material(w.material).name +
+                                                         "' (wall " + w.name + ")");
+  }
+
+  // Initial geometry: no overlaps between grains, every grain inside the walls.
+  auto where = [&](std::size_t i) -> YAML::Node {
+    return i < particle_nodes.size() ? particle_nodes[i] : root["fill"];
+  };
+  auto pname = [&](std::size_t i) {
+    return i < particle_nodes.size() ? "particles[" + std::to_string(i) + "]"
+                                     : "fill (generated particle " + std::to_string(i) + ")";
+  };
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    for (const Wall& w : s.walls) {
+      Vec3 n;
+      if (w.surface_gap(s.particles[i].position, s.particles[i].radius, n) < 0.0)
+        r.fail(where(i), pname(i), "particle overlaps wall '" + w.name + "' or lies outside it");
+    }
+  {
+    ParticleArrays pa;
+    for (std::size_t i = 0; i < s.particles.size(); ++i)
+      pa.add(static_cast<std::int64_t>(i), s.particles[i].position, {}, {}, s.particles[i].radius, 1.0, 0);
+    NeighborList nl;
+    nl.build(pa, 0.0, 1);
+    for (std::size_t i = 0; i < pa.size(); ++i)
+      for (int k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+        const std::size_t j = nl.neighbor[k];
+        const double d = norm(pa.position(i) - pa.position(j));
+        if (d < pa.radius[i] + pa.radius[j])
+          r.fail(where(std::max(i, j)), pname(std::max(i, j)),
+                 "particle overlaps " + pname(std::min(i, j)) + " (centre distance " + std::to_string(d) +
+                     " m < sum of radii)");
+      }
+  }
+  // Checked here so that a bad time step is refused before anything runs.
+  if (s.timestep) {
+    const TimestepBound b = s.bound();
+    if (*s.timestep > b.stable) {
+      std::ostringstream os;
+      os << *s.timestep << " s exceeds the stable bound " << b.stable << " s (set by the " << b.limiting
+         << "; Rayleigh time " << b.rayleigh << " s, Hertz time " << b.hertz << " s); omit it to use "
+         << b.recommended << " s";
+      r.fail(sc["timestep"], "scene.timestep", os.str());
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+TimestepBound Scene::bound() const {
+  std::vector<GrainKind> kinds;
+  double vmax = 0.0, zmax = -1e300, zmin = 1e300;
+  for (const auto& p : particles) {
+    bool seen = false;
+    for (auto& k : kinds)
+      if (k.material == p.material) { seen = true; k.radius = std::min(k.radius, p.radius); }
+    if (!seen) kinds.push_back({p.material, p.radius});
+    vmax = std::max(vmax, norm(p.velocity) + norm(p.angular_velocity) * p.radius);
+    zmax = std::max(zmax, p.position.z);
+    zmin = std::min(zmin, p.position.z);
+  }
+  std::vector<int> wall_mats;
+  for (const Wall& w : walls) {
+    wall_mats.push_back(w.material);
+    if (w.shape == WallShape::Plane) zmin = std::min(zmin, w.point.z);
+  }
+  // Largest relative impact speed: two grains head-on at the largest speed,
+  // plus a free fall over the scene's height.
+  const double fall = std::sqrt(2.0 * norm(gravity) * std::max(0.0, zmax - zmin));
+  const double v = max_impact_speed ? *max_impact_speed : 2.0 * vmax + fall;
+  return timestep_bound(materials, kinds, wall_mats, v);
+}
+
+double Scene::effective_timestep() const { return timestep ? *timestep : bound().recommended; }
+
+Scene load_scene_text(const std::string& text, const std::string& name) {
+  YamlReader r(name);
+  return parse_scene(r, r.parse(text));
+}
+
+Scene load_scene_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_scene_text(ss.str(), path);
+}
+
+DemSystem build_system(const Scene& scene, int threads) {
+  SimulationSettings set;
+  set.timestep = scene.effective_timestep();
+  set.gravity = scene.gravity;
+  set.law = scene.law;
+  set.skin = scene.skin;
+  set.threads = threads;
+  DemSystem sys(scene.materials, set);
+  for (const Wall& w : scene.walls) sys.add_wall(w);
+  for (const auto& p : scene.particles) sys.add_particle(p.position, p.velocity, p.angular_velocity, p.radius, p.material);
+  return sys;
+}
+
+RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOptions& options) {
+  DemSystem sys = build_system(scene, options.threads);
+  const double dt = sys.settings().timestep;
+  const auto steps = static_cast<std::int64_t>(std::llround(scene.duration / dt));
+  std::filesystem::create_directories(out_dir);
+  std::FILE* traj = nullptr;
+  std::FILE* wf = nullptr;
+  if (scene.trajectory_interval > 0.0) {
+    traj = std::fopen((out_dir + "/trajectory.csv").c_str(), "w");
+    if (!traj) throw std::runtime_error("cannot write " + out_dir + "/trajectory.csv");
+    std::fprintf(traj, "time,id,x,y,z,vx,vy,vz,wx,wy,wz\n");
+  }
+  if (scene.wall_force_interval > 0.0) {
+    wf = std::fopen((out_dir + "/wall_forces.csv").c_str(), "w");
+    if (!wf) throw std::runtime_error("cannot write " + out_dir + "/wall_forces.csv");
+    std::fprintf(wf, "time,wall,fx,fy,fz,tx,ty,tz,contacts\n");
+  }
+  auto every = [&](double interval) {
+    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : 0;
+  };
+  const std::int64_t traj_every = every(scene.trajectory_interval), wf_every = every(scene.wall_force_interval);
+  const ParticleArrays& p = sys.particles();
+  auto write = [&](std::int64_t s) {
+    const double t = sys.time();
+    if (traj && s % traj_every == 0)
+      for (std::size_t i = 0; i < p.size(); ++i)
+        std::fprintf(traj, "%.9e,%lld,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e\n", t,
+                     static_cast<long long>(p.id[i]), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i],
+                     p.wy[i], p.wz[i]);
+    if (wf && s % wf_every == 0)
+      for (const Wall& w : sys.walls())
+        std::fprintf(wf, "%.9e,%s,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%d\n", t, w.name.c_str(), w.tally.force.x,
+                     w.tally.force.y, w.tally.force.z, w.tally.torque.x, w.tally.torque.y, w.tally.torque.z,
+                     w.tally.contacts);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  auto last_report = start;
+  sys.step();  // the first step also evaluates the initial forces
+  // Row 0 describes the state after the first force evaluation at t = dt, so
+  // write t = 0 from a separate force-only evaluation would need a second code
+  // path; instead the first row is the state after step 1.
+  try {
+    write(1);
+    for (std::int64_t s = 2; s <= steps; ++s) {
+      sys.step();
+      write(s);
+      if ((s & 1023) == 0) {
+        sys.check_finite();
+        const auto now = std::chrono::steady_clock::now();
+        if (options.progress && now - last_report > std::chrono::seconds(5)) {
+          last_report = now;
+          const double el = std::chrono::duration<double>(now - start).count();
+          std::fprintf(stderr, "  t = %.4f s of %.4f s (%.0f%%), %.1f s elapsed, about %.0f s left\n", sys.time(),
+                       scene.duration, 100.0 * s / steps, el, el * (steps - s) / s);
+        }
+      }
+    }
+    sys.check_finite();
+  } catch (...) {
+    if (traj) std::fclose(traj);
+    if (wf) std::fclose(wf);
+    throw;
+  }
+  if (traj) std::fclose(traj);
+  if (wf) std::fclose(wf);
+  RunSummary sum;
+  sum.steps = sys.step_count();
+  sum.timestep = dt;
+  sum.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (const Wall& w : sys.walls()) sum.final_wall_forces.emplace_back(w.name, w.tally.force);
+  for (std::size_t i = 0; i < p.size(); ++i) sum.total_weight += p.mass[i] * norm(scene.gravity);
+  return sum;
+}
+
+}  // namespace sim

@@ -1,0 +1,63 @@
+// Explicit scenes: particles, walls, materials, a duration and output
+// intervals, read from YAML. Verification cases and demos run through this.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/dem_system.hpp"
+#include "sim/timestep.hpp"
+
+namespace sim {
+
+struct ParticleSpec {
+  Vec3 position, velocity, angular_velocity;
+  double radius = 0.0;
+  int material = 0;
+};
+
+struct Scene {
+  std::string source;  // file name (or "<embedded ...>")
+  double duration = 0.0;
+  std::optional<double> timestep;  // user-given; otherwise the recommended bound
+  Vec3 gravity{0.0, 0.0, -9.81};
+  ContactLaw law = ContactLaw::Liggghts;
+  double skin = 0.0;  // 0 = automatic
+  std::optional<double> max_impact_speed;
+  MaterialTable materials;
+  std::vector<Wall> walls;
+  std::vector<ParticleSpec> particles;
+  double trajectory_interval = 0.0;  // 0 = none
+  double wall_force_interval = 0.0;  // 0 = none
+
+  // The time step the run will use, and the bound it was checked against.
+  TimestepBound bound() const;
+  double effective_timestep() const;
+};
+
+// Parse and validate; throws InputError (file:line:col: key: message).
+Scene load_scene_file(const std::string& path);
+Scene load_scene_text(const std::string& text, const std::string& name);
+
+// Creates the system for the scene (validated time step, walls, particles).
+DemSystem build_system(const Scene& scene, int threads);
+
+struct RunOptions {
+  int threads = 1;
+  bool progress = true;  // progress lines on stderr
+};
+
+struct RunSummary {
+  std::int64_t steps = 0;
+  double timestep = 0.0;
+  double wall_seconds = 0.0;
+  std::vector<std::pair<std::string, Vec3>> final_wall_forces;
+  double total_weight = 0.0;  // sum of m |g|, N
+};
+
+// Runs the scene and writes out_dir/trajectory.csv and out_dir/wall_forces.csv.
+RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOptions& options);
+
+}  // namespace sim

@@ -1,0 +1,59 @@
+// Analytic walls: planes and the inside of a cylinder. Each wall has its own
+// material and a tally of the force and torque the particles exert on it,
+// optionally resolved by height (force summed over particles in z-bins).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "sim/vec3.hpp"
+
+namespace sim {
+
+enum class WallShape { Plane, Cylinder };
+
+struct WallTally {
+  Vec3 force;   // force exerted by the particles on the wall, N
+  Vec3 torque;  // about the wall's reference point, N m
+  int contacts = 0;
+  // Height-resolved force (by particle centre z); empty when not requested.
+  double bin_z0 = 0.0, bin_dz = 0.0;
+  std::vector<Vec3> bin_force;
+};
+
+struct Wall {
+  std::string name;
+  WallShape shape = WallShape::Plane;
+  Vec3 point;        // plane: a point on it; cylinder: a point on the axis
+  Vec3 direction;    // plane: unit normal towards the particles; cylinder: unit axis
+  double radius = 0; // cylinder only
+  // Cylinder only: extent along the axis, relative to `point` (lets the tube end
+  // above the base, as in the rig's 0.5 mm gap). Infinite by default.
+  double axial_min = -1e300, axial_max = 1e300;
+  int material = 0;
+  WallTally tally;
+
+  // Signed gap between the sphere surface and the wall; contact when < 0.
+  // Writes the unit normal from the wall towards the particle centre.
+  inline double surface_gap(const Vec3& c, double r, Vec3& n_out) const;
+
+  void enable_height_bins(double z0, double dz, int count) {
+    tally.bin_z0 = z0; tally.bin_dz = dz; tally.bin_force.assign(count, Vec3{});
+  }
+};
+
+inline double Wall::surface_gap(const Vec3& c, double r, Vec3& n_out) const {
+  const Vec3 d = c - point;
+  if (shape == WallShape::Plane) {
+    n_out = direction;
+    return dot(d, direction) - r;
+  }
+  const double a = dot(d, direction);
+  if (a < axial_min || a > axial_max) { n_out = Vec3{}; return 1e300; }
+  const Vec3 radial = d - a * direction;
+  const double rho = norm(radial);
+  // Inward normal: from the wall towards the axis. On the axis any is valid.
+  n_out = rho > 0.0 ? radial * (-1.0 / rho) : Vec3{1, 0, 0};
+  return radius - rho - r;
+}
+
+}  // namespace sim

@@ -1,0 +1,258 @@
+#include "sim/yaml_input.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace sim {
+
+std::string Range::describe() const {
+  std::ostringstream os;
+  os.precision(6);
+  os << (lo_open ? "(" : "[");
+  if (std::isinf(lo)) os << "-inf"; else os << lo;
+  os << ", ";
+  if (std::isinf(hi)) os << "inf"; else os << hi;
+  os << (hi_open ? ")" : "]");
+  if (*unit) os << " " << unit;
+  return os.str();
+}
+
+bool Range::contains(double v) const {
+  if (std::isnan(v)) return false;
+  if (lo_open ? !(v > lo) : !(v >= lo)) return false;
+  if (hi_open ? !(v < hi) : !(v <= hi)) return false;
+  return true;
+}
+
+Range positive(const char* unit) { Range r; r.lo = 0.0; r.lo_open = true; r.unit = unit; return r; }
+Range non_negative(const char* unit) { Range r; r.lo = 0.0; r.unit = unit; return r; }
+
+YAML::Node YamlReader::parse(const std::string& text) const {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    std::ostringstream os;
+    os << file_ << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": YAML syntax error: " << e.msg;
+    throw InputError(os.str());
+  }
+}
+
+void YamlReader::fail(const YAML::Node& at, const std::string& key_path, const std::string& message) const {
+  std::ostringstream os;
+  os << file_;
+  if (at.IsDefined() && at.Mark().line >= 0) os << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
+  os << ": " << key_path << ": " << message;
+  throw InputError(os.str());
+}
+
+static std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best_d) { best_d = d; best = c; }
+  }
+  return best;
+}
+
+static std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+  return s;
+}
+
+static std::string child(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+void YamlReader::expect_map(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsMap()) fail(node, path, "expected a mapping (key: value pairs)");
+}
+
+void YamlReader::expect_sequence(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsSequence()) fail(node, path, "expected a list");
+}
+
+void YamlReader::check_keys(const YAML::Node& map, const std::string& path,
+                            const std::vector<std::string>& allowed) const {
+  expect_map(map, path.empty() ? "(top level)" : path);
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    std::string msg = "unknown key '" + key + "'";
+    const std::string guess = did_you_mean(key, allowed);
+    if (!guess.empty()) msg += "; did you mean '" + guess + "'?";
+    msg += " (allowed: " + join(allowed) + ")";
+    fail(it->first, child(path, key), msg);
+  }
+}
+
+const YAML::Node YamlReader::require(const YAML::Node& map, const std::string& key, const std::string& path) const {
+  const YAML::Node n = map[key];
+  if (!n.IsDefined() || n.IsNull()) fail(map, child(path, key), "required key is missing");
+  return n;
+}
+
+double YamlReader::number(const YAML::Node& node, const std::string& path, const Range& range) const {
+  if (!node.IsScalar()) fail(node, path, "expected a number in " + range.describe());
+  double v = 0.0;
+  try {
+    v = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(node, path, "'" + node.Scalar() + "' is not a number; expected a number in " + range.describe() +
+                         " (SI units, no unit suffix)");
+  }
+  if (!range.contains(v)) {
+    std::ostringstream os;
+    os << node.Scalar() << " is out of range; allowed " << range.describe();
+    fail(node, path, os.str());
+  }
+  return v;
+}
+
+double YamlReader::number(const YAML::Node& map, const std::string& key, const std::string& path,
+                          const Range& range, double fallback) const {
+  const YAML::Node n = map[key];
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  return number(n, child(path, key), range);
+}
+
+long long YamlReader::integer(const YAML::Node& node, const std::string& path, long long lo, long long hi) const {
+  std::ostringstream allowed;
+  allowed << "an integer in [" << lo << ", " << hi << "]";
+  if (!node.IsScalar()) fail(node, path, "expected " + allowed.str());
+  long long v = 0;
+  try {
+    v = node.as<long long>();
+  } catch (const YAML::Exception&) {
+    fail(node, path, "'" + node.Scalar() + "' is not " + allowed.str());
+  }
+  if (v < lo || v > hi) fail(node, path, node.Scalar() + " is out of range; allowed " + allowed.str());
+  return v;
+}
+
+std::string YamlReader::string(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsScalar()) fail(node, path, "expected a name");
+  return node.Scalar();
+}
+
+bool YamlReader::boolean(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsScalar()) fail(node, path, "expected true or false");
+  try {
+    return node.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(node, path, "'" + node.Scalar() + "' is not true or false");
+  }
+}
+
+Vec3 YamlReader::vec3(const YAML::Node& node, const std::string& path) const {
+  if (!node.IsSequence() || node.size() != 3) fail(node, path, "expected a vector of three numbers [x, y, z]");
+  Range any;
+  return {number(node[0], path + "[0]", any), number(node[1], path + "[1]", any), number(node[2], path + "[2]", any)};
+}
+
+MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, const YAML::Node& interactions) {
+  MaterialTable table;
+  r.expect_map(materials, "materials");
+  for (auto it = materials.begin(); it != materials.end(); ++it) {
+    const std::string name = it->first.as<std::string>();
+    const std::string path = "materials." + name;
+    const YAML::Node m = it->second;
+    r.check_keys(m, path, {"youngs_modulus", "poisson_ratio", "density"});
+    Material mat;
+    mat.name = name;
+    mat.youngs_modulus = r.number(r.require(m, "youngs_modulus", path), path + ".youngs_modulus", positive("Pa"));
+    Range nu;
+    nu.lo = -1.0; nu.hi = 0.5; nu.lo_open = true; nu.hi_open = false;
+    mat.poisson_ratio = r.number(r.require(m, "poisson_ratio", path), path + ".poisson_ratio", nu);
+    mat.density = r.number(r.require(m, "density", path), path + ".density", positive("kg/m^3"));
+    table.add_material(mat);
+  }
+  r.expect_sequence(interactions, "interactions");
+  for (std::size_t k = 0; k < interactions.size(); ++k) {
+    const std::string path = "interactions[" + std::to_string(k) + "]";
+    const YAML::Node in = interactions[k];
+    r.check_keys(in, path, {"between", "friction", "restitution"});
+    const YAML::Node between = r.require(in, "between", path);
+    if (!between.IsSequence() || between.size() != 2) r.fail(between, path + ".between", "expected two material names");
+    int ids[2];
+    for (int s = 0; s < 2; ++s) {
+      const std::string name = r.string(between[s], path + ".between");
+      ids[s] = table.find(name);
+      if (ids[s] < 0) {
+        std::vector<std::string> names;
+        for (int q = 0; q < table.size(); ++q) names.push_back(table.material(q).name);
+        std::string msg = "unknown material '" + name + "'";
+        const std::string g = did_you_mean(name, names);
+        if (!g.empty()) msg += "; did you mean '" + g + "'?";
+        r.fail(between[s], path + ".between", msg + " (defined: " + join(names) + ")");
+      }
+    }
+    if (table.has_pair(ids[0], ids[1])) r.fail(in, path, "this pair of materials is defined twice");
+    PairInteraction pi;
+    pi.friction = r.number(r.require(in, "friction", path), path + ".friction", non_negative(""));
+    Range e;
+    e.lo = 0.0; e.lo_open = true; e.hi = 1.0;
+    pi.restitution = r.number(r.require(in, "restitution", path), path + ".restitution", e);
+    table.set_interaction(ids[0], ids[1], pi);
+  }
+  return table;
+}
+
+std::vector<Wall> read_walls(const YamlReader& r, const YAML::Node& walls, const MaterialTable& table) {
+  std::vector<Wall> out;
+  r.expect_sequence(walls, "walls");
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    const std::string path = "walls[" + std::to_string(k) + "]";
+    const YAML::Node w = walls[k];
+    r.expect_map(w, path);
+    Wall wall;
+    const std::string type = r.string(r.require(w, "type", path), path + ".type");
+    if (type == "plane") {
+      r.check_keys(w, path, {"name", "type", "point", "normal", "material"});
+      wall.shape = WallShape::Plane;
+      wall.direction = r.vec3(r.require(w, "normal", path), path + ".normal");
+    } else if (type == "cylinder") {
+      r.check_keys(w, path, {"name", "type", "point", "axis", "radius", "material", "axial_extent"});
+      wall.shape = WallShape::Cylinder;
+      wall.direction = r.vec3(r.require(w, "axis", path), path + ".axis");
+      wall.radius = r.number(r.require(w, "radius", path), path + ".radius", positive("m"));
+      const YAML::Node ext = w["axial_extent"];
+      if (ext.IsDefined()) {
+        if (!ext.IsSequence() || ext.size() != 2) r.fail(ext, path + ".axial_extent", "expected [min, max] in m along the axis from `point`");
+        wall.axial_min = r.number(ext[0], path + ".axial_extent[0]", Range{});
+        wall.axial_max = r.number(ext[1], path + ".axial_extent[1]", Range{});
+        if (!(wall.axial_max > wall.axial_min)) r.fail(ext, path + ".axial_extent", "max must exceed min");
+      }
+    } else {
+      r.fail(w["type"], path + ".type", "unknown wall type '" + type + "' (allowed: plane, cylinder)");
+    }
+    wall.name = r.string(r.require(w, "name", path), path + ".name");
+    for (const Wall& o : out)
+      if (o.name == wall.name) r.fail(w["name"], path + ".name", "wall name '" + wall.name + "' is used twice");
+    wall.point = r.vec3(r.require(w, "point", path), path + ".point");
+    const double len = norm(wall.direction);
+    if (!(len > 0.0)) r.fail(w, path, "direction vector must be non-zero");
+    wall.direction *= 1.0 / len;
+    const std::string mat = r.string(r.require(w, "material", path), path + ".material");
+    wall.material = table.find(mat);
+    if (wall.material < 0) r.fail(w["material"], path + ".material", "unknown material '" + mat + "'");
+    out.push_back(wall);
+  }
+  return out;
+}
+
+}  // namespace sim

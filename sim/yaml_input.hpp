@@ -1,0 +1,69 @@
+// Reading YAML input with precise errors: every refusal names the file, line,
+// column and key path, and states what is allowed. Shared by scenes (sim/) and
+// experiment files (protocols/).
+#pragma once
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "sim/material.hpp"
+#include "sim/vec3.hpp"
+#include "sim/walls.hpp"
+
+namespace sim {
+
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Allowed interval of a number; open or closed at each end.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = false;
+  const char* unit = "";
+  std::string describe() const;
+  bool contains(double v) const;
+};
+Range positive(const char* unit);          // (0, inf)
+Range non_negative(const char* unit);      // [0, inf)
+
+class YamlReader {
+ public:
+  explicit YamlReader(std::string file_name) : file_(std::move(file_name)) {}
+  const std::string& file() const { return file_; }
+
+  // Parses text; YAML syntax errors become InputError with the position.
+  YAML::Node parse(const std::string& text) const;
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key_path, const std::string& message) const;
+  // Refuses keys not in `allowed`, suggesting the closest allowed one.
+  void check_keys(const YAML::Node& map, const std::string& path, const std::vector<std::string>& allowed) const;
+  void expect_map(const YAML::Node& node, const std::string& path) const;
+  void expect_sequence(const YAML::Node& node, const std::string& path) const;
+  const YAML::Node require(const YAML::Node& map, const std::string& key, const std::string& path) const;
+
+  double number(const YAML::Node& node, const std::string& path, const Range& range) const;
+  double number(const YAML::Node& map, const std::string& key, const std::string& path, const Range& range,
+                double fallback) const;
+  long long integer(const YAML::Node& node, const std::string& path, long long lo, long long hi) const;
+  std::string string(const YAML::Node& node, const std::string& path) const;
+  Vec3 vec3(const YAML::Node& node, const std::string& path) const;
+  bool boolean(const YAML::Node& node, const std::string& path) const;
+
+ private:
+  std::string file_;
+};
+
+// Closest candidate by edit distance, or "" if nothing is close.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
+
+// The `materials:` and `interactions:` sections (shared with experiment files).
+MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, const YAML::Node& interactions);
+// The `walls:` section; material names resolved against the table.
+std::vector<Wall> read_walls(const YamlReader& r, const YAML::Node& walls, const MaterialTable& materials);
+
+}  // namespace sim

@@ -1,0 +1,20 @@
+# Tests by label: unit (kernels, parsers, neighbour list), physics (verification
+# against theory, benchmarks and the peer engine), regression (golden files).
+include(GoogleTest)
+
+function(rig_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sim GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE RIG_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                             RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             RIG_BINARY="$<TARGET_FILE:rig>")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+rig_test(test_unit unit
+  unit/test_contact_law.cpp unit/test_neighbor_list.cpp unit/test_scene_input.cpp unit/test_determinism.cpp)
+rig_test(test_physics physics
+  physics/test_hertz_impact.cpp physics/test_restitution.cpp physics/test_chung_ooi.cpp
+  physics/test_incline.cpp physics/test_energy.cpp physics/test_static_balance.cpp
+  physics/test_liggghts_peer.cpp)
+add_dependencies(test_unit rig)

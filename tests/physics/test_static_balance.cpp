@@ -1,0 +1,58 @@
+// Verification 6: a small bed poured into a tube (hanging 0.5 mm above the
+// base, as in the rig) and relaxed: the vertical forces the particles exert on
+// the base and on the tube wall add up to the bed's weight within 0.1%.
+#include <gtest/gtest.h>
+
+#include "../support.hpp"
+
+using namespace rigtest;
+
+namespace {
+
+TEST(StaticBalance, BasePlusWallCarryTheWeight) {
+  Reference ref = reference_materials();
+  // Lower restitution only to settle quickly; friction as in the reference.
+  ref.table.set_interaction(ref.glass, ref.glass, {0.4, 0.3});
+  ref.table.set_interaction(ref.glass, ref.steel, {0.45, 0.3});
+  ref.table.set_interaction(ref.glass, ref.pmma, {0.3, 0.3});
+  sim::SimulationSettings set;
+  set.gravity = {0, 0, -9.81};
+  set.threads = 2;
+  const double R = 0.002, tube_r = 0.011;
+  set.timestep = sim::timestep_bound(ref.table, {{ref.glass, R}}, {ref.steel, ref.pmma}, 1.5).recommended;
+  sim::DemSystem sys(ref.table, set);
+  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+  sim::Wall tube = cylinder("tube", tube_r, ref.pmma);
+  tube.axial_min = 0.0005;
+  sys.add_wall(tube);
+  std::uint64_t s = 99;
+  auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
+  int count = 0;
+  for (int layer = 0; count < 150; ++layer)
+    for (int ix = -2; ix <= 2 && count < 150; ++ix)
+      for (int iy = -2; iy <= 2 && count < 150; ++iy) {
+        const double x = ix * 0.0042 + 1e-4 * uni(), y = iy * 0.0042 + 1e-4 * uni();
+        if (std::hypot(x, y) > tube_r - R - 1e-4) continue;
+        sys.add_particle({x, y, R + 0.0005 + layer * 0.0042}, {0.1 * uni(), 0.1 * uni(), 0}, {}, R, ref.glass);
+        ++count;
+      }
+  double weight = 0.0;
+  for (double m : sys.particles().mass) weight += m * 9.81;
+  while (sys.time() < 0.4) sys.step();
+  // Average over 20 ms to remove the last vibrations.
+  double base = 0.0, wall = 0.0;
+  int n = 0;
+  while (sys.time() < 0.42) {
+    sys.step();
+    base += sys.walls()[0].tally.force.z;
+    wall += sys.walls()[1].tally.force.z;
+    ++n;
+  }
+  base /= n;
+  wall /= n;
+  std::printf("weight %.6g N, base %.6g N, wall %.6g N, KE %.3g J\n", weight, -base, -wall, sys.kinetic_energy());
+  EXPECT_NEAR(-(base + wall), weight, 1e-3 * weight);
+  EXPECT_GT(std::fabs(wall), 0.05 * weight);  // the wall really carries part of the load
+}
+
+}  // namespace

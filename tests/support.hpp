@@ -1,0 +1,99 @@
+// Shared helpers for the verification tests: the paper's material table and a
+// recorder for single impacts (contact duration, peak overlap and force, rebound).
+#pragma once
+#include <cmath>
+#include <string>
+
+#include "sim/dem_system.hpp"
+#include "sim/timestep.hpp"
+
+namespace rigtest {
+
+using sim::Vec3;
+
+struct Reference {
+  sim::MaterialTable table;
+  int glass, steel, pmma;
+};
+
+// rig.md: glass 10 GPa/0.2/2500, steel base 200 GPa/0.3, PMMA wall 3 GPa/0.4;
+// pairs glass-glass 0.4/0.9, glass-steel 0.45/0.8, glass-pmma 0.3/0.85.
+// `elastic` sets every restitution to 1.
+inline Reference reference_materials(bool elastic = false, double friction_scale = 1.0) {
+  Reference r;
+  r.glass = r.table.add_material({"glass", 10.0e9, 0.2, 2500.0});
+  r.steel = r.table.add_material({"steel", 200.0e9, 0.3, 7800.0});
+  r.pmma = r.table.add_material({"pmma", 3.0e9, 0.4, 1180.0});
+  auto e = [&](double v) { return elastic ? 1.0 : v; };
+  r.table.set_interaction(r.glass, r.glass, {0.4 * friction_scale, e(0.9)});
+  r.table.set_interaction(r.glass, r.steel, {0.45 * friction_scale, e(0.8)});
+  r.table.set_interaction(r.glass, r.pmma, {0.3 * friction_scale, e(0.85)});
+  r.table.set_interaction(r.steel, r.steel, {0.45, e(0.8)});
+  r.table.set_interaction(r.pmma, r.pmma, {0.3, e(0.85)});
+  r.table.set_interaction(r.steel, r.pmma, {0.3, e(0.85)});
+  return r;
+}
+
+inline sim::Wall plane(const std::string& name, Vec3 point, Vec3 normal, int material) {
+  sim::Wall w;
+  w.name = name;
+  w.shape = sim::WallShape::Plane;
+  w.point = point;
+  w.direction = normal * (1.0 / sim::norm(normal));
+  w.material = material;
+  return w;
+}
+
+inline sim::Wall cylinder(const std::string& name, double radius, int material) {
+  sim::Wall w;
+  w.name = name;
+  w.shape = sim::WallShape::Cylinder;
+  w.direction = {0, 0, 1};
+  w.radius = radius;
+  w.material = material;
+  return w;
+}
+
+struct ImpactResult {
+  double duration = 0.0;     // s, contact start and end interpolated between steps
+  double max_overlap = 0.0;  // m
+  double max_force = 0.0;    // N, normal force magnitude
+  Vec3 v_out, w_out;         // rebound velocity and spin of particle 0
+  Vec3 v_out_1, w_out_1;     // of particle 1 (sphere-sphere)
+};
+
+// Steps `sys` (one sphere + a wall, or two spheres) until the contact has
+// begun and ended; overlap_fn gives the signed overlap (> 0 in contact),
+// force_fn the contact force magnitude.
+template <class OverlapFn, class ForceFn>
+ImpactResult record_impact(sim::DemSystem& sys, OverlapFn overlap_fn, ForceFn force_fn, long max_steps = 50000000) {
+  ImpactResult r;
+  const double dt = sys.settings().timestep;
+  double prev = overlap_fn(sys);
+  double t_start = -1.0;
+  for (long s = 0; s < max_steps; ++s) {
+    sys.step();
+    const double d = overlap_fn(sys);
+    if (d > 0.0) {
+      if (t_start < 0.0) t_start = sys.time() - dt * d / (d - prev);
+      r.max_overlap = std::max(r.max_overlap, d);
+      r.max_force = std::max(r.max_force, force_fn(sys));
+    } else if (t_start >= 0.0) {
+      r.duration = sys.time() - dt * (-d) / (prev - d) - t_start;
+      break;
+    }
+    prev = d;
+  }
+  // The LIGGGHTS law is slightly attractive at the very end; step a little
+  // further so that the rebound state is final.
+  for (int s = 0; s < 10; ++s) sys.step();
+  const auto& p = sys.particles();
+  r.v_out = p.velocity(0);
+  r.w_out = p.angular_velocity(0);
+  if (p.size() > 1) { r.v_out_1 = p.velocity(1); r.w_out_1 = p.angular_velocity(1); }
+  return r;
+}
+
+inline double relative_error(double got, double want) { return std::fabs(got - want) / std::fabs(want); }
+
+}  // namespace rigtest

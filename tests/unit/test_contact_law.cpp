@@ -1,0 +1,118 @@
+// Unit tests of the contact kernel against its closed forms.
+#include <gtest/gtest.h>
+
+#include "../support.hpp"
+
+using namespace rigtest;
+using sim::ContactLaw;
+
+namespace {
+
+sim::ContactState state(double overlap, Vec3 v_rel, double r_eff = 0.001, double m_eff = 4e-5) {
+  sim::ContactState s;
+  s.normal = {0, 0, 1};
+  s.overlap = overlap;
+  s.v_rel = v_rel;
+  s.w_lever = {};
+  s.r_eff = r_eff;
+  s.m_eff = m_eff;
+  return s;
+}
+
+TEST(ContactLaw, MixingMatchesTheLiggghtsFormulas) {
+  Reference ref = reference_materials();
+  const auto& pc = ref.table.pair(ref.glass, ref.steel);
+  EXPECT_NEAR(pc.effective_youngs, 1.0 / ((1 - 0.04) / 10e9 + (1 - 0.09) / 200e9), 1.0);
+  EXPECT_NEAR(pc.effective_shear, 1.0 / (2 * 1.8 * 1.2 / 10e9 + 2 * 1.7 * 1.3 / 200e9), 1.0);
+  EXPECT_NEAR(pc.beta, std::log(0.8) / std::sqrt(std::log(0.8) * std::log(0.8) + M_PI * M_PI), 1e-15);
+}
+
+TEST(ContactLaw, ElasticNormalForceIsHertz) {
+  Reference ref = reference_materials(true);
+  const auto& pc = ref.table.pair(ref.glass, ref.glass);
+  Vec3 shear;
+  const double d = 1e-6, R = 0.001;
+  const auto f = sim::hertz_history<ContactLaw::Liggghts>(pc, state(d, {}, R), 1e-7, shear, true);
+  EXPECT_NEAR(f.force.z, 4.0 / 3.0 * pc.effective_youngs * std::sqrt(R) * std::pow(d, 1.5), 1e-12);
+}
+
+TEST(ContactLaw, DampingFollowsTheRestitutionFormula) {
+  Reference ref = reference_materials();
+  const auto& pc = ref.table.pair(ref.glass, ref.glass);
+  Vec3 shear;
+  const double d = 1e-6, R = 0.001, m = 4e-5, vn = -0.5;  // approaching
+  const auto f = sim::hertz_history<ContactLaw::Liggghts>(pc, state(d, {0, 0, vn}, R, m), 1e-7, shear, true);
+  const double sn = 2 * pc.effective_youngs * std::sqrt(R * d);
+  const double gamma = -2 * std::sqrt(5.0 / 6.0) * pc.beta * std::sqrt(sn * m);
+  EXPECT_NEAR(f.force.z, 4.0 / 3.0 * pc.effective_youngs * std::sqrt(R * d) * d - gamma * vn, 1e-9);
+}
+
+TEST(ContactLaw, LiggghtsNormalForceTurnsAttractiveCorrectedDoesNot) {
+  Reference ref = reference_materials();
+  const auto& pc = ref.table.pair(ref.glass, ref.glass);
+  Vec3 s1, s2;
+  const auto fl = sim::hertz_history<ContactLaw::Liggghts>(pc, state(1e-9, {0, 0, 1.0}), 1e-7, s1, true);
+  const auto fc = sim::hertz_history<ContactLaw::Corrected>(pc, state(1e-9, {0, 0, 1.0}), 1e-7, s2, true);
+  EXPECT_LT(fl.force.z, 0.0);
+  EXPECT_EQ(fc.force.z, 0.0);
+}
+
+TEST(ContactLaw, TangentialSpringCapsAtCoulombWithoutDamping) {
+  Reference ref = reference_materials();
+  const auto& pc = ref.table.pair(ref.glass, ref.steel);
+  const double d = 1e-6, R = 0.002, m = 8e-5, dt = 1e-7;
+  Vec3 shear{1e-3, 0, 0};  // far beyond the cap
+  const auto st = state(d, {0.3, 0, 0}, R, m);
+  const auto f = sim::hertz_history<ContactLaw::Liggghts>(pc, st, dt, shear, true);
+  const double kn = 4.0 / 3.0 * pc.effective_youngs * std::sqrt(R * d);
+  const double kt = 8.0 * pc.effective_shear * std::sqrt(R * d);
+  EXPECT_NEAR(std::fabs(f.tangential.x), pc.friction * kn * d, 1e-9);
+  EXPECT_LT(f.tangential.x, 0.0);                          // opposes the displacement
+  EXPECT_NEAR(shear.x, -f.tangential.x / kt, 1e-15);       // spring cut back to the cap
+}
+
+TEST(ContactLaw, StickingSpringIsStiffnessTimesDisplacementPlusDamping) {
+  Reference ref = reference_materials();
+  const auto& pc = ref.table.pair(ref.glass, ref.steel);
+  const double d = 1e-6, R = 0.002, m = 8e-5, dt = 1e-7, vt = 1e-3;
+  Vec3 shear{1e-9, 0, 0};
+  const auto f = sim::hertz_history<ContactLaw::Liggghts>(pc, state(d, {vt, 0, 0}, R, m), dt, shear, true);
+  const double st = 8.0 * pc.effective_shear * std::sqrt(R * d);
+  const double gt = -2 * std::sqrt(5.0 / 6.0) * pc.beta * std::sqrt(st * m);
+  EXPECT_NEAR(shear.x, 1e-9 + vt * dt, 1e-20);
+  EXPECT_NEAR(f.tangential.x, -st * shear.x - gt * vt, 1e-12);
+}
+
+// When the normal turns, LIGGGHTS projects the spring (it shrinks); the
+// corrected law rotates it (its length is kept).
+TEST(ContactLaw, SpringRotationKeepsMagnitudeOnlyInTheCorrectedLaw) {
+  Reference ref = reference_materials();
+  const auto& pc = ref.table.pair(ref.glass, ref.steel);
+  auto st = state(1e-6, {}, 0.002, 8e-5);
+  const double a = 0.1;
+  st.normal = {std::sin(a), 0, std::cos(a)};
+  Vec3 s_l{1e-8, 0, 0}, s_c{1e-8, 0, 0};
+  sim::hertz_history<ContactLaw::Liggghts>(pc, st, 1e-7, s_l, true);
+  sim::hertz_history<ContactLaw::Corrected>(pc, st, 1e-7, s_c, true);
+  EXPECT_NEAR(norm(s_l), 1e-8 * std::cos(a), 1e-20);
+  EXPECT_NEAR(norm(s_c), 1e-8, 1e-20);
+  EXPECT_NEAR(dot(s_c, st.normal), 0.0, 1e-22);
+}
+
+TEST(ContactLaw, PairForcesObeyActionReaction) {
+  Reference ref = reference_materials();
+  sim::SimulationSettings set;
+  set.timestep = 1e-7;
+  set.gravity = {0, 0, 0};
+  sim::DemSystem sys(ref.table, set);
+  sys.add_particle({0, 0, 0}, {0.1, 0, 0}, {0, 0, 50}, 0.002, ref.glass);
+  sys.add_particle({0.0039, 0.001, 0.0005}, {-0.2, 0.1, 0}, {10, 0, 0}, 0.0015, ref.glass);
+  for (int k = 0; k < 20; ++k) sys.step();
+  const auto& p = sys.particles();
+  EXPECT_NEAR(p.fx[0] + p.fx[1], 0.0, 1e-12 * std::fabs(p.fx[0]));
+  EXPECT_NEAR(p.fy[0] + p.fy[1], 0.0, 1e-12 * std::fabs(p.fx[0]));
+  EXPECT_NEAR(p.fz[0] + p.fz[1], 0.0, 1e-12 * std::fabs(p.fx[0]));
+  EXPECT_GT(std::fabs(p.fx[0]), 0.0);  // they are in contact
+}
+
+}  // namespace
