@@ -13,7 +13,10 @@
 //      end of a contact) and the cap uses |F_n| including damping.
 //  - Corrected: the normal force is clipped at zero and its damping recalibrated
 //    (beta_clipped) so the restitution is still exactly e; the spring is rotated
-//    into the tangent plane with its magnitude kept.
+//    into the tangent plane with its magnitude kept; the Coulomb cap bounds the
+//    whole tangential force, damping included, so gross sliding obeys the
+//    rigid-body impulse theory; a separated pair forgets
+//    its spring at once (LIGGGHTS keeps it until the next neighbour rebuild).
 #pragma once
 #include <cmath>
 
@@ -62,7 +65,8 @@ inline ContactForce hertz_history(const PairCoefficients& pc, const ContactState
 
   // Relative tangential velocity at the contact point.
   const Vec3 vt = s.v_rel - vn * n;
-  const Vec3 vtr = vt - cross(n, s.w_lever);
+  // Contact-point velocity of i relative to j: v_t + n x (c_i w_i + c_j w_j).
+  const Vec3 vtr = vt + cross(n, s.w_lever);
 
   if (update_history) {
     if constexpr (Law == ContactLaw::Liggghts) {
@@ -79,20 +83,40 @@ inline ContactForce hertz_history(const PairCoefficients& pc, const ContactState
     }
   }
 
-  Vec3 ft = -kt * shear;
-  const double ft_spring = kt * std::sqrt(dot(shear, shear));
-  const double ft_cap = pc.friction * std::fabs(fn);
-  if (ft_spring > ft_cap) {
-    if (ft_spring > 0.0) {
-      ft *= ft_cap / ft_spring;
+  if constexpr (Law == ContactLaw::Liggghts) {
+    // The spring alone is compared with the cap; damping is added only when
+    // sticking, and is not capped again (so |F_t| can exceed mu |F_n|).
+    Vec3 ft = -kt * shear;
+    const double ft_spring = kt * std::sqrt(dot(shear, shear));
+    const double ft_cap = pc.friction * std::fabs(fn);
+    if (ft_spring > ft_cap) {
+      if (ft_spring > 0.0) {
+        ft *= ft_cap / ft_spring;
+        if (update_history) shear = ft * (-1.0 / kt);
+      } else {
+        ft = Vec3{};
+      }
+    } else {
+      ft -= gamma_t * vtr;
+    }
+    return {fn * n + ft, ft};
+  } else {
+    // Coulomb's limit on the whole tangential force. On slip the spring is cut
+    // back to the cap (no damping); when sticking, spring + damping is capped
+    // too, so |F_t| <= mu F_n always and gross sliding gets exactly mu F_n.
+    Vec3 ft = -kt * shear;
+    const double ft_spring = kt * std::sqrt(dot(shear, shear));
+    const double ft_cap = pc.friction * fn;
+    if (ft_spring > ft_cap) {
+      ft *= ft_spring > 0.0 ? ft_cap / ft_spring : 0.0;
       if (update_history) shear = ft * (-1.0 / kt);
     } else {
-      ft = Vec3{};
+      ft -= gamma_t * vtr;
+      const double ft_mag = std::sqrt(dot(ft, ft));
+      if (ft_mag > ft_cap) ft *= ft_cap / ft_mag;
     }
-  } else {
-    ft -= gamma_t * vtr;
+    return {fn * n + ft, ft};
   }
-  return {fn * n + ft, ft};
 }
 
 }  // namespace sim

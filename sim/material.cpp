@@ -83,8 +83,10 @@ double hertz_restitution(double beta, bool clip) {
 
 double damping_beta_clipped(double e) {
   if (e >= 1.0) return 0.0;
-  // e_clipped(beta) decreases monotonically as beta goes from 0 to -1.
-  double lo = -0.999, hi = 0.0;  // e(lo) < e <= e(hi) = 1
+  // e_clipped(beta) falls monotonically from 1 at beta = 0; clipping limits how
+  // much a contact can dissipate, so small e needs beta below -1 (heavier damping
+  // than the formula for e -> 0 would give).
+  double lo = -20.0, hi = 0.0;  // e(lo) ~ 1e-3 < e <= e(hi) = 1
   for (int it = 0; it < 50; ++it) {
     const double mid = 0.5 * (lo + hi);
     if (hertz_restitution(mid, true) > e) hi = mid; else lo = mid;

@@ -25,8 +25,8 @@ bool Range::contains(double v) const {
   return true;
 }
 
-Range positive(const char* unit) { Range r; r.lo = 0.0; r.lo_open = true; r.unit = unit; return r; }
-Range non_negative(const char* unit) { Range r; r.lo = 0.0; r.unit = unit; return r; }
+Range positive(const char* unit) { Range r; r.lo = 0.0; r.unit = unit; return r; }
+Range non_negative(const char* unit) { Range r; r.lo = 0.0; r.lo_open = false; r.unit = unit; return r; }
 
 YAML::Node YamlReader::parse(const std::string& text) const {
   try {
@@ -205,7 +205,7 @@ MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, c
     PairInteraction pi;
     pi.friction = r.number(r.require(in, "friction", path), path + ".friction", non_negative(""));
     Range e;
-    e.lo = 0.0; e.lo_open = true; e.hi = 1.0;
+    e.lo = 0.0; e.lo_open = true; e.hi = 1.0; e.hi_open = false;
     pi.restitution = r.number(r.require(in, "restitution", path), path + ".restitution", e);
     table.set_interaction(ids[0], ids[1], pi);
   }

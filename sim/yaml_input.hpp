@@ -23,7 +23,7 @@ struct InputError : std::runtime_error {
 struct Range {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
-  bool lo_open = false, hi_open = false;
+  bool lo_open = true, hi_open = true;  // open at the (infinite) defaults
   const char* unit = "";
   std::string describe() const;
   bool contains(double v) const;

@@ -36,7 +36,7 @@ InclineResult roll_down(sim::ContactLaw law, double theta_deg, double mu) {
   // For rolling, the spin about the axis n x downhill times R equals the speed.
   const Vec3 axis = cross(n, downhill);
   const double w = dot(sys.particles().angular_velocity(0), axis);
-  return {(v2 - v1) / (time2 - time1), -w * R / v2};
+  return {(v2 - v1) / (time2 - time1), w * R / v2};
 }
 
 class Incline : public ::testing::TestWithParam<sim::ContactLaw> {};

@@ -106,7 +106,7 @@ TEST(ContactLaw, PairForcesObeyActionReaction) {
   set.gravity = {0, 0, 0};
   sim::DemSystem sys(ref.table, set);
   sys.add_particle({0, 0, 0}, {0.1, 0, 0}, {0, 0, 50}, 0.002, ref.glass);
-  sys.add_particle({0.0039, 0.001, 0.0005}, {-0.2, 0.1, 0}, {10, 0, 0}, 0.0015, ref.glass);
+  sys.add_particle({0.0034, 0.0005, 0.0002}, {-0.2, 0.1, 0}, {10, 0, 0}, 0.0015, ref.glass);
   for (int k = 0; k < 20; ++k) sys.step();
   const auto& p = sys.particles();
   EXPECT_NEAR(p.fx[0] + p.fx[1], 0.0, 1e-12 * std::fabs(p.fx[0]));
