@@ -83,7 +83,8 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
   s.source = r.file();
   r.check_keys(root, "", {"scene", "materials", "interactions", "walls", "particles", "fill", "output"});
   const YAML::Node sc = r.require(root, "scene", "");
-  r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed"});
+  r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed",
+                              "allowed_initial_overlap"});
   s.duration = r.number(r.require(sc, "duration", "scene"), "scene.duration", positive("s"));
   if (sc["timestep"].IsDefined()) s.timestep = r.number(sc["timestep"], "scene.timestep", positive("s"));
   if (sc["gravity"].IsDefined()) s.gravity = r.vec3(sc["gravity"], "scene.gravity");
@@ -94,6 +95,11 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
     else r.fail(sc["contact_law"], "scene.contact_law", "unknown law '" + law + "' (allowed: liggghts, corrected)");
   }
   s.skin = r.number(sc, "skin", "scene", non_negative("m"), 0.0);
+  {
+    Range frac;
+    frac.lo = 0.0; frac.lo_open = false; frac.hi = 0.05; frac.hi_open = false;
+    s.allowed_initial_overlap = r.number(sc, "allowed_initial_overlap", "scene", frac, 0.0);
+  }
   if (sc["max_impact_speed"].IsDefined())
     s.max_impact_speed = r.number(sc["max_impact_speed"], "scene.max_impact_speed", positive("m/s"));
 
@@ -123,7 +129,8 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
 
   if (root["output"].IsDefined()) {
     const YAML::Node o = root["output"];
-    r.check_keys(o, "output", {"trajectory_interval", "wall_force_interval"});
+    r.check_keys(o, "output", {"trajectory_interval", "wall_force_interval", "final_state"});
+    if (o["final_state"].IsDefined()) s.write_final_state = r.boolean(o["final_state"], "output.final_state");
     s.trajectory_interval = r.number(o, "trajectory_interval", "output", non_negative("s"), 0.0);
     s.wall_force_interval = r.number(o, "wall_force_interval", "output", non_negative("s"), 0.0);
   }
@@ -155,7 +162,7 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
   for (std::size_t i = 0; i < s.particles.size(); ++i)
     for (const Wall& w : s.walls) {
       Vec3 n;
-      if (w.surface_gap(s.particles[i].position, s.particles[i].radius, n) < 0.0)
+      if (w.surface_gap(s.particles[i].position, s.particles[i].radius, n) < -s.allowed_initial_overlap * s.particles[i].radius)
         r.fail(where(i), pname(i), "particle overlaps wall '" + w.name + "' or lies outside it");
     }
   {
@@ -168,7 +175,7 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
       for (int k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
         const std::size_t j = nl.neighbor[k];
         const double d = norm(pa.position(i) - pa.position(j));
-        if (d < pa.radius[i] + pa.radius[j])
+        if (d < pa.radius[i] + pa.radius[j] - s.allowed_initial_overlap * std::min(pa.radius[i], pa.radius[j]))
           r.fail(where(std::max(i, j)), pname(std::max(i, j)),
                  "particle overlaps " + pname(std::min(i, j)) + " (centre distance " + std::to_string(d) +
                      " m < sum of radii)");
@@ -242,6 +249,53 @@ DemSystem build_system(const Scene& scene, int threads) {
   return sys;
 }
 
+void write_scene_state(const Scene& scene, const DemSystem& sys, double duration, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path);
+  const MaterialTable& mt = scene.materials;
+  std::fprintf(f, "# State at t = %.17g s of %s\nscene:\n  duration: %.17g\n", sys.time(), scene.source.c_str(), duration);
+  if (scene.timestep) std::fprintf(f, "  timestep: %.17g\n", *scene.timestep);
+  std::fprintf(f, "  gravity: [%.17g, %.17g, %.17g]\n  contact_law: %s\n", scene.gravity.x, scene.gravity.y,
+               scene.gravity.z, scene.law == ContactLaw::Liggghts ? "liggghts" : "corrected");
+  if (scene.skin > 0) std::fprintf(f, "  skin: %.17g\n", scene.skin);
+  std::fprintf(f, "  allowed_initial_overlap: 0.05  # static contacts of the saved state\n");
+  if (scene.max_impact_speed) std::fprintf(f, "  max_impact_speed: %.17g\n", *scene.max_impact_speed);
+  std::fprintf(f, "materials:\n");
+  for (int m = 0; m < mt.size(); ++m)
+    std::fprintf(f, "  %s: {youngs_modulus: %.17g, poisson_ratio: %.17g, density: %.17g}\n", mt.material(m).name.c_str(),
+                 mt.material(m).youngs_modulus, mt.material(m).poisson_ratio, mt.material(m).density);
+  std::fprintf(f, "interactions:\n");
+  for (int a = 0; a < mt.size(); ++a)
+    for (int b = a; b < mt.size(); ++b)
+      if (mt.has_pair(a, b))
+        std::fprintf(f, "  - {between: [%s, %s], friction: %.17g, restitution: %.17g}\n", mt.material(a).name.c_str(),
+                     mt.material(b).name.c_str(), mt.pair(a, b).friction, mt.pair(a, b).restitution);
+  if (!scene.walls.empty()) std::fprintf(f, "walls:\n");
+  for (const Wall& w : scene.walls) {
+    const char* dir = w.shape == WallShape::Plane ? "normal" : "axis";
+    std::fprintf(f, "  - {name: %s, type: %s, point: [%.17g, %.17g, %.17g], %s: [%.17g, %.17g, %.17g], material: %s",
+                 w.name.c_str(), w.shape == WallShape::Plane ? "plane" : "cylinder", w.point.x, w.point.y, w.point.z, dir,
+                 w.direction.x, w.direction.y, w.direction.z, mt.material(w.material).name.c_str());
+    if (w.shape == WallShape::Cylinder) {
+      std::fprintf(f, ", radius: %.17g", w.radius);
+      if (w.axial_min > -1e299 || w.axial_max < 1e299)
+        std::fprintf(f, ", axial_extent: [%.17g, %.17g]", w.axial_min, w.axial_max);
+    }
+    std::fprintf(f, "}\n");
+  }
+  const ParticleArrays& p = sys.particles();
+  std::fprintf(f, "particles:\n");
+  for (std::size_t i = 0; i < p.size(); ++i)
+    std::fprintf(f,
+                 "  - {position: [%.17g, %.17g, %.17g], velocity: [%.17g, %.17g, %.17g], angular_velocity: [%.17g, "
+                 "%.17g, %.17g], radius: %.17g, material: %s}\n",
+                 p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i], p.radius[i],
+                 mt.material(p.material[i]).name.c_str());
+  std::fprintf(f, "output:\n  trajectory_interval: %.17g\n  wall_force_interval: %.17g\n", scene.trajectory_interval,
+               scene.wall_force_interval);
+  std::fclose(f);
+}
+
 RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOptions& options) {
   DemSystem sys = build_system(scene, options.threads);
   const double dt = sys.settings().timestep;
@@ -279,10 +333,7 @@ RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOp
   };
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start;
-  sys.step();  // the first step also evaluates the initial forces
-  // Row 0 describes the state after the first force evaluation at t = dt, so
-  // write t = 0 from a separate force-only evaluation would need a second code
-  // path; instead the first row is the state after step 1.
+  sys.step();  // the first step also evaluates the initial forces; rows start at t = dt
   try {
     write(1);
     for (std::int64_t s = 2; s <= steps; ++s) {
@@ -307,6 +358,7 @@ RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOp
   }
   if (traj) std::fclose(traj);
   if (wf) std::fclose(wf);
+  if (scene.write_final_state) write_scene_state(scene, sys, scene.duration, out_dir + "/final_state.yaml");
   RunSummary sum;
   sum.steps = sys.step_count();
   sum.timestep = dt;

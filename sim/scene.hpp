@@ -26,11 +26,15 @@ struct Scene {
   ContactLaw law = ContactLaw::Liggghts;
   double skin = 0.0;  // 0 = automatic
   std::optional<double> max_impact_speed;
+  // Initial overlaps accepted, as a fraction of the smaller radius (a settled
+  // state written by a run has small static overlaps); 0 for hand-made scenes.
+  double allowed_initial_overlap = 0.0;
   MaterialTable materials;
   std::vector<Wall> walls;
   std::vector<ParticleSpec> particles;
   double trajectory_interval = 0.0;  // 0 = none
   double wall_force_interval = 0.0;  // 0 = none
+  bool write_final_state = false;    // out_dir/final_state.yaml: a scene to restart from
 
   // The time step the run will use, and the bound it was checked against.
   TimestepBound bound() const;
@@ -56,6 +60,10 @@ struct RunSummary {
   std::vector<std::pair<std::string, Vec3>> final_wall_forces;
   double total_weight = 0.0;  // sum of m |g|, N
 };
+
+// Writes `scene` with the particle state of `sys` as a scene file (full
+// precision), so that a run can be continued or reused as an initial state.
+void write_scene_state(const Scene& scene, const DemSystem& sys, double duration, const std::string& path);
 
 // Runs the scene and writes out_dir/trajectory.csv and out_dir/wall_forces.csv.
 RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOptions& options);
