@@ -2,10 +2,16 @@
 // recorder for single impacts (contact duration, peak overlap and force, rebound).
 #pragma once
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
+
+namespace sim {
+// Readable parameter names in test listings.
+inline void PrintTo(ContactLaw law, std::ostream* os) { *os << (law == ContactLaw::Liggghts ? "liggghts" : "corrected"); }
+}  // namespace sim
 
 namespace rigtest {
 

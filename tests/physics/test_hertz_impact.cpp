@@ -34,6 +34,11 @@ TEST_P(HertzImpact, SpherePlaneMatchesHertzTheory) {
       [](const sim::DemSystem& s) { return std::fabs(s.walls()[0].tally.force.z); });
   const double m = sys.particles().mass[0];
   const double E = ref.table.pair(ref.glass, ref.steel).effective_youngs;
+  std::printf("sphere-plane %s %.1f m/s, dt %.3g s: errors duration %.3f%%, overlap %.3f%%, force %.3f%%\n",
+              law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected", v, set.timestep,
+              100 * relative_error(res.duration, sim::hertz_contact_time(E, R, m, v)),
+              100 * relative_error(res.max_overlap, sim::hertz_max_overlap(E, R, m, v)),
+              100 * relative_error(res.max_force, sim::hertz_max_force(E, R, m, v)));
   EXPECT_LT(relative_error(res.duration, sim::hertz_contact_time(E, R, m, v)), 0.01) << "dt " << set.timestep;
   EXPECT_LT(relative_error(res.max_overlap, sim::hertz_max_overlap(E, R, m, v)), 0.01);
   EXPECT_LT(relative_error(res.max_force, sim::hertz_max_force(E, R, m, v)), 0.01);
@@ -57,6 +62,11 @@ TEST_P(HertzImpact, SphereSphereMatchesHertzTheory) {
   const double m = sys.particles().mass[0];
   const double E = ref.table.pair(ref.glass, ref.glass).effective_youngs;
   const double vrel = 2 * v, Reff = R / 2, meff = m / 2;
+  std::printf("sphere-sphere %s %.1f m/s, dt %.3g s: errors duration %.3f%%, overlap %.3f%%, force %.3f%%\n",
+              law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected", v, set.timestep,
+              100 * relative_error(res.duration, sim::hertz_contact_time(E, Reff, meff, vrel)),
+              100 * relative_error(res.max_overlap, sim::hertz_max_overlap(E, Reff, meff, vrel)),
+              100 * relative_error(res.max_force, sim::hertz_max_force(E, Reff, meff, vrel)));
   EXPECT_LT(relative_error(res.duration, sim::hertz_contact_time(E, Reff, meff, vrel)), 0.01);
   EXPECT_LT(relative_error(res.max_overlap, sim::hertz_max_overlap(E, Reff, meff, vrel)), 0.01);
   EXPECT_LT(relative_error(res.max_force, sim::hertz_max_force(E, Reff, meff, vrel)), 0.01);

@@ -45,6 +45,8 @@ TEST_P(Incline, RollsWithoutSlipBelowTheThreshold) {
   const double th = 20.0, mu = 0.45;  // tan 20 = 0.36 < 3.5 * 0.45
   const auto r = roll_down(GetParam(), th, mu);
   const double expected = 5.0 / 7.0 * 9.81 * std::sin(th * M_PI / 180.0);
+  std::printf("incline 20 deg, mu 0.45: a = %.5f m/s^2 (5/7 g sin = %.5f), v/(R w) = %.5f\n", r.acceleration, expected,
+              r.rolling_ratio);
   EXPECT_NEAR(r.acceleration, expected, 0.01 * expected);
   EXPECT_NEAR(r.rolling_ratio, 1.0, 0.01);
 }
@@ -54,6 +56,7 @@ TEST_P(Incline, SlidesAboveTheThreshold) {
   const auto r = roll_down(GetParam(), th, mu);
   const double t = th * M_PI / 180.0;
   const double expected = 9.81 * (std::sin(t) - mu * std::cos(t));
+  std::printf("incline 30 deg, mu 0.1: a = %.5f m/s^2 (g (sin - mu cos) = %.5f)\n", r.acceleration, expected);
   EXPECT_NEAR(r.acceleration, expected, 0.01 * expected);
   EXPECT_LT(r.rolling_ratio, 0.9);  // the contact point slips
 }

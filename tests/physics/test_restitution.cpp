@@ -39,9 +39,13 @@ class Restitution : public ::testing::TestWithParam<std::tuple<sim::ContactLaw, 
 TEST_P(Restitution, ReferencePairsReboundWithTheSetCoefficient) {
   const auto [law, v] = GetParam();
   Reference ref = reference_materials();
-  EXPECT_NEAR(measured_restitution(law, ref.steel, v, false), 0.8, 0.008) << "glass-steel at " << v << " m/s";
-  EXPECT_NEAR(measured_restitution(law, ref.pmma, v, false), 0.85, 0.0085) << "glass-pmma at " << v << " m/s";
-  EXPECT_NEAR(measured_restitution(law, 0, v, true), 0.9, 0.009) << "glass-glass at " << v << " m/s";
+  const double es = measured_restitution(law, ref.steel, v, false), ep = measured_restitution(law, ref.pmma, v, false),
+               eg = measured_restitution(law, 0, v, true);
+  std::printf("restitution %s at %.1f m/s: glass-steel %.5f (0.8), glass-pmma %.5f (0.85), glass-glass %.5f (0.9)\n",
+              law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected", v, es, ep, eg);
+  EXPECT_NEAR(es, 0.8, 0.008) << "glass-steel at " << v << " m/s";
+  EXPECT_NEAR(ep, 0.85, 0.0085) << "glass-pmma at " << v << " m/s";
+  EXPECT_NEAR(eg, 0.9, 0.009) << "glass-glass at " << v << " m/s";
 }
 
 INSTANTIATE_TEST_SUITE_P(Speeds, Restitution,

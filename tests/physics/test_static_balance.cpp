@@ -17,7 +17,6 @@ TEST(StaticBalance, BasePlusWallCarryTheWeight) {
   ref.table.set_interaction(ref.glass, ref.pmma, {0.3, 0.3});
   sim::SimulationSettings set;
   set.gravity = {0, 0, -9.81};
-  set.threads = 2;
   const double R = 0.002, tube_r = 0.011;
   set.timestep = sim::timestep_bound(ref.table, {{ref.glass, R}}, {ref.steel, ref.pmma}, 1.5).recommended;
   sim::DemSystem sys(ref.table, set);
