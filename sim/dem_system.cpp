@@ -3,16 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <omp.h>
+
+#include "sim/parallel.hpp"
 #include <sstream>
 
 namespace sim {
-
-namespace {
-inline void thread_range(int n, int tid, int nt, int& begin, int& end) {
-  begin = static_cast<int>(static_cast<long long>(n) * tid / nt);
-  end = static_cast<int>(static_cast<long long>(n) * (tid + 1) / nt);
-}
-}  // namespace
 
 DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
     : materials_(std::move(materials)), settings_(settings) {

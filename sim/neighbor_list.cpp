@@ -4,14 +4,9 @@
 #include <cmath>
 #include <omp.h>
 
-namespace sim {
+#include "sim/parallel.hpp"
 
-namespace {
-inline void thread_range(int n, int tid, int nt, int& begin, int& end) {
-  begin = static_cast<int>(static_cast<long long>(n) * tid / nt);
-  end = static_cast<int>(static_cast<long long>(n) * (tid + 1) / nt);
-}
-}  // namespace
+namespace sim {
 
 void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
   const int n = static_cast<int>(p.size());

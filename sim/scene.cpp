@@ -333,8 +333,8 @@ RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOp
   };
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start;
-  sys.step();  // the first step also evaluates the initial forces; rows start at t = dt
   try {
+    sys.step();  // the first step also evaluates the initial forces; rows start at t = dt
     write(1);
     for (std::int64_t s = 2; s <= steps; ++s) {
       sys.step();
@@ -351,13 +351,30 @@ RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOp
       }
     }
     sys.check_finite();
-  } catch (...) {
+  } catch (const SimulationError& e) {
+    // Keep what was written, say why it stopped, and leave a restartable state
+    // when the state is still finite.
     if (traj) std::fclose(traj);
     if (wf) std::fclose(wf);
+    std::string note = "stopped at t = " + std::to_string(sys.time()) + " s: " + e.what() + "\n";
+    bool finite = true;
+    try { sys.check_finite(); } catch (const SimulationError&) { finite = false; }
+    if (finite) {
+      write_scene_state(scene, sys, scene.duration - sys.time(), out_dir + "/checkpoint.yaml");
+      note += "the state at that moment is in checkpoint.yaml\n";
+    }
+    if (std::FILE* st = std::fopen((out_dir + "/run_status.txt").c_str(), "w")) {
+      std::fputs(note.c_str(), st);
+      std::fclose(st);
+    }
     throw;
   }
   if (traj) std::fclose(traj);
   if (wf) std::fclose(wf);
+  if (std::FILE* st = std::fopen((out_dir + "/run_status.txt").c_str(), "w")) {
+    std::fprintf(st, "complete: %lld steps, t = %.9g s\n", static_cast<long long>(sys.step_count()), sys.time());
+    std::fclose(st);
+  }
   if (scene.write_final_state) write_scene_state(scene, sys, scene.duration, out_dir + "/final_state.yaml");
   RunSummary sum;
   sum.steps = sys.step_count();

@@ -116,3 +116,37 @@ TEST(ContactLaw, PairForcesObeyActionReaction) {
 }
 
 }  // namespace
+
+namespace {
+
+// The height-resolved wall tally: bins add up to the total, and each grain's
+// force lands in the bin of its centre height.
+TEST(WallTally, HeightBinsAddUpToTheTotal) {
+  Reference ref = reference_materials();
+  sim::SimulationSettings set;
+  set.timestep = 5e-7;
+  sim::DemSystem sys(ref.table, set);
+  sim::Wall tube = cylinder("tube", 0.006, ref.pmma);
+  tube.enable_height_bins(0.0, 0.004, 10);
+  sys.add_wall(tube);
+  // Three grains pressed against the tube at three heights, pushed outwards.
+  const double zs[3] = {0.003, 0.011, 0.0115};
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2.1 * k;
+    sys.add_particle({0.00401 * std::cos(a), 0.00401 * std::sin(a), zs[k]}, {0.2 * std::cos(a), 0.2 * std::sin(a), 0}, {},
+                     0.002, ref.glass);
+  }
+  for (int s = 0; s < 5; ++s) sys.step();  // well inside the ~20 us contacts
+  const auto& t = sys.walls()[0].tally;
+  Vec3 sum;
+  for (const auto& b : t.bin_force) sum += b;
+  EXPECT_EQ(t.contacts, 3);
+  EXPECT_NEAR(sum.x, t.force.x, 1e-12);
+  EXPECT_NEAR(sum.y, t.force.y, 1e-12);
+  EXPECT_NEAR(sum.z, t.force.z, 1e-12);
+  EXPECT_GT(norm(t.bin_force[0]), 0.0);  // z = 3 mm
+  EXPECT_GT(norm(t.bin_force[2]), 0.0);  // z = 11 and 11.5 mm
+  EXPECT_EQ(norm(t.bin_force[1]), 0.0);
+}
+
+}  // namespace

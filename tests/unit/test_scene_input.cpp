@@ -157,3 +157,26 @@ TEST(SceneInput, AutomaticTimeStepRespectsTheBound) {
 }
 
 }  // namespace
+
+namespace {
+
+// A run that blows up keeps its output, says why in run_status.txt, and leaves
+// a checkpoint; rig exits with 3.
+TEST(SceneInput, UnphysicalRunStopsWithStatusAndCheckpoint) {
+  const fs::path dir = temp_dir("blowup");
+  // 200 m/s onto steel with a step accepted for a 1 m/s scene: the overlap
+  // guard must stop it.
+  std::string text = replace(kExample, "velocity: [0, 0, -1.0]", "velocity: [0, 0, -200.0]");
+  text = replace(text, "  timestep: 1.0e-8 ", "  max_impact_speed: 1.0\n  timestep: 1.0e-6 ");
+  { std::ofstream(dir / "scene.yaml") << text; }
+  const int rc = run_rig("run " + (dir / "scene.yaml").string() + " --out " + (dir / "out").string() + " -q -j 1",
+                         dir / "log.txt");
+  EXPECT_EQ(rc, 3) << slurp(dir / "log.txt");
+  EXPECT_NE(slurp(dir / "log.txt").find("excessive overlap"), std::string::npos) << slurp(dir / "log.txt");
+  EXPECT_NE(slurp(dir / "out" / "run_status.txt").find("stopped at t ="), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "out" / "checkpoint.yaml"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "trajectory.csv"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
