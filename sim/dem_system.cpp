@@ -36,16 +36,6 @@ std::size_t DemSystem::add_wall(const Wall& wall) {
   return walls_.size() - 1;
 }
 
-bool DemSystem::displacement_exceeds_half_skin() const {
-  const std::size_t n = p_.size();
-  const double limit = 0.25 * settings_.skin * settings_.skin;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p_.x[i] - x_at_build_[i], dy = p_.y[i] - y_at_build_[i], dz = p_.z[i] - z_at_build_[i];
-    if (dx * dx + dy * dy + dz * dz > limit) return true;
-  }
-  return false;
-}
-
 void DemSystem::rebuild_neighbors() {
   if (settings_.skin <= 0.0) {
     double rmin = 1e300;
@@ -238,14 +228,23 @@ void DemSystem::step() {
   const double dt = settings_.timestep;
   const double half = 0.5 * dt;
   const int nt = settings_.threads;
-#pragma omp parallel for num_threads(nt) schedule(static)
+  // Half kick and drift; the largest displacement since the last list build
+  // is found in the same pass (it decides the rebuild).
+  const double limit = 0.25 * settings_.skin * settings_.skin;
+  int moved_too_far = 0;
+  const bool have_reference = !need_rebuild_ && x_at_build_.size() == p_.size();
+#pragma omp parallel for num_threads(nt) schedule(static) reduction(| : moved_too_far)
   for (int i = 0; i < n; ++i) {
     const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
     p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
     p_.x[i] += dt * p_.vx[i]; p_.y[i] += dt * p_.vy[i]; p_.z[i] += dt * p_.vz[i];
     p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
+    if (have_reference) {
+      const double dx = p_.x[i] - x_at_build_[i], dy = p_.y[i] - y_at_build_[i], dz = p_.z[i] - z_at_build_[i];
+      moved_too_far |= (dx * dx + dy * dy + dz * dz > limit);
+    }
   }
-  if (need_rebuild_ || displacement_exceeds_half_skin()) rebuild_neighbors();
+  if (need_rebuild_ || moved_too_far || !have_reference) rebuild_neighbors();
   compute_forces(true);
 #pragma omp parallel for num_threads(nt) schedule(static)
   for (int i = 0; i < n; ++i) {

@@ -68,7 +68,6 @@ class DemSystem {
   template <ContactLaw Law> void compute_forces(bool update_history);
   void compute_forces(bool update_history);
   void rebuild_neighbors();
-  bool displacement_exceeds_half_skin() const;
 
   MaterialTable materials_;
   SimulationSettings settings_;
