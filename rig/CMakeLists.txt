@@ -1,5 +1,5 @@
-# rig: to be built in its own issue; an interface library keeps the layout and
-# dependency direction visible from the start.
-add_library(rig_model INTERFACE)
-target_include_directories(rig_model INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(rig_model INTERFACE sim)
+# rig: geometry, load paths and mount dynamics. Reads the DEM wall tallies
+# through sim's public types; never particle internals.
+add_library(rig_model mount.cpp load_path.cpp)
+target_include_directories(rig_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rig_model PUBLIC sim)

@@ -1,4 +1,5 @@
-# sensors: to be built in its own issue; an interface library keeps the layout and
-# dependency direction visible from the start.
-add_library(sensors INTERFACE)
-target_include_directories(sensors INTERFACE ${PROJECT_SOURCE_DIR})
+# sensors: the strain-gauge chain, noise, acquisition formats. Knows forces and
+# samples, never grains: it does not link sim.
+add_library(sensors random.hpp signal.cpp strain_gauge.cpp)
+target_include_directories(sensors PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sensors PUBLIC PkgConfig::FFTW3)

@@ -4,7 +4,7 @@ include(GoogleTest)
 
 function(rig_test name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE sim GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE sim rig_model sensors GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE RIG_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              RIG_BINARY="$<TARGET_FILE:rig>")
@@ -12,7 +12,8 @@ function(rig_test name label)
 endfunction()
 
 rig_test(test_unit unit
-  unit/test_contact_law.cpp unit/test_neighbor_list.cpp unit/test_scene_input.cpp unit/test_determinism.cpp)
+  unit/test_contact_law.cpp unit/test_neighbor_list.cpp unit/test_scene_input.cpp unit/test_determinism.cpp
+  unit/test_mount.cpp unit/test_sensor_chain.cpp)
 rig_test(test_physics physics
   physics/test_hertz_impact.cpp physics/test_restitution.cpp physics/test_chung_ooi.cpp
   physics/test_incline.cpp physics/test_energy.cpp physics/test_static_balance.cpp

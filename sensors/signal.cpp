@@ -1,0 +1,155 @@
+#include "sensors/signal.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <stdexcept>
+
+#include <fftw3.h>
+
+namespace sensors {
+
+namespace {
+// Modified Bessel function I0 by its power series (converges fast for the
+// arguments of Kaiser windows).
+double bessel_i0(double x) {
+  double sum = 1.0, term = 1.0;
+  for (int k = 1; k < 200; ++k) {
+    term *= (x / (2.0 * k)) * (x / (2.0 * k));
+    sum += term;
+    if (term < 1e-17 * sum) break;
+  }
+  return sum;
+}
+}  // namespace
+
+std::vector<double> kaiser_lowpass(double rate, double pass, double stop, double att) {
+  if (!(pass > 0 && stop > pass && stop < rate / 2)) throw std::invalid_argument("kaiser_lowpass: need 0 < pass < stop < rate/2");
+  const double dw = 2.0 * M_PI * (stop - pass) / rate;
+  int n = static_cast<int>(std::ceil((att - 7.95) / (2.285 * dw))) + 1;
+  if (n % 2 == 0) ++n;
+  const double beta = att > 50 ? 0.1102 * (att - 8.7) : att > 21 ? 0.5842 * std::pow(att - 21, 0.4) + 0.07886 * (att - 21) : 0.0;
+  const double fc = 0.5 * (pass + stop) / rate;  // cycles per sample
+  const int m = (n - 1) / 2;
+  std::vector<double> h(n);
+  double sum = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const int t = k - m;
+    const double sinc = t == 0 ? 2.0 * fc : std::sin(2.0 * M_PI * fc * t) / (M_PI * t);
+    const double r = static_cast<double>(t) / m;
+    h[k] = sinc * bessel_i0(beta * std::sqrt(std::max(0.0, 1.0 - r * r))) / bessel_i0(beta);
+    sum += h[k];
+  }
+  for (double& v : h) v /= sum;  // unit DC gain
+  return h;
+}
+
+double fir_gain(const std::vector<double>& h, double rate, double f) {
+  std::complex<double> s = 0.0;
+  for (std::size_t k = 0; k < h.size(); ++k) s += h[k] * std::polar(1.0, -2.0 * M_PI * f / rate * static_cast<double>(k));
+  return std::abs(s);
+}
+
+std::vector<double> fir_decimate(const std::vector<double>& x, const std::vector<double>& h, int factor) {
+  const std::size_t n_out = x.size() / factor;
+  std::vector<double> y(n_out);
+  const long taps = static_cast<long>(h.size());
+  for (std::size_t m = 0; m < n_out; ++m) {
+    const long centre = static_cast<long>(m) * factor;
+    double acc = 0.0;
+    for (long k = 0; k < taps; ++k) {
+      const long idx = centre - k;
+      acc += h[k] * x[idx < 0 ? 0 : idx];
+    }
+    y[m] = acc;
+  }
+  return y;
+}
+
+std::vector<double> coloured_noise(Xoshiro256& rng, std::size_t n, double rate, double alpha, double f_low,
+                                   double sigma) {
+  std::vector<double> out(n, 0.0);
+  if (n < 4 || sigma == 0.0) return out;
+  const std::size_t nf = n / 2 + 1;
+  fftw_complex* spec = fftw_alloc_complex(nf);
+  double* time = fftw_alloc_real(n);
+  const double df = rate / static_cast<double>(n);
+  for (std::size_t k = 0; k < nf; ++k) {
+    const double f = k * df;
+    double amp = 0.0;
+    if (k > 0 && f >= f_low) amp = std::pow(f, -0.5 * alpha);
+    spec[k][0] = amp * rng.normal();
+    spec[k][1] = (k == nf - 1 && n % 2 == 0) ? 0.0 : amp * rng.normal();
+  }
+  fftw_plan plan = fftw_plan_dft_c2r_1d(static_cast<int>(n), spec, time, FFTW_ESTIMATE);
+  fftw_execute(plan);
+  fftw_destroy_plan(plan);
+  for (std::size_t i = 0; i < n; ++i) out[i] = time[i];
+  fftw_free(spec);
+  fftw_free(time);
+  const double m = mean(out), s = standard_deviation(out);
+  for (double& v : out) v = (v - m) * (sigma / s);
+  return out;
+}
+
+Spectrum welch_psd(const std::vector<double>& x, double rate, std::size_t seg) {
+  Spectrum s;
+  if (seg < 8 || x.size() < seg) return s;
+  const std::size_t nf = seg / 2 + 1, hop = seg / 2;
+  std::vector<double> win(seg);
+  double wsum2 = 0.0;
+  for (std::size_t i = 0; i < seg; ++i) {
+    win[i] = 0.5 - 0.5 * std::cos(2.0 * M_PI * i / seg);
+    wsum2 += win[i] * win[i];
+  }
+  double* in = fftw_alloc_real(seg);
+  fftw_complex* out = fftw_alloc_complex(nf);
+  fftw_plan plan = fftw_plan_dft_r2c_1d(static_cast<int>(seg), in, out, FFTW_ESTIMATE);
+  s.density.assign(nf, 0.0);
+  std::size_t count = 0;
+  for (std::size_t start = 0; start + seg <= x.size(); start += hop, ++count) {
+    const double m = mean(x, start, start + seg);
+    for (std::size_t i = 0; i < seg; ++i) in[i] = (x[start + i] - m) * win[i];
+    fftw_execute(plan);
+    for (std::size_t k = 0; k < nf; ++k) s.density[k] += out[k][0] * out[k][0] + out[k][1] * out[k][1];
+  }
+  fftw_destroy_plan(plan);
+  fftw_free(in);
+  fftw_free(out);
+  s.frequency.resize(nf);
+  for (std::size_t k = 0; k < nf; ++k) {
+    s.frequency[k] = k * rate / seg;
+    const double one_sided = (k == 0 || (k == nf - 1 && seg % 2 == 0)) ? 1.0 : 2.0;
+    s.density[k] *= one_sided / (rate * wsum2 * count);
+  }
+  return s;
+}
+
+double log_log_slope(const Spectrum& s, double f0, double f1) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (std::size_t k = 1; k < s.frequency.size(); ++k) {
+    if (s.frequency[k] < f0 || s.frequency[k] > f1 || s.density[k] <= 0) continue;
+    const double lx = std::log10(s.frequency[k]), ly = std::log10(s.density[k]);
+    sx += lx; sy += ly; sxx += lx * lx; sxy += lx * ly;
+    ++n;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+double mean(const std::vector<double>& x, std::size_t b, std::size_t e) {
+  e = std::min(e, x.size());
+  double s = 0.0;
+  for (std::size_t i = b; i < e; ++i) s += x[i];
+  return e > b ? s / static_cast<double>(e - b) : 0.0;
+}
+
+double standard_deviation(const std::vector<double>& x, std::size_t b, std::size_t e) {
+  e = std::min(e, x.size());
+  const double m = mean(x, b, e);
+  double s = 0.0;
+  for (std::size_t i = b; i < e; ++i) s += (x[i] - m) * (x[i] - m);
+  return e > b + 1 ? std::sqrt(s / static_cast<double>(e - b - 1)) : 0.0;
+}
+
+}  // namespace sensors

@@ -1,0 +1,76 @@
+#include "sensors/strain_gauge.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "sensors/signal.hpp"
+
+namespace sensors {
+
+double AdcSpec::lsb() const { return 2.0 * range / std::ldexp(1.0, bits); }
+
+std::vector<double> anti_aliasing_taps(const FilterSpec& f, double rate) {
+  return kaiser_lowpass(rate * f.oversampling, f.passband * rate, f.stopband * rate, f.attenuation_db);
+}
+
+GaugeRecord acquire_gauge(const GaugeSpec& g, const FilterSpec& f, double rate, const std::vector<double>& load,
+                          Xoshiro256& rng, double tare_seconds) {
+  if (f.oversampling < 1) throw std::invalid_argument("oversampling must be >= 1");
+  const double fs_os = rate * f.oversampling;
+  const double vpn = g.bridge.volts_per_newton();
+  // Bridge output, delayed by the module's fixed input delay beyond the FIR's own.
+  const std::vector<double> taps = anti_aliasing_taps(f, rate);
+  const double fir_delay = 0.5 * (static_cast<double>(taps.size()) - 1.0);  // oversampled samples
+  const long extra = std::max(0L, std::lround((f.delay_samples / rate + f.delay_seconds) * fs_os - fir_delay));
+  const double offset = g.noise.offset_sigma * rng.normal();
+  std::vector<double> volts(load.size());
+  for (std::size_t k = 0; k < load.size(); ++k) {
+    const long src = static_cast<long>(k) - extra;
+    volts[k] = (load[src < 0 ? 0 : src] + offset) * vpn;
+  }
+  std::vector<double> out = fir_decimate(volts, taps, f.oversampling);
+  const std::size_t n = out.size();
+
+  // Noise at the output rate (the converter's own noise sits after its filter).
+  const double s2 = g.noise.sigma * g.noise.sigma;
+  const double shares = g.noise.white_share + g.noise.pink_share + g.noise.hum_share;
+  if (n > 0 && s2 > 0.0 && shares > 0.0) {
+    const double w = std::sqrt(s2 * g.noise.white_share / shares), p = std::sqrt(s2 * g.noise.pink_share / shares),
+                 h = std::sqrt(s2 * g.noise.hum_share / shares);
+    std::vector<double> pink = coloured_noise(rng, n, rate, 1.0, rate / static_cast<double>(n), p);
+    double norm = 0.0;
+    for (int k = 1; k <= g.noise.harmonics; ++k) norm += 0.5 / (k * k);
+    const double hum_scale = g.noise.harmonics > 0 ? h / std::sqrt(norm) : 0.0;
+    std::vector<double> phase(g.noise.harmonics);
+    for (double& ph : phase) ph = 2.0 * M_PI * rng.uniform();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = i / rate;
+      double hum = 0.0;
+      for (int k = 1; k <= g.noise.harmonics; ++k)
+        if (k * g.noise.mains_hz < 0.5 * rate) hum += std::sin(2.0 * M_PI * k * g.noise.mains_hz * t + phase[k - 1]) / k;
+      const double noise = w * rng.normal() + pink[i] + hum_scale * hum + g.noise.drift_per_second * t;
+      out[i] += noise * vpn;
+    }
+  }
+
+  // ADC: round to the nearest code, clip at the rails.
+  GaugeRecord rec;
+  rec.code.resize(n);
+  rec.value.resize(n);
+  const double lsb = g.adc.lsb();
+  const double max_code = std::ldexp(1.0, g.adc.bits - 1) - 1.0, min_code = -std::ldexp(1.0, g.adc.bits - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    double c = std::nearbyint(out[i] / lsb);
+    if (c >= max_code) { c = max_code; ++rec.clipped; }
+    if (c <= min_code) { c = min_code; ++rec.clipped; }
+    rec.code[i] = static_cast<std::int32_t>(c);
+    rec.value[i] = c * lsb / vpn / kStandardGravity;  // calibrated: kg mass-force
+  }
+  const std::size_t nt = std::min(n, static_cast<std::size_t>(std::llround(tare_seconds * rate)));
+  rec.tare = nt > 0 ? mean(rec.value, 0, nt) : 0.0;
+  for (double& v : rec.value) v -= rec.tare;
+  return rec;
+}
+
+}  // namespace sensors

@@ -1,0 +1,79 @@
+// One strain-gauge channel as the lab's chain sees a load: load -> strain of
+// the mount -> Wheatstone bridge -> amplifier -> anti-aliasing filter (with the
+// module's fixed input delay) -> ADC (clipping flagged) -> calibrated value,
+// plus the noise, hum, offset and drift a real chain has, and taring at the
+// start of the record. Knows loads and samples, not grains.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sensors/random.hpp"
+
+namespace sensors {
+
+inline constexpr double kStandardGravity = 9.81;  // m/s^2, as the DEM scenes; converts N to kg mass-force
+
+struct BridgeSpec {
+  double strain_per_newton = 2.0e-5;  // calibration constant of the mount: 1000 microstrain at 50 N
+  double bridge_factor = 0.5;         // output/(excitation GF strain): quarter 0.25, half 0.5, full 1.0
+  double gauge_factor = 2.0;
+  double excitation = 2.5;            // V (NI 9237 internal excitation)
+  double gain = 1.0;                  // amplifier gain before the ADC
+  double volts_per_newton() const { return excitation * bridge_factor * gauge_factor * strain_per_newton * gain; }
+};
+
+struct AdcSpec {
+  int bits = 24;
+  double range = 0.0625;  // V, symmetric full scale at the ADC input (NI 9237: +-25 mV/V at 2.5 V)
+  double lsb() const;     // V per code
+};
+
+// NI 9237 class delta-sigma module: linear-phase filter, passband 0.45 fs,
+// stopband 0.55 fs, >= 100 dB rejection, input delay 38.4/fs + 4.5 us.
+struct FilterSpec {
+  double passband = 0.45;        // fraction of the sample rate
+  double stopband = 0.55;
+  double attenuation_db = 100.0;
+  int oversampling = 8;          // the chain runs at oversampling * fs before decimation
+  double delay_samples = 38.4;   // module delay in output samples (plus delay_seconds)
+  double delay_seconds = 4.5e-6;
+};
+
+// Noise of one gauge, in load units (N at the gauge) for easy calibration;
+// it is added in volts at the ADC input.
+struct NoiseSpec {
+  double sigma = 0.0;          // N: std of the 2000 Hz reading (white + 1/f + hum), drift excluded
+  double white_share = 0.80;   // shares of sigma^2
+  double pink_share = 0.15;    // 1/f from 1/record length to fs/2
+  double hum_share = 0.05;     // mains lines
+  double mains_hz = 50.0;
+  int harmonics = 3;           // amplitudes 1, 1/2, 1/3 ... normalised to the hum share
+  double drift_per_second = 0.0;  // N/s, slow zero drift (linear)
+  double offset_sigma = 0.05;  // N, bridge imbalance at power-up (removed by taring)
+};
+
+struct GaugeSpec {
+  std::string name;
+  BridgeSpec bridge;
+  AdcSpec adc;
+  NoiseSpec noise;
+};
+
+struct GaugeRecord {
+  std::vector<double> value;         // kg mass-force, tared
+  std::vector<std::int32_t> code;    // ADC codes
+  std::size_t clipped = 0;           // samples at the ADC's limits
+  double tare = 0.0;                 // kg subtracted by taring
+};
+
+// Acquires a gauge at `rate_hz` from its load sampled at oversampling*rate_hz
+// (load[k] = mean load over that sub-period, N). The first `tare_seconds` of
+// the record are averaged and subtracted, as the lab zeroes its channels.
+GaugeRecord acquire_gauge(const GaugeSpec& gauge, const FilterSpec& filter, double rate_hz,
+                          const std::vector<double>& load, Xoshiro256& rng, double tare_seconds);
+
+// The anti-aliasing filter of `filter` at the oversampled rate.
+std::vector<double> anti_aliasing_taps(const FilterSpec& filter, double rate_hz);
+
+}  // namespace sensors

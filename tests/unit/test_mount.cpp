@@ -1,0 +1,71 @@
+// The mount model and the load-path sample clock.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "rig/load_path.hpp"
+#include "rig/mount.hpp"
+
+namespace {
+
+// An impulse rings at f_d = f_n sqrt(1 - zeta^2) and decays by exp(-zeta w t):
+// frequency from the zero crossings, damping from the logarithmic decrement
+// of successive peaks, both within 1%, for a DEM-sized and a coarse step.
+TEST(Mount, ImpulseRingsAtTheNaturalFrequencyAndDecaysWithTheDampingRatio) {
+  for (double dt : {5e-7, 1e-4}) {
+    rig::MountSpec spec;
+    spec.natural_frequency = 40.0;
+    spec.damping_ratio = 0.05;
+    rig::MountModel m(spec);
+    m.advance(1000.0, 1e-3);  // 1 N s impulse
+    std::vector<double> peaks, crossings;
+    double prev = m.reading(), prev2 = prev, t = 1e-3;
+    for (long k = 0; t < 0.5; ++k) {
+      const double x = m.advance(0.0, dt);
+      t += dt;
+      if (prev > prev2 && prev > x && prev > 0) peaks.push_back(prev);
+      if (prev > 0 && x <= 0) crossings.push_back(t - dt * x / (x - prev));
+      prev2 = prev;
+      prev = x;
+    }
+    ASSERT_GE(crossings.size(), 10u);
+    const double period = (crossings[9] - crossings[0]) / 9.0;
+    const double fd = spec.natural_frequency * std::sqrt(1 - spec.damping_ratio * spec.damping_ratio);
+    EXPECT_NEAR(1.0 / period, fd, 0.01 * fd) << "dt " << dt;
+    ASSERT_GE(peaks.size(), 6u);
+    const double delta = std::log(peaks[0] / peaks[5]) / 5.0;  // log decrement
+    const double zeta = delta / std::sqrt(4 * M_PI * M_PI + delta * delta);
+    EXPECT_NEAR(zeta, spec.damping_ratio, 0.01 * spec.damping_ratio) << "dt " << dt;
+  }
+}
+
+TEST(Mount, StaticLoadIsReadExactly) {
+  rig::MountModel m(rig::MountSpec{});
+  for (int k = 0; k < 200000; ++k) m.advance(12.5, 1e-5);  // 2 s, many decay times
+  EXPECT_NEAR(m.reading(), 12.5, 1e-9);
+}
+
+// The truth channel is the mean force per sample period, whatever the DEM step
+// (here 7e-5 s, not commensurate with 1/2000 s); the base path flips the sign.
+TEST(LoadPath, TruthIsTheSamplePeriodAverageOfTheForce) {
+  rig::LoadPathSpec spec;
+  spec.name = "base";
+  spec.sign = -1.0;
+  rig::LoadPathRecorder rec(spec, 2000.0, 8);
+  double t = 0.0;
+  const double dt = 7e-5;
+  while (t < 0.1) {
+    const double f = -(1.0 + std::sin(2 * M_PI * 30.0 * (t + 0.5 * dt)));
+    rec.add_step(f, dt);
+    t += dt;
+  }
+  ASSERT_EQ(rec.truth().size(), static_cast<std::size_t>(std::floor(t * 2000.0)));
+  EXPECT_EQ(rec.mount_oversampled().size(), rec.truth().size() * 8);
+  for (std::size_t k = 0; k < rec.truth().size(); ++k) {
+    const double a = k / 2000.0, b = (k + 1) / 2000.0;
+    const double exact = 1.0 + (std::cos(2 * M_PI * 30 * a) - std::cos(2 * M_PI * 30 * b)) / (2 * M_PI * 30 * (b - a));
+    EXPECT_NEAR(rec.truth()[k], exact, 2e-3) << k;  // midpoint rule per DEM step
+  }
+}
+
+}  // namespace
