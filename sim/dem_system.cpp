@@ -19,6 +19,11 @@ std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3
                                     int material) {
   if (!(radius > 0.0)) throw std::invalid_argument("particle radius must be positive");
   if (material < 0 || material >= materials_.size()) throw std::invalid_argument("unknown particle material");
+  for (const Wall& w : walls_)
+    if (!materials_.has_pair(material, w.material))
+      throw std::invalid_argument("no interaction between the particle's material and wall " + w.name);
+  for (int m : p_.material)
+    if (!materials_.has_pair(material, m)) throw std::invalid_argument("no interaction between two particle materials");
   const auto id = static_cast<std::int64_t>(p_.size());
   const std::size_t i = p_.add(id, pos, vel, omega, radius, materials_.material(material).density, material);
   for (auto& s : wall_shear_) s.emplace_back();
@@ -27,6 +32,8 @@ std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3
 }
 
 std::size_t DemSystem::add_wall(const Wall& wall) {
+  for (int m : p_.material)
+    if (!materials_.has_pair(m, wall.material)) throw std::invalid_argument("no interaction for wall " + wall.name);
   walls_.push_back(wall);
   wall_shear_.emplace_back(p_.size());
   wall_candidates_.emplace_back();
@@ -42,14 +49,18 @@ void DemSystem::rebuild_neighbors() {
     for (double r : p_.radius) rmin = std::min(rmin, r);
     settings_.skin = p_.size() ? 0.2 * rmin : 1e-4;
   }
-  list_.build(p_, settings_.skin, settings_.threads);
+  try {
+    list_.build(p_, settings_.skin, settings_.threads);
+  } catch (const std::runtime_error& e) {
+    throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
+  }
   const std::size_t n = p_.size();
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     auto& cand = wall_candidates_[w];
     cand.clear();
     for (std::size_t i = 0; i < n; ++i) {
       Vec3 nrm;
-      if (walls_[w].surface_gap(p_.position(i), p_.radius[i], nrm) < settings_.skin) {
+      if (walls_[w].candidate_gap(p_.position(i), p_.radius[i], settings_.skin) < settings_.skin) {
         cand.push_back(static_cast<int>(i));
       } else {
         wall_shear_[w][i] = Vec3{};  // cannot touch before the next rebuild
@@ -80,9 +91,15 @@ void DemSystem::compute_forces(bool update_history) {
   // Particle-particle contacts: each thread owns a contiguous block of rows and
   // accumulates into its own buffer; buffers are summed in thread order, so the
   // result is bit-identical for a given thread count.
+  int team_size = nt;
 #pragma omp parallel num_threads(nt)
   {
+    // The runtime may give fewer threads than asked (OMP_THREAD_LIMIT, nesting):
+    // split the work over the team we really have.
+    const int team = omp_get_num_threads();
     const int tid = omp_get_thread_num();
+#pragma omp single
+    team_size = team;
     std::vector<double>& buf = thread_buffers_[tid];
     buf.assign(6 * static_cast<std::size_t>(n), 0.0);
     double* bfx = buf.data();
@@ -90,7 +107,7 @@ void DemSystem::compute_forces(bool update_history) {
     double* btx = bfz + n; double* bty = btx + n; double* btz = bty + n;
     double max_ratio = 0.0;
     int begin, end;
-    thread_range(n, tid, nt, begin, end);
+    thread_range(n, tid, team, begin, end);
     for (int i = begin; i < end; ++i) {
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
       const int mi = p_.material[i];
@@ -99,6 +116,7 @@ void DemSystem::compute_forces(bool update_history) {
         const double dx = xi - p_.x[j], dy = yi - p_.y[j], dz = zi - p_.z[j];
         const double rsum = ri + p_.radius[j];
         const double r2 = dx * dx + dy * dy + dz * dz;
+        list_.touching[k] = r2 < rsum * rsum;
         if (r2 >= rsum * rsum) {
           // LIGGGHTS 3.8 keeps a separated pair's spring until the next rebuild
           // (a quick re-contact resumes it); the corrected law forgets it at once.
@@ -134,7 +152,7 @@ void DemSystem::compute_forces(bool update_history) {
     for (int i = begin; i < end; ++i) {
       double fx = p_.mass[i] * g.x, fy = p_.mass[i] * g.y, fz = p_.mass[i] * g.z;
       double tx = 0.0, ty = 0.0, tz = 0.0;
-      for (int t = 0; t < nt; ++t) {
+      for (int t = 0; t < team; ++t) {
         const double* b = thread_buffers_[t].data();
         fx += b[i]; fy += b[n + i]; fz += b[2 * n + i];
         tx += b[3 * n + i]; ty += b[4 * n + i]; tz += b[5 * n + i];
@@ -206,10 +224,10 @@ void DemSystem::compute_forces(bool update_history) {
     }
   }
   double m = wall_max_ratio;
-  for (double v : thread_max_overlap_) m = std::max(m, v);
+  for (int t = 0; t < team_size; ++t) m = std::max(m, thread_max_overlap_[t]);
   diag_.max_overlap_ratio = m;
   forces_valid_ = true;
-  if (m > settings_.max_overlap_ratio) {
+  if (!(m <= settings_.max_overlap_ratio)) {  // also catches NaN
     std::ostringstream os;
     os << "excessive overlap at t = " << time_ << " s: " << m * 100.0
        << "% of the smaller radius (limit " << settings_.max_overlap_ratio * 100.0

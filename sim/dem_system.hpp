@@ -53,9 +53,10 @@ class DemSystem {
   const SimulationSettings& settings() const { return settings_; }
   const MaterialTable& materials() const { return materials_; }
   const ParticleArrays& particles() const { return p_; }
+  // Changing positions or velocities only; add grains with add_particle().
   ParticleArrays& particles_mutable() { invalidate_neighbors(); return p_; }
   const std::vector<Wall>& walls() const { return walls_; }
-  Wall& wall(std::size_t k) { return walls_[k]; }
+  Wall& wall(std::size_t k) { invalidate_neighbors(); return walls_[k]; }
   const StepDiagnostics& diagnostics() const { return diag_; }
 
   double kinetic_energy() const;   // translational + rotational, J

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <omp.h>
 
 #include "sim/parallel.hpp"
@@ -13,10 +14,11 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
   old_offset_.swap(offset);
   old_neighbor_.swap(neighbor);
   old_sx_.swap(shear_x); old_sy_.swap(shear_y); old_sz_.swap(shear_z);
+  old_touching_.swap(touching);
   const int old_n = old_offset_.empty() ? 0 : static_cast<int>(old_offset_.size()) - 1;
 
   offset.assign(n + 1, 0);
-  if (n == 0) { neighbor.clear(); shear_x.clear(); shear_y.clear(); shear_z.clear(); return; }
+  if (n == 0) { neighbor.clear(); shear_x.clear(); shear_y.clear(); shear_z.clear(); touching.clear(); return; }
 
   // Grid over the bounding box; cells at least one cutoff wide.
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -26,18 +28,20 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
     for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], c[a]); hi[a] = std::max(hi[a], c[a]); }
     rmax = std::max(rmax, p.radius[i]);
   }
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]))
+      throw std::runtime_error("neighbour list: a particle position is not finite (blow-up)");
   double h = 2.0 * rmax + skin;
   int dim[3];
-  // Cap the cell count (a stray far-away grain must not explode the grid).
+  // Cap the cell count (a stray far-away grain must not explode the grid);
+  // the arithmetic is in double so that no cast overflows.
   for (;;) {
-    long long total = 1;
-    for (int a = 0; a < 3; ++a) {
-      dim[a] = static_cast<int>((hi[a] - lo[a]) / h) + 1;
-      total *= dim[a];
-    }
-    if (total <= 8LL * n + 4096) break;
+    double total = 1.0;
+    for (int a = 0; a < 3; ++a) total *= std::floor((hi[a] - lo[a]) / h) + 1.0;
+    if (total <= 8.0 * n + 4096.0) break;
     h *= 1.5;
   }
+  for (int a = 0; a < 3; ++a) dim[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / h)) + 1;
   const int ncell = dim[0] * dim[1] * dim[2];
   cell_of_.resize(n);
   cell_start_.assign(ncell + 1, 0);
@@ -61,9 +65,10 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
   row_count_.assign(n, 0);
 #pragma omp parallel num_threads(nt)
   {
+    const int team = omp_get_num_threads();  // may be fewer than asked
     const int tid = omp_get_thread_num();
     int begin, end;
-    thread_range(n, tid, nt, begin, end);
+    thread_range(n, tid, team, begin, end);
     std::vector<int>& out = thread_j_[tid];
     out.clear();
     for (int i = begin; i < end; ++i) {
@@ -99,6 +104,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
       for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + row_count_[i];
       neighbor.resize(offset[n]);
       shear_x.assign(offset[n], 0.0); shear_y.assign(offset[n], 0.0); shear_z.assign(offset[n], 0.0);
+      touching.assign(offset[n], 0);
     }
     // Each thread copies its rows (contiguous) and carries the history over.
     std::copy(out.begin(), out.end(), neighbor.begin() + offset[begin]);
@@ -108,12 +114,12 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
       if (ob == oe) continue;
       for (int k = offset[i]; k < offset[i + 1]; ++k) {
         const int j = neighbor[k];
-        // Only touching pairs keep history (as LIGGGHTS at its rebuilds).
-        const double ddx = p.x[i] - p.x[j], ddy = p.y[i] - p.y[j], ddz = p.z[i] - p.z[j];
-        const double rsum = p.radius[i] + p.radius[j];
-        if (ddx * ddx + ddy * ddy + ddz * ddz >= rsum * rsum) continue;
+        // Only pairs in contact at the last force evaluation keep their
+        // history (LIGGGHTS: the contact flag, at x(n)).
         for (int q = ob; q < oe; ++q) {
           if (old_neighbor_[q] == j) {
+            if (!old_touching_[q]) break;
+            touching[k] = 1;
             shear_x[k] = old_sx_[q]; shear_y[k] = old_sy_[q]; shear_z[k] = old_sz_[q];
             break;
           }

@@ -15,6 +15,7 @@ class NeighborList {
   std::vector<int> offset;    // row i is [offset[i], offset[i+1])
   std::vector<int> neighbor;  // j of each entry
   std::vector<double> shear_x, shear_y, shear_z;  // tangential spring per entry
+  std::vector<char> touching;  // in contact at the last force evaluation (decides what a rebuild keeps)
 
   // Builds the list for all pairs with |xi - xj| < ri + rj + skin.
   void build(const ParticleArrays& p, double skin, int threads);
@@ -24,6 +25,7 @@ class NeighborList {
   // Previous list, kept to carry contact history across rebuilds.
   std::vector<int> old_offset_, old_neighbor_;
   std::vector<double> old_sx_, old_sy_, old_sz_;
+  std::vector<char> old_touching_;
   // Cell grid (counting sort of particle indices by cell).
   std::vector<int> cell_of_, cell_start_, cell_items_;
   std::vector<std::vector<int>> thread_j_;

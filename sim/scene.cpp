@@ -50,6 +50,7 @@ void read_fill(const YamlReader& r, const YAML::Node& fills, Scene& s) {
     const double z0 = r.number(r.require(f, "z_min", path), path + ".z_min", Range{});
     const double z1 = r.number(r.require(f, "z_max", path), path + ".z_max", Range{});
     const double speed = r.number(f, "speed", path, non_negative("m/s"), 0.0);
+    if ((rr / radius) * (rr / radius) > 1e8) r.fail(f, path, "region_radius / radius is too large for a lattice fill (over 1e4)");
     const long long seed = f["seed"].IsDefined() ? r.integer(f["seed"], path + ".seed", 0, (1LL << 62)) : 1;
     SplitMix64 rng{static_cast<std::uint64_t>(seed)};
     const double a = 2.0 * radius * 1.05;  // lattice spacing leaves room for jitter
@@ -116,6 +117,7 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
       r.check_keys(pn, path, {"position", "velocity", "angular_velocity", "radius", "material"});
       ParticleSpec p;
       p.position = r.vec3(r.require(pn, "position", path), path + ".position");
+      if (!(norm(p.position) < 1e3)) r.fail(pn["position"], path + ".position", "must lie within 1000 m of the origin");
       if (pn["velocity"].IsDefined()) p.velocity = r.vec3(pn["velocity"], path + ".velocity");
       if (pn["angular_velocity"].IsDefined()) p.angular_velocity = r.vec3(pn["angular_velocity"], path + ".angular_velocity");
       p.radius = r.number(r.require(pn, "radius", path), path + ".radius", positive("m"));

@@ -36,6 +36,11 @@ struct Wall {
   // Writes the unit normal from the wall towards the particle centre.
   inline double surface_gap(const Vec3& c, double r, Vec3& n_out) const;
 
+  // Gap used to pick contact candidates at list builds: for a cylinder of
+  // finite extent the axial window is widened by r + skin, so a grain about to
+  // enter the tube's range is already a candidate.
+  inline double candidate_gap(const Vec3& c, double r, double skin) const;
+
   void enable_height_bins(double z0, double dz, int count) {
     tally.bin_z0 = z0; tally.bin_dz = dz; tally.bin_force.assign(count, Vec3{});
   }
@@ -54,6 +59,15 @@ inline double Wall::surface_gap(const Vec3& c, double r, Vec3& n_out) const {
   // Inward normal: from the wall towards the axis. On the axis any is valid.
   n_out = rho > 0.0 ? radial * (-1.0 / rho) : Vec3{1, 0, 0};
   return radius - rho - r;
+}
+
+inline double Wall::candidate_gap(const Vec3& c, double r, double skin) const {
+  Vec3 n;
+  if (shape == WallShape::Plane) return surface_gap(c, r, n);
+  const Vec3 d = c - point;
+  const double a = dot(d, direction);
+  if (a < axial_min - r - skin || a > axial_max + r + skin) return 1e300;
+  return radius - norm(d - a * direction) - r;
 }
 
 }  // namespace sim

@@ -89,8 +89,12 @@ void YamlReader::expect_sequence(const YAML::Node& node, const std::string& path
 void YamlReader::check_keys(const YAML::Node& map, const std::string& path,
                             const std::vector<std::string>& allowed) const {
   expect_map(map, path.empty() ? "(top level)" : path);
+  std::vector<std::string> seen;
   for (auto it = map.begin(); it != map.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    if (!it->first.IsScalar()) fail(it->first, path.empty() ? "(top level)" : path, "a key must be a plain name");
+    const std::string key = it->first.Scalar();
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) fail(it->first, child(path, key), "key given twice");
+    seen.push_back(key);
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
     std::string msg = "unknown key '" + key + "'";
     const std::string guess = did_you_mean(key, allowed);
@@ -126,7 +130,8 @@ double YamlReader::number(const YAML::Node& node, const std::string& path, const
 double YamlReader::number(const YAML::Node& map, const std::string& key, const std::string& path,
                           const Range& range, double fallback) const {
   const YAML::Node n = map[key];
-  if (!n.IsDefined() || n.IsNull()) return fallback;
+  if (!n.IsDefined()) return fallback;
+  if (n.IsNull()) fail(n, child(path, key), "has no value (omit the key to use the default)");
   return number(n, child(path, key), range);
 }
 
@@ -168,8 +173,10 @@ MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, c
   MaterialTable table;
   r.expect_map(materials, "materials");
   for (auto it = materials.begin(); it != materials.end(); ++it) {
-    const std::string name = it->first.as<std::string>();
+    if (!it->first.IsScalar()) r.fail(it->first, "materials", "a material name must be a plain name");
+    const std::string name = it->first.Scalar();
     const std::string path = "materials." + name;
+    if (table.find(name) >= 0) r.fail(it->first, path, "material defined twice");
     const YAML::Node m = it->second;
     r.check_keys(m, path, {"youngs_modulus", "poisson_ratio", "density"});
     Material mat;
@@ -205,7 +212,8 @@ MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, c
     PairInteraction pi;
     pi.friction = r.number(r.require(in, "friction", path), path + ".friction", non_negative(""));
     Range e;
-    e.lo = 0.0; e.lo_open = true; e.hi = 1.0; e.hi_open = false;
+    // Below 1e-3 the clipped law's damping calibration has no solution.
+    e.lo = 1e-3; e.lo_open = false; e.hi = 1.0; e.hi_open = false;
     pi.restitution = r.number(r.require(in, "restitution", path), path + ".restitution", e);
     table.set_interaction(ids[0], ids[1], pi);
   }

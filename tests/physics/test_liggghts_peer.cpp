@@ -53,7 +53,7 @@ void expect_close(const PeerState& ours, const PeerState& peer, const std::strin
 struct DeviationReport {
   std::string name;
   explicit DeviationReport(std::string n) : name(std::move(n)) { worst_deviation = 0.0; }
-  ~DeviationReport() { std::printf("%s: largest deviation from LIGGGHTS %.2e (relative)\n", name.c_str(), 100 * worst_deviation); }
+  ~DeviationReport() { std::printf("%s: largest deviation from LIGGGHTS %.2e (relative)\n", name.c_str(), worst_deviation); }
 };
 
 sim::DemSystem peer_system() {

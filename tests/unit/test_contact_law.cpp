@@ -99,20 +99,37 @@ TEST(ContactLaw, SpringRotationKeepsMagnitudeOnlyInTheCorrectedLaw) {
   EXPECT_NEAR(dot(s_c, st.normal), 0.0, 1e-22);
 }
 
-TEST(ContactLaw, PairForcesObeyActionReaction) {
-  Reference ref = reference_materials();
-  sim::SimulationSettings set;
-  set.timestep = 1e-7;
-  set.gravity = {0, 0, 0};
-  sim::DemSystem sys(ref.table, set);
-  sys.add_particle({0, 0, 0}, {0.1, 0, 0}, {0, 0, 50}, 0.002, ref.glass);
-  sys.add_particle({0.0034, 0.0005, 0.0002}, {-0.2, 0.1, 0}, {10, 0, 0}, 0.0015, ref.glass);
-  for (int k = 0; k < 20; ++k) sys.step();
-  const auto& p = sys.particles();
-  EXPECT_NEAR(p.fx[0] + p.fx[1], 0.0, 1e-12 * std::fabs(p.fx[0]));
-  EXPECT_NEAR(p.fy[0] + p.fy[1], 0.0, 1e-12 * std::fabs(p.fx[0]));
-  EXPECT_NEAR(p.fz[0] + p.fz[1], 0.0, 1e-12 * std::fabs(p.fx[0]));
-  EXPECT_GT(std::fabs(p.fx[0]), 0.0);  // they are in contact
+// An oblique, frictional, spinning pair collision conserves linear and
+// angular momentum (about the origin, spins included): the normal force acts
+// along the line of centres and both lever arms (R - delta/2) end at the same
+// contact point. Fails for a wrong torque sign or lever arm.
+TEST(ContactLaw, PairCollisionConservesMomentumAndAngularMomentum) {
+  for (auto law : {ContactLaw::Liggghts, ContactLaw::Corrected}) {
+    Reference ref = reference_materials();
+    sim::SimulationSettings set;
+    set.timestep = 2e-8;
+    set.gravity = {0, 0, 0};
+    set.law = law;
+    sim::DemSystem sys(ref.table, set);
+    sys.add_particle({0, 0, 0}, {0.3, 0, 0}, {0, 0, 150}, 0.002, ref.glass);
+    sys.add_particle({0.0031, 0.0016, 0.0004}, {-0.6, 0.1, 0}, {40, -20, 0}, 0.0015, ref.glass);
+    auto momentum = [&](Vec3& p, Vec3& l) {
+      const auto& q = sys.particles();
+      p = l = Vec3{};
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        p += q.velocity(i) * q.mass[i];
+        l += cross(q.position(i), q.velocity(i) * q.mass[i]) + q.angular_velocity(i) * (1.0 / q.inv_inertia[i]);
+      }
+    };
+    Vec3 p0, l0, p1, l1;
+    momentum(p0, l0);
+    for (int k = 0; k < 20000; ++k) sys.step();
+    momentum(p1, l1);
+    EXPECT_LT(norm(p1 - p0), 1e-12 * norm(p0));
+    EXPECT_LT(norm(l1 - l0), 1e-9 * norm(l0));
+    // ... and the collision did exchange spin (a real test of the torques).
+    EXPECT_GT(std::fabs(sys.particles().wz[0] - 150.0), 1.0);
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <omp.h>
 
 #include "../support.hpp"
 
@@ -44,6 +45,22 @@ TEST(Determinism, TwoThreadRunsAreBitIdenticalAndMatchOneThread) {
   for (std::size_t k = 0; k < 3 * n; ++k) worst = std::max(worst, std::fabs(a[k] - c[k]));  // positions, m
   EXPECT_LT(worst, 1e-12);
   EXPECT_NEAR(a.back(), c.back(), 1e-9 * std::fabs(c[a.size() - 2]) + 1e-9);
+}
+
+// If the runtime gives fewer threads than asked (here: a nested region with
+// nesting off gives a team of one), the work is split over the real team and
+// the result is that of a 1-thread run.
+TEST(Determinism, FewerThreadsThanAskedGivesTheOneThreadResult) {
+  omp_set_max_active_levels(1);
+  std::vector<double> nested;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    nested = pour(2, 300);
+  }
+  const auto one = pour(1, 300);
+  ASSERT_EQ(nested.size(), one.size());
+  EXPECT_EQ(std::memcmp(nested.data(), one.data(), one.size() * sizeof(double)), 0);
 }
 
 }  // namespace

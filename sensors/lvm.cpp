@@ -1,0 +1,317 @@
+#include "sensors/lvm.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace sensors {
+
+namespace {
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == sep) { out.push_back(cur); cur.clear(); }
+    else if (c != '\r') cur.push_back(c);
+  }
+  out.push_back(cur);
+  return out;
+}
+
+[[noreturn]] void fail(const std::string& name, std::size_t line, const std::string& what) {
+  throw LvmError(name + ":" + std::to_string(line) + ": " + what);
+}
+
+double parse_number(std::string s, char decimal, const std::string& name, std::size_t line) {
+  if (s.empty()) return std::numeric_limits<double>::quiet_NaN();
+  if (decimal != '.')
+    for (char& c : s)
+      if (c == decimal) c = '.';
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != '\0') fail(name, line, "'" + s + "' is not a number");
+  return v;
+}
+
+bool is_end_of_header(const std::string& line) { return line.rfind("***End_of_Header***", 0) == 0; }
+
+}  // namespace
+
+std::vector<double> LvmFile::column(std::size_t ch) const {
+  std::vector<double> out;
+  for (const auto& s : segments)
+    if (ch < s.channels.size()) out.insert(out.end(), s.channels[ch].y.begin(), s.channels[ch].y.end());
+  return out;
+}
+
+LvmFile parse_lvm(const std::string& text, const std::string& name) {
+  LvmFile f;
+  std::istringstream in(text);
+  std::string line;
+  std::size_t ln = 0;
+  auto next = [&](std::string& l) {
+    if (!std::getline(in, l)) return false;
+    ++ln;
+    if (!l.empty() && l.back() == '\r') l.pop_back();
+    return true;
+  };
+  if (!next(line) || line.rfind("LabVIEW Measurement", 0) != 0)
+    fail(name, 1, "not a LabVIEW Measurement File (first line must start with 'LabVIEW Measurement')");
+  // File header: tab-separated key/value pairs (the separator is not known yet).
+  bool ended = false;
+  while (next(line)) {
+    if (is_end_of_header(line)) { ended = true; break; }
+    const auto tab = line.find('\t');
+    const std::string key = line.substr(0, tab);
+    if (key.empty()) continue;
+    f.header[key] = tab == std::string::npos ? "" : split(line.substr(tab + 1), '\t')[0];
+  }
+  if (!ended) fail(name, ln, "file header has no ***End_of_Header***");
+  if (f.header.count("Separator")) {
+    const std::string s = f.header["Separator"];
+    f.separator = s == "Comma" ? ',' : s == "Tab" ? '\t' : s.size() == 1 ? s[0] : '\t';
+  }
+  if (f.header.count("Decimal_Separator") && !f.header["Decimal_Separator"].empty())
+    f.decimal_separator = f.header["Decimal_Separator"][0];
+  const std::string xcols = f.header.count("X_Columns") ? f.header["X_Columns"] : "One";
+  if (xcols != "No" && xcols != "One" && xcols != "Multi") fail(name, ln, "X_Columns must be No, One or Multi, not '" + xcols + "'");
+  const char sep = f.separator, dec = f.decimal_separator;
+
+  // Segments: channel header, column names, data rows.
+  while (true) {
+    // Skip blank lines before a channel header.
+    bool have = false;
+    while (next(line)) {
+      bool blank = true;
+      for (char c : line) if (c != sep && c != ' ' && c != '\t') blank = false;
+      if (!blank) { have = true; break; }
+    }
+    if (!have) break;
+    LvmSegment seg;
+    std::size_t channels = 0;
+    bool seg_ended = false;
+    do {
+      if (is_end_of_header(line)) { seg_ended = true; break; }
+      auto fields = split(line, sep);
+      const std::string key = fields[0];
+      fields.erase(fields.begin());
+      if (key == "Channels") {
+        if (fields.empty()) fail(name, ln, "Channels has no value");
+        channels = static_cast<std::size_t>(parse_number(fields[0], dec, name, ln));
+      }
+      seg.header[key] = fields;
+    } while (next(line));
+    if (!seg_ended) fail(name, ln, "channel header has no ***End_of_Header***");
+    if (channels == 0) fail(name, ln, "channel header has no Channels count");
+    // Column names.
+    if (!next(line)) break;
+    const auto names = split(line, sep);
+    const bool has_comment = !names.empty() && names.back() == "Comment";
+    seg.channels.resize(channels);
+    const std::size_t stride = xcols == "Multi" ? 2 : 1;
+    const std::size_t first = xcols == "Multi" ? 0 : 1;  // X_Value column first in One and No
+    for (std::size_t c = 0; c < channels; ++c) {
+      const std::size_t col = first + c * stride + (stride - 1);
+      if (col < names.size()) seg.channels[c].name = names[col];
+      auto pick = [&](const char* key, std::size_t idx) -> std::string {
+        auto it = seg.header.find(key);
+        if (it == seg.header.end()) return "";
+        // Multi X columns: one entry per channel pair (value, blank).
+        const std::size_t k = xcols == "Multi" ? idx * 2 : idx;
+        return k < it->second.size() ? it->second[k] : "";
+      };
+      seg.channels[c].unit = pick("Y_Unit_Label", c);
+      const std::string x0 = pick("X0", c), dx = pick("Delta_X", c);
+      seg.channels[c].x0 = x0.empty() ? 0.0 : parse_number(x0, dec, name, ln);
+      seg.channels[c].delta_x = dx.empty() ? 0.0 : parse_number(dx, dec, name, ln);
+    }
+    // Data rows until a blank line or the next segment's header.
+    std::streampos mark = in.tellg();
+    std::size_t mark_ln = ln;
+    while (next(line)) {
+      if (line.rfind("Channels", 0) == 0 || line.rfind("Notes", 0) == 0) {  // a new segment
+        in.seekg(mark);
+        ln = mark_ln;
+        break;
+      }
+      bool blank = true;
+      for (char c : line) if (c != sep && c != ' ') blank = false;
+      if (blank) break;
+      const auto fields = split(line, sep);
+      for (std::size_t c = 0; c < channels; ++c) {
+        const std::size_t ycol = first + c * stride + (stride - 1);
+        const double y = ycol < fields.size() ? parse_number(fields[ycol], dec, name, ln) : std::nan("");
+        seg.channels[c].y.push_back(y);
+        if (xcols == "Multi") seg.channels[c].x.push_back(c * 2 < fields.size() ? parse_number(fields[c * 2], dec, name, ln) : std::nan(""));
+        else if (xcols == "One") seg.channels[c].x.push_back(fields.empty() ? std::nan("") : parse_number(fields[0], dec, name, ln));
+      }
+      const std::size_t ccol = first + channels * stride;
+      seg.comments.push_back(has_comment && ccol < fields.size() ? fields[ccol] : "");
+      mark = in.tellg();
+      mark_ln = ln;
+    }
+    f.segments.push_back(std::move(seg));
+  }
+  if (f.segments.empty()) fail(name, ln, "no data segment after the file header");
+  return f;
+}
+
+LvmFile read_lvm(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LvmError(path + ": cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_lvm(ss.str(), path);
+}
+
+std::string lvm_number(double v, char dec) {
+  char buf[64];
+  if (std::isnan(v)) return "NaN";
+  if (v != 0.0 && std::fabs(v) < 1e-4) {
+    // LabVIEW: mantissa with 6 decimals, exponent without '+' or leading zeros.
+    int e = static_cast<int>(std::floor(std::log10(std::fabs(v))));
+    double m = v / std::pow(10.0, e);
+    std::snprintf(buf, sizeof buf, "%.6f", m);
+    if (std::fabs(std::strtod(buf, nullptr)) >= 10.0) { ++e; m = v / std::pow(10.0, e); std::snprintf(buf, sizeof buf, "%.6f", m); }
+    std::string s = std::string(buf) + "E" + std::to_string(e);
+    for (char& c : s) if (c == '.') c = dec;
+    return s;
+  }
+  std::snprintf(buf, sizeof buf, "%.6f", v);
+  std::string s(buf);
+  if (s == "-0.000000") s = "0.000000";
+  for (char& c : s) if (c == '.') c = dec;
+  return s;
+}
+
+std::string format_lvm(const LvmTable& t, const LvmWriteOptions& o) {
+  const std::size_t n = t.columns.size();
+  const std::size_t rows = n ? t.columns[0].size() : 0;
+  const char d = o.decimal_separator;
+  std::string out;
+  auto line = [&](const std::string& s) { out += s; out += "\r\n"; };  // LabVIEW on Windows writes CRLF
+  line("LabVIEW Measurement\t");
+  line("Writer_Version\t2");
+  line("Reader_Version\t2");
+  line("Separator\tTab");
+  line(std::string("Decimal_Separator\t") + d);
+  line("Multi_Headings\tNo");
+  line("X_Columns\tOne");
+  line("Time_Pref\tRelative");
+  line("Operator\t" + o.operator_name);
+  line("Date\t" + o.date);
+  line("Time\t" + o.time);
+  line("***End_of_Header***\t");
+  line("\t");
+  auto row = [&](const std::string& key, const std::string& value) {
+    std::string s = key;
+    for (std::size_t c = 0; c < n; ++c) s += "\t" + value;
+    line(s + "\t");
+  };
+  {
+    std::string s = "Channels\t" + std::to_string(n);
+    for (std::size_t c = 1; c < n; ++c) s += "\t";
+    line(s + "\t");
+  }
+  row("Samples", std::to_string(rows));
+  row("Date", o.date);
+  row("Time", o.time);
+  {
+    std::string s = "Y_Unit_Label";
+    for (std::size_t c = 0; c < n; ++c) s += "\t" + (c < t.units.size() ? t.units[c] : std::string());
+    line(s + "\t");
+  }
+  row("X_Dimension", "Time");
+  std::string x0 = "0.0000000000000000E+0";
+  for (char& c : x0) if (c == '.') c = d;
+  row("X0", x0);
+  row("Delta_X", lvm_number(1.0 / t.rate_hz, d));
+  {
+    std::string s = "***End_of_Header***";
+    for (std::size_t c = 0; c <= n; ++c) s += "\t";
+    line(s);
+  }
+  {
+    std::string s = "X_Value";
+    for (std::size_t c = 0; c < n; ++c) s += "\t" + t.names[c];
+    line(s + "\tComment");
+  }
+  out.reserve(out.size() + rows * (n + 1) * 11);
+  for (std::size_t r = 0; r < rows; ++r) {
+    std::string s = lvm_number(r / t.rate_hz, d);
+    for (std::size_t c = 0; c < n; ++c) s += "\t" + lvm_number(t.columns[c][r], d);
+    if (r < t.comments.size() && !t.comments[r].empty()) s += "\t" + t.comments[r];
+    line(s);
+  }
+  return out;
+}
+
+void write_lvm(const std::string& path, const LvmTable& t, const LvmWriteOptions& o) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw LvmError(path + ": cannot write the file");
+  out << format_lvm(t, o);
+  if (!out) throw LvmError(path + ": write failed");
+}
+
+void write_catman_csv(const std::string& path, const LvmTable& t, const CsvOptions& o) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw LvmError(path + ": cannot write the file");
+  const char s = o.separator;
+  out << "\"Time\"";
+  for (const auto& name : t.names) out << s << '"' << name << '"';
+  out << s << "\"Comment\"\r\n\"s\"";
+  for (std::size_t c = 0; c < t.columns.size(); ++c) out << s << '"' << (c < t.units.size() ? t.units[c] : "") << '"';
+  out << s << "\"\"\r\n";
+  const std::size_t rows = t.columns.empty() ? 0 : t.columns[0].size();
+  char buf[64];
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    std::string str(buf);
+    for (char& ch : str) if (ch == '.') ch = o.decimal_separator;
+    return str;
+  };
+  for (std::size_t r = 0; r < rows; ++r) {
+    out << num(r / t.rate_hz);
+    for (const auto& col : t.columns) out << s << num(col[r]);
+    out << s << (r < t.comments.size() ? t.comments[r] : "") << "\r\n";
+  }
+}
+
+LvmTable read_catman_csv(const std::string& path, const CsvOptions& o) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LvmError(path + ": cannot open the file");
+  LvmTable t;
+  std::string line;
+  auto unquote = [](std::string v) {
+    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+    return v;
+  };
+  std::size_t ln = 0;
+  if (!std::getline(in, line)) throw LvmError(path + ":1: empty file");
+  ++ln;
+  auto names = split(line, o.separator);
+  if (names.size() < 3) throw LvmError(path + ":1: expected Time, channels and Comment columns");
+  for (std::size_t c = 1; c + 1 < names.size(); ++c) t.names.push_back(unquote(names[c]));
+  if (!std::getline(in, line)) throw LvmError(path + ":2: missing the units row");
+  ++ln;
+  auto units = split(line, o.separator);
+  for (std::size_t c = 1; c + 1 < units.size(); ++c) t.units.push_back(unquote(units[c]));
+  t.columns.resize(t.names.size());
+  std::vector<double> time;
+  while (std::getline(in, line)) {
+    ++ln;
+    if (line.empty() || line == "\r") continue;
+    const auto f = split(line, o.separator);
+    if (f.size() != names.size()) throw LvmError(path + ":" + std::to_string(ln) + ": expected " + std::to_string(names.size()) + " fields");
+    time.push_back(parse_number(f[0], o.decimal_separator, path, ln));
+    for (std::size_t c = 0; c < t.columns.size(); ++c) t.columns[c].push_back(parse_number(f[c + 1], o.decimal_separator, path, ln));
+    t.comments.push_back(f.back());
+  }
+  if (time.size() > 1) t.rate_hz = 1.0 / (time[1] - time[0]);
+  return t;
+}
+
+}  // namespace sensors

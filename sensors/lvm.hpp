@@ -1,0 +1,75 @@
+// LabVIEW Measurement Files (.lvm, text), as LabVIEW's "Write To Measurement
+// File" writes them (Writer_Version 2), following NI's published LVM format:
+// file header, one channel header per segment, a column-name row, data rows
+// with LabVIEW's number formatting and an optional Comment column. The reader
+// also takes what LabVIEW writes in the wild: a decimal comma, Writer_Version
+// 0.92, one or several X columns, empty fields, a `Samples` count covering only
+// the first block of a continuously logged file, several segments.
+#pragma once
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sensors {
+
+struct LvmError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct LvmChannel {
+  std::string name;
+  std::string unit;
+  double x0 = 0.0, delta_x = 0.0;
+  std::vector<double> x;  // its X column (X_Columns One or Multi); empty when X_Columns No
+  std::vector<double> y;  // NaN where a field was empty
+};
+
+struct LvmSegment {
+  std::map<std::string, std::vector<std::string>> header;  // the channel header rows, per channel
+  std::vector<LvmChannel> channels;
+  std::vector<std::string> comments;                        // per row, "" when none
+};
+
+struct LvmFile {
+  std::map<std::string, std::string> header;  // file header: Writer_Version, Date, Operator, ...
+  char decimal_separator = '.';
+  char separator = '\t';
+  std::vector<LvmSegment> segments;
+  // Rows of all segments, channel by channel (a continuous log read whole).
+  std::vector<double> column(std::size_t channel) const;
+};
+
+LvmFile read_lvm(const std::string& path);
+LvmFile parse_lvm(const std::string& text, const std::string& name);
+
+struct LvmWriteOptions {
+  char decimal_separator = ',';  // the lab's Finnish-locale Windows LabVIEW writes a comma
+  std::string operator_name = "rig emulator";
+  std::string date = "2026/12/14";        // yyyy/mm/dd
+  std::string time = "00:00:00,000000";   // hh:mm:ss with fraction
+};
+
+// One segment with a shared time column (X_Columns One), `rate_hz` samples/s.
+struct LvmTable {
+  std::vector<std::string> names, units;
+  std::vector<std::vector<double>> columns;  // equal lengths
+  std::vector<std::string> comments;         // per row ("" for none); may be empty
+  double rate_hz = 2000.0;
+};
+
+std::string format_lvm(const LvmTable& table, const LvmWriteOptions& options);
+void write_lvm(const std::string& path, const LvmTable& table, const LvmWriteOptions& options);
+// LabVIEW's formatting: 6 decimals, exponent form for magnitudes below 1e-4.
+std::string lvm_number(double v, char decimal_separator);
+
+// HBM catman-style CSV export: a row of quoted channel names, a row of units,
+// then the data; separators configurable (catman's German/Finnish default: ';' and ',').
+struct CsvOptions {
+  char separator = ';';
+  char decimal_separator = ',';
+};
+void write_catman_csv(const std::string& path, const LvmTable& table, const CsvOptions& options);
+LvmTable read_catman_csv(const std::string& path, const CsvOptions& options);
+
+}  // namespace sensors
