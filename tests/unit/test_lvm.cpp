@@ -1,0 +1,142 @@
+// LabVIEW Measurement Files and catman CSV: real LabVIEW files parse, and what
+// we write reads back to the written precision.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "sensors/lvm.hpp"
+
+using namespace sensors;
+
+namespace {
+
+std::string data(const std::string& f) { return std::string(RIG_TEST_DATA) + "/lvm/" + f; }
+
+TEST(Lvm, ReadsADecimalCommaFileWithoutXColumns) {
+  const LvmFile f = read_lvm(data("short.lvm"));
+  EXPECT_EQ(f.decimal_separator, ',');
+  ASSERT_EQ(f.segments.size(), 1u);
+  const auto& s = f.segments[0];
+  ASSERT_EQ(s.channels.size(), 2u);
+  EXPECT_EQ(s.channels[0].name, "Excitation (Trigger)");
+  EXPECT_EQ(s.channels[1].unit, "m/s^2");
+  EXPECT_NEAR(s.channels[0].delta_x, 3.90625e-5, 1e-12);
+  ASSERT_EQ(s.channels[0].y.size(), 10u);
+  EXPECT_DOUBLE_EQ(s.channels[0].y[0], 0.914018);
+  EXPECT_DOUBLE_EQ(s.channels[1].y[9], 1.212775);
+}
+
+TEST(Lvm, ReadsMultipleXColumnsAndAShortBlock) {
+  const LvmFile f = read_lvm(data("multi_time_column.lvm"));
+  const auto& s = f.segments.at(0);
+  ASSERT_EQ(s.channels.size(), 2u);
+  EXPECT_EQ(s.channels[1].name, "Acceleration");
+  EXPECT_EQ(s.channels[1].unit, "g");
+  ASSERT_EQ(s.channels[1].y.size(), 3u);  // Samples says 51200: only the rows present count
+  EXPECT_DOUBLE_EQ(s.channels[1].x[2], 3.90625e-5);
+  EXPECT_DOUBLE_EQ(s.channels[1].y[2], 0.467541);
+}
+
+TEST(Lvm, ReadsWriterVersion092WithoutDecimalSeparator) {
+  const LvmFile f = read_lvm(data("no_decimal_separator.lvm"));
+  EXPECT_EQ(f.header.at("Writer_Version"), "0.92");
+  EXPECT_EQ(f.decimal_separator, '.');
+  const auto& s = f.segments.at(0);
+  ASSERT_EQ(s.channels.size(), 3u);
+  EXPECT_EQ(s.channels[2].name, "az");
+  EXPECT_DOUBLE_EQ(s.channels[2].y[3], -0.009433);
+  EXPECT_DOUBLE_EQ(s.channels[0].x[3], 0.00075);
+}
+
+TEST(Lvm, ReadsCommentsAndEmptyFields) {
+  const LvmFile c = read_lvm(data("with_comments.lvm"));
+  ASSERT_EQ(c.segments.at(0).comments.size(), 9u);
+  EXPECT_EQ(c.segments[0].comments[0], "LOST COMMUNICATION");
+  EXPECT_EQ(c.segments[0].comments[1], "OK");
+  EXPECT_DOUBLE_EQ(c.segments[0].channels[2].y[1], 89.8214);
+  const LvmFile e = read_lvm(data("with_empty_fields.lvm"));
+  const auto& s = e.segments.at(0);
+  ASSERT_EQ(s.channels.size(), 7u);
+  EXPECT_EQ(s.channels[6].name, "Dev0/Ai0 1");
+  EXPECT_TRUE(std::isnan(s.channels[2].y[0]));
+  EXPECT_DOUBLE_EQ(s.channels[6].y[1], -0.009206);
+  EXPECT_DOUBLE_EQ(s.channels[0].x[2], 0.002);
+}
+
+TEST(Lvm, NumbersAreFormattedAsLabviewDoes) {
+  EXPECT_EQ(lvm_number(0.0, ','), "0,000000");
+  EXPECT_EQ(lvm_number(3.90625e-5, ','), "3,906250E-5");
+  EXPECT_EQ(lvm_number(0.00025, '.'), "0.000250");
+  EXPECT_EQ(lvm_number(-1.5, '.'), "-1.500000");
+  EXPECT_EQ(lvm_number(-2.5e-7, '.'), "-2.500000E-7");
+}
+
+LvmTable sample_table() {
+  LvmTable t;
+  t.names = {"Wall gauge 1", "Wall gauge 2", "Step"};
+  t.units = {"kg", "kg", "-"};
+  t.rate_hz = 2000.0;
+  t.columns.resize(3);
+  for (int k = 0; k < 4000; ++k) {
+    t.columns[0].push_back(0.01 * std::sin(k * 0.01) + 1e-6 * k);
+    t.columns[1].push_back(-3.3e-5 + 2e-9 * k);
+    t.columns[2].push_back(k / 2000);
+    t.comments.push_back(k % 2000 == 0 ? "step " + std::to_string(k / 2000) + ": pour starts" : "");
+  }
+  return t;
+}
+
+TEST(Lvm, WriteThenReadIsLosslessToTheWrittenPrecision) {
+  for (char dec : {',', '.'}) {
+    const LvmTable t = sample_table();
+    LvmWriteOptions o;
+    o.decimal_separator = dec;
+    const LvmFile f = parse_lvm(format_lvm(t, o), "roundtrip.lvm");
+    EXPECT_EQ(f.decimal_separator, dec);
+    ASSERT_EQ(f.segments.size(), 1u);
+    const auto& s = f.segments[0];
+    ASSERT_EQ(s.channels.size(), 3u);
+    EXPECT_EQ(s.channels[0].name, "Wall gauge 1");
+    EXPECT_EQ(s.channels[0].unit, "kg");
+    EXPECT_NEAR(s.channels[0].delta_x, 5e-4, 1e-15);
+    for (std::size_t c = 0; c < 3; ++c)
+      for (std::size_t k = 0; k < t.columns[c].size(); ++k) {
+        const double v = t.columns[c][k];
+        const double tol = std::fabs(v) < 1e-4 ? 5e-7 * std::fabs(v) : 5e-7 * 1.0000001;  // 6 decimals / 7 digits
+        ASSERT_NEAR(s.channels[c].y[k], v, tol) << c << " " << k;
+      }
+    EXPECT_NEAR(s.channels[0].x[3999], 3999 / 2000.0, 5e-7);
+    EXPECT_EQ(s.comments[2000], "step 1: pour starts");
+    EXPECT_EQ(s.comments[2001], "");
+  }
+}
+
+TEST(Lvm, CorruptFilesAreRefusedWithTheLine) {
+  try {
+    parse_lvm("LabVIEW Measurement\t\nWriter_Version\t2\n***End_of_Header***\t\n\t\nChannels\t1\t\nX0\t0\t\n"
+              "***End_of_Header***\t\t\nX_Value\ta\tComment\n0.0\t1.5\n0.1\t1,x\n",
+              "bad.lvm");
+    FAIL() << "accepted";
+  } catch (const LvmError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.lvm:10:"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_lvm("not an lvm\n", "x.lvm"), LvmError);
+}
+
+TEST(CatmanCsv, WriteThenReadRoundTrips) {
+  const LvmTable t = sample_table();
+  const std::string path = (std::filesystem::temp_directory_path() / "rig_catman_test.csv").string();
+  write_catman_csv(path, t, CsvOptions{});
+  const LvmTable r = read_catman_csv(path, CsvOptions{});
+  EXPECT_EQ(r.names, t.names);
+  EXPECT_EQ(r.units, t.units);
+  EXPECT_NEAR(r.rate_hz, 2000.0, 1e-6);
+  for (std::size_t c = 0; c < 3; ++c)
+    for (std::size_t k = 0; k < t.columns[c].size(); ++k)
+      ASSERT_NEAR(r.columns[c][k], t.columns[c][k], 1e-8 * std::max(1e-3, std::fabs(t.columns[c][k])));
+  EXPECT_EQ(r.comments[2000], "step 1: pour starts");
+  std::filesystem::remove(path);
+}
+
+}  // namespace
