@@ -6,4 +6,4 @@ configure_file(embedded_default.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_defa
 
 add_executable(rig main.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_default.cpp)
 target_include_directories(rig PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rig PRIVATE sim CLI11::CLI11)
+target_link_libraries(rig PRIVATE sim rig_model sensors CLI11::CLI11)

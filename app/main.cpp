@@ -3,11 +3,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
 
 #include "embedded_default.hpp"
+#include "rig/acquisition.hpp"
 #include "sim/scene.hpp"
 #include "sim/yaml_input.hpp"
 
@@ -16,6 +18,19 @@ namespace {
 sim::Scene load(const std::string& file) {
   if (file.empty()) return sim::load_scene_text(rig_app::kEmbeddedDefault, rig_app::kEmbeddedDefaultName);
   return sim::load_scene_file(file);
+}
+
+// The acquisition section, checked against the scene's walls before anything runs.
+std::optional<rig::AcquisitionSpec> acquisition_of(const sim::Scene& s) {
+  if (!s.acquisition.IsDefined()) return std::nullopt;
+  const sim::YamlReader r(s.source);
+  rig::AcquisitionSpec a = rig::read_acquisition(r, s.acquisition);
+  for (const auto& ps : a.paths) {
+    bool found = false;
+    for (const auto& w : s.walls) found = found || w.name == ps.path.wall;
+    if (!found) r.fail(s.acquisition, "acquisition.paths", "load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not define");
+  }
+  return a;
 }
 
 void describe(const sim::Scene& s) {
@@ -60,7 +75,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*validate) {
-      describe(load(validate_file));
+      const sim::Scene s = load(validate_file);
+      acquisition_of(s);
+      describe(s);
       std::printf("ok\n");
       return 0;
     }
@@ -68,10 +85,17 @@ int main(int argc, char** argv) {
       sim::Scene s = load(run_file);
       if (law == "corrected") s.law = sim::ContactLaw::Corrected;
       if (law == "liggghts") s.law = sim::ContactLaw::Liggghts;
+      const auto acq_spec = acquisition_of(s);
       describe(s);
       sim::RunOptions opt;
       opt.threads = threads > 0 ? threads : omp_get_num_procs();
       opt.progress = !quiet;
+      std::optional<rig::Acquisition> acq;
+      if (acq_spec)
+        opt.after_step = [&](const sim::DemSystem& sys) {
+          if (!acq) acq.emplace(*acq_spec, sys);
+          acq->after_step(sys);
+        };
       const sim::RunSummary r = sim::run_scene(s, out_dir, opt);
       std::printf("ran %lld steps of %g s in %.2f s on %d thread(s): %.3g particle-steps/s\n",
                   static_cast<long long>(r.steps), r.timestep, r.wall_seconds, opt.threads,
@@ -82,6 +106,26 @@ int main(int argc, char** argv) {
         std::printf("  %-10s Fz/(M g) = %+.4f   (Fx, Fy, Fz) = (%.4g, %.4g, %.4g) N\n", name.c_str(),
                     f.z / r.total_weight, f.x, f.y, f.z);
       std::printf("wrote %s/trajectory.csv and %s/wall_forces.csv\n", out_dir.c_str(), out_dir.c_str());
+      if (acq) {
+        const auto records = acq->finish();
+        const auto n = records.empty() ? 0 : records[0].value_kg.size();
+        std::vector<std::string> comments(n);
+        const auto start = static_cast<std::size_t>(std::llround(acq_spec->pre_record * acq_spec->sample_rate));
+        if (n > 0) comments[0] = "record starts unloaded; channels tared over the first " + std::to_string(acq_spec->tare) + " s";
+        if (start < n) comments[start] = "DEM starts";
+        rig::Acquisition::write(out_dir, *acq_spec, records, comments);
+        std::printf("acquisition at %g Hz (%zu samples per channel), last 0.1 s mean as the lab reads it:\n",
+                    acq_spec->sample_rate, n);
+        for (const auto& rec : records) {
+          const std::size_t k0 = n > 200 ? n - 200 : 0;
+          double lab = 0.0, truth = 0.0;
+          for (std::size_t k = k0; k < n; ++k) { lab += rec.value_kg[k]; truth += rec.truth_n[k] / sensors::kStandardGravity; }
+          std::printf("  %-6s gauges %+.5f kg, DEM truth %+.5f kg, clipped samples %zu\n", rec.name.c_str(),
+                      lab / (n - k0), truth / (n - k0), rec.gauge[0].clipped + rec.gauge[1].clipped);
+        }
+        std::printf("wrote %s/acquisition.lvm, %s/acquisition.csv and %s/truth.csv\n", out_dir.c_str(), out_dir.c_str(),
+                    out_dir.c_str());
+      }
       return 0;
     }
   } catch (const sim::InputError& e) {

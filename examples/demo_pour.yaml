@@ -24,3 +24,15 @@ fill:
 output:
   trajectory_interval: 0.01   # s
   wall_force_interval: 5.0e-4 # s (one sample per 1/2000 s)
+# The lab's acquisition: two strain gauges per load path at 2000 Hz, tared on
+# an unloaded pre-record; writes acquisition.lvm (LabVIEW), acquisition.csv
+# (catman) and truth.csv (the DEM force per sample period).
+acquisition:
+  sample_rate: 2000     # Hz
+  seed: 1
+  pre_record: 2.0       # s unloaded before the pour
+  tare: 1.0             # s
+  decimal_separator: ","
+  paths:
+    - {name: wall, wall: tube, direction: up, resolution: 0.001, natural_frequency: 40, damping_ratio: 0.05, effective_mass: 0.4}
+    - {name: base, wall: base, direction: down, resolution: 0.0023, natural_frequency: 80, damping_ratio: 0.05, effective_mass: 1.0}

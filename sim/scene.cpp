@@ -82,7 +82,8 @@ void read_fill(const YamlReader& r, const YAML::Node& fills, Scene& s) {
 Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
   Scene s;
   s.source = r.file();
-  r.check_keys(root, "", {"scene", "materials", "interactions", "walls", "particles", "fill", "output"});
+  r.check_keys(root, "", {"scene", "materials", "interactions", "walls", "particles", "fill", "output", "acquisition"});
+  s.acquisition = root["acquisition"];
   const YAML::Node sc = r.require(root, "scene", "");
   r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed",
                               "allowed_initial_overlap"});
@@ -337,9 +338,11 @@ RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOp
   auto last_report = start;
   try {
     sys.step();  // the first step also evaluates the initial forces; rows start at t = dt
+    if (options.after_step) options.after_step(sys);
     write(1);
     for (std::int64_t s = 2; s <= steps; ++s) {
       sys.step();
+      if (options.after_step) options.after_step(sys);
       write(s);
       if ((s & 1023) == 0) {
         sys.check_finite();

@@ -10,6 +10,8 @@
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 namespace sim {
 
 struct ParticleSpec {
@@ -35,6 +37,8 @@ struct Scene {
   double trajectory_interval = 0.0;  // 0 = none
   double wall_force_interval = 0.0;  // 0 = none
   bool write_final_state = false;    // out_dir/final_state.yaml: a scene to restart from
+  // Sections read by other layers (the rig's `acquisition:`), kept unparsed.
+  YAML::Node acquisition;
 
   // The time step the run will use, and the bound it was checked against.
   TimestepBound bound() const;
@@ -51,6 +55,8 @@ DemSystem build_system(const Scene& scene, int threads);
 struct RunOptions {
   int threads = 1;
   bool progress = true;  // progress lines on stderr
+  // Called after every step (e.g. the rig's load paths reading the wall tallies).
+  std::function<void(const DemSystem&)> after_step;
 };
 
 struct RunSummary {

@@ -1,0 +1,159 @@
+#include "rig/acquisition.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "sensors/random.hpp"
+
+namespace rig {
+
+AcquisitionSpec default_acquisition() {
+  AcquisitionSpec a;
+  PathSensors wall;
+  wall.path.name = "wall";
+  wall.path.wall = "tube";
+  wall.path.sign = +1.0;  // F_w,z: positive when the grains push the tube up
+  wall.path.mount = {40.0, 0.05, 0.4};
+  wall.resolution_kg = 0.001;
+  PathSensors base;
+  base.path.name = "base";
+  base.path.wall = "base";
+  base.path.sign = -1.0;  // the base is loaded downwards
+  base.path.mount = {80.0, 0.05, 1.0};
+  base.resolution_kg = 0.0023;
+  a.paths = {wall, base};
+  return a;
+}
+
+AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& node) {
+  AcquisitionSpec a = default_acquisition();
+  if (!node.IsDefined()) return a;
+  const std::string p = "acquisition";
+  r.check_keys(node, p, {"sample_rate", "seed", "realization", "pre_record", "tare", "decimal_separator", "paths"});
+  a.sample_rate = r.number(node, "sample_rate", p, sim::positive("Hz"), a.sample_rate);
+  if (node["seed"].IsDefined()) a.seed = static_cast<std::uint64_t>(r.integer(node["seed"], p + ".seed", 0, 1LL << 62));
+  if (node["realization"].IsDefined())
+    a.realization = static_cast<std::uint64_t>(r.integer(node["realization"], p + ".realization", 0, 1 << 30));
+  a.pre_record = r.number(node, "pre_record", p, sim::non_negative("s"), a.pre_record);
+  a.tare = r.number(node, "tare", p, sim::non_negative("s"), a.tare);
+  if (a.tare > a.pre_record) r.fail(node, p + ".tare", "the tare window must lie within the unloaded pre-record");
+  if (node["decimal_separator"].IsDefined()) {
+    const std::string d = r.string(node["decimal_separator"], p + ".decimal_separator");
+    if (d != "," && d != ".") r.fail(node["decimal_separator"], p + ".decimal_separator", "allowed: ',' or '.'");
+    a.decimal_separator = d[0];
+  }
+  if (node["paths"].IsDefined()) {
+    r.expect_sequence(node["paths"], p + ".paths");
+    std::vector<PathSensors> paths;
+    for (std::size_t k = 0; k < node["paths"].size(); ++k) {
+      const YAML::Node n = node["paths"][k];
+      const std::string q = p + ".paths[" + std::to_string(k) + "]";
+      r.check_keys(n, q, {"name", "wall", "direction", "resolution", "natural_frequency", "damping_ratio",
+                          "effective_mass"});
+      const std::string name = r.string(r.require(n, "name", q), q + ".name");
+      PathSensors ps = name == "base" ? a.paths[1] : a.paths[0];
+      ps.path.name = name;
+      ps.path.wall = r.string(r.require(n, "wall", q), q + ".wall");
+      if (n["direction"].IsDefined()) {
+        const std::string d = r.string(n["direction"], q + ".direction");
+        if (d != "up" && d != "down") r.fail(n["direction"], q + ".direction", "allowed: up (load = F_z) or down (load = -F_z)");
+        ps.path.sign = d == "up" ? 1.0 : -1.0;
+      }
+      ps.resolution_kg = r.number(n, "resolution", q, sim::non_negative("kg"), ps.resolution_kg);
+      ps.path.mount.natural_frequency = r.number(n, "natural_frequency", q, sim::positive("Hz"), ps.path.mount.natural_frequency);
+      sim::Range zeta;
+      zeta.lo = 0.0; zeta.lo_open = false; zeta.hi = 1.0; zeta.hi_open = true; zeta.unit = "";
+      ps.path.mount.damping_ratio = r.number(n, "damping_ratio", q, zeta, ps.path.mount.damping_ratio);
+      ps.path.mount.effective_mass = r.number(n, "effective_mass", q, sim::positive("kg"), ps.path.mount.effective_mass);
+      paths.push_back(ps);
+    }
+    a.paths = paths;
+  }
+  if (!(a.sample_rate * 0.5 > 0.0)) r.fail(node, p, "bad sample rate");
+  return a;
+}
+
+Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys) : spec_(std::move(spec)) {
+  for (const PathSensors& ps : spec_.paths) {
+    int idx = -1;
+    for (std::size_t w = 0; w < sys.walls().size(); ++w)
+      if (sys.walls()[w].name == ps.path.wall) idx = static_cast<int>(w);
+    if (idx < 0) throw sim::InputError("acquisition: load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not have");
+    wall_index_.push_back(idx);
+    recorders_.emplace_back(ps.path, spec_.sample_rate, spec_.filter.oversampling);
+    recorders_.back().add_constant(0.0, spec_.pre_record);  // unloaded, while the lab tares
+  }
+}
+
+void Acquisition::after_step(const sim::DemSystem& sys) {
+  const double dt = sys.settings().timestep;
+  for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].add_step(sys.walls()[wall_index_[k]].tally.force.z, dt);
+}
+
+std::vector<PathRecord> Acquisition::finish() const {
+  std::vector<PathRecord> out;
+  for (std::size_t k = 0; k < recorders_.size(); ++k) {
+    const PathSensors& ps = spec_.paths[k];
+    PathRecord rec;
+    rec.name = ps.path.name;
+    rec.truth_n = recorders_[k].truth();
+    // Symmetric mount: each gauge carries half the load and is calibrated for it.
+    std::vector<double> half(recorders_[k].mount_oversampled());
+    for (double& v : half) v *= 0.5;
+    for (int g = 0; g < 2; ++g) {
+      sensors::GaugeSpec gs;
+      gs.name = ps.path.name + " gauge " + std::to_string(g + 1);
+      gs.bridge = ps.bridge;
+      gs.adc = ps.adc;
+      gs.noise = ps.noise;
+      // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
+      gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
+      sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
+      rec.gauge[g] = sensors::acquire_gauge(gs, spec_.filter, spec_.sample_rate, half, rng, spec_.tare);
+    }
+    rec.value_kg.resize(rec.gauge[0].value.size());
+    for (std::size_t i = 0; i < rec.value_kg.size(); ++i) rec.value_kg[i] = rec.gauge[0].value[i] + rec.gauge[1].value[i];
+    out.push_back(std::move(rec));
+  }
+  return out;
+}
+
+void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, const std::vector<PathRecord>& records,
+                        const std::vector<std::string>& comments) {
+  sensors::LvmTable t;
+  t.rate_hz = spec.sample_rate;
+  for (const PathRecord& r : records) {
+    for (int g = 0; g < 2; ++g) {
+      t.names.push_back(r.gauge[g].value.empty() ? r.name : r.name + " gauge " + std::to_string(g + 1));
+      t.units.push_back("kg");
+      t.columns.push_back(r.gauge[g].value);
+    }
+    t.names.push_back(r.name);
+    t.units.push_back("kg");
+    t.columns.push_back(r.value_kg);
+  }
+  t.comments = comments;
+  sensors::LvmWriteOptions lo;
+  lo.decimal_separator = spec.decimal_separator;
+  sensors::write_lvm(dir + "/acquisition.lvm", t, lo);
+  sensors::CsvOptions co;
+  co.separator = spec.csv_separator;
+  co.decimal_separator = spec.decimal_separator;
+  sensors::write_catman_csv(dir + "/acquisition.csv", t, co);
+  std::FILE* f = std::fopen((dir + "/truth.csv").c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + dir + "/truth.csv");
+  std::fprintf(f, "time");
+  for (const PathRecord& r : records) std::fprintf(f, ",%s_N,%s_kg", r.name.c_str(), r.name.c_str());
+  std::fprintf(f, "\n");
+  const std::size_t n = records.empty() ? 0 : records[0].truth_n.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::fprintf(f, "%.6f", i / spec.sample_rate);
+    for (const PathRecord& r : records)
+      std::fprintf(f, ",%.9e,%.9e", r.truth_n[i], r.truth_n[i] / sensors::kStandardGravity);
+    std::fprintf(f, "\n");
+  }
+  std::fclose(f);
+}
+
+}  // namespace rig
