@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <stdexcept>
 
 #include "sensors/random.hpp"
@@ -136,6 +137,16 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   t.comments = comments;
   sensors::LvmWriteOptions lo;
   lo.decimal_separator = spec.decimal_separator;
+  {  // the record's start, as LabVIEW stamps it (local time)
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    localtime_r(&now, &tm);
+    char buf[64];
+    std::strftime(buf, sizeof buf, "%Y/%m/%d", &tm);
+    lo.date = buf;
+    std::strftime(buf, sizeof buf, "%H:%M:%S", &tm);
+    lo.time = std::string(buf) + spec.decimal_separator + "000000";
+  }
   sensors::write_lvm(dir + "/acquisition.lvm", t, lo);
   sensors::CsvOptions co;
   co.separator = spec.csv_separator;

@@ -1,0 +1,105 @@
+// End to end through `rig run`: a small pour recorded by the virtual lab. The
+// LabVIEW file reads back, the base path's settled value is the DEM's (the
+// chain's calibration is right), and the unloaded noise has the set resolution.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sensors/lvm.hpp"
+#include "sensors/signal.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string scene(double wall_res, double base_res) {
+  std::ostringstream s;
+  s << R"(scene:
+  duration: 0.25
+  gravity: [0, 0, -9.81]
+materials:
+  glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
+  steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
+  pmma:  {youngs_modulus: 3.0e9, poisson_ratio: 0.4, density: 1180}
+interactions:
+  - {between: [glass, glass], friction: 0.4, restitution: 0.3}
+  - {between: [glass, steel], friction: 0.45, restitution: 0.3}
+  - {between: [glass, pmma], friction: 0.3, restitution: 0.3}
+walls:
+  - {name: base, type: plane, point: [0, 0, 0], normal: [0, 0, 1], material: steel}
+  - {name: tube, type: cylinder, point: [0, 0, 0], axis: [0, 0, 1], radius: 0.026, material: pmma, axial_extent: [0.0005, 0.3]}
+fill:
+  - {count: 60, radius: 0.002, material: glass, center: [0, 0], region_radius: 0.024, z_min: 0.002, z_max: 0.02, seed: 3}
+acquisition:
+  pre_record: 1.0
+  tare: 0.5
+  paths:
+    - {name: wall, wall: tube, direction: up, resolution: )" << wall_res << R"(}
+    - {name: base, wall: base, direction: down, resolution: )" << base_res << R"(}
+)";
+  return s.str();
+}
+
+fs::path run(const std::string& text, const std::string& tag) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_acq_" + tag + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  { std::ofstream(dir / "scene.yaml") << text; }
+  const std::string cmd = std::string(RIG_BINARY) + " run " + (dir / "scene.yaml").string() + " --out " +
+                          (dir / "out").string() + " -q -j 1 >" + (dir / "log.txt").string() + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  return dir;
+}
+
+TEST(Acquisition, SettledBaseReadsTheBedMassThroughTheWholeChain) {
+  const fs::path dir = run(scene(0.0, 0.0), "exact");
+  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  ASSERT_EQ(lvm.segments.size(), 1u);
+  const auto& ch = lvm.segments[0].channels;
+  ASSERT_EQ(ch.size(), 6u);
+  EXPECT_EQ(ch[5].name, "base");
+  const std::size_t n = ch[5].y.size();
+  EXPECT_NEAR(static_cast<double>(n), (1.0 + 0.25) * 2000, 1.0);  // complete sample periods only
+  const double bed = 60 * 2500.0 * 4.0 / 3.0 * M_PI * 8e-9;  // kg
+  const double base = sensors::mean(ch[5].y, n - 100), wall = sensors::mean(ch[2].y, n - 100);
+  std::printf("settled: base %.6f kg + wall %.6f kg, bed %.6f kg\n", base, wall, bed);
+  // The grains rest on the base (a single layer): it reads the bed mass within
+  // two ADC steps (1.5e-5 kg each) and the mount's last ring-down.
+  EXPECT_NEAR(base + wall, bed, 1e-4);
+  // Before the pour both paths read zero (tared, no noise).
+  EXPECT_NEAR(sensors::mean(ch[5].y, 0, 1900), 0.0, 2e-5);
+  fs::remove_all(dir);
+}
+
+TEST(Acquisition, UnloadedPathsShowTheConfiguredResolution) {
+  const fs::path dir = run(scene(0.001, 0.0023), "noise");
+  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto& ch = lvm.segments.at(0).channels;
+  const double wall = sensors::standard_deviation(ch[2].y, 0, 2000), base = sensors::standard_deviation(ch[5].y, 0, 2000);
+  std::printf("unloaded 1 s: wall std %.5f kg (0.001), base std %.5f kg (0.0023)\n", wall, base);
+  EXPECT_NEAR(wall, 0.001, 0.15 * 0.001);  // 1 s of record: the 1/f part adds scatter
+  EXPECT_NEAR(base, 0.0023, 0.15 * 0.0023);
+  fs::remove_all(dir);
+}
+
+TEST(Acquisition, AWrongWallNameIsRefusedBeforeTheRun) {
+  std::string text = scene(0.001, 0.0023);
+  text.replace(text.find("wall: tube"), 10, "wall: tub3");
+  const fs::path dir = fs::temp_directory_path() / ("rig_acq_bad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  { std::ofstream(dir / "scene.yaml") << text; }
+  const std::string cmd = std::string(RIG_BINARY) + " run " + (dir / "scene.yaml").string() + " --out " +
+                          (dir / "out").string() + " -q >" + (dir / "log.txt").string() + " 2>&1";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  std::ifstream in(dir / "log.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("reads wall 'tub3'"), std::string::npos) << ss.str();
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
