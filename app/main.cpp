@@ -4,16 +4,26 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
 
 #include "embedded_default.hpp"
 #include "rig/acquisition.hpp"
+#include "rig/hdf5_archive.hpp"
 #include "sim/scene.hpp"
 #include "sim/yaml_input.hpp"
 
 namespace {
+
+std::string scene_text(const std::string& file) {
+  if (file.empty()) return rig_app::kEmbeddedDefault;
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 sim::Scene load(const std::string& file) {
   if (file.empty()) return sim::load_scene_text(rig_app::kEmbeddedDefault, rig_app::kEmbeddedDefaultName);
@@ -114,6 +124,7 @@ int main(int argc, char** argv) {
         if (n > 0) comments[0] = "record starts unloaded; channels tared over the first " + std::to_string(acq_spec->tare) + " s";
         if (start < n) comments[start] = "DEM starts";
         rig::Acquisition::write(out_dir, *acq_spec, records, comments);
+        rig::write_run_archive(out_dir + "/run.h5", *acq_spec, records, scene_text(run_file), r.timestep);
         std::printf("acquisition at %g Hz (%zu samples per channel), last 0.1 s mean as the lab reads it:\n",
                     acq_spec->sample_rate, n);
         for (const auto& rec : records) {
@@ -123,8 +134,8 @@ int main(int argc, char** argv) {
           std::printf("  %-6s gauges %+.5f kg, DEM truth %+.5f kg, clipped samples %zu\n", rec.name.c_str(),
                       lab / (n - k0), truth / (n - k0), rec.gauge[0].clipped + rec.gauge[1].clipped);
         }
-        std::printf("wrote %s/acquisition.lvm, %s/acquisition.csv and %s/truth.csv\n", out_dir.c_str(), out_dir.c_str(),
-                    out_dir.c_str());
+        std::printf("wrote %s/acquisition.lvm, %s/acquisition.csv, %s/truth.csv and %s/run.h5\n", out_dir.c_str(),
+                    out_dir.c_str(), out_dir.c_str(), out_dir.c_str());
       }
       return 0;
     }

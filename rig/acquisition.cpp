@@ -99,6 +99,14 @@ std::vector<PathRecord> Acquisition::finish() const {
     PathRecord rec;
     rec.name = ps.path.name;
     rec.truth_n = recorders_[k].truth();
+    const auto& os = recorders_[k].mount_oversampled();
+    const int m = spec_.filter.oversampling;
+    rec.mount_n.resize(os.size() / m);
+    for (std::size_t i = 0; i < rec.mount_n.size(); ++i) {
+      double sum = 0.0;
+      for (int q = 0; q < m; ++q) sum += os[i * m + q];
+      rec.mount_n[i] = sum / m;
+    }
     // Symmetric mount: each gauge carries half the load and is calibrated for it.
     std::vector<double> half(recorders_[k].mount_oversampled());
     for (double& v : half) v *= 0.5;

@@ -45,6 +45,7 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
 struct PathRecord {
   std::string name;
   std::vector<double> truth_n;                 // DEM load per sample period, N
+  std::vector<double> mount_n;                 // mount reading per sample period, N
   sensors::GaugeRecord gauge[2];
   std::vector<double> value_kg;                // the lab's path value: gauge 1 + gauge 2, kg
 };

@@ -19,3 +19,5 @@ rig_test(test_physics physics
   physics/test_incline.cpp physics/test_energy.cpp physics/test_static_balance.cpp
   physics/test_liggghts_peer.cpp)
 add_dependencies(test_unit rig)
+target_include_directories(test_unit PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(test_unit PRIVATE ${HDF5_CXX_LIBRARIES})

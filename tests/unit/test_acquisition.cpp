@@ -103,3 +103,43 @@ TEST(Acquisition, AWrongWallNameIsRefusedBeforeTheRun) {
 }
 
 }  // namespace
+
+#include <H5Cpp.h>
+
+namespace {
+
+// run.h5 has the documented H5MD-like layout and the same numbers as the LVM.
+TEST(Acquisition, RunArchiveHasTheDocumentedLayout) {
+  const fs::path dir = run(scene(0.001, 0.0023), "h5");
+  H5::H5File f((dir / "out" / "run.h5").string(), H5F_ACC_RDONLY);
+  H5::Attribute version = f.openGroup("h5md").openAttribute("version");
+  int v[2] = {0, 0};
+  version.read(H5::PredType::NATIVE_INT, v);
+  EXPECT_EQ(v[0], 1);
+  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto& ch = lvm.segments.at(0).channels;
+  for (const char* path : {"wall", "base"}) {
+    for (const char* obs : {"truth", "mount", "gauge_1", "gauge_2", "lab"}) {
+      H5::DataSet d = f.openDataSet(std::string("observables/") + path + "/" + obs + "/value");
+      hsize_t n = 0;
+      d.getSpace().getSimpleExtentDims(&n);
+      EXPECT_EQ(n, ch[0].y.size()) << path << "/" << obs;
+      std::string unit;
+      H5::Attribute u = d.openAttribute("unit");
+      u.read(u.getStrType(), unit);
+      EXPECT_EQ(unit, std::string(obs) == "truth" || std::string(obs) == "mount" ? "N" : "kg");
+    }
+  }
+  // The lab value in the archive is the LVM's to the LVM's 6 decimals.
+  H5::DataSet lab = f.openDataSet("observables/base/lab/value");
+  std::vector<double> values(ch[5].y.size());
+  lab.read(values.data(), H5::PredType::NATIVE_DOUBLE);
+  for (std::size_t k = 0; k < values.size(); k += 97) EXPECT_NEAR(values[k], ch[5].y[k], 6e-7) << k;
+  std::string scene_text;
+  H5::Attribute s = f.openGroup("parameters").openAttribute("scene");
+  s.read(s.getStrType(), scene_text);
+  EXPECT_NE(scene_text.find("acquisition:"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,109 @@
+#include "rig/hdf5_archive.hpp"
+
+#include <H5Cpp.h>
+
+namespace rig {
+
+namespace {
+
+void text_attribute(H5::H5Object& obj, const std::string& name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, value.empty() ? 1 : value.size());
+  type.setCset(H5T_CSET_UTF8);
+  H5::Attribute a = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  a.write(type, value.empty() ? std::string(" ") : value);
+}
+
+void number_attribute(H5::H5Object& obj, const std::string& name, double value) {
+  H5::Attribute a = obj.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_DOUBLE, &value);
+}
+
+// One H5MD-style time series: value[n] with a unit, fixed step and time.
+void series(H5::Group& parent, const std::string& name, const std::vector<double>& v, const char* unit,
+            double sample_period) {
+  H5::Group g = parent.createGroup(name);
+  const hsize_t n = v.size();
+  H5::DataSpace space(1, &n);
+  H5::DSetCreatPropList props;
+  if (n > 0) {
+    const hsize_t chunk = std::min<hsize_t>(n, 65536);
+    props.setChunk(1, &chunk);
+    props.setDeflate(4);
+  }
+  H5::DataSet d = g.createDataSet("value", H5::PredType::NATIVE_DOUBLE, space, props);
+  if (n > 0) d.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  text_attribute(d, "unit", unit);
+  const int one = 1;
+  H5::DataSet step = g.createDataSet("step", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
+  step.write(&one, H5::PredType::NATIVE_INT);
+  H5::DataSet time = g.createDataSet("time", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
+  time.write(&sample_period, H5::PredType::NATIVE_DOUBLE);
+  text_attribute(time, "unit", "s");
+}
+
+}  // namespace
+
+void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const std::vector<PathRecord>& records,
+                       const std::string& scene_text, double dem_timestep) {
+  H5::Exception::dontPrint();
+  H5::H5File file(path, H5F_ACC_TRUNC);
+  {
+    H5::Group h5md = file.createGroup("h5md");
+    const int version[2] = {1, 1};
+    const hsize_t two = 2;
+    H5::Attribute v = h5md.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(1, &two));
+    v.write(H5::PredType::NATIVE_INT, version);
+    H5::Group author = h5md.createGroup("author");
+    text_attribute(author, "name", "rig emulator user");
+    H5::Group creator = h5md.createGroup("creator");
+    text_attribute(creator, "name", "rig (granular-column rig emulator)");
+    text_attribute(creator, "version", "0.1.0");
+  }
+  {
+    H5::Group p = file.createGroup("parameters");
+    text_attribute(p, "scene", scene_text);
+    number_attribute(p, "sample_rate", spec.sample_rate);
+    number_attribute(p, "dem_timestep", dem_timestep);
+    number_attribute(p, "seed", static_cast<double>(spec.seed));
+    number_attribute(p, "realization", static_cast<double>(spec.realization));
+    number_attribute(p, "pre_record", spec.pre_record);
+    number_attribute(p, "tare", spec.tare);
+    number_attribute(p, "filter_passband_fraction", spec.filter.passband);
+    number_attribute(p, "filter_stopband_fraction", spec.filter.stopband);
+    number_attribute(p, "filter_attenuation_db", spec.filter.attenuation_db);
+    for (const PathSensors& ps : spec.paths) {
+      H5::Group g = p.createGroup(ps.path.name);
+      text_attribute(g, "wall", ps.path.wall);
+      number_attribute(g, "sign", ps.path.sign);
+      number_attribute(g, "resolution_kg", ps.resolution_kg);
+      number_attribute(g, "natural_frequency_hz", ps.path.mount.natural_frequency);
+      number_attribute(g, "damping_ratio", ps.path.mount.damping_ratio);
+      number_attribute(g, "effective_mass_kg", ps.path.mount.effective_mass);
+      number_attribute(g, "strain_per_newton", ps.bridge.strain_per_newton);
+      number_attribute(g, "gauge_factor", ps.bridge.gauge_factor);
+      number_attribute(g, "excitation_v", ps.bridge.excitation);
+      number_attribute(g, "adc_bits", ps.adc.bits);
+      number_attribute(g, "adc_range_v", ps.adc.range);
+    }
+  }
+  H5::Group obs = file.createGroup("observables");
+  const double period = 1.0 / spec.sample_rate;
+  for (const PathRecord& r : records) {
+    H5::Group g = obs.createGroup(r.name);
+    series(g, "truth", r.truth_n, "N", period);
+    series(g, "mount", r.mount_n, "N", period);
+    for (int k = 0; k < 2; ++k) {
+      const std::string name = "gauge_" + std::to_string(k + 1);
+      series(g, name, r.gauge[k].value, "kg", period);
+      H5::Group gg = g.openGroup(name);
+      const hsize_t n = r.gauge[k].code.size();
+      H5::DataSet c = gg.createDataSet("adc_code", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &n));
+      if (n > 0) c.write(r.gauge[k].code.data(), H5::PredType::NATIVE_INT32);
+      number_attribute(gg, "clipped", static_cast<double>(r.gauge[k].clipped));
+      number_attribute(gg, "tare_kg", r.gauge[k].tare);
+    }
+    series(g, "lab", r.value_kg, "kg", period);
+  }
+}
+
+}  // namespace rig

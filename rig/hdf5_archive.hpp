@@ -1,0 +1,23 @@
+// run.h5: the archive of one run, readable by h5py, laid out after the H5MD
+// conventions where they fit (groups h5md, parameters, observables; each
+// observable a group with a `value` dataset and fixed-interval `step`/`time`;
+// units as `unit` attributes):
+//   /h5md                          version [1, 1]; author, creator attributes
+//   /parameters                    scene (the scene file text), acquisition settings
+//   /observables/<path>/truth      DEM load per sample period, N (before rig and sensors)
+//   /observables/<path>/mount      mount reading per sample period, N
+//   /observables/<path>/gauge_<k>  calibrated, tared gauge value, kg; adc_code dataset,
+//                                  clipped and tare attributes
+//   /observables/<path>/lab        the lab's path value (gauge 1 + gauge 2), kg
+#pragma once
+#include <string>
+#include <vector>
+
+#include "rig/acquisition.hpp"
+
+namespace rig {
+
+void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const std::vector<PathRecord>& records,
+                       const std::string& scene_text, double dem_timestep);
+
+}  // namespace rig
