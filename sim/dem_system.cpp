@@ -206,6 +206,7 @@ void DemSystem::compute_forces(bool update_history) {
     tally.torque = Vec3{};
     tally.contacts = 0;
     for (auto& b : tally.bin_force) b = Vec3{};
+    for (auto& b : tally.bin_normal_force) b = 0.0;
     const int nbins = static_cast<int>(tally.bin_force.size());
     for (int c = 0; c < nc; ++c) {
       if (!touch[c]) continue;
@@ -219,7 +220,10 @@ void DemSystem::compute_forces(bool update_history) {
       ++tally.contacts;
       if (nbins > 0) {
         const int b = static_cast<int>(std::floor((centre.z - tally.bin_z0) / tally.bin_dz));
-        if (b >= 0 && b < nbins) tally.bin_force[b] += contrib[c];
+        if (b >= 0 && b < nbins) {
+          tally.bin_force[b] += contrib[c];
+          tally.bin_normal_force[b] -= dot(contrib[c], nrm);  // nrm points from the wall into the grain
+        }
       }
     }
   }

@@ -18,6 +18,9 @@ struct WallTally {
   // Height-resolved force (by particle centre z); empty when not requested.
   double bin_z0 = 0.0, bin_dz = 0.0;
   std::vector<Vec3> bin_force;
+  // Per bin: the force pressing into the wall along its normal (for the tube:
+  // the radial force, as in the paper's layer-resolved profiles).
+  std::vector<double> bin_normal_force;
 };
 
 struct Wall {
@@ -43,6 +46,7 @@ struct Wall {
 
   void enable_height_bins(double z0, double dz, int count) {
     tally.bin_z0 = z0; tally.bin_dz = dz; tally.bin_force.assign(count, Vec3{});
+    tally.bin_normal_force.assign(count, 0.0);
   }
 };
 

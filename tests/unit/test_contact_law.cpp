@@ -164,6 +164,12 @@ TEST(WallTally, HeightBinsAddUpToTheTotal) {
   EXPECT_GT(norm(t.bin_force[0]), 0.0);  // z = 3 mm
   EXPECT_GT(norm(t.bin_force[2]), 0.0);  // z = 11 and 11.5 mm
   EXPECT_EQ(norm(t.bin_force[1]), 0.0);
+  // The radial (normal) force per bin is the outward push: positive, and for
+  // bin 0 (one grain, pushed outwards along its own radius) the horizontal
+  // force magnitude.
+  EXPECT_GT(t.bin_normal_force[0], 0.0);
+  EXPECT_NEAR(t.bin_normal_force[0], std::hypot(t.bin_force[0].x, t.bin_force[0].y), 1e-9 * t.bin_normal_force[0]);
+  EXPECT_EQ(t.bin_normal_force[1], 0.0);
 }
 
 }  // namespace

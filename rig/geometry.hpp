@@ -1,0 +1,39 @@
+// The rig's geometry and its two load paths: a PMMA tube hanging `gap` above
+// a base plate (so the wall and the base carry load independently), and the
+// hopper above. Builds the DEM walls for it.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/material.hpp"
+#include "sim/walls.hpp"
+
+namespace rig {
+
+// Particle-wall friction of the tube's surface. The paper did not measure it
+// for the sandpaper walls; these defaults are assumptions (see docs/rig-model.md):
+// smooth PMMA 0.3 (the paper's simulation value); P120 (~125 um grit) 0.6 and
+// P40 (~425 um) 0.8, chosen so the rough walls roughly double the wall force,
+// as measured. Any value can be given instead.
+enum class Roughness { Smooth, P120, P40 };
+double roughness_friction(Roughness r);
+Roughness parse_roughness(const std::string& name);  // "smooth", "P120", "P40"; throws on others
+
+struct RigGeometry {
+  double tube_diameter = 0.052;   // m, inner
+  double tube_length = 0.60;      // m (the paper's simulated column: 0.30)
+  double gap = 0.0005;            // m between the tube's lower end and the base
+  std::string tube_material = "pmma";
+  std::string base_material = "steel";
+  Roughness roughness = Roughness::Smooth;
+  std::optional<double> wall_friction;  // overrides the roughness preset
+  double hopper_height = 0.30;    // m above the base: the release height of the reference case
+  double wall_friction_value() const { return wall_friction ? *wall_friction : roughness_friction(roughness); }
+};
+
+// The base plane (z = 0, name "base") and the tube (name "tube"): a cylinder
+// about the z axis from z = gap to z = gap + length.
+std::vector<sim::Wall> rig_walls(const RigGeometry& g, const sim::MaterialTable& materials);
+
+}  // namespace rig
