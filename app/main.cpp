@@ -32,7 +32,7 @@ sim::Scene load(const std::string& file) {
 
 // The acquisition section, checked against the scene's walls before anything runs.
 std::optional<rig::AcquisitionSpec> acquisition_of(const sim::Scene& s) {
-  if (!s.acquisition.IsDefined()) return std::nullopt;
+  if (!s.has_acquisition) return std::nullopt;
   const sim::YamlReader r(s.source);
   rig::AcquisitionSpec a = rig::read_acquisition(r, s.acquisition);
   for (const auto& ps : a.paths) {

@@ -83,7 +83,10 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
   Scene s;
   s.source = r.file();
   r.check_keys(root, "", {"scene", "materials", "interactions", "walls", "particles", "fill", "output", "acquisition"});
-  s.acquisition = root["acquisition"];
+  if (root["acquisition"].IsDefined()) {
+    s.acquisition.reset(root["acquisition"]);
+    s.has_acquisition = true;
+  }
   const YAML::Node sc = r.require(root, "scene", "");
   r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed",
                               "allowed_initial_overlap"});

@@ -39,6 +39,7 @@ struct Scene {
   bool write_final_state = false;    // out_dir/final_state.yaml: a scene to restart from
   // Sections read by other layers (the rig's `acquisition:`), kept unparsed.
   YAML::Node acquisition;
+  bool has_acquisition = false;
 
   // The time step the run will use, and the bound it was checked against.
   TimestepBound bound() const;
