@@ -96,6 +96,9 @@ int main(int argc, char** argv) {
       if (law == "corrected") s.law = sim::ContactLaw::Corrected;
       if (law == "liggghts") s.law = sim::ContactLaw::Liggghts;
       const auto acq_spec = acquisition_of(s);
+      if (acq_spec && acq_spec->layers.count > 0)
+        for (auto& w : s.walls)
+          if (w.name == acq_spec->layers.wall) w.enable_height_bins(0.0, acq_spec->layers.thickness, acq_spec->layers.count);
       describe(s);
       sim::RunOptions opt;
       opt.threads = threads > 0 ? threads : omp_get_num_procs();
@@ -117,14 +120,11 @@ int main(int argc, char** argv) {
                     f.z / r.total_weight, f.x, f.y, f.z);
       std::printf("wrote %s/trajectory.csv and %s/wall_forces.csv\n", out_dir.c_str(), out_dir.c_str());
       if (acq) {
-        const auto records = acq->finish();
+        const rig::AcquisitionResult result = acq->finish();
+        const auto& records = result.paths;
         const auto n = records.empty() ? 0 : records[0].value_kg.size();
-        std::vector<std::string> comments(n);
-        const auto start = static_cast<std::size_t>(std::llround(acq_spec->pre_record * acq_spec->sample_rate));
-        if (n > 0) comments[0] = "record starts unloaded; channels tared over the first " + std::to_string(acq_spec->tare) + " s";
-        if (start < n) comments[start] = "DEM starts";
-        rig::Acquisition::write(out_dir, *acq_spec, records, comments);
-        rig::write_run_archive(out_dir + "/run.h5", *acq_spec, records, scene_text(run_file), r.timestep);
+        rig::Acquisition::write(out_dir, *acq_spec, result);
+        rig::write_run_archive(out_dir + "/run.h5", *acq_spec, result, scene_text(run_file), r.timestep);
         std::printf("acquisition at %g Hz (%zu samples per channel), last 0.1 s mean as the lab reads it:\n",
                     acq_spec->sample_rate, n);
         for (const auto& rec : records) {
@@ -133,6 +133,13 @@ int main(int argc, char** argv) {
           for (std::size_t k = k0; k < n; ++k) { lab += rec.value_kg[k]; truth += rec.truth_n[k] / sensors::kStandardGravity; }
           std::printf("  %-6s gauges %+.5f kg, DEM truth %+.5f kg, clipped samples %zu\n", rec.name.c_str(),
                       lab / (n - k0), truth / (n - k0), rec.gauge[0].clipped + rec.gauge[1].clipped);
+        }
+        for (const auto& st : result.steps) {
+          std::printf("  step %d, mean over [%g, %g) s:", st.index, st.window.average_from, st.window.end);
+          for (std::size_t k = 0; k < records.size(); ++k)
+            std::printf("  %s %+.5f +- %.5f kg (truth %+.5f)", records[k].name.c_str(), st.lab_mean_kg[k], st.lab_sd_kg[k],
+                        st.truth_mean_kg[k]);
+          std::printf("\n");
         }
         std::printf("wrote %s/acquisition.lvm, %s/acquisition.csv, %s/truth.csv and %s/run.h5\n", out_dir.c_str(),
                     out_dir.c_str(), out_dir.c_str(), out_dir.c_str());

@@ -31,7 +31,8 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
   AcquisitionSpec a = default_acquisition();
   if (!node.IsDefined()) return a;
   const std::string p = "acquisition";
-  r.check_keys(node, p, {"sample_rate", "seed", "realization", "pre_record", "tare", "decimal_separator", "paths"});
+  r.check_keys(node, p, {"sample_rate", "seed", "realization", "pre_record", "tare", "decimal_separator", "paths",
+                         "steps", "layers"});
   a.sample_rate = r.number(node, "sample_rate", p, sim::positive("Hz"), a.sample_rate);
   if (node["seed"].IsDefined()) a.seed = static_cast<std::uint64_t>(r.integer(node["seed"], p + ".seed", 0, 1LL << 62));
   if (node["realization"].IsDefined())
@@ -71,7 +72,31 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
     }
     a.paths = paths;
   }
-  if (!(a.sample_rate * 0.5 > 0.0)) r.fail(node, p, "bad sample rate");
+  if (node["steps"].IsDefined()) {
+    r.expect_sequence(node["steps"], p + ".steps");
+    double previous_end = 0.0;
+    for (std::size_t k = 0; k < node["steps"].size(); ++k) {
+      const YAML::Node n = node["steps"][k];
+      const std::string q = p + ".steps[" + std::to_string(k) + "]";
+      r.check_keys(n, q, {"start", "average_from", "end"});
+      StepWindow w;
+      w.start = r.number(r.require(n, "start", q), q + ".start", sim::non_negative("s"));
+      w.average_from = r.number(r.require(n, "average_from", q), q + ".average_from", sim::non_negative("s"));
+      w.end = r.number(r.require(n, "end", q), q + ".end", sim::positive("s"));
+      if (!(w.start >= previous_end && w.average_from >= w.start && w.end > w.average_from))
+        r.fail(n, q, "need previous end <= start <= average_from < end");
+      previous_end = w.end;
+      a.steps.push_back(w);
+    }
+  }
+  if (node["layers"].IsDefined()) {
+    const YAML::Node n = node["layers"];
+    const std::string q = p + ".layers";
+    r.check_keys(n, q, {"wall", "thickness", "count"});
+    if (n["wall"].IsDefined()) a.layers.wall = r.string(n["wall"], q + ".wall");
+    a.layers.thickness = r.number(r.require(n, "thickness", q), q + ".thickness", sim::positive("m"));
+    a.layers.count = static_cast<int>(r.integer(r.require(n, "count", q), q + ".count", 1, 100000));
+  }
   return a;
 }
 
@@ -85,15 +110,42 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys) : spec
     recorders_.emplace_back(ps.path, spec_.sample_rate, spec_.filter.oversampling);
     recorders_.back().add_constant(0.0, spec_.pre_record);  // unloaded, while the lab tares
   }
+  if (spec_.layers.count > 0) {
+    for (std::size_t w = 0; w < sys.walls().size(); ++w)
+      if (sys.walls()[w].name == spec_.layers.wall) layer_wall_ = static_cast<int>(w);
+    if (layer_wall_ < 0 || sys.walls()[layer_wall_].tally.bin_force.size() != static_cast<std::size_t>(spec_.layers.count))
+      throw sim::InputError("acquisition.layers: wall '" + spec_.layers.wall + "' has no height bins enabled");
+  }
+  layer_z_.assign(spec_.steps.size(), std::vector<double>(spec_.layers.count, 0.0));
+  layer_normal_.assign(spec_.steps.size(), std::vector<double>(spec_.layers.count, 0.0));
+  layer_time_.assign(spec_.steps.size(), 0.0);
+}
+
+std::size_t AcquisitionResult::sample_of(double dem_time) const {
+  return static_cast<std::size_t>(std::llround((pre_record + dem_time) * sample_rate));
 }
 
 void Acquisition::after_step(const sim::DemSystem& sys) {
   const double dt = sys.settings().timestep;
   for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].add_step(sys.walls()[wall_index_[k]].tally.force.z, dt);
+  if (layer_wall_ < 0) return;
+  const double mid = sys.time() - 0.5 * dt;
+  for (std::size_t s = 0; s < spec_.steps.size(); ++s) {
+    if (mid < spec_.steps[s].average_from || mid >= spec_.steps[s].end) continue;
+    const sim::WallTally& t = sys.walls()[layer_wall_].tally;
+    for (int b = 0; b < spec_.layers.count; ++b) {
+      layer_z_[s][b] += t.bin_force[b].z * dt;
+      layer_normal_[s][b] += t.bin_normal_force[b] * dt;
+    }
+    layer_time_[s] += dt;
+  }
 }
 
-std::vector<PathRecord> Acquisition::finish() const {
-  std::vector<PathRecord> out;
+AcquisitionResult Acquisition::finish() const {
+  AcquisitionResult result;
+  result.pre_record = spec_.pre_record;
+  result.sample_rate = spec_.sample_rate;
+  std::vector<PathRecord>& out = result.paths;
   for (std::size_t k = 0; k < recorders_.size(); ++k) {
     const PathSensors& ps = spec_.paths[k];
     PathRecord rec;
@@ -125,11 +177,54 @@ std::vector<PathRecord> Acquisition::finish() const {
     for (std::size_t i = 0; i < rec.value_kg.size(); ++i) rec.value_kg[i] = rec.gauge[0].value[i] + rec.gauge[1].value[i];
     out.push_back(std::move(rec));
   }
-  return out;
+  for (std::size_t s = 0; s < spec_.steps.size(); ++s) {
+    StepSummary sum;
+    sum.index = static_cast<int>(s) + 1;
+    sum.window = spec_.steps[s];
+    const std::size_t a = result.sample_of(sum.window.average_from), b = result.sample_of(sum.window.end);
+    for (const PathRecord& rec : out) {
+      const std::size_t e = std::min(b, rec.value_kg.size());
+      double m = 0.0, m2 = 0.0, tr = 0.0;
+      for (std::size_t i = a; i < e; ++i) { m += rec.value_kg[i]; tr += rec.truth_n[i]; }
+      const double n = e > a ? static_cast<double>(e - a) : 1.0;
+      m /= n;
+      for (std::size_t i = a; i < e; ++i) m2 += (rec.value_kg[i] - m) * (rec.value_kg[i] - m);
+      sum.lab_mean_kg.push_back(m);
+      sum.lab_sd_kg.push_back(e > a + 1 ? std::sqrt(m2 / (n - 1)) : 0.0);
+      sum.truth_mean_kg.push_back(tr / n / sensors::kStandardGravity);
+    }
+    if (layer_wall_ >= 0 && layer_time_[s] > 0.0) {
+      for (int q = 0; q < spec_.layers.count; ++q) {
+        sum.layer_z_force.push_back(layer_z_[s][q] / layer_time_[s]);
+        sum.layer_normal_force.push_back(layer_normal_[s][q] / layer_time_[s]);
+      }
+    }
+    result.steps.push_back(sum);
+  }
+  return result;
 }
 
-void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, const std::vector<PathRecord>& records,
-                        const std::vector<std::string>& comments) {
+void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, const AcquisitionResult& result) {
+  const std::vector<PathRecord>& records = result.paths;
+  const std::size_t rows = records.empty() ? 0 : records[0].value_kg.size();
+  std::vector<std::string> comments(rows);
+  std::vector<double> step_channel(rows, 0.0);
+  auto mark = [&](std::size_t i, const std::string& text) {
+    if (i >= rows) return;
+    comments[i] = comments[i].empty() ? text : comments[i] + "; " + text;
+  };
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "record starts unloaded; channels tared over the first %g s", spec.tare);
+  mark(0, buf);
+  mark(result.sample_of(0.0), "DEM starts");
+  for (const StepSummary& s : result.steps) {
+    const std::size_t a = result.sample_of(s.window.start), b = result.sample_of(s.window.end);
+    for (std::size_t i = a; i < std::min(b, rows); ++i) step_channel[i] = s.index;
+    mark(a, "step " + std::to_string(s.index) + ": pour starts");
+    std::snprintf(buf, sizeof buf, "step %d: averaging window (%g s) starts", s.index, s.window.end - s.window.average_from);
+    mark(result.sample_of(s.window.average_from), buf);
+    mark(b - 1, "step " + std::to_string(s.index) + ": ends");
+  }
   sensors::LvmTable t;
   t.rate_hz = spec.sample_rate;
   for (const PathRecord& r : records) {
@@ -141,6 +236,11 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
     t.names.push_back(r.name);
     t.units.push_back("kg");
     t.columns.push_back(r.value_kg);
+  }
+  if (!result.steps.empty()) {
+    t.names.push_back("step");
+    t.units.push_back("-");
+    t.columns.push_back(step_channel);
   }
   t.comments = comments;
   sensors::LvmWriteOptions lo;

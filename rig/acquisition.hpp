@@ -25,6 +25,20 @@ struct PathSensors {
   sensors::NoiseSpec noise;      // per gauge; sigma derived from resolution_kg
 };
 
+// One filling step as the lab marks it, in DEM time: the pour starts at
+// `start`, the step's value is the mean over [average_from, end).
+struct StepWindow {
+  double start = 0.0, average_from = 0.0, end = 0.0;  // s
+};
+
+// Layer-resolved wall force (the paper's Fig. 6): the wall's z-bins, averaged
+// over each step's averaging window.
+struct LayerSpec {
+  std::string wall = "tube";
+  double thickness = 0.0;  // m per layer (e.g. one grain diameter); 0 = off
+  int count = 0;
+};
+
 struct AcquisitionSpec {
   double sample_rate = 2000.0;   // Hz
   std::uint64_t seed = 1;
@@ -35,6 +49,8 @@ struct AcquisitionSpec {
   std::vector<PathSensors> paths;
   char decimal_separator = ',';  // LabVIEW on a Finnish-locale Windows PC
   char csv_separator = ';';
+  std::vector<StepWindow> steps;
+  LayerSpec layers;
 };
 
 // Defaults: the paper's rig (wall path on wall `tube`, base path on `base`).
@@ -50,22 +66,41 @@ struct PathRecord {
   std::vector<double> value_kg;                // the lab's path value: gauge 1 + gauge 2, kg
 };
 
+struct StepSummary {
+  int index = 0;  // 1-based
+  StepWindow window;
+  std::vector<double> lab_mean_kg, lab_sd_kg, truth_mean_kg;  // per path, over the averaging window
+  std::vector<double> layer_z_force, layer_normal_force;      // N per layer (empty without layers)
+};
+
+struct AcquisitionResult {
+  std::vector<PathRecord> paths;
+  std::vector<StepSummary> steps;
+  // Record sample index of a DEM time.
+  double pre_record = 0.0, sample_rate = 0.0;
+  std::size_t sample_of(double dem_time) const;
+};
+
 class Acquisition {
  public:
   Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys);
   void after_step(const sim::DemSystem& sys);  // feed with every DEM step
-  // Runs the gauge chains over the whole record.
-  std::vector<PathRecord> finish() const;
+  // Runs the gauge chains over the whole record and summarises the steps.
+  AcquisitionResult finish() const;
   const AcquisitionSpec& spec() const { return spec_; }
 
-  // acquisition.lvm, acquisition.csv (catman) and truth.csv in `dir`.
-  static void write(const std::string& dir, const AcquisitionSpec& spec, const std::vector<PathRecord>& records,
-                    const std::vector<std::string>& comments);
+  // acquisition.lvm, acquisition.csv (catman) and truth.csv in `dir`; the
+  // Comment column marks the tare, the DEM start and every step's pour,
+  // averaging window and end, and a `step` channel carries the step index.
+  static void write(const std::string& dir, const AcquisitionSpec& spec, const AcquisitionResult& result);
 
  private:
   AcquisitionSpec spec_;
   std::vector<int> wall_index_;
   std::vector<LoadPathRecorder> recorders_;
+  int layer_wall_ = -1;
+  std::vector<std::vector<double>> layer_z_, layer_normal_;  // per step, time integrals
+  std::vector<double> layer_time_;
 };
 
 }  // namespace rig

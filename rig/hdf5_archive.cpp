@@ -43,8 +43,16 @@ void series(H5::Group& parent, const std::string& name, const std::vector<double
 
 }  // namespace
 
-void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const std::vector<PathRecord>& records,
+void vector_dataset(H5::Group& g, const std::string& name, const std::vector<double>& v, const char* unit) {
+  const hsize_t n = v.size();
+  H5::DataSet d = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n));
+  if (n > 0) d.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  text_attribute(d, "unit", unit);
+}
+
+void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const AcquisitionResult& result,
                        const std::string& scene_text, double dem_timestep) {
+  const std::vector<PathRecord>& records = result.paths;
   H5::Exception::dontPrint();
   H5::H5File file(path, H5F_ACC_TRUNC);
   {
@@ -103,6 +111,48 @@ void write_run_archive(const std::string& path, const AcquisitionSpec& spec, con
       number_attribute(gg, "tare_kg", r.gauge[k].tare);
     }
     series(g, "lab", r.value_kg, "kg", period);
+  }
+  if (!result.steps.empty()) {
+    H5::Group st = obs.createGroup("steps");
+    std::vector<double> start, from, end;
+    for (const auto& s : result.steps) {
+      start.push_back(s.window.start);
+      from.push_back(s.window.average_from);
+      end.push_back(s.window.end);
+    }
+    vector_dataset(st, "start", start, "s");
+    vector_dataset(st, "average_from", from, "s");
+    vector_dataset(st, "end", end, "s");
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      std::vector<double> m, sd, tr;
+      for (const auto& s : result.steps) {
+        m.push_back(s.lab_mean_kg[k]);
+        sd.push_back(s.lab_sd_kg[k]);
+        tr.push_back(s.truth_mean_kg[k]);
+      }
+      vector_dataset(st, records[k].name + "_lab_mean", m, "kg");
+      vector_dataset(st, records[k].name + "_lab_sd", sd, "kg");
+      vector_dataset(st, records[k].name + "_truth_mean", tr, "kg");
+    }
+    const std::size_t layers = result.steps[0].layer_z_force.size();
+    if (layers > 0) {
+      const hsize_t dims[2] = {result.steps.size(), layers};
+      std::vector<double> z, radial;
+      for (const auto& s : result.steps) {
+        for (std::size_t q = 0; q < layers; ++q) {
+          z.push_back(q < s.layer_z_force.size() ? s.layer_z_force[q] : 0.0);
+          radial.push_back(q < s.layer_normal_force.size() ? s.layer_normal_force[q] : 0.0);
+        }
+      }
+      H5::DataSet dz = st.createDataSet("layer_z_force", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
+      dz.write(z.data(), H5::PredType::NATIVE_DOUBLE);
+      text_attribute(dz, "unit", "N");
+      number_attribute(dz, "layer_thickness", spec.layers.thickness);
+      H5::DataSet dr = st.createDataSet("layer_radial_force", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
+      dr.write(radial.data(), H5::PredType::NATIVE_DOUBLE);
+      text_attribute(dr, "unit", "N");
+      number_attribute(dr, "layer_thickness", spec.layers.thickness);
+    }
   }
 }
 

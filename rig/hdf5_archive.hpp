@@ -9,6 +9,10 @@
 //   /observables/<path>/gauge_<k>  calibrated, tared gauge value, kg; adc_code dataset,
 //                                  clipped and tare attributes
 //   /observables/<path>/lab        the lab's path value (gauge 1 + gauge 2), kg
+//   /observables/steps             per step: start, average_from, end (s, DEM time),
+//                                  <path>_lab_mean, <path>_lab_sd, <path>_truth_mean (kg);
+//                                  layer_z_force, layer_radial_force [step][layer] (N,
+//                                  averaged over the step's window; layer_thickness attribute)
 #pragma once
 #include <string>
 #include <vector>
@@ -17,7 +21,7 @@
 
 namespace rig {
 
-void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const std::vector<PathRecord>& records,
+void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const AcquisitionResult& result,
                        const std::string& scene_text, double dem_timestep);
 
 }  // namespace rig

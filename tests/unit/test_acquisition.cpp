@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string scene(double wall_res, double base_res) {
+std::string scene(double wall_res, double base_res, bool steps = false) {
   std::ostringstream s;
   s << R"(scene:
   duration: 0.25
@@ -39,6 +39,11 @@ acquisition:
   paths:
     - {name: wall, wall: tube, direction: up, resolution: )" << wall_res << R"(}
     - {name: base, wall: base, direction: down, resolution: )" << base_res << R"(}
+)";
+  if (steps)  // a narrow column, so that the grains press on the tube
+    s << R"(  steps:
+    - {start: 0.0, average_from: 0.15, end: 0.25}
+  layers: {wall: tube, thickness: 0.004, count: 10}
 )";
   return s.str();
 }
@@ -139,6 +144,55 @@ TEST(Acquisition, RunArchiveHasTheDocumentedLayout) {
   H5::Attribute s = f.openGroup("parameters").openAttribute("scene");
   s.read(s.getStrType(), scene_text);
   EXPECT_NE(scene_text.find("acquisition:"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+// Step markers: the step channel and comments in the LVM, the step summary in
+// run.h5, and the layer-resolved wall force adding up to the wall's own tally
+// over the averaging window (every grain touching the tube lies in the 10 layers).
+TEST(Acquisition, StepsAreMarkedSummarisedAndResolvedByLayer) {
+  std::string text = scene(0.0, 0.0, true);
+  auto swap = [&](const std::string& from, const std::string& to) { text.replace(text.find(from), from.size(), to); };
+  swap("radius: 0.026", "radius: 0.012");
+  swap("region_radius: 0.024, z_min: 0.002, z_max: 0.02", "region_radius: 0.0098, z_min: 0.002, z_max: 0.05");
+  const fs::path dir = run(text, "steps");
+  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto& seg = lvm.segments.at(0);
+  ASSERT_EQ(seg.channels.size(), 7u);
+  EXPECT_EQ(seg.channels[6].name, "step");
+  EXPECT_EQ(seg.channels[6].y[1999], 0.0);
+  EXPECT_EQ(seg.channels[6].y[2000], 1.0);
+  EXPECT_NE(seg.comments[2000].find("step 1: pour starts"), std::string::npos) << seg.comments[2000];
+  EXPECT_NE(seg.comments[2300].find("step 1: averaging window"), std::string::npos) << seg.comments[2300];
+  H5::H5File f((dir / "out" / "run.h5").string(), H5F_ACC_RDONLY);
+  auto read = [&](const std::string& name) {
+    H5::DataSet d = f.openDataSet(name);
+    hsize_t dims[2] = {0, 1};
+    const int rank = d.getSpace().getSimpleExtentDims(dims);
+    std::vector<double> v(dims[0] * (rank == 2 ? dims[1] : 1));
+    d.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    return v;
+  };
+  const auto base_mean = read("observables/steps/base_lab_mean"), base_truth = read("observables/steps/base_truth_mean");
+  ASSERT_EQ(base_mean.size(), 1u);
+  // The lab's record lags the truth by the module's 19.2 ms while the bed
+  // still settles, so the two window means differ a little.
+  EXPECT_NEAR(base_mean[0], base_truth[0], 2.5e-4);
+  const auto layers = read("observables/steps/layer_z_force");
+  ASSERT_EQ(layers.size(), 10u);
+  double sum = 0.0;
+  for (double v : layers) sum += v;
+  const auto wall_truth = read("observables/steps/wall_truth_mean");
+  std::printf("layers sum %.6e N, wall truth %.6e N\n", sum, wall_truth[0] * 9.81);
+  EXPECT_GT(std::fabs(sum), 1e-5);  // the tube does carry load
+  // Same window up to its last, incomplete sample period (1 of 200).
+  EXPECT_NEAR(sum, wall_truth[0] * 9.81, 0.01 * std::fabs(wall_truth[0] * 9.81));
+  const auto radial = read("observables/steps/layer_radial_force");
+  for (double v : radial) EXPECT_GE(v, 0.0);  // grains push outwards
   fs::remove_all(dir);
 }
 
