@@ -140,3 +140,31 @@ TEST(CatmanCsv, WriteThenReadRoundTrips) {
 }
 
 }  // namespace
+
+namespace {
+
+// A continuously logged file: a second segment (its own channel header) after
+// the first block; `Samples` describes each block only.
+TEST(Lvm, ReadsSeveralSegments) {
+  LvmTable t;
+  t.names = {"a"};
+  t.units = {"kg"};
+  t.columns = {{1.0, 2.0, 3.0}};
+  LvmWriteOptions o;
+  o.decimal_separator = '.';
+  std::string text = format_lvm(t, o);
+  const std::string header_end = "***End_of_Header***\t\r\n\t\r\n";
+  const std::string second = text.substr(text.find(header_end) + header_end.size());  // channel header + data
+  std::string again = second;
+  again.replace(again.find("1.000000\r\n"), 10, "4.000000\r\n");
+  text += again;
+  const LvmFile f = parse_lvm(text, "segments.lvm");
+  ASSERT_EQ(f.segments.size(), 2u);
+  const auto all = f.column(0);
+  ASSERT_EQ(all.size(), 6u);
+  EXPECT_DOUBLE_EQ(all[0], 1.0);
+  EXPECT_DOUBLE_EQ(all[3], 4.0);
+  EXPECT_DOUBLE_EQ(all[5], 3.0);
+}
+
+}  // namespace
