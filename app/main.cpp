@@ -10,6 +10,9 @@
 #include <CLI/CLI.hpp>
 
 #include "embedded_default.hpp"
+#include "protocols/experiment.hpp"
+#include "protocols/step_filling.hpp"
+#include "run_experiment.hpp"
 #include "rig/acquisition.hpp"
 #include "rig/hdf5_archive.hpp"
 #include "sim/scene.hpp"
@@ -71,10 +74,14 @@ int main(int argc, char** argv) {
   run->add_option("--law", law, "contact law: liggghts (default) or corrected")
       ->check(CLI::IsMember({"liggghts", "corrected"}));
   run->add_flag("--quiet,-q", quiet, "no progress lines");
+  std::vector<std::string> overrides;
+  run->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
 
   std::string validate_file;
   auto* validate = app.add_subcommand("validate", "check a scene file and print what would run");
-  validate->add_option("file", validate_file, "scene YAML file (no file: the embedded default)");
+  validate->add_option("file", validate_file, "scene or experiment YAML file (no file: the embedded default)");
+  validate->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
+  auto* reference = app.add_subcommand("reference", "print the paper's reference experiment (an experiment file)");
 
   auto* show_default = app.add_subcommand("default", "print the embedded default scene");
 
@@ -84,6 +91,22 @@ int main(int argc, char** argv) {
       std::fputs(rig_app::kEmbeddedDefault, stdout);
       return 0;
     }
+    if (*reference) {
+      std::fputs(protocols::reference_experiment_yaml(), stdout);
+      return 0;
+    }
+    if (*validate && !validate_file.empty() && protocols::is_experiment(scene_text(validate_file))) {
+      const auto e = protocols::load_experiment_file(validate_file, overrides);
+      std::fputs(protocols::resolved_yaml(e).c_str(), stdout);
+      std::printf("# time step %g s\nok\n", protocols::experiment_timestep(e));
+      return 0;
+    }
+    if (*run && !run_file.empty() && protocols::is_experiment(scene_text(run_file))) {
+      const auto e = protocols::load_experiment_file(run_file, overrides);
+      protocols::experiment_timestep(e);  // refuse a too-large step before anything runs
+      return rig_app::run_experiment(e, out_dir, threads > 0 ? threads : omp_get_num_procs(), quiet);
+    }
+    if (!overrides.empty()) throw sim::InputError("--set applies to experiment files (with a protocol section), not to scenes");
     if (*validate) {
       const sim::Scene s = load(validate_file);
       acquisition_of(s);

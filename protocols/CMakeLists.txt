@@ -1,5 +1,5 @@
-# protocols: to be built in its own issue; an interface library keeps the layout and
-# dependency direction visible from the start.
-add_library(protocols INTERFACE)
-target_include_directories(protocols INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(protocols INTERFACE rig_model)
+# protocols: experiment descriptions, filling protocols and the hopper; drives
+# the rig (and through it the DEM core).
+add_library(protocols experiment.cpp step_filling.cpp)
+target_include_directories(protocols PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(protocols PUBLIC rig_model)

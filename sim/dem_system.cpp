@@ -92,8 +92,7 @@ void DemSystem::compute_forces(bool update_history) {
   // accumulates into its own buffer; buffers are summed in thread order, so the
   // result is bit-identical for a given thread count.
   int team_size = nt;
-#pragma omp parallel num_threads(nt)
-  {
+  parallel_region(nt, [&] {
     // The runtime may give fewer threads than asked (OMP_THREAD_LIMIT, nesting):
     // split the work over the team we really have.
     const int team = omp_get_num_threads();
@@ -160,7 +159,7 @@ void DemSystem::compute_forces(bool update_history) {
       p_.fx[i] = fx; p_.fy[i] = fy; p_.fz[i] = fz;
       p_.tx[i] = tx; p_.ty[i] = ty; p_.tz[i] = tz;
     }
-  }
+  });
 
   // Particle-wall contacts: each particle appears once per wall, so the loop is
   // race-free; the wall tally is summed afterwards in particle order.
@@ -172,8 +171,7 @@ void DemSystem::compute_forces(bool update_history) {
     auto& contrib = wall_contrib_[w];
     auto& touch = wall_touch_[w];
     const int nc = static_cast<int>(cand.size());
-#pragma omp parallel for num_threads(nt) schedule(static) reduction(max : wall_max_ratio)
-    for (int c = 0; c < nc; ++c) {
+    const double wall_ratio = parallel_max(nc, nt, [&](int c) -> double {
       const int i = cand[c];
       const double ri = p_.radius[i];
       Vec3 nrm;
@@ -181,10 +179,9 @@ void DemSystem::compute_forces(bool update_history) {
       if (gap >= 0.0) {
         shear_hist[i] = Vec3{};
         touch[c] = 0;
-        continue;
+        return 0.0;
       }
       const double overlap = -gap;
-      wall_max_ratio = std::max(wall_max_ratio, overlap / ri);
       ContactState s;
       s.normal = nrm;
       s.overlap = overlap;
@@ -200,7 +197,9 @@ void DemSystem::compute_forces(bool update_history) {
       p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
       contrib[c] = -cf.force;
       touch[c] = 1;
-    }
+      return overlap / ri;
+    });
+    wall_max_ratio = std::max(wall_max_ratio, wall_ratio);
     WallTally& tally = walls_[w].tally;
     tally.force = Vec3{};
     tally.torque = Vec3{};
@@ -253,27 +252,24 @@ void DemSystem::step() {
   // Half kick and drift; the largest displacement since the last list build
   // is found in the same pass (it decides the rebuild).
   const double limit = 0.25 * settings_.skin * settings_.skin;
-  int moved_too_far = 0;
   const bool have_reference = !need_rebuild_ && x_at_build_.size() == p_.size();
-#pragma omp parallel for num_threads(nt) schedule(static) reduction(| : moved_too_far)
-  for (int i = 0; i < n; ++i) {
+  const double moved = parallel_max(n, nt, [&](int i) -> double {
     const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
     p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
     p_.x[i] += dt * p_.vx[i]; p_.y[i] += dt * p_.vy[i]; p_.z[i] += dt * p_.vz[i];
     p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
-    if (have_reference) {
-      const double dx = p_.x[i] - x_at_build_[i], dy = p_.y[i] - y_at_build_[i], dz = p_.z[i] - z_at_build_[i];
-      moved_too_far |= (dx * dx + dy * dy + dz * dz > limit);
-    }
-  }
+    if (!have_reference) return 0.0;
+    const double dx = p_.x[i] - x_at_build_[i], dy = p_.y[i] - y_at_build_[i], dz = p_.z[i] - z_at_build_[i];
+    return dx * dx + dy * dy + dz * dz;
+  });
+  const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
   if (need_rebuild_ || moved_too_far || !have_reference) rebuild_neighbors();
   compute_forces(true);
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (int i = 0; i < n; ++i) {
+  parallel_for(n, nt, [&](int i) {
     const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
     p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
     p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
-  }
+  });
   time_ += dt;
   ++steps_;
 }

@@ -63,8 +63,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
   const int nt = std::max(1, threads);
   thread_j_.resize(nt);
   row_count_.assign(n, 0);
-#pragma omp parallel num_threads(nt)
-  {
+  parallel_region(nt, [&] {
     const int team = omp_get_num_threads();  // may be fewer than asked
     const int tid = omp_get_thread_num();
     int begin, end;
@@ -126,7 +125,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
         }
       }
     }
-  }
+  });
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const ParticleArrays& p, double skin) {

@@ -2,12 +2,55 @@
 // contiguous range [begin, end) of n items, the same every step, so per-thread
 // partial sums are combined in a fixed order (deterministic results).
 #pragma once
+#include <algorithm>
 
 namespace sim {
 
 inline void thread_range(int n, int tid, int nt, int& begin, int& end) {
   begin = static_cast<int>(static_cast<long long>(n) * tid / nt);
   end = static_cast<int>(static_cast<long long>(n) * (tid + 1) / nt);
+}
+
+}  // namespace sim
+
+namespace sim {
+
+// Threaded loops that make no OpenMP runtime call at all for one thread: a
+// team of one still pays for its barriers (futex calls), which dominated small
+// scenes. body(i) for i in [0, n), statically split.
+template <class F>
+void parallel_for(int n, int nt, F&& body) {
+  if (nt <= 1) {
+    for (int i = 0; i < n; ++i) body(i);
+    return;
+  }
+#pragma omp parallel for num_threads(nt) schedule(static)
+  for (int i = 0; i < n; ++i) body(i);
+}
+
+// Largest value of body(i) (which must return a double >= 0).
+template <class F>
+double parallel_max(int n, int nt, F&& body) {
+  double m = 0.0;
+  if (nt <= 1) {
+    for (int i = 0; i < n; ++i) m = std::max(m, body(i));
+    return m;
+  }
+#pragma omp parallel for num_threads(nt) schedule(static) reduction(max : m)
+  for (int i = 0; i < n; ++i) m = std::max(m, body(i));
+  return m;
+}
+
+// body() run by each thread of a team of nt (once, serially, for one thread;
+// orphaned `omp single`/`omp barrier` inside it are then no-ops).
+template <class F>
+void parallel_region(int nt, F&& body) {
+  if (nt <= 1) {
+    body();
+    return;
+  }
+#pragma omp parallel num_threads(nt)
+  body();
 }
 
 }  // namespace sim

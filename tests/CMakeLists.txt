@@ -4,7 +4,7 @@ include(GoogleTest)
 
 function(rig_test name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE sim rig_model sensors GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE sim rig_model sensors protocols GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE RIG_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              RIG_BINARY="$<TARGET_FILE:rig>")

@@ -1,0 +1,86 @@
+#include "run_experiment.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "protocols/step_filling.hpp"
+#include "rig/hdf5_archive.hpp"
+
+namespace rig_app {
+
+int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet) {
+  namespace fs = std::filesystem;
+  fs::create_directories(out_dir);
+  const std::string resolved = protocols::resolved_yaml(e);
+  { std::ofstream(out_dir + "/experiment.yaml") << resolved; }
+  const bool tty = !quiet && isatty(fileno(stderr));
+  std::printf("experiment   %s (%s)\n", e.name.c_str(), e.source.c_str());
+  std::printf("protocol     %d steps of %.4g kg (%d grains) at %.4g kg/s (%.3g s pour), %.4g s per step, mean of the last %.4g s\n",
+              e.step_count(), e.step_mass(), static_cast<int>(std::llround(e.step_mass() / e.particle_mass())), e.flux(),
+              e.pour_duration(), e.pour_duration() + e.protocol.waiting_time, e.protocol.averaging_window);
+  std::printf("time step    %g s; %d realization(s)\n", protocols::experiment_timestep(e), e.realizations);
+  std::FILE* steps = std::fopen((out_dir + "/steps.csv").c_str(), "w");
+  if (!steps) throw std::runtime_error("cannot write " + out_dir + "/steps.csv");
+  std::fprintf(steps, "realization,step,loaded_mass_kg,fill_height_m,h_over_d,wall_force_kg,base_force_kg,wall_force_norm,"
+                      "base_force_norm,dem_wall_force_kg,dem_base_force_kg,grains,release_height_m\n");
+  std::vector<std::vector<protocols::StepResult>> all;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < e.realizations; ++k) {
+    auto progress = [&](const protocols::ProgressInfo& p) {
+      if (!tty) return;
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double done = (k + p.sim_time / p.sim_end) / e.realizations;
+      std::fprintf(stderr, "\r  realization %d/%d, step %d/%d, t = %.3f s of %.3f s, %.0f grains, %.0f s elapsed, ETA %.0f s   ",
+                   k + 1, e.realizations, p.step, p.steps, p.sim_time, p.sim_end, p.grains, el, el * (1 - done) / done);
+    };
+    const protocols::RealizationResult r = protocols::run_realization(e, k, threads, progress);
+    if (tty) std::fprintf(stderr, "\n");
+    const std::string dir = out_dir + "/realization_" + std::to_string(k + 1);
+    fs::create_directories(dir);
+    rig::Acquisition::write(dir, r.acquisition_spec, r.acquisition);
+    rig::write_run_archive(dir + "/run.h5", r.acquisition_spec, r.acquisition, resolved, r.timestep);
+    for (const auto& s : r.steps) {
+      std::fprintf(steps, "%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g\n", s.realization + 1, s.step,
+                   s.loaded_mass_kg, s.fill_height_m, s.h_over_d, s.wall_force_kg, s.base_force_kg,
+                   s.wall_force_kg / s.loaded_mass_kg, s.base_force_kg / s.loaded_mass_kg, s.dem_wall_force_kg,
+                   s.dem_base_force_kg, s.grains, s.release_height_m);
+      std::printf("  realization %d step %2d: M = %.4f kg, h/d = %5.1f, wall %+.5f kg (%+.4f M), base %.5f kg (%.4f M); "
+                  "DEM wall %+.5f, base %.5f kg\n",
+                  s.realization + 1, s.step, s.loaded_mass_kg, s.h_over_d, s.wall_force_kg, s.wall_force_kg / s.loaded_mass_kg,
+                  s.base_force_kg, s.base_force_kg / s.loaded_mass_kg, s.dem_wall_force_kg, s.dem_base_force_kg);
+    }
+    std::fflush(steps);
+    all.push_back(r.steps);
+  }
+  std::fclose(steps);
+  // Mean and standard deviation over realizations, per step (the paper's error bars).
+  std::FILE* sum = std::fopen((out_dir + "/summary.csv").c_str(), "w");
+  std::fprintf(sum, "step,realizations,loaded_mass_kg,h_over_d,wall_force_norm_mean,wall_force_norm_sd,base_force_norm_mean,"
+                    "base_force_norm_sd,dem_wall_force_norm_mean,dem_wall_force_norm_sd\n");
+  for (std::size_t s = 0; s < all[0].size(); ++s) {
+    auto stats = [&](auto get) {
+      double m = 0, m2 = 0;
+      for (const auto& r : all) m += get(r[s]);
+      m /= all.size();
+      for (const auto& r : all) m2 += (get(r[s]) - m) * (get(r[s]) - m);
+      return std::make_pair(m, all.size() > 1 ? std::sqrt(m2 / (all.size() - 1)) : 0.0);
+    };
+    const auto w = stats([](const protocols::StepResult& x) { return x.wall_force_kg / x.loaded_mass_kg; });
+    const auto b = stats([](const protocols::StepResult& x) { return x.base_force_kg / x.loaded_mass_kg; });
+    const auto dw = stats([](const protocols::StepResult& x) { return x.dem_wall_force_kg / x.loaded_mass_kg; });
+    const auto m = stats([](const protocols::StepResult& x) { return x.loaded_mass_kg; });
+    const auto h = stats([](const protocols::StepResult& x) { return x.h_over_d; });
+    std::fprintf(sum, "%zu,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", s + 1, all.size(), m.first, h.first, w.first, w.second,
+                 b.first, b.second, dw.first, dw.second);
+  }
+  std::fclose(sum);
+  std::printf("wrote %s/experiment.yaml, steps.csv, summary.csv and realization_*/ (acquisition.lvm, acquisition.csv, "
+              "truth.csv, run.h5)\n", out_dir.c_str());
+  return 0;
+}
+
+}  // namespace rig_app

@@ -1,0 +1,303 @@
+#include "protocols/experiment.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "sim/yaml_input.hpp"
+
+namespace protocols {
+
+namespace {
+
+const char* const kReference = R"(# The paper's reference case (Shah et al., "On the origins of reverse Janssen
+# effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
+# top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
+# step, the step value the mean of its last 20 s. SI units throughout.
+experiment:
+  name: reference
+tube:
+  diameter: 0.052          # m, inner
+  length: 0.30             # m (the simulated column)
+  gap: 0.0005              # m between tube and base
+  roughness: smooth        # smooth | P120 | P40 (particle-wall friction 0.3 | 0.6 | 0.8)
+  material: pmma
+base:
+  material: steel
+particles:
+  diameter: 0.004          # m
+  material: glass
+materials:
+  glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
+  steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
+  pmma:  {youngs_modulus: 3.0e9, poisson_ratio: 0.4, density: 1180}
+interactions:
+  - {between: [glass, glass], friction: 0.4, restitution: 0.9}
+  - {between: [glass, steel], friction: 0.45, restitution: 0.8}
+  - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
+hopper:
+  outlet_diameter: 0.0127  # m (Beverloo: ~0.01 kg/s for 4 mm beads)
+  beverloo_c: 0.58
+  beverloo_k: 1.5
+  bulk_density: 1500       # kg/m^3
+  release_radius: 0.0      # m, 0 = the outlet radius
+  exit_velocity: 0.0       # m/s
+protocol:
+  steps: 10
+  step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)
+  waiting_time: 60.0       # s
+  averaging_window: 20.0   # s
+  flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)
+  release_height: 0.30     # m above the base
+  radial_velocity: 0.0     # m/s
+realizations: 1
+seed: 1
+numerics:
+  contact_law: liggghts
+)";
+
+void apply_override(YAML::Node root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw sim::InputError("--set " + assignment + ": expected key.path=value");
+  const std::string path = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  std::vector<std::string> keys;
+  std::stringstream ss(path);
+  for (std::string k; std::getline(ss, k, '.');) keys.push_back(k);
+  YAML::Node node = root;
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
+    if (!node[keys[i]].IsDefined()) node[keys[i]] = YAML::Node(YAML::NodeType::Map);
+    node.reset(node[keys[i]]);
+    if (!node.IsMap()) throw sim::InputError("--set " + assignment + ": '" + keys[i] + "' is not a section");
+  }
+  YAML::Node v;
+  try {
+    v = YAML::Load(value);
+  } catch (const YAML::Exception&) {
+    throw sim::InputError("--set " + assignment + ": the value is not valid YAML");
+  }
+  node[keys.back()] = v;
+}
+
+}  // namespace
+
+double beverloo_flux(const HopperSpec& h, double d, double g) {
+  const double opening = h.outlet_diameter - h.beverloo_k * d;
+  return opening > 0 ? h.beverloo_c * h.bulk_density * std::sqrt(g) * std::pow(opening, 2.5) : 0.0;
+}
+
+double Experiment::step_mass() const {
+  return protocol.step_mass ? *protocol.step_mass : 0.050 * std::pow(tube.tube_diameter / 0.052, 2);
+}
+double Experiment::flux() const { return protocol.flux ? *protocol.flux : beverloo_flux(hopper, particle_diameter); }
+int Experiment::step_count() const {
+  if (protocol.loaded_mass) return static_cast<int>(std::ceil(*protocol.loaded_mass / step_mass() - 1e-9));
+  return protocol.steps;
+}
+double Experiment::particle_mass() const {
+  const int m = materials.find(particle_material);
+  const double r = 0.5 * particle_diameter;
+  return materials.material(m).density * 4.0 / 3.0 * M_PI * r * r * r;
+}
+
+const char* reference_experiment_yaml() { return kReference; }
+
+bool is_experiment(const std::string& text) {
+  try {
+    const YAML::Node n = YAML::Load(text);
+    return n.IsMap() && n["protocol"].IsDefined();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+Experiment load_experiment_text(const std::string& text, const std::string& name,
+                                const std::vector<std::string>& overrides) {
+  const sim::YamlReader r(name);
+  YAML::Node root = r.parse(text);
+  for (const auto& o : overrides) apply_override(root, o);
+  Experiment e;
+  e.source = name;
+  r.check_keys(root, "", {"experiment", "tube", "base", "particles", "materials", "interactions", "hopper", "protocol",
+                          "realizations", "seed", "numerics", "sensors"});
+  if (root["experiment"].IsDefined()) {
+    r.check_keys(root["experiment"], "experiment", {"name"});
+    if (root["experiment"]["name"].IsDefined()) e.name = r.string(root["experiment"]["name"], "experiment.name");
+  }
+  e.materials = sim::read_materials(r, r.require(root, "materials", ""), r.require(root, "interactions", ""));
+  auto material = [&](const YAML::Node& n, const std::string& path) {
+    const std::string m = r.string(n, path);
+    if (e.materials.find(m) < 0) r.fail(n, path, "unknown material '" + m + "'");
+    return m;
+  };
+
+  const YAML::Node tube = r.require(root, "tube", "");
+  r.check_keys(tube, "tube", {"diameter", "length", "gap", "roughness", "wall_friction", "material"});
+  e.tube.tube_diameter = r.number(r.require(tube, "diameter", "tube"), "tube.diameter", sim::positive("m"));
+  e.tube.tube_length = r.number(tube, "length", "tube", sim::positive("m"), 0.30);
+  e.tube.gap = r.number(tube, "gap", "tube", sim::non_negative("m"), 0.0005);
+  if (tube["roughness"].IsDefined()) {
+    const std::string rough = r.string(tube["roughness"], "tube.roughness");
+    try {
+      e.tube.roughness = rig::parse_roughness(rough);
+    } catch (const std::invalid_argument& ex) {
+      r.fail(tube["roughness"], "tube.roughness", ex.what());
+    }
+  }
+  if (tube["wall_friction"].IsDefined())
+    e.tube.wall_friction = r.number(tube["wall_friction"], "tube.wall_friction", sim::non_negative(""));
+  if (tube["material"].IsDefined()) e.tube.tube_material = material(tube["material"], "tube.material");
+  if (root["base"].IsDefined()) {
+    r.check_keys(root["base"], "base", {"material"});
+    if (root["base"]["material"].IsDefined()) e.tube.base_material = material(root["base"]["material"], "base.material");
+  }
+
+  const YAML::Node parts = r.require(root, "particles", "");
+  r.check_keys(parts, "particles", {"diameter", "material"});
+  {
+    sim::Range d;
+    d.lo = 0.0; d.hi = e.tube.tube_diameter; d.unit = "m (below the tube diameter)";
+    e.particle_diameter = r.number(r.require(parts, "diameter", "particles"), "particles.diameter", d);
+  }
+  if (parts["material"].IsDefined()) e.particle_material = material(parts["material"], "particles.material");
+  for (const std::string& wall_mat : {e.tube.tube_material, e.tube.base_material})
+    if (!e.materials.has_pair(e.materials.find(e.particle_material), e.materials.find(wall_mat)))
+      r.fail(root["interactions"], "interactions", "no interaction between '" + e.particle_material + "' and '" + wall_mat + "'");
+  if (!e.materials.has_pair(e.materials.find(e.particle_material), e.materials.find(e.particle_material)))
+    r.fail(root["interactions"], "interactions", "no interaction between '" + e.particle_material + "' grains");
+  // The tube's roughness (or an explicit wall friction) sets the particle-wall friction.
+  if (e.tube.roughness != rig::Roughness::Smooth || e.tube.wall_friction) {
+    const int a = e.materials.find(e.particle_material), b = e.materials.find(e.tube.tube_material);
+    sim::PairInteraction pi;
+    pi.friction = e.tube.wall_friction_value();
+    pi.restitution = e.materials.pair(a, b).restitution;
+    e.materials.set_interaction(a, b, pi);
+  }
+
+  if (root["hopper"].IsDefined()) {
+    const YAML::Node h = root["hopper"];
+    r.check_keys(h, "hopper", {"outlet_diameter", "beverloo_c", "beverloo_k", "bulk_density", "release_radius", "exit_velocity"});
+    sim::Range out;
+    out.lo = 0.0; out.hi = e.tube.tube_diameter; out.unit = "m (inside the tube)";
+    e.hopper.outlet_diameter = r.number(h, "outlet_diameter", "hopper", out, e.hopper.outlet_diameter);
+    e.hopper.beverloo_c = r.number(h, "beverloo_c", "hopper", sim::positive(""), e.hopper.beverloo_c);
+    e.hopper.beverloo_k = r.number(h, "beverloo_k", "hopper", sim::non_negative(""), e.hopper.beverloo_k);
+    e.hopper.bulk_density = r.number(h, "bulk_density", "hopper", sim::positive("kg/m^3"), e.hopper.bulk_density);
+    e.hopper.release_radius = r.number(h, "release_radius", "hopper", sim::non_negative("m"), e.hopper.release_radius);
+    e.hopper.exit_velocity = r.number(h, "exit_velocity", "hopper", sim::non_negative("m/s"), e.hopper.exit_velocity);
+  }
+  const double release_radius = e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter;
+  if (release_radius > 0.5 * e.tube.tube_diameter - 0.5 * e.particle_diameter)
+    r.fail(root["hopper"], "hopper.release_radius", "the release region must fit inside the tube");
+
+  const YAML::Node p = r.require(root, "protocol", "");
+  r.check_keys(p, "protocol", {"steps", "step_mass", "loaded_mass", "waiting_time", "averaging_window", "flux",
+                               "release_height", "pour_height_above_surface", "radial_velocity"});
+  if (p["steps"].IsDefined()) e.protocol.steps = static_cast<int>(r.integer(p["steps"], "protocol.steps", 1, 1000));
+  if (p["step_mass"].IsDefined()) e.protocol.step_mass = r.number(p["step_mass"], "protocol.step_mass", sim::positive("kg"));
+  if (p["loaded_mass"].IsDefined())
+    e.protocol.loaded_mass = r.number(p["loaded_mass"], "protocol.loaded_mass", sim::positive("kg"));
+  e.protocol.waiting_time = r.number(p, "waiting_time", "protocol", sim::positive("s"), e.protocol.waiting_time);
+  {
+    sim::Range w;
+    w.lo = 0.0; w.hi = e.protocol.waiting_time; w.hi_open = false; w.unit = "s (within the waiting time)";
+    e.protocol.averaging_window = r.number(p, "averaging_window", "protocol", w, e.protocol.averaging_window);
+  }
+  if (p["flux"].IsDefined()) e.protocol.flux = r.number(p["flux"], "protocol.flux", sim::positive("kg/s"));
+  else if (!(e.flux() > 0))
+    r.fail(root["hopper"], "hopper.outlet_diameter", "the outlet is too small for the grains: Beverloo gives no flow");
+  {
+    sim::Range h;
+    h.lo = 0.0; h.hi = e.tube.gap + e.tube.tube_length; h.hi_open = false; h.unit = "m (within the tube)";
+    e.protocol.release_height = r.number(p, "release_height", "protocol", h, e.protocol.release_height);
+  }
+  if (p["pour_height_above_surface"].IsDefined())
+    e.protocol.pour_height_above_surface =
+        r.number(p["pour_height_above_surface"], "protocol.pour_height_above_surface", sim::positive("m"));
+  e.protocol.radial_velocity = r.number(p, "radial_velocity", "protocol", sim::non_negative("m/s"), 0.0);
+  // A step mass (and the whole fill) must fit into the tube at a loose packing of 0.55.
+  {
+    const double area = M_PI * 0.25 * e.tube.tube_diameter * e.tube.tube_diameter;
+    const double density = e.materials.material(e.materials.find(e.particle_material)).density;
+    const double capacity = 0.55 * density * area * (e.protocol.release_height - e.particle_diameter);
+    if (e.step_mass() * e.step_count() > capacity) {
+      std::ostringstream os;
+      os << "the fill (" << e.step_count() << " steps of " << e.step_mass() << " kg) cannot fit below the release height: at most "
+         << capacity << " kg";
+      r.fail(p, "protocol.step_mass", os.str());
+    }
+    if (e.step_mass() < e.particle_mass())
+      r.fail(p, "protocol.step_mass", "a step must pour at least one grain (" + std::to_string(e.particle_mass()) + " kg)");
+  }
+
+  if (root["realizations"].IsDefined()) e.realizations = static_cast<int>(r.integer(root["realizations"], "realizations", 1, 1000));
+  if (root["seed"].IsDefined()) e.seed = static_cast<std::uint64_t>(r.integer(root["seed"], "seed", 0, 1LL << 62));
+  if (root["numerics"].IsDefined()) {
+    const YAML::Node n = root["numerics"];
+    r.check_keys(n, "numerics", {"timestep", "contact_law"});
+    if (n["timestep"].IsDefined()) e.timestep = r.number(n["timestep"], "numerics.timestep", sim::positive("s"));
+    if (n["contact_law"].IsDefined()) {
+      const std::string law = r.string(n["contact_law"], "numerics.contact_law");
+      if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
+      else if (law == "corrected") e.law = sim::ContactLaw::Corrected;
+      else r.fail(n["contact_law"], "numerics.contact_law", "unknown law '" + law + "' (allowed: liggghts, corrected)");
+    }
+  }
+  e.sensors = rig::read_acquisition(r, root["sensors"]);
+  e.sensors.seed = e.seed;
+  return e;
+}
+
+Experiment load_experiment_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw sim::InputError(path + ": cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_experiment_text(ss.str(), path, overrides);
+}
+
+std::string resolved_yaml(const Experiment& e) {
+  std::ostringstream o;
+  o.precision(10);
+  const auto& mt = e.materials;
+  o << "# Resolved experiment (every default filled in) from " << e.source << "\n";
+  o << "experiment: {name: " << e.name << "}\n";
+  o << "tube: {diameter: " << e.tube.tube_diameter << ", length: " << e.tube.tube_length << ", gap: " << e.tube.gap
+    << ", roughness: " << (e.tube.roughness == rig::Roughness::Smooth ? "smooth" : e.tube.roughness == rig::Roughness::P120 ? "P120" : "P40")
+    << ", wall_friction: " << e.tube.wall_friction_value() << ", material: " << e.tube.tube_material << "}\n";
+  o << "base: {material: " << e.tube.base_material << "}\n";
+  o << "particles: {diameter: " << e.particle_diameter << ", material: " << e.particle_material << "}  # "
+    << e.particle_mass() << " kg each\n";
+  o << "materials:\n";
+  for (int m = 0; m < mt.size(); ++m)
+    o << "  " << mt.material(m).name << ": {youngs_modulus: " << mt.material(m).youngs_modulus
+      << ", poisson_ratio: " << mt.material(m).poisson_ratio << ", density: " << mt.material(m).density << "}\n";
+  o << "interactions:\n";
+  for (int a = 0; a < mt.size(); ++a)
+    for (int b = a; b < mt.size(); ++b)
+      if (mt.has_pair(a, b))
+        o << "  - {between: [" << mt.material(a).name << ", " << mt.material(b).name << "], friction: " << mt.pair(a, b).friction
+          << ", restitution: " << mt.pair(a, b).restitution << "}\n";
+  o << "hopper: {outlet_diameter: " << e.hopper.outlet_diameter << ", beverloo_c: " << e.hopper.beverloo_c
+    << ", beverloo_k: " << e.hopper.beverloo_k << ", bulk_density: " << e.hopper.bulk_density
+    << ", release_radius: " << e.hopper.release_radius << ", exit_velocity: " << e.hopper.exit_velocity << "}  # Beverloo flux "
+    << beverloo_flux(e.hopper, e.particle_diameter) << " kg/s\n";
+  o << "protocol:\n  steps: " << e.step_count() << "\n  step_mass: " << e.step_mass() << "  # " << e.step_mass() / e.particle_mass()
+    << " grains\n  waiting_time: " << e.protocol.waiting_time << "\n  averaging_window: " << e.protocol.averaging_window
+    << "\n  flux: " << e.flux() << "  # pour of " << e.pour_duration() << " s\n  release_height: " << e.protocol.release_height << "\n";
+  if (e.protocol.pour_height_above_surface) o << "  pour_height_above_surface: " << *e.protocol.pour_height_above_surface << "\n";
+  o << "  radial_velocity: " << e.protocol.radial_velocity << "\n";
+  o << "realizations: " << e.realizations << "\nseed: " << e.seed << "\n";
+  o << "numerics: {contact_law: " << (e.law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected");
+  if (e.timestep) o << ", timestep: " << *e.timestep;
+  o << "}\n";
+  o << "sensors:\n  sample_rate: " << e.sensors.sample_rate << "\n  pre_record: " << e.sensors.pre_record << "\n  tare: "
+    << e.sensors.tare << "\n  paths:\n";
+  for (const auto& ps : e.sensors.paths)
+    o << "    - {name: " << ps.path.name << ", wall: " << ps.path.wall << ", direction: " << (ps.path.sign > 0 ? "up" : "down")
+      << ", resolution: " << ps.resolution_kg << ", natural_frequency: " << ps.path.mount.natural_frequency
+      << ", damping_ratio: " << ps.path.mount.damping_ratio << ", effective_mass: " << ps.path.mount.effective_mass << "}\n";
+  return o.str();
+}
+
+}  // namespace protocols

@@ -1,0 +1,75 @@
+// A stepwise filling experiment as the lab runs it, read from YAML: tube,
+// particles, materials, hopper, protocol, sensors, numerics. Every field has an
+// SI unit and a default; the defaults are the paper's reference case
+// (d = 4 mm, D = 52 mm, smooth wall, release from the top of the 30 cm column).
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rig/acquisition.hpp"
+#include "rig/geometry.hpp"
+#include "sim/contact_law.hpp"
+#include "sim/material.hpp"
+
+namespace protocols {
+
+struct HopperSpec {
+  double outlet_diameter = 0.0127;  // m; Beverloo gives ~0.01 kg/s for 4 mm glass beads
+  double beverloo_c = 0.58;         // Beverloo constant C (typical 0.55-0.65)
+  double beverloo_k = 1.5;          // Beverloo constant k (empty annulus, in grain diameters)
+  double bulk_density = 1500.0;     // kg/m^3 (packing 0.6 of 2500)
+  double release_radius = 0.0;      // m; 0 = the outlet radius
+  double exit_velocity = 0.0;       // m/s downwards at release
+};
+
+// Beverloo's law for a hopper's mass flux: W = C rho_b sqrt(g) (D_o - k d)^(5/2).
+double beverloo_flux(const HopperSpec& h, double particle_diameter, double g = 9.81);
+
+struct ProtocolSpec {
+  int steps = 10;
+  std::optional<double> step_mass;      // kg; default 0.050 (D / 52 mm)^2
+  std::optional<double> loaded_mass;    // kg; if given, steps = ceil(M_L / m_s)
+  double waiting_time = 60.0;           // s after each pour
+  double averaging_window = 20.0;       // s at the end of each step
+  std::optional<double> flux;           // kg/s; default: the hopper's Beverloo flux
+  double release_height = 0.30;         // m above the base (the reference: top of the 30 cm column)
+  std::optional<double> pour_height_above_surface;  // m: release H above the current free surface instead
+  double radial_velocity = 0.0;         // m/s: random radial release speed (the paper's 0.1 m/s case)
+};
+
+struct Experiment {
+  std::string source;
+  std::string name = "reference";
+  rig::RigGeometry tube;
+  double particle_diameter = 0.004;     // m
+  std::string particle_material = "glass";
+  sim::MaterialTable materials;
+  HopperSpec hopper;
+  ProtocolSpec protocol;
+  int realizations = 1;
+  std::uint64_t seed = 1;
+  std::optional<double> timestep;       // s; default: the automatic bound
+  sim::ContactLaw law = sim::ContactLaw::Liggghts;
+  rig::AcquisitionSpec sensors;
+
+  double step_mass() const;             // kg
+  double flux() const;                  // kg/s
+  int step_count() const;
+  double particle_mass() const;         // kg
+  double pour_duration() const { return step_mass() / flux(); }
+};
+
+// The embedded default: the paper's reference case.
+const char* reference_experiment_yaml();
+// Reads and validates; `overrides` are "key.path=value" strings (--set).
+Experiment load_experiment_text(const std::string& text, const std::string& name,
+                                const std::vector<std::string>& overrides = {});
+Experiment load_experiment_file(const std::string& path, const std::vector<std::string>& overrides = {});
+// True if the YAML text is an experiment (has a `protocol` section), not a scene.
+bool is_experiment(const std::string& text);
+// The fully resolved experiment as YAML (stored with every result).
+std::string resolved_yaml(const Experiment& e);
+
+}  // namespace protocols

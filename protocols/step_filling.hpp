@@ -1,0 +1,45 @@
+// The stepwise filling protocol: for each step, pour m_s from the hopper at
+// the flux (grains enter at random, non-overlapping positions in the release
+// region), wait, and take the step's value as the mean over the end of the
+// waiting time, through the rig's virtual acquisition and from the DEM.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "protocols/experiment.hpp"
+#include "rig/acquisition.hpp"
+
+namespace protocols {
+
+struct StepResult {
+  int realization = 0, step = 0;
+  double loaded_mass_kg = 0.0, fill_height_m = 0.0, h_over_d = 0.0;
+  double wall_force_kg = 0.0, base_force_kg = 0.0;          // emulated gauges, window mean
+  double dem_wall_force_kg = 0.0, dem_base_force_kg = 0.0;  // exact DEM forces, window mean
+  double release_height_m = 0.0;                            // where this step's grains entered
+  int grains = 0;                                           // poured this step
+};
+
+struct RealizationResult {
+  std::vector<StepResult> steps;
+  rig::AcquisitionResult acquisition;
+  rig::AcquisitionSpec acquisition_spec;
+  double timestep = 0.0;
+  long long dem_steps = 0;
+};
+
+struct ProgressInfo {
+  int realization, step, steps;
+  double sim_time, sim_end, grains;
+};
+
+// Runs one realization (seeded by the experiment's seed and the index).
+RealizationResult run_realization(const Experiment& e, int realization, int threads,
+                                  const std::function<void(const ProgressInfo&)>& progress = {});
+
+// The DEM time step for the experiment, checked against the stable bound
+// (throws sim::InputError when a given step exceeds it).
+double experiment_timestep(const Experiment& e);
+
+}  // namespace protocols
