@@ -76,7 +76,8 @@ void apply_override(YAML::Node root, const std::string& assignment) {
   } catch (const YAML::Exception&) {
     throw sim::InputError("--set " + assignment + ": the value is not valid YAML");
   }
-  node[keys.back()] = v;
+  if (v.IsNull()) node.remove(keys.back());  // key=~ : back to the default
+  else node[keys.back()] = v;
 }
 
 }  // namespace

@@ -1,0 +1,147 @@
+// Experiment files and the stepwise filling protocol.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "protocols/experiment.hpp"
+#include "protocols/step_filling.hpp"
+#include "sim/yaml_input.hpp"
+
+using namespace protocols;
+
+namespace {
+
+std::string tiny_text() {
+  std::ifstream in(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string refusal(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    load_experiment_text(text, "exp.yaml", overrides);
+  } catch (const sim::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Experiment, ReferenceDefaultsAreThePapers) {
+  const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference");
+  EXPECT_DOUBLE_EQ(e.tube.tube_diameter, 0.052);
+  EXPECT_DOUBLE_EQ(e.particle_diameter, 0.004);
+  EXPECT_DOUBLE_EQ(e.step_mass(), 0.050);
+  EXPECT_DOUBLE_EQ(e.flux(), 0.01);
+  EXPECT_NEAR(e.pour_duration(), 5.0, 1e-12);
+  EXPECT_EQ(e.step_count(), 10);
+  EXPECT_DOUBLE_EQ(e.protocol.waiting_time, 60.0);
+  EXPECT_DOUBLE_EQ(e.protocol.averaging_window, 20.0);
+  EXPECT_NEAR(e.step_mass() / e.particle_mass(), 596.8, 0.1);  // rig.md: ~597 beads per step
+  EXPECT_NEAR(experiment_timestep(e), 5.35e-7, 0.01e-7);
+}
+
+TEST(Experiment, StepMassScalesWithTheSquareOfTheDiameter) {
+  const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference",
+                                            {"tube.diameter=0.105", "protocol.step_mass=~", "protocol.loaded_mass=1.0"});
+  EXPECT_NEAR(e.step_mass(), 0.050 * std::pow(105.0 / 52.0, 2), 1e-12);
+  EXPECT_EQ(e.step_count(), 5);  // ceil(1.0 / 0.2039)
+}
+
+TEST(Experiment, BeverlooFluxOfTheDefaultHopper) {
+  const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference", {"protocol.flux=~"});
+  // W = C rho_b sqrt(g) (D_o - k d)^(5/2) = 0.58 * 1500 * sqrt(9.81) * (0.0127 - 0.006)^2.5
+  EXPECT_NEAR(e.flux(), 0.58 * 1500 * std::sqrt(9.81) * std::pow(0.0067, 2.5), 1e-12);
+  EXPECT_NEAR(e.flux(), 0.01, 0.0005);
+}
+
+TEST(Experiment, ResolvedExperimentReadsBackTheSame) {
+  const Experiment e = load_experiment_text(tiny_text(), "tiny.yaml");
+  const std::string resolved = resolved_yaml(e);
+  const Experiment f = load_experiment_text(resolved, "resolved.yaml");
+  EXPECT_EQ(resolved_yaml(f).substr(resolved_yaml(f).find('\n')), resolved.substr(resolved.find('\n')));
+}
+
+struct Bad { std::vector<std::string> set; const char* key; const char* text; };
+class BadExperiment : public ::testing::TestWithParam<Bad> {};
+
+TEST_P(BadExperiment, IsRefusedNamingTheKey) {
+  const Bad b = GetParam();
+  const std::string msg = refusal(reference_experiment_yaml(), b.set);
+  ASSERT_FALSE(msg.empty()) << "accepted";
+  EXPECT_NE(msg.find(b.key), std::string::npos) << msg;
+  EXPECT_NE(msg.find(b.text), std::string::npos) << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadExperiment,
+    ::testing::Values(Bad{{"protocol.fluxx=0.01"}, "protocol.fluxx", "did you mean 'flux'"},
+                      Bad{{"particles.diameter=0.06"}, "particles.diameter", "below the tube diameter"},
+                      Bad{{"protocol.flux=0"}, "protocol.flux", "allowed (0, inf) kg/s"},
+                      Bad{{"protocol.step_mass=-0.05"}, "protocol.step_mass", "out of range"},
+                      Bad{{"protocol.step_mass=5.0"}, "protocol.step_mass", "cannot fit below the release height"},
+                      Bad{{"tube.wall_friction=-0.1"}, "tube.wall_friction", "allowed [0, inf)"},
+                      Bad{{"tube.roughness=P80"}, "tube.roughness", "allowed: smooth, P120, P40"},
+                      Bad{{"protocol.waiting_time=10", "protocol.averaging_window=20"}, "protocol.averaging_window",
+                          "within the waiting time"},
+                      Bad{{"protocol.release_height=2.0"}, "protocol.release_height", "within the tube"},
+                      Bad{{"protocol.steps=ten"}, "protocol.steps", "is not an integer"},
+                      Bad{{"tube.diameter=52 mm"}, "tube.diameter", "is not a number"},
+                      Bad{{"protocol"}, "--set protocol", "expected key.path=value"}));
+
+TEST(Experiment, RestitutionOutsideItsRangeIsRefusedWithTheLine) {
+  std::string text = tiny_text();
+  text.replace(text.find("restitution: 0.3}"), 17, "restitution: 1.3}");
+  const std::string msg = refusal(text);
+  EXPECT_NE(msg.find("exp.yaml:12:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("interactions[0].restitution"), std::string::npos) << msg;
+}
+
+TEST(Experiment, ATooLargeTimeStepIsRefusedBeforeTheRun) {
+  const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference", {"numerics.timestep=1e-5"});
+  EXPECT_THROW(experiment_timestep(e), sim::InputError);
+}
+
+// The protocol end to end (one thread, noise off so the ADC step is the only
+// error of the chain): poured mass per step, step windows spaced by the pour
+// duration implied by the flux plus the waiting time, static balance through
+// the sensors (0.5% plus two ADC steps) and in the DEM (0.1%).
+TEST(StepFilling, PoursTheStepMassAndBalancesTheWeight) {
+  const Experiment e = load_experiment_text(
+      tiny_text(), "tiny.yaml",
+      {"sensors.paths=[{name: wall, wall: tube, direction: up, resolution: 0}, {name: base, wall: base, direction: down, resolution: 0}]"});
+  const RealizationResult r = run_realization(e, 0, 1);
+  ASSERT_EQ(r.steps.size(), 2u);
+  const double m_p = e.particle_mass();
+  const double step = e.pour_duration() + e.protocol.waiting_time;
+  EXPECT_NEAR(e.pour_duration(), 4.1888e-4 / 0.01, 1e-12);
+  for (int k = 0; k < 2; ++k) {
+    const auto& s = r.steps[k];
+    EXPECT_EQ(s.grains, 40);
+    EXPECT_NEAR(s.loaded_mass_kg, 40 * (k + 1) * m_p, 1e-15);
+    EXPECT_NEAR(r.acquisition_spec.steps[k].start, k * step, 1e-12);
+    EXPECT_NEAR(r.acquisition_spec.steps[k].end - r.acquisition_spec.steps[k].average_from, e.protocol.averaging_window, 1e-12);
+    const double lab = s.base_force_kg - s.wall_force_kg, dem = s.dem_base_force_kg - s.dem_wall_force_kg;
+    std::printf("step %d: loaded %.6e kg, gauges base - wall %.6e kg, DEM %.6e kg\n", k + 1, s.loaded_mass_kg, lab, dem);
+    EXPECT_NEAR(lab, s.loaded_mass_kg, 0.005 * s.loaded_mass_kg + 3e-5);
+    EXPECT_NEAR(dem, s.loaded_mass_kg, 0.001 * s.loaded_mass_kg);
+    EXPECT_GT(s.h_over_d, 0.5);
+  }
+}
+
+TEST(StepFilling, SameSeedSameNumbersAndFixedHeightAboveTheSurface) {
+  const std::vector<std::string> set = {"protocol.steps=2", "protocol.waiting_time=0.1", "protocol.averaging_window=0.02",
+                                        "protocol.pour_height_above_surface=0.02", "realizations=1"};
+  const Experiment e = load_experiment_text(tiny_text(), "tiny.yaml", set);
+  const RealizationResult a = run_realization(e, 0, 1), b = run_realization(e, 0, 1), c = run_realization(e, 1, 1);
+  EXPECT_EQ(a.steps[1].base_force_kg, b.steps[1].base_force_kg);
+  EXPECT_EQ(a.steps[1].dem_wall_force_kg, b.steps[1].dem_wall_force_kg);
+  EXPECT_NE(a.steps[1].dem_base_force_kg, c.steps[1].dem_base_force_kg);  // another realization differs
+  // Release at H above the free surface, measured when the pour starts.
+  EXPECT_NEAR(a.steps[0].release_height_m, 0.02 + 0.001, 1e-12);  // empty tube: surface at 0
+  EXPECT_NEAR(a.steps[1].release_height_m, a.steps[0].fill_height_m + 0.02 + 0.001, 2e-3);
+}
+
+}  // namespace
