@@ -145,3 +145,24 @@ TEST(StepFilling, SameSeedSameNumbersAndFixedHeightAboveTheSurface) {
 }
 
 }  // namespace
+
+#include <filesystem>
+
+namespace {
+
+// Every example experiment (one per case of the paper) loads and validates.
+TEST(Experiment, EveryExampleValidates) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(RIG_SOURCE_DIR) + "/examples")) {
+    std::ifstream in(entry.path());
+    std::stringstream ss;
+    ss << in.rdbuf();
+    if (!is_experiment(ss.str())) continue;
+    const Experiment e = load_experiment_file(entry.path().string());
+    EXPECT_GT(experiment_timestep(e), 0.0) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 20);
+}
+
+}  // namespace
