@@ -6,4 +6,5 @@ configure_file(embedded_default.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_defa
 
 add_executable(rig main.cpp run_experiment.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_default.cpp)
 target_include_directories(rig PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(rig PRIVATE RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(rig PRIVATE sim rig_model sensors protocols CLI11::CLI11)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <cstdlib>
 #include <unistd.h>
 
 #include "protocols/step_filling.hpp"
@@ -80,6 +81,12 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   std::fclose(sum);
   std::printf("wrote %s/experiment.yaml, steps.csv, summary.csv and realization_*/ (acquisition.lvm, acquisition.csv, "
               "truth.csv, run.h5)\n", out_dir.c_str());
+  // Pictures through matplotlib (Debian's python3-matplotlib, installed by scripts/setup).
+  const std::string script = std::string(RIG_SOURCE_DIR) + "/scripts/plot_run.py";
+  if (fs::exists(script)) {
+    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out_dir + "'";
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig: note: the pictures could not be drawn (%s)\n", cmd.c_str());
+  }
   return 0;
 }
 

@@ -166,3 +166,40 @@ TEST(Experiment, EveryExampleValidates) {
 }
 
 }  // namespace
+
+#include <H5Cpp.h>
+
+#include "sensors/lvm.hpp"
+
+namespace {
+
+// `rig run EXPERIMENT.yaml` end to end: every output parses.
+TEST(StepFilling, EndToEndRunWritesOutputsThatParse) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_exp_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string cmd = std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml --out " + dir.string() +
+                          " -q -j 1 --set protocol.steps=1 --set protocol.waiting_time=0.1 --set protocol.averaging_window=0.02"
+                          " > " + (fs::temp_directory_path() / "rig_exp.log").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream steps(dir / "steps.csv");
+  std::string header, row;
+  std::getline(steps, header);
+  for (const char* col : {"realization", "step", "loaded_mass_kg", "fill_height_m", "h_over_d", "wall_force_kg",
+                          "base_force_kg", "wall_force_norm", "base_force_norm", "dem_wall_force_kg", "dem_base_force_kg"})
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  ASSERT_TRUE(std::getline(steps, row));
+  EXPECT_EQ(row.rfind("1,1,", 0), 0u) << row;
+  EXPECT_TRUE(fs::exists(dir / "summary.csv"));
+  // The stored resolved experiment is itself a valid experiment.
+  EXPECT_NO_THROW(load_experiment_file((dir / "experiment.yaml").string()));
+  const auto lvm = sensors::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
+  EXPECT_EQ(lvm.segments.at(0).channels.back().name, "step");
+  H5::H5File f((dir / "realization_1" / "run.h5").string(), H5F_ACC_RDONLY);
+  EXPECT_NO_THROW(f.openDataSet("observables/steps/layer_z_force"));
+  for (const char* png : {"fig1b_trace.png", "fig1c_wall_force.png", "fig6_layers.png"})
+    EXPECT_TRUE(fs::exists(dir / png)) << png << " (python3-matplotlib and python3-h5py come with scripts/setup)";
+  fs::remove_all(dir);
+}
+
+}  // namespace
