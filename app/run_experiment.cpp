@@ -1,6 +1,7 @@
 #include "run_experiment.hpp"
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -30,7 +31,10 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
                       "base_force_norm,dem_wall_force_kg,dem_base_force_kg,grains,release_height_m\n");
   std::vector<std::vector<protocols::StepResult>> all;
   const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < e.realizations; ++k) {
+  // Ctrl-C: finish the current DEM step, write every completed step, exit 130.
+  std::signal(SIGINT, [](int) { protocols::request_stop(); });
+  bool interrupted = false;
+  for (int k = 0; k < e.realizations && !interrupted; ++k) {
     auto progress = [&](const protocols::ProgressInfo& p) {
       if (!tty) return;
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -40,6 +44,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     };
     const protocols::RealizationResult r = protocols::run_realization(e, k, threads, progress);
     if (tty) std::fprintf(stderr, "\n");
+    interrupted = r.interrupted;
+    if (r.steps.empty()) break;
     const std::string dir = out_dir + "/realization_" + std::to_string(k + 1);
     fs::create_directories(dir);
     rig::Acquisition::write(dir, r.acquisition_spec, r.acquisition);
@@ -58,11 +64,17 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     all.push_back(r.steps);
   }
   std::fclose(steps);
+  if (all.empty()) {
+    std::fprintf(stderr, "rig: interrupted before the first step was complete; nothing to summarise\n");
+    return 130;
+  }
   // Mean and standard deviation over realizations, per step (the paper's error bars).
   std::FILE* sum = std::fopen((out_dir + "/summary.csv").c_str(), "w");
   std::fprintf(sum, "step,realizations,loaded_mass_kg,h_over_d,wall_force_norm_mean,wall_force_norm_sd,base_force_norm_mean,"
                     "base_force_norm_sd,dem_wall_force_norm_mean,dem_wall_force_norm_sd\n");
-  for (std::size_t s = 0; s < all[0].size(); ++s) {
+  std::size_t complete = all[0].size();
+  for (const auto& r : all) complete = std::min(complete, r.size());
+  for (std::size_t s = 0; s < complete; ++s) {
     auto stats = [&](auto get) {
       double m = 0, m2 = 0;
       for (const auto& r : all) m += get(r[s]);
@@ -86,6 +98,10 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   if (fs::exists(script)) {
     const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out_dir + "'";
     if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig: note: the pictures could not be drawn (%s)\n", cmd.c_str());
+  }
+  if (interrupted) {
+    std::fprintf(stderr, "rig: interrupted; the outputs hold every completed step\n");
+    return 130;
   }
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "protocols/step_filling.hpp"
 
 #include <cmath>
+#include <csignal>
 #include <sstream>
 
 #include "sensors/random.hpp"
@@ -9,6 +10,13 @@
 #include "sim/yaml_input.hpp"
 
 namespace protocols {
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+}  // namespace
+
+void request_stop() { g_stop = 1; }
+bool stop_requested() { return g_stop != 0; }
 
 namespace {
 
@@ -123,7 +131,14 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       ++out.dem_steps;
       if (progress && (out.dem_steps % 20000) == 0)
         progress({realization, k + 1, steps, sys.time(), steps * step_time, static_cast<double>(total + poured)});
-      if ((out.dem_steps & 1023) == 0) sys.check_finite();
+      if ((out.dem_steps & 1023) == 0) {
+        sys.check_finite();
+        if (stop_requested()) break;
+      }
+    }
+    if (stop_requested()) {
+      out.interrupted = true;
+      break;  // this step is incomplete: not reported
     }
     total += poured;
     sr.grains = poured;
@@ -133,6 +148,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     out.steps.push_back(sr);
   }
   out.acquisition = acq.finish();
+  out.acquisition.steps.resize(std::min(out.acquisition.steps.size(), out.steps.size()));
   // Step values from the acquisition: the gauges' and the DEM's window means.
   for (std::size_t k = 0; k < out.steps.size() && k < out.acquisition.steps.size(); ++k) {
     const auto& st = out.acquisition.steps[k];

@@ -22,7 +22,8 @@ struct StepResult {
 };
 
 struct RealizationResult {
-  std::vector<StepResult> steps;
+  std::vector<StepResult> steps;  // completed steps only
+  bool interrupted = false;       // stopped by request_stop(); what is here is complete
   rig::AcquisitionResult acquisition;
   rig::AcquisitionSpec acquisition_spec;
   double timestep = 0.0;
@@ -37,6 +38,11 @@ struct ProgressInfo {
 // Runs one realization (seeded by the experiment's seed and the index).
 RealizationResult run_realization(const Experiment& e, int realization, int threads,
                                   const std::function<void(const ProgressInfo&)>& progress = {});
+
+// Asks a running realization to stop after the current DEM step (safe to call
+// from a signal handler); the completed steps are kept.
+void request_stop();
+bool stop_requested();
 
 // The DEM time step for the experiment, checked against the stable bound
 // (throws sim::InputError when a given step exceeds it).
