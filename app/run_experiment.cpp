@@ -42,12 +42,14 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       std::fprintf(stderr, "\r  realization %d/%d, step %d/%d, t = %.3f s of %.3f s, %.0f grains, %.0f s elapsed, ETA %.0f s   ",
                    k + 1, e.realizations, p.step, p.steps, p.sim_time, p.sim_end, p.grains, el, el * (1 - done) / done);
     };
-    const protocols::RealizationResult r = protocols::run_realization(e, k, threads, progress);
+    const std::string dir = out_dir + "/realization_" + std::to_string(k + 1);
+    fs::create_directories(dir);
+    if (e.snapshot_interval > 0) fs::create_directories(dir + "/snapshots");
+    const protocols::RealizationResult r =
+        protocols::run_realization(e, k, threads, progress, e.snapshot_interval > 0 ? dir + "/snapshots" : "");
     if (tty) std::fprintf(stderr, "\n");
     interrupted = r.interrupted;
     if (r.steps.empty()) break;
-    const std::string dir = out_dir + "/realization_" + std::to_string(k + 1);
-    fs::create_directories(dir);
     rig::Acquisition::write(dir, r.acquisition_spec, r.acquisition);
     rig::write_run_archive(dir + "/run.h5", r.acquisition_spec, r.acquisition, resolved, r.timestep);
     for (const auto& s : r.steps) {

@@ -120,7 +120,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   Experiment e;
   e.source = name;
   r.check_keys(root, "", {"experiment", "tube", "base", "particles", "materials", "interactions", "hopper", "protocol",
-                          "realizations", "seed", "numerics", "sensors"});
+                          "realizations", "seed", "numerics", "sensors", "outputs"});
   if (root["experiment"].IsDefined()) {
     r.check_keys(root["experiment"], "experiment", {"name"});
     if (root["experiment"]["name"].IsDefined()) e.name = r.string(root["experiment"]["name"], "experiment.name");
@@ -244,6 +244,10 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
       else r.fail(n["contact_law"], "numerics.contact_law", "unknown law '" + law + "' (allowed: liggghts, corrected)");
     }
   }
+  if (root["outputs"].IsDefined()) {
+    r.check_keys(root["outputs"], "outputs", {"snapshot_interval"});
+    e.snapshot_interval = r.number(root["outputs"], "snapshot_interval", "outputs", sim::non_negative("s"), 0.0);
+  }
   e.sensors = rig::read_acquisition(r, root["sensors"]);
   e.sensors.seed = e.seed;
   return e;
@@ -292,6 +296,7 @@ std::string resolved_yaml(const Experiment& e) {
   o << "numerics: {contact_law: " << (e.law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected");
   if (e.timestep) o << ", timestep: " << *e.timestep;
   o << "}\n";
+  if (e.snapshot_interval > 0) o << "outputs: {snapshot_interval: " << e.snapshot_interval << "}\n";
   o << "sensors:\n  sample_rate: " << e.sensors.sample_rate << "\n  pre_record: " << e.sensors.pre_record << "\n  tare: "
     << e.sensors.tare << "\n  paths:\n";
   for (const auto& ps : e.sensors.paths)

@@ -53,6 +53,7 @@ struct Experiment {
   std::optional<double> timestep;       // s; default: the automatic bound
   sim::ContactLaw law = sim::ContactLaw::Liggghts;
   rig::AcquisitionSpec sensors;
+  double snapshot_interval = 0.0;       // s between ParaView snapshots; 0 = none
 
   double step_mass() const;             // kg
   double flux() const;                  // kg/s

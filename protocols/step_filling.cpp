@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <csignal>
+#include <optional>
 #include <sstream>
 
 #include "sensors/random.hpp"
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
+#include "sim/vtk_output.hpp"
 #include "sim/yaml_input.hpp"
 
 namespace protocols {
@@ -46,7 +48,8 @@ double experiment_timestep(const Experiment& e) {
 }
 
 RealizationResult run_realization(const Experiment& e, int realization, int threads,
-                                  const std::function<void(const ProgressInfo&)>& progress) {
+                                  const std::function<void(const ProgressInfo&)>& progress,
+                                  const std::string& snapshot_dir) {
   RealizationResult out;
   const double dt = experiment_timestep(e);
   out.timestep = dt;
@@ -84,6 +87,12 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   const double release_r = (e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter);
   const double top = e.tube.gap + e.tube.tube_length;
   int total = 0;
+  std::optional<sim::VtkSeries> vtk;
+  double next_snapshot = 0.0;
+  if (!snapshot_dir.empty() && e.snapshot_interval > 0) {
+    vtk.emplace(snapshot_dir, "grains");
+    vtk->write_walls(sys, 0.5 * e.tube.tube_diameter, 0.0, top);
+  }
 
   for (int k = 0; k < steps; ++k) {
     const auto& p = sys.particles();
@@ -129,6 +138,10 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       sys.step();
       acq.after_step(sys);
       ++out.dem_steps;
+      if (vtk && sys.time() >= next_snapshot) {
+        vtk->write_frame(sys);
+        next_snapshot += e.snapshot_interval;
+      }
       if (progress && (out.dem_steps % 20000) == 0)
         progress({realization, k + 1, steps, sys.time(), steps * step_time, static_cast<double>(total + poured)});
       if ((out.dem_steps & 1023) == 0) {

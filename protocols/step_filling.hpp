@@ -36,8 +36,10 @@ struct ProgressInfo {
 };
 
 // Runs one realization (seeded by the experiment's seed and the index).
+// With a `snapshot_dir`, ParaView snapshots every e.snapshot_interval go there.
 RealizationResult run_realization(const Experiment& e, int realization, int threads,
-                                  const std::function<void(const ProgressInfo&)>& progress = {});
+                                  const std::function<void(const ProgressInfo&)>& progress = {},
+                                  const std::string& snapshot_dir = "");
 
 // Asks a running realization to stop after the current DEM step (safe to call
 // from a signal handler); the completed steps are kept.

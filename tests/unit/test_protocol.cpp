@@ -203,3 +203,47 @@ TEST(StepFilling, EndToEndRunWritesOutputsThatParse) {
 }
 
 }  // namespace
+
+#include "sim/vtk_output.hpp"
+
+namespace {
+
+// ParaView snapshots: one .vtp per frame with the point data, a .pvd listing
+// them, the walls as surfaces.
+TEST(Snapshots, SeriesListsEveryFrameWithItsPointData) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_vtk_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  sim::MaterialTable t;
+  const int g = t.add_material({"glass", 10e9, 0.2, 2500});
+  t.set_interaction(g, g, {0.4, 0.9});
+  sim::SimulationSettings set;
+  set.timestep = 1e-6;
+  sim::DemSystem sys(t, set);
+  sim::Wall base;
+  base.name = "base";
+  base.direction = {0, 0, 1};
+  base.material = g;
+  sys.add_wall(base);
+  for (int k = 0; k < 5; ++k) sys.add_particle({0.005 * k, 0, 0.01}, {0, 0, -0.1}, {}, 0.002, g);
+  sim::VtkSeries vtk(dir.string(), "grains");
+  vtk.write_walls(sys, 0.03, 0.0, 0.1);
+  for (int f = 0; f < 3; ++f) {
+    sys.run(10);
+    vtk.write_frame(sys);
+  }
+  std::ifstream pvd(dir / "grains.pvd");
+  std::stringstream ss;
+  ss << pvd.rdbuf();
+  for (int f = 0; f < 3; ++f) EXPECT_NE(ss.str().find("file=\"grains_" + std::to_string(f) + ".vtp\""), std::string::npos);
+  std::ifstream frame(dir / "grains_2.vtp");
+  std::stringstream fs2;
+  fs2 << frame.rdbuf();
+  for (const char* key : {"NumberOfPoints=\"5\"", "Name=\"radius\"", "Name=\"velocity\"", "Name=\"contact_force\"", "Name=\"sleeping\""})
+    EXPECT_NE(fs2.str().find(key), std::string::npos) << key;
+  EXPECT_TRUE(fs::exists(dir / "walls.vtp"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
