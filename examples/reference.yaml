@@ -13,7 +13,8 @@ tube:
 base:
   material: steel
 particles:
-  diameter: 0.004          # m
+  diameter: 0.004          # m (mean)
+  diameter_sd: 0.0         # m, normal size distribution truncated at +-2 sd (0: monodisperse)
   material: glass
 materials:
   glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
@@ -30,6 +31,7 @@ hopper:
   bulk_density: 1500       # kg/m^3
   release_radius: 0.0      # m, 0 = the outlet radius
   exit_velocity: 0.0       # m/s
+  arrivals: poisson        # poisson (the discharge fluctuates) | regular
 protocol:
   steps: 10
   step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)

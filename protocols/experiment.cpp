@@ -25,7 +25,8 @@ tube:
 base:
   material: steel
 particles:
-  diameter: 0.004          # m
+  diameter: 0.004          # m (mean)
+  diameter_sd: 0.0         # m, normal size distribution truncated at +-2 sd (0: monodisperse)
   material: glass
 materials:
   glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
@@ -42,6 +43,7 @@ hopper:
   bulk_density: 1500       # kg/m^3
   release_radius: 0.0      # m, 0 = the outlet radius
   exit_velocity: 0.0       # m/s
+  arrivals: poisson        # poisson (the discharge fluctuates) | regular
 protocol:
   steps: 10
   step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)
@@ -154,13 +156,18 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   }
 
   const YAML::Node parts = r.require(root, "particles", "");
-  r.check_keys(parts, "particles", {"diameter", "material"});
+  r.check_keys(parts, "particles", {"diameter", "diameter_sd", "material"});
   {
     sim::Range d;
     d.lo = 0.0; d.hi = e.tube.tube_diameter; d.unit = "m (below the tube diameter)";
     e.particle_diameter = r.number(r.require(parts, "diameter", "particles"), "particles.diameter", d);
   }
   if (parts["material"].IsDefined()) e.particle_material = material(parts["material"], "particles.material");
+  {
+    sim::Range sd;
+    sd.lo = 0.0; sd.lo_open = false; sd.hi = 0.25 * e.particle_diameter; sd.unit = "m (below a quarter of the diameter)";
+    e.particle_diameter_sd = r.number(parts, "diameter_sd", "particles", sd, 0.0);
+  }
   for (const std::string& wall_mat : {e.tube.tube_material, e.tube.base_material})
     if (!e.materials.has_pair(e.materials.find(e.particle_material), e.materials.find(wall_mat)))
       r.fail(root["interactions"], "interactions", "no interaction between '" + e.particle_material + "' and '" + wall_mat + "'");
@@ -177,7 +184,13 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
 
   if (root["hopper"].IsDefined()) {
     const YAML::Node h = root["hopper"];
-    r.check_keys(h, "hopper", {"outlet_diameter", "beverloo_c", "beverloo_k", "bulk_density", "release_radius", "exit_velocity"});
+    r.check_keys(h, "hopper", {"outlet_diameter", "beverloo_c", "beverloo_k", "bulk_density", "release_radius", "exit_velocity",
+                               "arrivals"});
+    if (h["arrivals"].IsDefined()) {
+      const std::string a = r.string(h["arrivals"], "hopper.arrivals");
+      if (a != "poisson" && a != "regular") r.fail(h["arrivals"], "hopper.arrivals", "allowed: poisson, regular");
+      e.hopper.poisson_arrivals = a == "poisson";
+    }
     sim::Range out;
     out.lo = 0.0; out.hi = e.tube.tube_diameter; out.unit = "m (inside the tube)";
     e.hopper.outlet_diameter = r.number(h, "outlet_diameter", "hopper", out, e.hopper.outlet_diameter);
@@ -271,7 +284,7 @@ std::string resolved_yaml(const Experiment& e) {
     << ", roughness: " << (e.tube.roughness == rig::Roughness::Smooth ? "smooth" : e.tube.roughness == rig::Roughness::P120 ? "P120" : "P40")
     << ", wall_friction: " << e.tube.wall_friction_value() << ", material: " << e.tube.tube_material << "}\n";
   o << "base: {material: " << e.tube.base_material << "}\n";
-  o << "particles: {diameter: " << e.particle_diameter << ", material: " << e.particle_material << "}  # "
+  o << "particles: {diameter: " << e.particle_diameter << ", diameter_sd: " << e.particle_diameter_sd << ", material: " << e.particle_material << "}  # "
     << e.particle_mass() << " kg each\n";
   o << "materials:\n";
   for (int m = 0; m < mt.size(); ++m)
@@ -285,7 +298,8 @@ std::string resolved_yaml(const Experiment& e) {
           << ", restitution: " << mt.pair(a, b).restitution << "}\n";
   o << "hopper: {outlet_diameter: " << e.hopper.outlet_diameter << ", beverloo_c: " << e.hopper.beverloo_c
     << ", beverloo_k: " << e.hopper.beverloo_k << ", bulk_density: " << e.hopper.bulk_density
-    << ", release_radius: " << e.hopper.release_radius << ", exit_velocity: " << e.hopper.exit_velocity << "}  # Beverloo flux "
+    << ", release_radius: " << e.hopper.release_radius << ", exit_velocity: " << e.hopper.exit_velocity
+    << ", arrivals: " << (e.hopper.poisson_arrivals ? "poisson" : "regular") << "}  # Beverloo flux "
     << beverloo_flux(e.hopper, e.particle_diameter) << " kg/s\n";
   o << "protocol:\n  steps: " << e.step_count() << "\n  step_mass: " << e.step_mass() << "  # " << e.step_mass() / e.particle_mass()
     << " grains\n  waiting_time: " << e.protocol.waiting_time << "\n  averaging_window: " << e.protocol.averaging_window

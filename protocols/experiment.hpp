@@ -22,6 +22,7 @@ struct HopperSpec {
   double bulk_density = 1500.0;     // kg/m^3 (packing 0.6 of 2500)
   double release_radius = 0.0;      // m; 0 = the outlet radius
   double exit_velocity = 0.0;       // m/s downwards at release
+  bool poisson_arrivals = true;     // grains leave at random (Poisson) times: the discharge fluctuates
 };
 
 // Beverloo's law for a hopper's mass flux: W = C rho_b sqrt(g) (D_o - k d)^(5/2).
@@ -43,7 +44,8 @@ struct Experiment {
   std::string source;
   std::string name = "reference";
   rig::RigGeometry tube;
-  double particle_diameter = 0.004;     // m
+  double particle_diameter = 0.004;     // m (mean)
+  double particle_diameter_sd = 0.0;    // m: normal size distribution truncated at +-2 sd; 0 = monodisperse
   std::string particle_material = "glass";
   sim::MaterialTable materials;
   HopperSpec hopper;

@@ -37,7 +37,8 @@ double experiment_timestep(const Experiment& e) {
   const double drop = e.protocol.pour_height_above_surface ? std::max(*e.protocol.pour_height_above_surface, e.protocol.release_height)
                                                            : e.protocol.release_height;
   const double v = std::sqrt(2 * 9.81 * drop) + e.hopper.exit_velocity + e.protocol.radial_velocity;
-  const sim::TimestepBound b = sim::timestep_bound(e.materials, {{pm, 0.5 * e.particle_diameter}}, walls, v);
+  const double smallest = 0.5 * (e.particle_diameter - 2.0 * e.particle_diameter_sd);
+  const sim::TimestepBound b = sim::timestep_bound(e.materials, {{pm, smallest}}, walls, v);
   if (e.timestep && *e.timestep > b.stable) {
     std::ostringstream os;
     os << e.source << ": numerics.timestep: " << *e.timestep << " s exceeds the stable bound " << b.stable << " s (set by the "
@@ -87,6 +88,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   const double release_r = (e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter);
   const double top = e.tube.gap + e.tube.tube_length;
   int total = 0;
+  double loaded_mass = 0.0;
   std::optional<sim::VtkSeries> vtk;
   double next_snapshot = 0.0;
   if (!snapshot_dir.empty() && e.snapshot_interval > 0) {
@@ -104,36 +106,44 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     sr.step = k + 1;
     sr.release_height_m = z_release;
     const double t_end = (k + 1) * step_time;
-    double owed = 0.0;
+    // Arrivals: Poisson (a hopper's discharge fluctuates) or evenly spaced.
+    auto interval = [&] { return e.hopper.poisson_arrivals ? -std::log(1.0 - rng.uniform()) / rate : 1.0 / rate; };
+    double next_arrival = k * step_time + interval();
     int poured = 0;
+    double poured_mass = 0.0;
     while (sys.time() < t_end - 0.5 * dt) {
-      if (poured < grains_per_step) {
-        owed += rate * dt;
-        while (owed >= 1.0 && poured < grains_per_step) {
-          // Random position in the release disk, not overlapping any grain.
-          bool placed = false;
-          for (int attempt = 0; attempt < 50 && !placed; ++attempt) {
-            const double rho = (release_r - 0.0) * std::sqrt(rng.uniform()), phi = 2 * M_PI * rng.uniform();
-            const sim::Vec3 pos{rho * std::cos(phi), rho * std::sin(phi), z_release - d * rng.uniform()};
-            bool free = true;
-            const auto& q = sys.particles();
-            for (std::size_t j = 0; j < q.size() && free; ++j) {
-              const double dz = pos.z - q.z[j];
-              if (std::fabs(dz) >= d) continue;
-              const double dx = pos.x - q.x[j], dy = pos.y - q.y[j];
-              free = dx * dx + dy * dy + dz * dz >= d * d * 1.0001;
-            }
-            if (!free || std::hypot(pos.x, pos.y) > 0.5 * e.tube.tube_diameter - r) continue;
-            const double a = 2 * M_PI * rng.uniform();
-            const sim::Vec3 vel{e.protocol.radial_velocity * std::cos(a), e.protocol.radial_velocity * std::sin(a),
-                                -e.hopper.exit_velocity};
-            sys.add_particle(pos, vel, {}, r, material);
-            placed = true;
-          }
-          if (!placed) break;  // no room this DEM step: try again on the next
-          owed -= 1.0;
-          ++poured;
+      while (poured < grains_per_step && sys.time() >= next_arrival) {
+        // This grain's size (a truncated normal distribution, or monodisperse).
+        double ri = r;
+        if (e.particle_diameter_sd > 0) {
+          double z;
+          do z = rng.normal(); while (std::fabs(z) > 2.0);
+          ri = 0.5 * (d + e.particle_diameter_sd * z);
         }
+        // Random position in the release disk, not overlapping any grain.
+        bool placed = false;
+        for (int attempt = 0; attempt < 50 && !placed; ++attempt) {
+          const double rho = release_r * std::sqrt(rng.uniform()), phi = 2 * M_PI * rng.uniform();
+          const sim::Vec3 pos{rho * std::cos(phi), rho * std::sin(phi), z_release - d * rng.uniform()};
+          bool free = true;
+          const auto& q = sys.particles();
+          for (std::size_t j = 0; j < q.size() && free; ++j) {
+            const double dz = pos.z - q.z[j], reach = ri + q.radius[j];
+            if (std::fabs(dz) >= reach) continue;
+            const double dx = pos.x - q.x[j], dy = pos.y - q.y[j];
+            free = dx * dx + dy * dy + dz * dz >= reach * reach * 1.0001;
+          }
+          if (!free || std::hypot(pos.x, pos.y) > 0.5 * e.tube.tube_diameter - ri) continue;
+          const double a = 2 * M_PI * rng.uniform();
+          const sim::Vec3 vel{e.protocol.radial_velocity * std::cos(a), e.protocol.radial_velocity * std::sin(a),
+                              -e.hopper.exit_velocity};
+          const std::size_t idx = sys.add_particle(pos, vel, {}, ri, material);
+          poured_mass += sys.particles().mass[idx];
+          placed = true;
+        }
+        if (!placed) break;  // no room this DEM step: try again on the next
+        next_arrival += interval();
+        ++poured;
       }
       sys.step();
       acq.after_step(sys);
@@ -154,8 +164,9 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       break;  // this step is incomplete: not reported
     }
     total += poured;
+    loaded_mass += poured_mass;
     sr.grains = poured;
-    sr.loaded_mass_kg = total * m_p;
+    sr.loaded_mass_kg = loaded_mass;
     sr.fill_height_m = surface_height(sys.particles());
     sr.h_over_d = sr.fill_height_m / d;
     out.steps.push_back(sr);

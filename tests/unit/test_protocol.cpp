@@ -247,3 +247,24 @@ TEST(Snapshots, SeriesListsEveryFrameWithItsPointData) {
 }
 
 }  // namespace
+
+namespace {
+
+// A size distribution (truncated normal, +-2 sd) and Poisson arrivals.
+TEST(StepFilling, PolydisperseGrainsFromAFluctuatingDischarge) {
+  const Experiment e = load_experiment_text(
+      tiny_text(), "tiny.yaml",
+      {"protocol.steps=1", "protocol.waiting_time=0.05", "protocol.averaging_window=0.01", "particles.diameter_sd=0.0002"});
+  EXPECT_TRUE(e.hopper.poisson_arrivals);  // the default
+  const RealizationResult r = run_realization(e, 0, 1);
+  ASSERT_EQ(r.steps.size(), 1u);
+  EXPECT_EQ(r.steps[0].grains, 40);
+  const double m = e.particle_mass();
+  const double lo = m * std::pow(0.0016 / 0.002, 3), hi = m * std::pow(0.0024 / 0.002, 3);
+  EXPECT_GT(r.steps[0].loaded_mass_kg, 40 * lo);
+  EXPECT_LT(r.steps[0].loaded_mass_kg, 40 * hi);
+  EXPECT_NE(r.steps[0].loaded_mass_kg, 40 * m);  // sizes really vary
+  EXPECT_LT(experiment_timestep(e), experiment_timestep(load_experiment_text(tiny_text(), "tiny.yaml")));  // smallest grain sets dt
+}
+
+}  // namespace
