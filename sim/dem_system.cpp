@@ -88,6 +88,42 @@ void DemSystem::compute_forces(bool update_history) {
   thread_buffers_.resize(nt);
   thread_max_overlap_.assign(nt, 0.0);
 
+  // Particle-wall contact c of wall w; returns its overlap ratio. Each particle
+  // appears once per wall, so a wall's loop is race-free.
+  auto wall_contact = [&](std::size_t w, int c) -> double {
+    const Wall& wall = walls_[w];
+    const auto& cand = wall_candidates_[w];
+    auto& shear_hist = wall_shear_[w];
+    auto& contrib = wall_contrib_[w];
+    auto& touch = wall_touch_[w];
+      const int i = cand[c];
+      const double ri = p_.radius[i];
+      Vec3 nrm;
+      const double gap = wall.surface_gap(p_.position(i), ri, nrm);
+      if (gap >= 0.0) {
+        shear_hist[i] = Vec3{};
+        touch[c] = 0;
+        return 0.0;
+      }
+      const double overlap = -gap;
+      ContactState s;
+      s.normal = nrm;
+      s.overlap = overlap;
+      s.v_rel = p_.velocity(i);
+      const double ci = ri - 0.5 * overlap;
+      s.w_lever = p_.angular_velocity(i) * ci;
+      s.r_eff = ri;
+      s.m_eff = p_.mass[i];
+      const ContactForce cf =
+          hertz_history<Law>(materials_.pair(p_.material[i], wall.material), s, dt, shear_hist[i], update_history);
+      const Vec3 tq = cross(s.normal, cf.tangential);
+      p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
+      p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
+      contrib[c] = -cf.force;
+      touch[c] = 1;
+      return overlap / ri;
+  };
+  double wall_max_ratio = 0.0;
   // Particle-particle contacts: each thread owns a contiguous block of rows and
   // accumulates into its own buffer; buffers are summed in thread order, so the
   // result is bit-identical for a given thread count.
@@ -159,47 +195,23 @@ void DemSystem::compute_forces(bool update_history) {
       p_.fx[i] = fx; p_.fy[i] = fy; p_.fz[i] = fz;
       p_.tx[i] = tx; p_.ty[i] = ty; p_.tz[i] = tz;
     }
+    // Walls in the same team (no extra fork/join): after every thread's rows
+    // are reduced, one wall at a time (a grain may touch two).
+#pragma omp barrier
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      const int nc = static_cast<int>(wall_candidates_[w].size());
+#pragma omp for schedule(static) reduction(max : wall_max_ratio)
+      for (int c = 0; c < nc; ++c) wall_max_ratio = std::max(wall_max_ratio, wall_contact(w, c));
+    }
   });
 
-  // Particle-wall contacts: each particle appears once per wall, so the loop is
-  // race-free; the wall tally is summed afterwards in particle order.
-  double wall_max_ratio = 0.0;
+  // Wall tallies, summed in particle order (deterministic for any thread count).
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const Wall& wall = walls_[w];
     const auto& cand = wall_candidates_[w];
-    auto& shear_hist = wall_shear_[w];
     auto& contrib = wall_contrib_[w];
     auto& touch = wall_touch_[w];
     const int nc = static_cast<int>(cand.size());
-    const double wall_ratio = parallel_max(nc, nt, [&](int c) -> double {
-      const int i = cand[c];
-      const double ri = p_.radius[i];
-      Vec3 nrm;
-      const double gap = wall.surface_gap(p_.position(i), ri, nrm);
-      if (gap >= 0.0) {
-        shear_hist[i] = Vec3{};
-        touch[c] = 0;
-        return 0.0;
-      }
-      const double overlap = -gap;
-      ContactState s;
-      s.normal = nrm;
-      s.overlap = overlap;
-      s.v_rel = p_.velocity(i);
-      const double ci = ri - 0.5 * overlap;
-      s.w_lever = p_.angular_velocity(i) * ci;
-      s.r_eff = ri;
-      s.m_eff = p_.mass[i];
-      const ContactForce cf =
-          hertz_history<Law>(materials_.pair(p_.material[i], wall.material), s, dt, shear_hist[i], update_history);
-      const Vec3 tq = cross(s.normal, cf.tangential);
-      p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
-      p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
-      contrib[c] = -cf.force;
-      touch[c] = 1;
-      return overlap / ri;
-    });
-    wall_max_ratio = std::max(wall_max_ratio, wall_ratio);
     WallTally& tally = walls_[w].tally;
     tally.force = Vec3{};
     tally.torque = Vec3{};
