@@ -102,7 +102,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run && !run_file.empty() && protocols::is_experiment(scene_text(run_file))) {
-      const auto e = protocols::load_experiment_file(run_file, overrides);
+      auto e = protocols::load_experiment_file(run_file, overrides);
+      if (law == "corrected") e.law = sim::ContactLaw::Corrected;
+      if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
       protocols::experiment_timestep(e);  // refuse a too-large step before anything runs
       return rig_app::run_experiment(e, out_dir, threads > 0 ? threads : omp_get_num_procs(), quiet);
     }
