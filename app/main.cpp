@@ -21,11 +21,7 @@
 namespace {
 
 std::string scene_text(const std::string& file) {
-  if (file.empty()) return rig_app::kEmbeddedDefault;
-  std::ifstream in(file);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return file.empty() ? std::string(rig_app::kEmbeddedDefault) : sim::read_text_file(file);
 }
 
 sim::Scene load(const std::string& file) {

@@ -267,11 +267,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
 }
 
 Experiment load_experiment_file(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) throw sim::InputError(path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_experiment_text(ss.str(), path, overrides);
+  return load_experiment_text(sim::read_text_file(path), path, overrides);
 }
 
 std::string resolved_yaml(const Experiment& e) {

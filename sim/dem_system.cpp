@@ -37,8 +37,7 @@ std::size_t DemSystem::add_wall(const Wall& wall) {
   walls_.push_back(wall);
   wall_shear_.emplace_back(p_.size());
   wall_candidates_.emplace_back();
-  wall_contrib_.emplace_back();
-  wall_touch_.emplace_back();
+  wall_hits_.emplace_back();
   invalidate_neighbors();
   return walls_.size() - 1;
 }
@@ -66,8 +65,7 @@ void DemSystem::rebuild_neighbors() {
         wall_shear_[w][i] = Vec3{};  // cannot touch before the next rebuild
       }
     }
-    wall_contrib_[w].assign(cand.size(), Vec3{});
-    wall_touch_[w].assign(cand.size(), 0);
+    wall_hits_[w].assign(cand.size(), WallHit{});
   }
   x_at_build_ = p_.x; y_at_build_ = p_.y; z_at_build_ = p_.z;
   need_rebuild_ = false;
@@ -94,15 +92,14 @@ void DemSystem::compute_forces(bool update_history) {
     const Wall& wall = walls_[w];
     const auto& cand = wall_candidates_[w];
     auto& shear_hist = wall_shear_[w];
-    auto& contrib = wall_contrib_[w];
-    auto& touch = wall_touch_[w];
+    auto& hits = wall_hits_[w];
       const int i = cand[c];
       const double ri = p_.radius[i];
       Vec3 nrm;
       const double gap = wall.surface_gap(p_.position(i), ri, nrm);
       if (gap >= 0.0) {
         shear_hist[i] = Vec3{};
-        touch[c] = 0;
+        hits[c].touching = false;
         return 0.0;
       }
       const double overlap = -gap;
@@ -119,8 +116,7 @@ void DemSystem::compute_forces(bool update_history) {
       const Vec3 tq = cross(s.normal, cf.tangential);
       p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
       p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
-      contrib[c] = -cf.force;
-      touch[c] = 1;
+      hits[c] = {-cf.force, p_.position(i) - nrm * (ri - 0.5 * overlap), nrm, true};
       return overlap / ri;
   };
   double wall_max_ratio = 0.0;
@@ -209,8 +205,7 @@ void DemSystem::compute_forces(bool update_history) {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const Wall& wall = walls_[w];
     const auto& cand = wall_candidates_[w];
-    auto& contrib = wall_contrib_[w];
-    auto& touch = wall_touch_[w];
+    auto& hits = wall_hits_[w];
     const int nc = static_cast<int>(cand.size());
     WallTally& tally = walls_[w].tally;
     tally.force = Vec3{};
@@ -220,20 +215,16 @@ void DemSystem::compute_forces(bool update_history) {
     for (auto& b : tally.bin_normal_force) b = 0.0;
     const int nbins = static_cast<int>(tally.bin_force.size());
     for (int c = 0; c < nc; ++c) {
-      if (!touch[c]) continue;
-      const int i = cand[c];
-      Vec3 nrm;
-      const Vec3 centre = p_.position(i);
-      const double gap = wall.surface_gap(centre, p_.radius[i], nrm);
-      const Vec3 contact_point = centre - nrm * (p_.radius[i] + 0.5 * gap);
-      tally.force += contrib[c];
-      tally.torque += cross(contact_point - wall.point, contrib[c]);
+      const WallHit& h = hits[c];
+      if (!h.touching) continue;
+      tally.force += h.force;
+      tally.torque += cross(h.point - wall.point, h.force);
       ++tally.contacts;
       if (nbins > 0) {
-        const int b = static_cast<int>(std::floor((centre.z - tally.bin_z0) / tally.bin_dz));
+        const int b = static_cast<int>(std::floor((p_.z[cand[c]] - tally.bin_z0) / tally.bin_dz));
         if (b >= 0 && b < nbins) {
-          tally.bin_force[b] += contrib[c];
-          tally.bin_normal_force[b] -= dot(contrib[c], nrm);  // nrm points from the wall into the grain
+          tally.bin_force[b] += h.force;
+          tally.bin_normal_force[b] -= dot(h.force, h.normal);
         }
       }
     }

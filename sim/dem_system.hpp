@@ -78,8 +78,15 @@ class DemSystem {
   // Per wall: particles within the skin at the last rebuild, and per-particle history.
   std::vector<std::vector<int>> wall_candidates_;
   std::vector<std::vector<Vec3>> wall_shear_;
-  std::vector<std::vector<Vec3>> wall_contrib_;  // force on the wall per candidate
-  std::vector<std::vector<char>> wall_touch_;
+  // Per wall and candidate, written by the contact loop and read by the tally,
+  // so the tally does not recompute the geometry.
+  struct WallHit {
+    Vec3 force;   // exerted on the wall
+    Vec3 point;   // contact point
+    Vec3 normal;  // from the wall into the grain
+    bool touching = false;
+  };
+  std::vector<std::vector<WallHit>> wall_hits_;
   std::vector<double> x_at_build_, y_at_build_, z_at_build_;
   std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N
   std::vector<double> thread_max_overlap_;

@@ -234,13 +234,7 @@ Scene load_scene_text(const std::string& text, const std::string& name) {
   return parse_scene(r, r.parse(text));
 }
 
-Scene load_scene_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_scene_text(ss.str(), path);
-}
+Scene load_scene_file(const std::string& path) { return load_scene_text(read_text_file(path), path); }
 
 DemSystem build_system(const Scene& scene, int threads) {
   SimulationSettings set;

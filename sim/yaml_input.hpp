@@ -58,6 +58,9 @@ class YamlReader {
   std::string file_;
 };
 
+// The whole text of a file; InputError "PATH: cannot open the file" if it cannot be read.
+std::string read_text_file(const std::string& path);
+
 // Closest candidate by edit distance, or "" if nothing is close.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 
