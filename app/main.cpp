@@ -70,6 +70,9 @@ int main(int argc, char** argv) {
   run->add_option("--law", law, "contact law: liggghts (default) or corrected")
       ->check(CLI::IsMember({"liggghts", "corrected"}));
   run->add_flag("--quiet,-q", quiet, "no progress lines");
+  bool brute_force = false;
+  run->add_flag("--brute-force", brute_force,
+                "every shortcut off: fixed time step, every grain integrated, every window fully integrated");
   std::vector<std::string> overrides;
   run->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
 
@@ -101,6 +104,7 @@ int main(int argc, char** argv) {
       auto e = protocols::load_experiment_file(run_file, overrides);
       if (law == "corrected") e.law = sim::ContactLaw::Corrected;
       if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
+      if (brute_force) e.shortcuts.all_off();
       protocols::experiment_timestep(e);  // refuse a too-large step before anything runs
       return rig_app::run_experiment(e, out_dir, threads > 0 ? threads : omp_get_num_procs(), quiet);
     }

@@ -25,10 +25,22 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
               e.step_count(), e.step_mass(), static_cast<int>(std::llround(e.step_mass() / e.particle_mass())), e.flux(),
               e.pour_duration(), e.pour_duration() + e.protocol.waiting_time, e.protocol.averaging_window);
   std::printf("time step    %g s; %d realization(s)\n", protocols::experiment_timestep(e), e.realizations);
+  {
+    const auto& sc = e.shortcuts;
+    std::string on;
+    if (sc.quiet_fast_forward) on += sc.check_fast_forward ? " quiet-window check (integrated)," : " quiet-window fast-forward,";
+    if (sc.dem.sleeping) on += " sleeping grains,";
+    if (sc.dem.ballistic) on += " ballistic flight,";
+    if (sc.dem.adaptive_timestep) on += " adaptive time step,";
+    if (on.empty()) on = " none (brute force),";
+    on.pop_back();
+    std::printf("shortcuts   %s\n", on.c_str());
+  }
   std::FILE* steps = std::fopen((out_dir + "/steps.csv").c_str(), "w");
   if (!steps) throw std::runtime_error("cannot write " + out_dir + "/steps.csv");
   std::fprintf(steps, "realization,step,loaded_mass_kg,fill_height_m,h_over_d,wall_force_kg,base_force_kg,wall_force_norm,"
-                      "base_force_norm,dem_wall_force_kg,dem_base_force_kg,grains,release_height_m\n");
+                      "base_force_norm,dem_wall_force_kg,dem_base_force_kg,grains,release_height_m,quiet_at_s,skipped_s,"
+                      "check_wall_norm,check_base_norm,dem_steps,wall_seconds\n");
   std::vector<std::vector<protocols::StepResult>> all;
   const auto t0 = std::chrono::steady_clock::now();
   // Ctrl-C: finish the current DEM step, write every completed step, exit 130.
@@ -39,8 +51,12 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       if (!tty) return;
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double done = (k + p.sim_time / p.sim_end) / e.realizations;
-      std::fprintf(stderr, "\r  realization %d/%d, step %d/%d, t = %.3f s of %.3f s, %.0f grains, %.0f s elapsed, ETA %.0f s   ",
-                   k + 1, e.realizations, p.step, p.steps, p.sim_time, p.sim_end, p.grains, el, el * (1 - done) / done);
+      std::fprintf(stderr,
+                   "\r  realization %d/%d, step %d/%d, t = %.3f s of %.3f s, %.0f grains (%.0f asleep, %.0f in flight), "
+                   "dt %.2g s, %.0f s elapsed, ETA %.0f s   ",
+                   k + 1, e.realizations, p.step, p.steps, p.sim_time, p.sim_end, p.grains, p.asleep, p.ballistic, p.timestep,
+                   el, el * (1 - done) / done);
+      if (std::getenv("RIG_PROGRESS_LOG")) std::fprintf(stderr, " sleeps %.0f wakes %.0f\n", p.sleeps, p.wakes);
     };
     const std::string dir = out_dir + "/realization_" + std::to_string(k + 1);
     fs::create_directories(dir);
@@ -53,15 +69,26 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     rig::Acquisition::write(dir, r.acquisition_spec, r.acquisition);
     rig::write_run_archive(dir + "/run.h5", r.acquisition_spec, r.acquisition, resolved, r.timestep);
     for (const auto& s : r.steps) {
-      std::fprintf(steps, "%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.6g\n", s.realization + 1, s.step,
-                   s.loaded_mass_kg, s.fill_height_m, s.h_over_d, s.wall_force_kg, s.base_force_kg,
-                   s.wall_force_kg / s.loaded_mass_kg, s.base_force_kg / s.loaded_mass_kg, s.dem_wall_force_kg,
-                   s.dem_base_force_kg, s.grains, s.release_height_m);
+      std::fprintf(steps, "%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.9g,%.9g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%lld,%.3f\n",
+                   s.realization + 1, s.step, s.loaded_mass_kg, s.fill_height_m, s.h_over_d, s.wall_force_kg,
+                   s.base_force_kg, s.wall_force_kg / s.loaded_mass_kg, s.base_force_kg / s.loaded_mass_kg,
+                   s.dem_wall_force_kg, s.dem_base_force_kg, s.grains, s.release_height_m, s.quiet_at_s, s.skipped_s,
+                   s.check_wall_norm, s.check_base_norm, s.dem_steps, s.wall_seconds);
       std::printf("  realization %d step %2d: M = %.4f kg, h/d = %5.1f, wall %+.5f kg (%+.4f M), base %.5f kg (%.4f M); "
                   "DEM wall %+.5f, base %.5f kg\n",
                   s.realization + 1, s.step, s.loaded_mass_kg, s.h_over_d, s.wall_force_kg, s.wall_force_kg / s.loaded_mass_kg,
                   s.base_force_kg, s.base_force_kg / s.loaded_mass_kg, s.dem_wall_force_kg, s.dem_base_force_kg);
+      if (s.quiet_at_s >= 0)
+        std::printf("      quiet %.2f s into the step; DEM skipped %.2f s; %lld DEM steps in %.1f s%s\n", s.quiet_at_s, s.skipped_s,
+                    s.dem_steps, s.wall_seconds,
+                    e.shortcuts.check_fast_forward
+                        ? (" (check: frozen - integrated = " + std::to_string(s.check_wall_norm) + " M wall, " +
+                           std::to_string(s.check_base_norm) + " M base)").c_str()
+                        : "");
+      else
+        std::printf("      never quiet; %lld DEM steps in %.1f s\n", s.dem_steps, s.wall_seconds);
     }
+    std::printf("  time step used: %.3g to %.3g s\n", r.min_timestep_used, r.max_timestep_used);
     std::fflush(steps);
     all.push_back(r.steps);
   }

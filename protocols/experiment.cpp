@@ -122,7 +122,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   Experiment e;
   e.source = name;
   r.check_keys(root, "", {"experiment", "tube", "base", "particles", "materials", "interactions", "hopper", "protocol",
-                          "realizations", "seed", "numerics", "sensors", "outputs"});
+                          "realizations", "seed", "numerics", "sensors", "outputs", "shortcuts"});
   if (root["experiment"].IsDefined()) {
     r.check_keys(root["experiment"], "experiment", {"name"});
     if (root["experiment"]["name"].IsDefined()) e.name = r.string(root["experiment"]["name"], "experiment.name");
@@ -261,6 +261,35 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
     r.check_keys(root["outputs"], "outputs", {"snapshot_interval"});
     e.snapshot_interval = r.number(root["outputs"], "snapshot_interval", "outputs", sim::non_negative("s"), 0.0);
   }
+  if (root["shortcuts"].IsDefined()) {
+    const YAML::Node n = root["shortcuts"];
+    const std::string q = "shortcuts";
+    r.check_keys(n, q, {"quiet_fast_forward", "quiet_speed", "quiet_force_change", "quiet_confirmation", "check_fast_forward",
+                        "sleeping", "sleep_speed", "sleep_acceleration", "sleep_time", "wake_force", "ballistic",
+                        "adaptive_timestep", "max_timestep", "oscillation_fraction", "hertz_fraction"});
+    ShortcutSpec& s = e.shortcuts;
+    auto flag = [&](const char* key, bool& v) { if (n[key].IsDefined()) v = r.boolean(n[key], q + "." + key); };
+    auto fraction = [](const char* unit) {
+      sim::Range f;
+      f.lo = 0.0; f.lo_open = true; f.hi = 1.0; f.hi_open = false; f.unit = unit;
+      return f;
+    };
+    flag("quiet_fast_forward", s.quiet_fast_forward);
+    flag("check_fast_forward", s.check_fast_forward);
+    flag("sleeping", s.dem.sleeping);
+    flag("ballistic", s.dem.ballistic);
+    flag("adaptive_timestep", s.dem.adaptive_timestep);
+    s.quiet_speed = r.number(n, "quiet_speed", q, sim::positive("m/s"), s.quiet_speed);
+    s.quiet_force_change = r.number(n, "quiet_force_change", q, fraction("(fraction of the loaded weight)"), s.quiet_force_change);
+    s.quiet_confirmation = r.number(n, "quiet_confirmation", q, sim::positive("s"), s.quiet_confirmation);
+    s.dem.sleep_speed = r.number(n, "sleep_speed", q, sim::positive("m/s"), s.dem.sleep_speed);
+    s.dem.sleep_acceleration = r.number(n, "sleep_acceleration", q, sim::positive("(multiple of g)"), s.dem.sleep_acceleration);
+    s.dem.sleep_time = r.number(n, "sleep_time", q, sim::positive("s"), s.dem.sleep_time);
+    s.dem.wake_force = r.number(n, "wake_force", q, fraction("(fraction of the grain's weight)"), s.dem.wake_force);
+    s.dem.max_timestep = r.number(n, "max_timestep", q, sim::non_negative("s (0: the stable bound)"), s.dem.max_timestep);
+    s.dem.oscillation_fraction = r.number(n, "oscillation_fraction", q, fraction(""), s.dem.oscillation_fraction);
+    s.dem.hertz_fraction = r.number(n, "hertz_fraction", q, fraction(""), s.dem.hertz_fraction);
+  }
   e.sensors = rig::read_acquisition(r, root["sensors"]);
   e.sensors.seed = e.seed;
   return e;
@@ -307,6 +336,17 @@ std::string resolved_yaml(const Experiment& e) {
   if (e.timestep) o << ", timestep: " << *e.timestep;
   o << "}\n";
   if (e.snapshot_interval > 0) o << "outputs: {snapshot_interval: " << e.snapshot_interval << "}\n";
+  {
+    const ShortcutSpec& s = e.shortcuts;
+    auto b = [](bool v) { return v ? "true" : "false"; };
+    o << "shortcuts:\n  quiet_fast_forward: " << b(s.quiet_fast_forward) << "\n  quiet_speed: " << s.quiet_speed
+      << "\n  quiet_force_change: " << s.quiet_force_change << "\n  quiet_confirmation: " << s.quiet_confirmation
+      << "\n  check_fast_forward: " << b(s.check_fast_forward) << "\n  sleeping: " << b(s.dem.sleeping)
+      << "\n  sleep_speed: " << s.dem.sleep_speed << "\n  sleep_acceleration: " << s.dem.sleep_acceleration
+      << "\n  sleep_time: " << s.dem.sleep_time << "\n  wake_force: " << s.dem.wake_force << "\n  ballistic: " << b(s.dem.ballistic)
+      << "\n  adaptive_timestep: " << b(s.dem.adaptive_timestep) << "\n  max_timestep: " << s.dem.max_timestep
+      << "\n  oscillation_fraction: " << s.dem.oscillation_fraction << "\n  hertz_fraction: " << s.dem.hertz_fraction << "\n";
+  }
   o << "sensors:\n  sample_rate: " << e.sensors.sample_rate << "\n  pre_record: " << e.sensors.pre_record << "\n  tare: "
     << e.sensors.tare << "\n  paths:\n";
   for (const auto& ps : e.sensors.paths)

@@ -11,6 +11,7 @@
 #include "rig/acquisition.hpp"
 #include "rig/geometry.hpp"
 #include "sim/contact_law.hpp"
+#include "sim/dem_system.hpp"
 #include "sim/material.hpp"
 
 namespace protocols {
@@ -40,6 +41,33 @@ struct ProtocolSpec {
   double radial_velocity = 0.0;         // m/s: random radial release speed (the paper's 0.1 m/s case)
 };
 
+// The shortcuts of a run (all on by default; --brute-force turns them off).
+struct ShortcutSpec {
+  // Quiet-window fast-forward: once every grain of the step has landed and,
+  // for `quiet_confirmation`, no grain is faster than `quiet_speed` and neither
+  // the wall nor the base force moves by more than `quiet_force_change` of the
+  // loaded weight, the DEM stops and the rig and sensors record the rest of the
+  // window with the forces frozen (the mounts still ring down, the gauges
+  // still add noise).
+  bool quiet_fast_forward = true;
+  double quiet_speed = 0.005;          // m/s
+  double quiet_force_change = 0.001;   // of M g
+  double quiet_confirmation = 0.1;     // s
+  // Check mode: detect quiet but integrate the whole window anyway, and report
+  // the frozen values against the integrated window means.
+  bool check_fast_forward = false;
+  // Core shortcuts (sleeping grains, ballistic flight, adaptive dt) with their
+  // thresholds; max_timestep 0 = the stable bound.
+  sim::Shortcuts dem = [] {
+    sim::Shortcuts s;
+    s.sleeping = true;
+    s.ballistic = true;
+    s.adaptive_timestep = true;
+    return s;
+  }();
+  void all_off() { quiet_fast_forward = false; check_fast_forward = false; dem.sleeping = dem.ballistic = dem.adaptive_timestep = false; }
+};
+
 struct Experiment {
   std::string source;
   std::string name = "reference";
@@ -56,6 +84,7 @@ struct Experiment {
   sim::ContactLaw law = sim::ContactLaw::Liggghts;
   rig::AcquisitionSpec sensors;
   double snapshot_interval = 0.0;       // s between ParaView snapshots; 0 = none
+  ShortcutSpec shortcuts;
 
   double step_mass() const;             // kg
   double flux() const;                  // kg/s

@@ -1,5 +1,6 @@
 #include "protocols/step_filling.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <optional>
@@ -31,6 +32,20 @@ double surface_height(const sim::ParticleArrays& p) {
 
 }  // namespace
 
+namespace {
+sim::TimestepBound experiment_bound(const Experiment& e) {
+  const int pm = e.materials.find(e.particle_material);
+  const std::vector<int> walls = {e.materials.find(e.tube.tube_material), e.materials.find(e.tube.base_material)};
+  const double drop = e.protocol.pour_height_above_surface ? std::max(*e.protocol.pour_height_above_surface, e.protocol.release_height)
+                                                           : e.protocol.release_height;
+  const double v = std::sqrt(2 * 9.81 * drop) + e.hopper.exit_velocity + e.protocol.radial_velocity;
+  const double smallest = 0.5 * (e.particle_diameter - 2.0 * e.particle_diameter_sd);
+  return sim::timestep_bound(e.materials, {{pm, smallest}}, walls, v);
+}
+}  // namespace
+
+double experiment_stable_timestep(const Experiment& e) { return experiment_bound(e).stable; }
+
 double experiment_timestep(const Experiment& e) {
   const int pm = e.materials.find(e.particle_material);
   const std::vector<int> walls = {e.materials.find(e.tube.tube_material), e.materials.find(e.tube.base_material)};
@@ -59,6 +74,10 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   set.gravity = {0, 0, -9.81};
   set.law = e.law;
   set.threads = threads;
+  set.shortcuts = e.shortcuts.dem;
+  if (set.shortcuts.max_timestep <= 0.0) set.shortcuts.max_timestep = experiment_stable_timestep(e);
+  out.max_timestep_used = 0.0;
+  out.min_timestep_used = 1e300;
   sim::DemSystem sys(e.materials, set);
   const double d = e.particle_diameter, r = 0.5 * d;
   std::vector<sim::Wall> walls = rig::rig_walls(e.tube, e.materials);
@@ -111,6 +130,21 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     double next_arrival = k * step_time + interval();
     int poured = 0;
     double poured_mass = 0.0;
+    const auto wall_t0 = std::chrono::steady_clock::now();
+    const long long steps_t0 = out.dem_steps;
+    // Quiet detection: sampled every millisecond once the step's grains have
+    // all landed; a sample that breaks the test restarts the confirmation.
+    const ShortcutSpec& sc = e.shortcuts;
+    const bool detect = sc.quiet_fast_forward || sc.check_fast_forward;
+    double next_sample = 0.0, quiet_since = -1.0;
+    double f_lo[2] = {0, 0}, f_hi[2] = {0, 0};
+    bool frozen_taken = false;
+    double frozen[2] = {0, 0};
+    int wall_idx[2] = {-1, -1};
+    for (std::size_t w = 0; w < sys.walls().size(); ++w) {
+      if (sys.walls()[w].name == "tube") wall_idx[0] = static_cast<int>(w);
+      if (sys.walls()[w].name == "base") wall_idx[1] = static_cast<int>(w);
+    }
     while (sys.time() < t_end - 0.5 * dt) {
       while (poured < grains_per_step && sys.time() >= next_arrival) {
         // This grain's size (a truncated normal distribution, or monodisperse).
@@ -148,12 +182,50 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       sys.step();
       acq.after_step(sys);
       ++out.dem_steps;
+      out.max_timestep_used = std::max(out.max_timestep_used, sys.last_timestep());
+      out.min_timestep_used = std::min(out.min_timestep_used, sys.last_timestep());
+      if (detect && poured >= grains_per_step && !frozen_taken && sys.time() >= next_sample) {
+        next_sample = sys.time() + 1e-3;
+        const auto& q = sys.particles();
+        double v2 = 0.0;
+        for (std::size_t i = 0; i < q.size(); ++i) v2 = std::max(v2, q.vx[i] * q.vx[i] + q.vy[i] * q.vy[i] + q.vz[i] * q.vz[i]);
+        const double weight = (loaded_mass + poured_mass) * 9.81;
+        double f[2];
+        for (int a = 0; a < 2; ++a) f[a] = wall_idx[a] >= 0 ? sys.walls()[wall_idx[a]].tally.force.z : 0.0;
+        bool ok = v2 < sc.quiet_speed * sc.quiet_speed && sys.diagnostics().ballistic == 0;
+        if (ok && quiet_since >= 0.0) {
+          for (int a = 0; a < 2; ++a) {
+            f_lo[a] = std::min(f_lo[a], f[a]);
+            f_hi[a] = std::max(f_hi[a], f[a]);
+            ok = ok && f_hi[a] - f_lo[a] <= sc.quiet_force_change * weight;
+          }
+        }
+        if (!ok || quiet_since < 0.0) {
+          quiet_since = ok ? sys.time() : -1.0;
+          for (int a = 0; a < 2; ++a) f_lo[a] = f_hi[a] = f[a];
+        } else if (sys.time() - quiet_since >= sc.quiet_confirmation) {
+          sr.quiet_at_s = sys.time() - k * step_time;
+          frozen_taken = true;
+          for (int a = 0; a < 2; ++a) frozen[a] = f[a];
+          if (sc.quiet_fast_forward && !sc.check_fast_forward) {
+            // The bed is at rest: the rig and sensors record the rest of the
+            // window from the frozen forces; the DEM clock jumps to the end.
+            const double rest = t_end - sys.time();
+            acq.hold(sys, rest);
+            sys.skip_time(rest);
+            sr.skipped_s = rest;
+          }
+        }
+      }
       if (vtk && sys.time() >= next_snapshot) {
         vtk->write_frame(sys);
         next_snapshot += e.snapshot_interval;
       }
       if (progress && (out.dem_steps % 20000) == 0)
-        progress({realization, k + 1, steps, sys.time(), steps * step_time, static_cast<double>(total + poured)});
+        progress({realization, k + 1, steps, sys.time(), steps * step_time, static_cast<double>(total + poured),
+                  static_cast<double>(sys.diagnostics().asleep), static_cast<double>(sys.diagnostics().ballistic),
+                  sys.last_timestep(), static_cast<double>(sys.diagnostics().sleeps),
+                  static_cast<double>(sys.diagnostics().wakes)});
       if ((out.dem_steps & 1023) == 0) {
         sys.check_finite();
         if (stop_requested()) break;
@@ -165,6 +237,13 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     }
     total += poured;
     loaded_mass += poured_mass;
+    sr.dem_steps = out.dem_steps - steps_t0;
+    sr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_t0).count();
+    if (frozen_taken && sc.check_fast_forward) {
+      // Frozen values against the integrated DEM window means (filled in below).
+      sr.check_wall_norm = frozen[0];
+      sr.check_base_norm = frozen[1];
+    }
     sr.grains = poured;
     sr.loaded_mass_kg = loaded_mass;
     sr.fill_height_m = surface_height(sys.particles());
@@ -184,6 +263,12 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
         out.steps[k].base_force_kg = st.lab_mean_kg[q];
         out.steps[k].dem_base_force_kg = st.truth_mean_kg[q];
       }
+    }
+    StepResult& sr = out.steps[k];
+    if (sr.quiet_at_s >= 0.0 && e.shortcuts.check_fast_forward) {
+      const double mg = sr.loaded_mass_kg;  // forces in kg here
+      sr.check_wall_norm = (sr.check_wall_norm / sensors::kStandardGravity - sr.dem_wall_force_kg) / mg;
+      sr.check_base_norm = (-sr.check_base_norm / sensors::kStandardGravity - sr.dem_base_force_kg) / mg;
     }
   }
   return out;

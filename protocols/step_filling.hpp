@@ -19,6 +19,13 @@ struct StepResult {
   double dem_wall_force_kg = 0.0, dem_base_force_kg = 0.0;  // exact DEM forces, window mean
   double release_height_m = 0.0;                            // where this step's grains entered
   int grains = 0;                                           // poured this step
+  // Fast-forward: when the bed was found quiet (s after the step's start; -1:
+  // never) and how much of the window the DEM skipped.
+  double quiet_at_s = -1.0, skipped_s = 0.0;
+  // Check mode: frozen (at quiet) minus integrated window-mean DEM force, / (M g).
+  double check_wall_norm = 0.0, check_base_norm = 0.0;
+  long long dem_steps = 0;      // DEM steps integrated in this step
+  double wall_seconds = 0.0;    // run time of this step
 };
 
 struct RealizationResult {
@@ -28,11 +35,13 @@ struct RealizationResult {
   rig::AcquisitionSpec acquisition_spec;
   double timestep = 0.0;
   long long dem_steps = 0;
+  double max_timestep_used = 0.0, min_timestep_used = 0.0;
 };
 
 struct ProgressInfo {
   int realization, step, steps;
   double sim_time, sim_end, grains;
+  double asleep = 0, ballistic = 0, timestep = 0, sleeps = 0, wakes = 0;
 };
 
 // Runs one realization (seeded by the experiment's seed and the index).
@@ -49,5 +58,8 @@ bool stop_requested();
 // The DEM time step for the experiment, checked against the stable bound
 // (throws sim::InputError when a given step exceeds it).
 double experiment_timestep(const Experiment& e);
+// The stable bound for the experiment's grains and release speed (the hard
+// bound of the adaptive step).
+double experiment_stable_timestep(const Experiment& e);
 
 }  // namespace protocols

@@ -1,5 +1,6 @@
 #include "rig/acquisition.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -126,7 +127,7 @@ std::size_t AcquisitionResult::sample_of(double dem_time) const {
 }
 
 void Acquisition::after_step(const sim::DemSystem& sys) {
-  const double dt = sys.settings().timestep;
+  const double dt = sys.last_timestep();
   for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].add_step(sys.walls()[wall_index_[k]].tally.force.z, dt);
   if (layer_wall_ < 0) return;
   const double mid = sys.time() - 0.5 * dt;
@@ -138,6 +139,23 @@ void Acquisition::after_step(const sim::DemSystem& sys) {
       layer_normal_[s][b] += t.bin_normal_force[b] * dt;
     }
     layer_time_[s] += dt;
+  }
+}
+
+void Acquisition::hold(const sim::DemSystem& sys, double duration) {
+  if (!(duration > 0.0)) return;
+  for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].add_constant(sys.walls()[wall_index_[k]].tally.force.z, duration);
+  if (layer_wall_ < 0) return;
+  const double t0 = sys.time(), t1 = t0 + duration;
+  const sim::WallTally& t = sys.walls()[layer_wall_].tally;
+  for (std::size_t s = 0; s < spec_.steps.size(); ++s) {
+    const double overlap = std::min(t1, spec_.steps[s].end) - std::max(t0, spec_.steps[s].average_from);
+    if (overlap <= 0.0) continue;
+    for (int b = 0; b < spec_.layers.count; ++b) {
+      layer_z_[s][b] += t.bin_force[b].z * overlap;
+      layer_normal_[s][b] += t.bin_normal_force[b] * overlap;
+    }
+    layer_time_[s] += overlap;
   }
 }
 

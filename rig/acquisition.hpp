@@ -85,6 +85,10 @@ class Acquisition {
  public:
   Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys);
   void after_step(const sim::DemSystem& sys);  // feed with every DEM step
+  // A quiet interval of `duration` after the DEM's current time, with every
+  // wall force frozen at its present value (the fast-forward of a bed at rest);
+  // the mounts ring down and the gauges record as in a live window.
+  void hold(const sim::DemSystem& sys, double duration);
   // Runs the gauge chains over the whole record and summarises the steps.
   AcquisitionResult finish() const;
   const AcquisitionSpec& spec() const { return spec_; }

@@ -1,11 +1,13 @@
 #include "sim/dem_system.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <omp.h>
+#include <sstream>
 
 #include "sim/parallel.hpp"
-#include <sstream>
+#include "sim/timestep.hpp"
 
 namespace sim {
 
@@ -13,6 +15,14 @@ DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
     : materials_(std::move(materials)), settings_(settings) {
   if (!(settings_.timestep > 0.0)) throw std::invalid_argument("time step must be positive");
   settings_.threads = std::max(1, settings_.threads);
+  last_dt_ = settings_.timestep;
+  Shortcuts& sc = settings_.shortcuts;
+  if (sc.max_timestep <= 0.0) sc.max_timestep = settings_.timestep;
+}
+
+void DemSystem::wake_all() {
+  for (std::size_t i = 0; i < state_.size(); ++i)
+    if (state_[i] == static_cast<char>(GrainState::Asleep)) { state_[i] = static_cast<char>(GrainState::Woken); quiet_time_[i] = 0.0; }
 }
 
 std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3& omega, double radius,
@@ -27,7 +37,26 @@ std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3
   const auto id = static_cast<std::int64_t>(p_.size());
   const std::size_t i = p_.add(id, pos, vel, omega, radius, materials_.material(material).density, material);
   for (auto& s : wall_shear_) s.emplace_back();
-  invalidate_neighbors();
+  state_.push_back(static_cast<char>(settings_.shortcuts.ballistic ? GrainState::Ballistic : GrainState::Awake));
+  if (settings_.shortcuts.ballistic) ballistic_.push_back(static_cast<int>(i));
+  wake_.push_back(0);
+  quiet_time_.push_back(0.0);
+  in_list_.push_back(settings_.shortcuts.ballistic ? 0 : 1);
+  hertz_coefficient_ = 0.0;  // recomputed for the new grain kinds
+  if (!settings_.shortcuts.ballistic) {
+    invalidate_neighbors();
+  } else {
+    // A ballistic grain joins the list through check_ballistic_joins(); until
+    // then its force is its weight and the list needs no rebuild.
+    const Vec3 g = settings_.gravity;
+    p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
+    p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+    if (x_at_build_.size() + 1 == p_.size()) {
+      x_at_build_.push_back(pos.x); y_at_build_.push_back(pos.y); z_at_build_.push_back(pos.z);
+    } else {
+      need_rebuild_ = true;
+    }
+  }
   return i;
 }
 
@@ -48,18 +77,22 @@ void DemSystem::rebuild_neighbors() {
     for (double r : p_.radius) rmin = std::min(rmin, r);
     settings_.skin = p_.size() ? 0.2 * rmin : 1e-4;
   }
+  const bool mask = settings_.shortcuts.ballistic;
   try {
-    list_.build(p_, settings_.skin, settings_.threads);
+    list_.build(p_, settings_.skin, settings_.threads, mask ? in_list_.data() : nullptr);
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
   }
   const std::size_t n = p_.size();
+  top_at_build_ = -1e300;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!mask || in_list_[i]) top_at_build_ = std::max(top_at_build_, p_.z[i] + p_.radius[i]);
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     auto& cand = wall_candidates_[w];
     cand.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      Vec3 nrm;
-      if (walls_[w].candidate_gap(p_.position(i), p_.radius[i], settings_.skin) < settings_.skin) {
+      if ((!mask || in_list_[i]) &&
+          walls_[w].candidate_gap(p_.position(i), p_.radius[i], settings_.skin) < settings_.skin) {
         cand.push_back(static_cast<int>(i));
       } else {
         wall_shear_[w][i] = Vec3{};  // cannot touch before the next rebuild
@@ -74,52 +107,80 @@ void DemSystem::rebuild_neighbors() {
 }
 
 void DemSystem::compute_forces(bool update_history) {
-  if (settings_.law == ContactLaw::Liggghts) compute_forces<ContactLaw::Liggghts>(update_history);
-  else compute_forces<ContactLaw::Corrected>(update_history);
+  const Shortcuts& sc = settings_.shortcuts;
+  const bool shortcut = sc.sleeping || sc.adaptive_timestep;
+  if (settings_.law == ContactLaw::Liggghts) {
+    if (shortcut) compute_forces<ContactLaw::Liggghts, true>(update_history);
+    else compute_forces<ContactLaw::Liggghts, false>(update_history);
+  } else {
+    if (shortcut) compute_forces<ContactLaw::Corrected, true>(update_history);
+    else compute_forces<ContactLaw::Corrected, false>(update_history);
+  }
 }
 
-template <ContactLaw Law>
+// Shortcut = sleeping or adaptive dt: the variant that skips frozen pairs,
+// raises wake requests and tracks the stiffest contact. The brute-force
+// variant carries none of that in its loop.
+template <ContactLaw Law, bool Shortcut>
 void DemSystem::compute_forces(bool update_history) {
   const int n = static_cast<int>(p_.size());
+  const int rows = static_cast<int>(list_.offset.size()) - 1;  // grains added ballistically have none yet
   const int nt = settings_.threads;
-  const double dt = settings_.timestep;
+  const double dt = last_dt_;
+  const Shortcuts& sc = settings_.shortcuts;
+  const bool sleeping = Shortcut && sc.sleeping;
+  const bool adaptive = Shortcut && sc.adaptive_timestep;
+  const double g_mag = norm(settings_.gravity);
+  const char* state = state_.data();
+  constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
   thread_buffers_.resize(nt);
   thread_max_overlap_.assign(nt, 0.0);
+  thread_omega2_.assign(nt, 0.0);
+  auto request_wake = [&](int i) { std::atomic_ref<char>(wake_[i]).store(1, std::memory_order_relaxed); };
 
   // Particle-wall contact c of wall w; returns its overlap ratio. Each particle
   // appears once per wall, so a wall's loop is race-free.
-  auto wall_contact = [&](std::size_t w, int c) -> double {
+  auto wall_contact = [&](std::size_t w, int c, double& omega2) -> double {
     const Wall& wall = walls_[w];
     const auto& cand = wall_candidates_[w];
     auto& shear_hist = wall_shear_[w];
     auto& hits = wall_hits_[w];
-      const int i = cand[c];
-      const double ri = p_.radius[i];
-      Vec3 nrm;
-      const double gap = wall.surface_gap(p_.position(i), ri, nrm);
-      if (gap >= 0.0) {
-        shear_hist[i] = Vec3{};
-        hits[c].touching = false;
-        return 0.0;
-      }
-      const double overlap = -gap;
-      ContactState s;
-      s.normal = nrm;
-      s.overlap = overlap;
-      s.v_rel = p_.velocity(i);
-      const double ci = ri - 0.5 * overlap;
-      s.w_lever = p_.angular_velocity(i) * ci;
-      s.r_eff = ri;
-      s.m_eff = p_.mass[i];
-      const ContactForce cf =
-          hertz_history<Law>(materials_.pair(p_.material[i], wall.material), s, dt, shear_hist[i], update_history);
-      const Vec3 tq = cross(s.normal, cf.tangential);
-      p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
-      p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
-      hits[c] = {-cf.force, p_.position(i) - nrm * (ri - 0.5 * overlap), nrm, true};
-      return overlap / ri;
+    const int i = cand[c];
+    const double ri = p_.radius[i];
+    const bool frozen = sleeping && state[i] == kAsleep;
+    // A sleeping grain's wall contact is frozen: reuse it (after a rebuild it
+    // is recomputed once, without advancing its history).
+    if (frozen && hits[c].valid) return 0.0;
+    Vec3 nrm;
+    const double gap = wall.surface_gap(p_.position(i), ri, nrm);
+    if (gap >= 0.0) {
+      shear_hist[i] = Vec3{};
+      hits[c].touching = false;
+      hits[c].valid = true;
+      return 0.0;
+    }
+    const double overlap = -gap;
+    ContactState s;
+    s.normal = nrm;
+    s.overlap = overlap;
+    s.v_rel = p_.velocity(i);
+    const double ci = ri - 0.5 * overlap;
+    s.w_lever = p_.angular_velocity(i) * ci;
+    s.r_eff = ri;
+    s.m_eff = p_.mass[i];
+    const PairCoefficients& pc = materials_.pair(p_.material[i], wall.material);
+    const ContactForce cf = hertz_history<Law>(pc, s, dt, shear_hist[i], update_history && !frozen);
+    if (adaptive) {
+      const double sq = std::sqrt(s.r_eff * overlap);
+      omega2 = std::max(omega2, ((4.0 / 3.0) * pc.effective_youngs + 3.5 * 8.0 * pc.effective_shear) * sq / s.m_eff);
+    }
+    const Vec3 tq = cross(s.normal, cf.tangential);
+    p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
+    p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
+    hits[c] = {-cf.force, p_.position(i) - nrm * (ri - 0.5 * overlap), nrm, true, true};
+    return overlap / ri;
   };
-  double wall_max_ratio = 0.0;
+  double wall_max_ratio = 0.0, wall_omega2 = 0.0;
   // Particle-particle contacts: each thread owns a contiguous block of rows and
   // accumulates into its own buffer; buffers are summed in thread order, so the
   // result is bit-identical for a given thread count.
@@ -136,22 +197,35 @@ void DemSystem::compute_forces(bool update_history) {
     double* bfx = buf.data();
     double* bfy = bfx + n; double* bfz = bfy + n;
     double* btx = bfz + n; double* bty = btx + n; double* btz = bty + n;
-    double max_ratio = 0.0;
+    double max_ratio = 0.0, omega2 = 0.0;
     int begin, end;
-    thread_range(n, tid, team, begin, end);
+    thread_range(rows, tid, team, begin, end);
     for (int i = begin; i < end; ++i) {
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
       const int mi = p_.material[i];
+      const bool i_asleep = sleeping && state[i] == kAsleep;
       for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
         const int j = list_.neighbor[k];
+        const bool j_asleep = sleeping && state[j] == kAsleep;
+        // Two sleeping grains: the contact is frozen (force, history, flag).
+        if (i_asleep && j_asleep) continue;
         const double dx = xi - p_.x[j], dy = yi - p_.y[j], dz = zi - p_.z[j];
         const double rsum = ri + p_.radius[j];
         const double r2 = dx * dx + dy * dy + dz * dz;
+        const bool was_touching = list_.touching[k];
         list_.touching[k] = r2 < rsum * rsum;
         if (r2 >= rsum * rsum) {
           // LIGGGHTS 3.8 keeps a separated pair's spring until the next rebuild
           // (a quick re-contact resumes it); the corrected law forgets it at once.
           if constexpr (Law == ContactLaw::Corrected) list_.shear_x[k] = list_.shear_y[k] = list_.shear_z[k] = 0.0;
+          if (sleeping) {
+            // A contact that let go of a sleeping grain changes its load.
+            if (was_touching && (i_asleep || j_asleep)) {
+              const int q = i_asleep ? i : j;
+              if (list_.normal_ref[k] > sc.wake_force * p_.mass[q] * g_mag) request_wake(q);
+            }
+            list_.normal_ref[k] = 0.0;
+          }
           continue;
         }
         const double r = std::sqrt(r2);
@@ -167,8 +241,26 @@ void DemSystem::compute_forces(bool update_history) {
         s.r_eff = ri * rj / rsum;
         s.m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
         Vec3 shear{list_.shear_x[k], list_.shear_y[k], list_.shear_z[k]};
-        const ContactForce cf = hertz_history<Law>(materials_.pair(mi, p_.material[j]), s, dt, shear, update_history);
+        const PairCoefficients& pc = materials_.pair(mi, p_.material[j]);
+        const ContactForce cf = hertz_history<Law>(pc, s, dt, shear, update_history);
         list_.shear_x[k] = shear.x; list_.shear_y[k] = shear.y; list_.shear_z[k] = shear.z;
+        if constexpr (Shortcut) {
+          if (adaptive) {
+            const double sq = std::sqrt(s.r_eff * overlap);
+            omega2 = std::max(omega2, ((4.0 / 3.0) * pc.effective_youngs + 3.5 * 8.0 * pc.effective_shear) * sq / s.m_eff);
+          }
+          if (sleeping) {
+            const double fn = dot(cf.force, s.normal);
+            if (i_asleep || j_asleep) {
+              // One side sleeps: wake it on a new contact (an impact) or a
+              // load change beyond the threshold; otherwise keep the reference.
+              const int q = i_asleep ? i : j;
+              if (!was_touching || std::fabs(fn - list_.normal_ref[k]) > sc.wake_force * p_.mass[q] * g_mag) request_wake(q);
+            } else {
+              list_.normal_ref[k] = fn;
+            }
+          }
+        }
         const Vec3 tq = cross(s.normal, cf.tangential);
         bfx[i] += cf.force.x; bfy[i] += cf.force.y; bfz[i] += cf.force.z;
         bfx[j] -= cf.force.x; bfy[j] -= cf.force.y; bfz[j] -= cf.force.z;
@@ -177,10 +269,13 @@ void DemSystem::compute_forces(bool update_history) {
       }
     }
     thread_max_overlap_[tid] = max_ratio;
+    thread_omega2_[tid] = omega2;
 #pragma omp barrier
     // Fixed-order reduction, split over particles.
     const Vec3 g = settings_.gravity;
-    for (int i = begin; i < end; ++i) {
+    int pbegin, pend;
+    thread_range(n, tid, team, pbegin, pend);
+    for (int i = pbegin; i < pend; ++i) {
       double fx = p_.mass[i] * g.x, fy = p_.mass[i] * g.y, fz = p_.mass[i] * g.z;
       double tx = 0.0, ty = 0.0, tz = 0.0;
       for (int t = 0; t < team; ++t) {
@@ -196,8 +291,8 @@ void DemSystem::compute_forces(bool update_history) {
 #pragma omp barrier
     for (std::size_t w = 0; w < walls_.size(); ++w) {
       const int nc = static_cast<int>(wall_candidates_[w].size());
-#pragma omp for schedule(static) reduction(max : wall_max_ratio)
-      for (int c = 0; c < nc; ++c) wall_max_ratio = std::max(wall_max_ratio, wall_contact(w, c));
+#pragma omp for schedule(static) reduction(max : wall_max_ratio, wall_omega2)
+      for (int c = 0; c < nc; ++c) wall_max_ratio = std::max(wall_max_ratio, wall_contact(w, c, wall_omega2));
     }
   });
 
@@ -229,9 +324,10 @@ void DemSystem::compute_forces(bool update_history) {
       }
     }
   }
-  double m = wall_max_ratio;
-  for (int t = 0; t < team_size; ++t) m = std::max(m, thread_max_overlap_[t]);
+  double m = wall_max_ratio, w2 = wall_omega2;
+  for (int t = 0; t < team_size; ++t) { m = std::max(m, thread_max_overlap_[t]); w2 = std::max(w2, thread_omega2_[t]); }
   diag_.max_overlap_ratio = m;
+  omega2_max_ = w2;
   forces_valid_ = true;
   if (!(m <= settings_.max_overlap_ratio)) {  // also catches NaN
     std::ostringstream os;
@@ -242,21 +338,109 @@ void DemSystem::compute_forces(bool update_history) {
   }
 }
 
+// The next step's length: the hard bound, or less when the stiffest current
+// contact or the fastest grain (a coming impact) needs it.
+double DemSystem::choose_timestep() {
+  const Shortcuts& sc = settings_.shortcuts;
+  if (!sc.adaptive_timestep) return settings_.timestep;
+  if (hertz_coefficient_ <= 0.0) {
+    // Stiffest pair among the grain kinds present (and the walls), at 1 m/s.
+    hertz_coefficient_ = 1e300;
+    std::vector<std::pair<int, double>> kinds;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      bool seen = false;
+      for (auto& k : kinds)
+        if (k.first == p_.material[i]) { k.second = std::min(k.second, p_.radius[i]); seen = true; }
+      if (!seen) kinds.emplace_back(p_.material[i], p_.radius[i]);
+    }
+    for (const auto& a : kinds) {
+      const double ma = materials_.material(a.first).density * 4.0 / 3.0 * M_PI * a.second * a.second * a.second;
+      for (const auto& b : kinds) {
+        const double mb = materials_.material(b.first).density * 4.0 / 3.0 * M_PI * b.second * b.second * b.second;
+        hertz_coefficient_ = std::min(hertz_coefficient_, hertz_contact_time(materials_.pair(a.first, b.first).effective_youngs,
+                                                                             a.second * b.second / (a.second + b.second),
+                                                                             ma * mb / (ma + mb), 1.0));
+      }
+      for (const Wall& w : walls_)
+        hertz_coefficient_ = std::min(hertz_coefficient_,
+                                      hertz_contact_time(materials_.pair(a.first, w.material).effective_youngs, a.second, ma, 1.0));
+    }
+  }
+  double dt = sc.max_timestep;
+  if (omega2_max_ > 0.0) dt = std::min(dt, sc.oscillation_fraction / std::sqrt(omega2_max_));
+  const double v = 2.0 * diag_.max_speed;  // closing speed of two grains at most
+  if (v > 0.0 && hertz_coefficient_ < 1e300) dt = std::min(dt, sc.hertz_fraction * hertz_coefficient_ * std::pow(v, -0.2));
+  return dt;
+}
+
+// A ballistic grain joins the DEM (the list is rebuilt this step) when it comes
+// within one skin of a listed grain or a wall, or approaches another ballistic
+// grain within a skin (under gravity alone their relative motion is a straight
+// line, so receding pairs can never touch).
+void DemSystem::check_ballistic_joins() {
+  if (ballistic_.empty()) return;
+  const double skin = settings_.skin > 0.0 ? settings_.skin : 0.2 * p_.radius[ballistic_[0]];
+  std::vector<int> keep;
+  keep.reserve(ballistic_.size());
+  bool joined = false;
+  for (std::size_t a = 0; a < ballistic_.size(); ++a) {
+    const int i = ballistic_[a];
+    const Vec3 c = p_.position(i);
+    const double ri = p_.radius[i];
+    bool near = false;
+    for (std::size_t w = 0; w < walls_.size() && !near; ++w) near = walls_[w].candidate_gap(c, ri, skin) < skin;
+    if (!near && c.z - ri < top_at_build_ + 1.5 * skin) near = list_.any_within(p_, c, ri, skin, 0.5 * skin);
+    for (std::size_t b = 0; b < ballistic_.size() && !near; ++b) {
+      const int j = ballistic_[b];
+      if (j == i) continue;
+      const double dx = c.x - p_.x[j], dy = c.y - p_.y[j], dz = c.z - p_.z[j], cut = ri + p_.radius[j] + skin;
+      const double approach = dx * (p_.vx[i] - p_.vx[j]) + dy * (p_.vy[i] - p_.vy[j]) + dz * (p_.vz[i] - p_.vz[j]);
+      near = dx * dx + dy * dy + dz * dz < cut * cut && approach < 0.0;
+    }
+    if (near) {
+      state_[i] = static_cast<char>(GrainState::Awake);
+      in_list_[i] = 1;
+      joined = true;
+    } else {
+      keep.push_back(i);
+    }
+  }
+  ballistic_.swap(keep);
+  if (joined) need_rebuild_ = true;
+}
+
 void DemSystem::step() {
   if (!forces_valid_) {
     // First evaluation (as LIGGGHTS' setup): forces without advancing history.
     if (need_rebuild_) rebuild_neighbors();
     compute_forces(false);
   }
+  const Shortcuts& sc = settings_.shortcuts;
   const int n = static_cast<int>(p_.size());
-  const double dt = settings_.timestep;
+  const double dt = choose_timestep();
+  last_dt_ = dt;
   const double half = 0.5 * dt;
   const int nt = settings_.threads;
+  const bool states = sc.sleeping || sc.ballistic;
+  char* state = state_.data();
+  constexpr char kAwake = static_cast<char>(GrainState::Awake), kWoken = static_cast<char>(GrainState::Woken),
+                 kBallistic = static_cast<char>(GrainState::Ballistic), kAsleep = static_cast<char>(GrainState::Asleep);
   // Half kick and drift; the largest displacement since the last list build
   // is found in the same pass (it decides the rebuild).
   const double limit = 0.25 * settings_.skin * settings_.skin;
   const bool have_reference = !need_rebuild_ && x_at_build_.size() == p_.size();
   const double moved = parallel_max(n, nt, [&](int i) -> double {
+    if (states && state[i] != kAwake) {
+      // A sleeping grain stays put; a grain woken last step starts from rest
+      // with the full force of this step (its last force missed frozen pairs);
+      // a ballistic grain flies (outside the list: it decides no rebuild).
+      if (state[i] == kWoken) { state[i] = kAwake; return 0.0; }
+      if (state[i] != kBallistic) return 0.0;
+      const double hm = half * p_.inv_mass[i];
+      p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
+      p_.x[i] += dt * p_.vx[i]; p_.y[i] += dt * p_.vy[i]; p_.z[i] += dt * p_.vz[i];
+      return 0.0;
+    }
     const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
     p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
     p_.x[i] += dt * p_.vx[i]; p_.y[i] += dt * p_.vy[i]; p_.z[i] += dt * p_.vz[i];
@@ -265,14 +449,60 @@ void DemSystem::step() {
     const double dx = p_.x[i] - x_at_build_[i], dy = p_.y[i] - y_at_build_[i], dz = p_.z[i] - z_at_build_[i];
     return dx * dx + dy * dy + dz * dz;
   });
+  if (sc.ballistic) check_ballistic_joins();
   const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
   if (need_rebuild_ || moved_too_far || !have_reference) rebuild_neighbors();
   compute_forces(true);
-  parallel_for(n, nt, [&](int i) {
-    const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
-    p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
-    p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
-  });
+  if (!sc.sleeping && !sc.adaptive_timestep) {
+    parallel_for(n, nt, [&](int i) {
+      const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
+      p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
+      p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
+    });
+  } else {
+    // Second half kick, the sleep test and the largest speed in one pass.
+    const double g = norm(settings_.gravity);
+    const double vs2 = sc.sleep_speed * sc.sleep_speed, as = sc.sleep_acceleration * g;
+    const double v2max = parallel_max(n, nt, [&](int i) -> double {
+      if (state[i] == kAsleep) return 0.0;
+      const double hm = half * p_.inv_mass[i];
+      p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
+      const double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
+      if (state[i] == kBallistic) return v2;
+      const double hi = half * p_.inv_inertia[i];
+      p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
+      if (sc.sleeping) {
+        const double r = p_.radius[i];
+        const double w2 = (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]) * r * r;
+        const double f2 = p_.fx[i] * p_.fx[i] + p_.fy[i] * p_.fy[i] + p_.fz[i] * p_.fz[i];
+        const double fa = as * p_.mass[i];
+        if (v2 < vs2 && w2 < vs2 && f2 < fa * fa) {
+          quiet_time_[i] += dt;
+        } else {
+          quiet_time_[i] = 0.0;
+        }
+      }
+      return v2;
+    });
+    diag_.max_speed = std::sqrt(v2max);
+    if (sc.sleeping) {
+      std::size_t asleep = 0;
+      for (int i = 0; i < n; ++i) {
+        if (wake_[i]) {
+          wake_[i] = 0;
+          if (state[i] == kAsleep) { state[i] = kWoken; quiet_time_[i] = 0.0; ++diag_.wakes; }
+        } else if (state[i] == kAwake && quiet_time_[i] >= sc.sleep_time) {
+          state[i] = kAsleep;
+          p_.vx[i] = p_.vy[i] = p_.vz[i] = 0.0;
+          p_.wx[i] = p_.wy[i] = p_.wz[i] = 0.0;
+          ++diag_.sleeps;
+        }
+        asleep += state[i] == kAsleep;
+      }
+      diag_.asleep = asleep;
+    }
+  }
+  diag_.ballistic = ballistic_.size();
   time_ += dt;
   ++steps_;
 }

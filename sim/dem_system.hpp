@@ -15,6 +15,33 @@
 
 namespace sim {
 
+// Shortcuts that skip work a scene does not need; each has its own switch and
+// all are off by default (the brute-force run). Thresholds are physical.
+struct Shortcuts {
+  // Sleeping grains: a grain whose speed (and spin times radius) stays below
+  // sleep_speed and whose net force stays below sleep_acceleration * m g for
+  // sleep_time is no longer integrated; its contacts keep their forces and
+  // history and still load the walls. It wakes when a new contact forms on it
+  // or a contact's normal force changes by more than wake_force * its weight.
+  bool sleeping = false;
+  double sleep_speed = 1e-3;        // m/s
+  double sleep_acceleration = 0.05; // multiple of |g| (a looser test freezes grains mid-settling: the wall share moves)
+  double sleep_time = 0.02;         // s
+  double wake_force = 0.05;         // of the grain's weight
+  // Ballistic free flight: a grain added far from everything moves on its exact
+  // parabola outside the neighbour list until it comes within one skin of a
+  // grain or a wall (velocity Verlet is exact for a constant force, so the
+  // trajectory is the one the DEM would integrate).
+  bool ballistic = false;
+  // Adaptive time step: dt = min(max_timestep, oscillation_fraction / omega_max,
+  // hertz_fraction * t_Hertz(2 v_max)) from the stiffest current contact and
+  // the fastest grain, never above max_timestep (the hard bound).
+  bool adaptive_timestep = false;
+  double max_timestep = 0.0;        // s; 0 = the nominal time step (no gain)
+  double oscillation_fraction = 0.2;
+  double hertz_fraction = 0.1;
+};
+
 struct SimulationSettings {
   double timestep = 0.0;          // s
   Vec3 gravity{0.0, 0.0, -9.81};  // m/s^2
@@ -23,7 +50,11 @@ struct SimulationSettings {
   int threads = 1;
   // Stop with an error when an overlap exceeds this fraction of the smaller radius.
   double max_overlap_ratio = 0.1;
+  Shortcuts shortcuts;
 };
+
+// What a grain is doing (sleeping and ballistic only with those shortcuts on).
+enum class GrainState : char { Asleep = 0, Awake = 1, Woken = 2, Ballistic = 3 };
 
 // Raised when the state becomes unphysical (NaN, blow-up, excessive overlap).
 struct SimulationError : std::runtime_error {
@@ -34,6 +65,9 @@ struct StepDiagnostics {
   double max_overlap_ratio = 0.0;  // largest delta / min(R_i, R_j) of the last force evaluation
   std::int64_t neighbor_rebuilds = 0;
   std::size_t neighbor_pairs = 0;
+  std::size_t asleep = 0, ballistic = 0;  // grains in those states after the last step
+  std::int64_t wakes = 0, sleeps = 0;      // transitions so far
+  double max_speed = 0.0;                  // largest grain speed after the last step, m/s
 };
 
 class DemSystem {
@@ -49,6 +83,14 @@ class DemSystem {
   void run(std::int64_t steps) { for (std::int64_t s = 0; s < steps; ++s) step(); }
 
   double time() const { return time_; }
+  // Length of the last step (the nominal step unless the adaptive step is on).
+  double last_timestep() const { return last_dt_; }
+  // Advances the clock without integrating: the bed is taken as frozen (used
+  // by the quiet-window fast-forward once the bed is at rest).
+  void skip_time(double duration) { time_ += duration; }
+  GrainState state(std::size_t i) const { return static_cast<GrainState>(state_[i]); }
+  // Wakes every grain (e.g. before the bed is disturbed from outside).
+  void wake_all();
   std::int64_t step_count() const { return steps_; }
   const SimulationSettings& settings() const { return settings_; }
   const MaterialTable& materials() const { return materials_; }
@@ -66,9 +108,11 @@ class DemSystem {
   void invalidate_neighbors() { forces_valid_ = false; need_rebuild_ = true; }
 
  private:
-  template <ContactLaw Law> void compute_forces(bool update_history);
+  template <ContactLaw Law, bool Shortcut> void compute_forces(bool update_history);
   void compute_forces(bool update_history);
   void rebuild_neighbors();
+  double choose_timestep();
+  void check_ballistic_joins();
 
   MaterialTable materials_;
   SimulationSettings settings_;
@@ -85,11 +129,22 @@ class DemSystem {
     Vec3 point;   // contact point
     Vec3 normal;  // from the wall into the grain
     bool touching = false;
+    bool valid = false;  // computed since the last rebuild (a sleeping grain's is reused)
   };
   std::vector<std::vector<WallHit>> wall_hits_;
   std::vector<double> x_at_build_, y_at_build_, z_at_build_;
   std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N
   std::vector<double> thread_max_overlap_;
+  std::vector<char> state_;        // GrainState per grain
+  std::vector<char> wake_;         // wake requests raised by the contact loop
+  std::vector<double> quiet_time_; // how long each awake grain has met the sleep test
+  std::vector<int> ballistic_;     // indices of ballistic grains
+  std::vector<char> in_list_;      // mask for the neighbour list (not ballistic)
+  double top_at_build_ = -1e300;   // highest grain top (z + r) in the list at the last rebuild
+  std::vector<double> thread_omega2_;  // largest contact omega^2 per thread (adaptive dt)
+  double hertz_coefficient_ = 0.0; // t_Hertz(v) = coefficient * v^-1/5 for the stiffest pair
+  double omega2_max_ = 0.0;
+  double last_dt_ = 0.0;
   StepDiagnostics diag_;
   double time_ = 0.0;
   std::int64_t steps_ = 0;

@@ -9,25 +9,32 @@
 
 namespace sim {
 
-void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
+void NeighborList::build(const ParticleArrays& p, double skin, int threads, const char* include) {
   const int n = static_cast<int>(p.size());
   old_offset_.swap(offset);
   old_neighbor_.swap(neighbor);
   old_sx_.swap(shear_x); old_sy_.swap(shear_y); old_sz_.swap(shear_z);
   old_touching_.swap(touching);
+  old_nref_.swap(normal_ref);
   const int old_n = old_offset_.empty() ? 0 : static_cast<int>(old_offset_.size()) - 1;
 
   offset.assign(n + 1, 0);
-  if (n == 0) { neighbor.clear(); shear_x.clear(); shear_y.clear(); shear_z.clear(); touching.clear(); return; }
+  if (n == 0) { neighbor.clear(); shear_x.clear(); shear_y.clear(); shear_z.clear(); touching.clear(); normal_ref.clear(); return; }
 
   // Grid over the bounding box; cells at least one cutoff wide.
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   double rmax = 0.0;
+  auto in = [&](int i) { return include == nullptr || include[i] != 0; };
+  int members = 0;
   for (int i = 0; i < n; ++i) {
+    if (!in(i)) continue;
+    ++members;
     const double c[3] = {p.x[i], p.y[i], p.z[i]};
     for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], c[a]); hi[a] = std::max(hi[a], c[a]); }
     rmax = std::max(rmax, p.radius[i]);
   }
+  if (members == 0)
+    for (int a = 0; a < 3; ++a) lo[a] = hi[a] = 0.0;
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]))
       throw std::runtime_error("neighbour list: a particle position is not finite (blow-up)");
@@ -43,12 +50,16 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
   }
   for (int a = 0; a < 3; ++a) dim[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / h)) + 1;
   const int ncell = dim[0] * dim[1] * dim[2];
+  for (int a = 0; a < 3; ++a) { lo_[a] = lo[a]; dim_[a] = dim[a]; }
+  cell_ = h;
+  rmax_ = rmax;
   cell_of_.resize(n);
   cell_start_.assign(ncell + 1, 0);
   auto cell_coord = [&](double v, int a) {
     return std::min(dim[a] - 1, static_cast<int>((v - lo[a]) / h));
   };
   for (int i = 0; i < n; ++i) {
+    if (!in(i)) { cell_of_[i] = -1; continue; }
     const int c = (cell_coord(p.z[i], 2) * dim[1] + cell_coord(p.y[i], 1)) * dim[0] + cell_coord(p.x[i], 0);
     cell_of_[i] = c;
     ++cell_start_[c + 1];
@@ -57,7 +68,8 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
   cell_items_.resize(n);
   {
     std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = i;
+    for (int i = 0; i < n; ++i)
+      if (cell_of_[i] >= 0) cell_items_[fill[cell_of_[i]]++] = i;
   }
 
   const int nt = std::max(1, threads);
@@ -72,6 +84,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
     out.clear();
     for (int i = begin; i < end; ++i) {
       const int c = cell_of_[i];
+      if (c < 0) { row_count_[i] = 0; continue; }
       const int cx = c % dim[0], cy = (c / dim[0]) % dim[1], cz = c / (dim[0] * dim[1]);
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
       int count = 0;
@@ -104,6 +117,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
       neighbor.resize(offset[n]);
       shear_x.assign(offset[n], 0.0); shear_y.assign(offset[n], 0.0); shear_z.assign(offset[n], 0.0);
       touching.assign(offset[n], 0);
+      normal_ref.assign(offset[n], 0.0);
     }
     // Each thread copies its rows (contiguous) and carries the history over.
     std::copy(out.begin(), out.end(), neighbor.begin() + offset[begin]);
@@ -120,12 +134,37 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads) {
             if (!old_touching_[q]) break;
             touching[k] = 1;
             shear_x[k] = old_sx_[q]; shear_y[k] = old_sy_[q]; shear_z[k] = old_sz_[q];
+            normal_ref[k] = old_nref_[q];
             break;
           }
         }
       }
     }
   });
+}
+
+bool NeighborList::any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved) const {
+  if (cell_start_.empty() || cell_items_.empty()) return false;
+  const double reach = r + rmax_ + extra + moved;
+  const double cc[3] = {c.x, c.y, c.z};
+  int from[3], to[3];
+  for (int a = 0; a < 3; ++a) {
+    const double u0 = (cc[a] - reach - lo_[a]) / cell_, u1 = (cc[a] + reach - lo_[a]) / cell_;
+    if (u1 < 0.0 || u0 >= dim_[a]) return false;  // beyond the grid: nothing that close
+    from[a] = std::max(0, static_cast<int>(std::floor(u0)));
+    to[a] = std::min(dim_[a] - 1, static_cast<int>(std::floor(u1)));
+  }
+  for (int z = from[2]; z <= to[2]; ++z)
+    for (int y = from[1]; y <= to[1]; ++y)
+      for (int x = from[0]; x <= to[0]; ++x) {
+        const int cell = (z * dim_[1] + y) * dim_[0] + x;
+        for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+          const int j = cell_items_[k];
+          const double dx = c.x - p.x[j], dy = c.y - p.y[j], dz = c.z - p.z[j], cut = r + p.radius[j] + extra;
+          if (dx * dx + dy * dy + dz * dz < cut * cut) return true;
+        }
+      }
+  return false;
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const ParticleArrays& p, double skin) {

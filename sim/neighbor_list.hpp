@@ -16,18 +16,29 @@ class NeighborList {
   std::vector<int> neighbor;  // j of each entry
   std::vector<double> shear_x, shear_y, shear_z;  // tangential spring per entry
   std::vector<char> touching;  // in contact at the last force evaluation (decides what a rebuild keeps)
+  // Normal force of the pair when both grains were last awake (sleeping grains
+  // wake when it changes beyond a threshold); carried like the history.
+  std::vector<double> normal_ref;
 
-  // Builds the list for all pairs with |xi - xj| < ri + rj + skin.
-  void build(const ParticleArrays& p, double skin, int threads);
+  // Builds the list for all pairs with |xi - xj| < ri + rj + skin. With a mask,
+  // only grains with include[i] != 0 take part (their rows; others get none).
+  void build(const ParticleArrays& p, double skin, int threads, const char* include = nullptr);
   std::size_t pairs() const { return neighbor.size(); }
+  // True if a grain of the list (at its current position, moved at most
+  // `moved` since the build) lies within r + r_j + extra of the point c:
+  // a query of the build's cell grid, O(1) per call.
+  bool any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved) const;
 
  private:
   // Previous list, kept to carry contact history across rebuilds.
   std::vector<int> old_offset_, old_neighbor_;
   std::vector<double> old_sx_, old_sy_, old_sz_;
   std::vector<char> old_touching_;
+  std::vector<double> old_nref_;
   // Cell grid (counting sort of particle indices by cell).
   std::vector<int> cell_of_, cell_start_, cell_items_;
+  double lo_[3] = {0, 0, 0}, cell_ = 1.0, rmax_ = 0.0;
+  int dim_[3] = {0, 0, 0};
   std::vector<std::vector<int>> thread_j_;
   std::vector<int> row_count_;
 };
