@@ -24,9 +24,11 @@ std::string scene_text(const std::string& file) {
   return file.empty() ? std::string(rig_app::kEmbeddedDefault) : sim::read_text_file(file);
 }
 
-sim::Scene load(const std::string& file) {
-  if (file.empty()) return sim::load_scene_text(rig_app::kEmbeddedDefault, rig_app::kEmbeddedDefaultName);
-  return sim::load_scene_file(file);
+sim::Scene load(const std::string& file) { return sim::load_scene_file(file); }
+
+protocols::Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
+  if (file.empty()) return protocols::load_experiment_text(rig_app::kEmbeddedDefault, rig_app::kEmbeddedDefaultName, overrides);
+  return protocols::load_experiment_file(file, overrides);
 }
 
 // The acquisition section, checked against the scene's walls before anything runs.
@@ -63,8 +65,8 @@ int main(int argc, char** argv) {
   std::string run_file, out_dir = "out", law;
   int threads = 0;
   bool quiet = false;
-  auto* run = app.add_subcommand("run", "run a scene (no file: the embedded default demo)");
-  run->add_option("file", run_file, "scene YAML file");
+  auto* run = app.add_subcommand("run", "run an experiment or a scene (no file: the embedded default, the paper's reference experiment)");
+  run->add_option("file", run_file, "experiment or scene YAML file");
   run->add_option("--out,-o", out_dir, "output directory")->capture_default_str();
   run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)");
   run->add_option("--law", law, "contact law: liggghts (default) or corrected")
@@ -78,11 +80,11 @@ int main(int argc, char** argv) {
 
   std::string validate_file;
   auto* validate = app.add_subcommand("validate", "check a scene file and print what would run");
-  validate->add_option("file", validate_file, "scene or experiment YAML file (no file: the embedded default)");
+  validate->add_option("file", validate_file, "experiment or scene YAML file (no file: the embedded default)");
   validate->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
   auto* reference = app.add_subcommand("reference", "print the paper's reference experiment (an experiment file)");
 
-  auto* show_default = app.add_subcommand("default", "print the embedded default scene");
+  auto* show_default = app.add_subcommand("default", "print the embedded default experiment (the paper's reference case)");
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -94,14 +96,14 @@ int main(int argc, char** argv) {
       std::fputs(protocols::reference_experiment_yaml(), stdout);
       return 0;
     }
-    if (*validate && !validate_file.empty() && protocols::is_experiment(scene_text(validate_file))) {
-      const auto e = protocols::load_experiment_file(validate_file, overrides);
+    if (*validate && protocols::is_experiment(scene_text(validate_file))) {
+      const auto e = load_experiment(validate_file, overrides);
       std::fputs(protocols::resolved_yaml(e).c_str(), stdout);
       std::printf("# time step %g s\nok\n", protocols::experiment_timestep(e));
       return 0;
     }
-    if (*run && !run_file.empty() && protocols::is_experiment(scene_text(run_file))) {
-      auto e = protocols::load_experiment_file(run_file, overrides);
+    if (*run && protocols::is_experiment(scene_text(run_file))) {
+      auto e = load_experiment(run_file, overrides);
       if (law == "corrected") e.law = sim::ContactLaw::Corrected;
       if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
       if (brute_force) e.shortcuts.all_off();

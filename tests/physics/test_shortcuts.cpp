@@ -77,4 +77,103 @@ TEST(Shortcuts, SleepingBedKeepsStaticBalanceAndWallForce) {
   EXPECT_NEAR(sleepy.wall, brute.wall, 5e-3 * brute.weight);
 }
 
+// A grain dropped 5 cm onto the steel base: with ballistic flight it leaves
+// the neighbour list until it is within a skin of the base, and its flight and
+// rebound equal the integrated ones to rounding (Verlet is exact for gravity).
+TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
+  auto drop = [](bool ballistic, std::size_t& max_ballistic) {
+    Reference ref = reference_materials();
+    sim::SimulationSettings set;
+    set.gravity = {0, 0, -9.81};
+    set.timestep = 5e-7;
+    set.shortcuts.ballistic = ballistic;
+    sim::DemSystem sys(ref.table, set);
+    sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+    sys.add_particle({0.001, 0, 0.05}, {0.05, 0, 0}, {}, 0.002, ref.glass);
+    max_ballistic = 0;
+    while (sys.time() < 0.12) {
+      sys.step();
+      max_ballistic = std::max(max_ballistic, sys.diagnostics().ballistic);
+    }
+    return std::make_pair(sys.particles().position(0), sys.particles().velocity(0));
+  };
+  std::size_t flying_brute = 0, flying = 0;
+  const auto brute = drop(false, flying_brute);
+  const auto fast = drop(true, flying);
+  std::printf("after the rebound: z %.9f vs %.9f m, vz %.9f vs %.9f m/s\n", brute.first.z, fast.first.z, brute.second.z,
+              fast.second.z);
+  EXPECT_EQ(flying_brute, 0u);
+  EXPECT_EQ(flying, 1u);
+  EXPECT_GT(brute.second.z, 0.5);  // it did rebound (0.8 of ~0.99 m/s)
+  EXPECT_NEAR(fast.first.z, brute.first.z, 1e-12);
+  EXPECT_NEAR(fast.first.x, brute.first.x, 1e-12);
+  EXPECT_NEAR(fast.second.z, brute.second.z, 1e-9);
+}
+
+// Two ballistic grains on a collision course join the DEM and collide as
+// integrated; two receding ones stay ballistic.
+TEST(Shortcuts, BallisticGrainsJoinBeforeTheyCollide) {
+  auto collide = [](bool ballistic) {
+    Reference ref = reference_materials();
+    sim::SimulationSettings set;
+    set.gravity = {0, 0, -9.81};
+    set.timestep = 5e-7;
+    set.shortcuts.ballistic = ballistic;
+    sim::DemSystem sys(ref.table, set);
+    sys.add_particle({-0.005, 0, 0.1}, {0.5, 0, 0}, {}, 0.002, ref.glass);
+    sys.add_particle({0.005, 0.0005, 0.1}, {-0.5, 0, 0}, {}, 0.002, ref.glass);
+    sys.add_particle({0.02, 0, 0.1}, {0.5, 0, 0}, {}, 0.002, ref.glass);   // receding from the others
+    while (sys.time() < 0.02) sys.step();
+    return std::make_tuple(sys.particles().velocity(0), sys.particles().velocity(1), sys.diagnostics().ballistic);
+  };
+  const auto [b0, b1, nb] = collide(false);
+  const auto [f0, f1, nf] = collide(true);
+  std::printf("after the collision: v0x %.9f vs %.9f, v1x %.9f vs %.9f m/s; still ballistic %zu\n", b0.x, f0.x, b1.x, f1.x, nf);
+  EXPECT_LT(b0.x, 0.0);  // they did collide and rebound
+  EXPECT_NEAR(f0.x, b0.x, 1e-9);
+  EXPECT_NEAR(f1.y, b1.y, 1e-9);
+  EXPECT_EQ(nb, 0u);
+  EXPECT_EQ(nf, 1u);  // the receding grain never joined
+}
+
+// Adaptive step on head-on impacts up to 3 m/s: the restitution stays within
+// 0.5% and the peak overlap within 1% of the fixed-step run (which matches
+// Hertz, see the impact tests), with fewer steps.
+TEST(Shortcuts, AdaptiveTimestepKeepsHertzAndRestitution) {
+  for (double v : {0.3, 1.0, 3.0}) {
+    Reference ref = reference_materials();
+    const double R = 0.002;
+    const sim::TimestepBound b = sim::timestep_bound(ref.table, {{ref.glass, R}}, {ref.steel}, v);
+    auto impact = [&](bool adaptive, long& steps) {
+      sim::SimulationSettings set;
+      set.gravity = {0, 0, 0};
+      set.timestep = b.recommended;
+      set.shortcuts.adaptive_timestep = adaptive;
+      set.shortcuts.max_timestep = b.stable;
+      sim::DemSystem sys(ref.table, set);
+      sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+      sys.add_particle({0, 0, R + 1e-4}, {0, 0, -v}, {}, R, ref.glass);
+      double max_overlap = 0.0;
+      while (sys.particles().vz[0] < 0.0 || sys.particles().z[0] < R) {
+        sys.step();
+        max_overlap = std::max(max_overlap, R - sys.particles().z[0]);
+      }
+      for (int k = 0; k < 10; ++k) sys.step();
+      steps = sys.step_count();
+      return std::make_pair(sys.particles().vz[0] / v, max_overlap);
+    };
+    long fixed_steps = 0, adaptive_steps = 0;
+    const auto fixed = impact(false, fixed_steps);
+    const auto adaptive = impact(true, adaptive_steps);
+    const double m = 2500 * 4.0 / 3.0 * M_PI * R * R * R;
+    const double hertz = sim::hertz_max_overlap(ref.table.pair(ref.glass, ref.steel).effective_youngs, R, m, v);
+    std::printf("%.1f m/s: e fixed %.5f adaptive %.5f (0.8); overlap %.4e / %.4e (Hertz %.4e); steps %ld / %ld\n", v,
+                fixed.first, adaptive.first, fixed.second, adaptive.second, hertz, fixed_steps, adaptive_steps);
+    EXPECT_NEAR(adaptive.first, 0.8, 0.004);
+    EXPECT_NEAR(adaptive.second, fixed.second, 0.01 * fixed.second);
+    EXPECT_LT(adaptive.second, hertz);  // damping only lowers the elastic peak
+    EXPECT_LT(adaptive_steps, fixed_steps);
+  }
+}
+
 }  // namespace
