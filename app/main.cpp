@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
   run->add_option("--law", law, "contact law: liggghts (default) or corrected")
       ->check(CLI::IsMember({"liggghts", "corrected"}));
   run->add_flag("--quiet,-q", quiet, "no progress lines");
-  bool brute_force = false;
+  bool brute_force = false, force = false;
+  run->add_flag("--force", force, "write into an existing, non-empty output directory");
   run->add_flag("--brute-force", brute_force,
                 "every shortcut off: fixed time step, every grain integrated, every window fully integrated");
   std::vector<std::string> overrides;
@@ -107,7 +108,8 @@ int main(int argc, char** argv) {
       if (law == "corrected") e.law = sim::ContactLaw::Corrected;
       if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
       if (brute_force) e.shortcuts.all_off();
-      protocols::experiment_timestep(e);  // refuse a too-large step before anything runs
+      protocols::experiment_timestep(e);
+      rig_app::check_output_directory(out_dir, force);  // refuse a too-large step before anything runs
       return rig_app::run_experiment(e, out_dir, threads > 0 ? threads : omp_get_num_procs(), quiet);
     }
     if (!overrides.empty()) throw sim::InputError("--set applies to experiment files (with a protocol section), not to scenes");
@@ -126,6 +128,7 @@ int main(int argc, char** argv) {
       if (acq_spec && acq_spec->layers.count > 0)
         for (auto& w : s.walls)
           if (w.name == acq_spec->layers.wall) w.enable_height_bins(0.0, acq_spec->layers.thickness, acq_spec->layers.count);
+      rig_app::check_output_directory(out_dir, force);
       describe(s);
       sim::RunOptions opt;
       opt.threads = threads > 0 ? threads : omp_get_num_procs();

@@ -7,15 +7,50 @@
 #include <filesystem>
 #include <fstream>
 #include <cstdlib>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "protocols/step_filling.hpp"
 #include "rig/hdf5_archive.hpp"
+#include "sim/yaml_input.hpp"
 
 namespace rig_app {
 
+void check_output_directory(const std::string& out_dir, bool force) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(out_dir, ec)) return;
+  if (!fs::is_directory(out_dir, ec))
+    throw sim::InputError("--out " + out_dir + ": exists and is not a directory");
+  if (!force && !fs::is_empty(out_dir, ec))
+    throw sim::InputError("--out " + out_dir + ": the directory exists and holds results; choose another --out or add --force to overwrite");
+}
+
+double estimated_output_bytes(const protocols::Experiment& e) {
+  constexpr double kBytesPerRow = 300.0;  // measured: 298 for the default two paths
+  const double record = e.sensors.pre_record + e.step_count() * (e.pour_duration() + e.protocol.waiting_time);
+  return e.realizations * record * e.sensors.sample_rate * kBytesPerRow * (e.sensors.paths.size() / 2.0);
+}
+
+void check_free_space(const std::string& out_dir, double bytes) {
+  namespace fs = std::filesystem;
+  fs::path p = fs::absolute(out_dir);
+  while (!p.empty() && !fs::exists(p)) p = p.parent_path();
+  std::error_code ec;
+  const fs::space_info si = fs::space(p, ec);
+  if (ec) return;  // cannot tell: go on
+  if (static_cast<double>(si.available) < 1.1 * bytes) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "--out %s: the acquisition files need about %.0f MB but only %.0f MB are free",
+                  out_dir.c_str(), bytes / 1e6, si.available / 1e6);
+    throw sim::InputError(buf);
+  }
+}
+
 int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet) {
   namespace fs = std::filesystem;
+  const double bytes = estimated_output_bytes(e);
+  check_free_space(out_dir, bytes);
   fs::create_directories(out_dir);
   const std::string resolved = protocols::resolved_yaml(e);
   { std::ofstream(out_dir + "/experiment.yaml") << resolved; }
@@ -25,6 +60,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
               e.step_count(), e.step_mass(), static_cast<int>(std::llround(e.step_mass() / e.particle_mass())), e.flux(),
               e.pour_duration(), e.pour_duration() + e.protocol.waiting_time, e.protocol.averaging_window);
   std::printf("time step    %g s; %d realization(s)\n", protocols::experiment_timestep(e), e.realizations);
+  std::printf("outputs      %s (acquisition files about %.0f MB)\n", out_dir.c_str(), bytes / 1e6);
   {
     const auto& sc = e.shortcuts;
     std::string on;
@@ -43,8 +79,10 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
                       "check_wall_norm,check_base_norm,dem_steps,wall_seconds\n");
   std::vector<std::vector<protocols::StepResult>> all;
   const auto t0 = std::chrono::steady_clock::now();
-  // Ctrl-C: finish the current DEM step, write every completed step, exit 130.
+  // Ctrl-C or SIGTERM: finish the current DEM step, write every completed
+  // step, exit 130.
   std::signal(SIGINT, [](int) { protocols::request_stop(); });
+  std::signal(SIGTERM, [](int) { protocols::request_stop(); });
   bool interrupted = false;
   for (int k = 0; k < e.realizations && !interrupted; ++k) {
     auto progress = [&](const protocols::ProgressInfo& p) {
@@ -122,6 +160,13 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   std::fclose(sum);
   std::printf("wrote %s/experiment.yaml, steps.csv, summary.csv and realization_*/ (acquisition.lvm, acquisition.csv, "
               "truth.csv, run.h5)\n", out_dir.c_str());
+  {
+    // Peak resident memory of the emulation itself (before the plotting child).
+    struct rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("run time %.1f s, peak resident memory %.1f MB\n", wall, ru.ru_maxrss / 1024.0);
+  }
   // Pictures through matplotlib (Debian's python3-matplotlib, installed by scripts/setup).
   const std::string script = std::string(RIG_SOURCE_DIR) + "/scripts/plot_run.py";
   if (fs::exists(script)) {

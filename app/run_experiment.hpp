@@ -7,4 +7,14 @@ namespace rig_app {
 // Runs every realization of `e` and writes DIR/experiment.yaml, steps.csv,
 // summary.csv and realization_<k>/ (acquisition.lvm/.csv, truth.csv, run.h5).
 int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet);
+
+// Refuses (sim::InputError) an output directory that exists and is not empty,
+// unless `force`; and one that is a file.
+void check_output_directory(const std::string& out_dir, bool force);
+
+// Bytes the acquisition files of a run will take (LVM, catman CSV, truth CSV,
+// HDF5: about 300 bytes per 2000 Hz sample row, measured), and a refusal
+// (sim::InputError) when the file system has less than that free.
+double estimated_output_bytes(const protocols::Experiment& e);
+void check_free_space(const std::string& out_dir, double bytes);
 }

@@ -74,6 +74,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   set.gravity = {0, 0, -9.81};
   set.law = e.law;
   set.threads = threads;
+  set.min_grains_per_thread = 1000;  // measured: 2 threads pay off from about 2000 grains
   set.shortcuts = e.shortcuts.dem;
   if (set.shortcuts.max_timestep <= 0.0) set.shortcuts.max_timestep = experiment_stable_timestep(e);
   out.max_timestep_used = 0.0;
@@ -85,6 +86,11 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   for (auto& w : walls)
     if (w.name == "tube") w.enable_height_bins(0.0, d, layers);
   for (const auto& w : walls) sys.add_wall(w);
+  {
+    // The tube with a margin of one grain: beyond it a grain has passed through a wall.
+    const double R = 0.5 * e.tube.tube_diameter + d, top_z = e.tube.gap + e.tube.tube_length + 0.5 + d;
+    sys.set_domain({-R, -R, -d}, {R, R, top_z});
+  }
 
   // Step windows, known in advance: pour, then wait; the value is the mean
   // over the last `averaging_window` of the step.

@@ -79,7 +79,7 @@ void DemSystem::rebuild_neighbors() {
   }
   const bool mask = settings_.shortcuts.ballistic;
   try {
-    list_.build(p_, settings_.skin, settings_.threads, mask ? in_list_.data() : nullptr);
+    list_.build(p_, settings_.skin, team_threads(), mask ? in_list_.data() : nullptr);
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
   }
@@ -125,7 +125,7 @@ template <ContactLaw Law, bool Shortcut>
 void DemSystem::compute_forces(bool update_history) {
   const int n = static_cast<int>(p_.size());
   const int rows = static_cast<int>(list_.offset.size()) - 1;  // grains added ballistically have none yet
-  const int nt = settings_.threads;
+  const int nt = team_threads();
   const double dt = last_dt_;
   const Shortcuts& sc = settings_.shortcuts;
   const bool sleeping = Shortcut && sc.sleeping;
@@ -192,11 +192,25 @@ void DemSystem::compute_forces(bool update_history) {
     const int tid = omp_get_thread_num();
 #pragma omp single
     team_size = team;
-    std::vector<double>& buf = thread_buffers_[tid];
-    buf.assign(6 * static_cast<std::size_t>(n), 0.0);
-    double* bfx = buf.data();
-    double* bfy = bfx + n; double* bfz = bfy + n;
-    double* btx = bfz + n; double* bty = btx + n; double* btz = bty + n;
+    // A team of one accumulates straight into the particle arrays (no buffer
+    // to clear, no reduction pass).
+    const bool direct = team == 1;
+    double *bfx, *bfy, *bfz, *btx, *bty, *btz;
+    if (direct) {
+      const Vec3 g = settings_.gravity;
+      for (int i = 0; i < n; ++i) {
+        p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
+        p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+      }
+      bfx = p_.fx.data(); bfy = p_.fy.data(); bfz = p_.fz.data();
+      btx = p_.tx.data(); bty = p_.ty.data(); btz = p_.tz.data();
+    } else {
+      std::vector<double>& buf = thread_buffers_[tid];
+      buf.assign(6 * static_cast<std::size_t>(n), 0.0);
+      bfx = buf.data();
+      bfy = bfx + n; bfz = bfy + n;
+      btx = bfz + n; bty = btx + n; btz = bty + n;
+    }
     double max_ratio = 0.0, omega2 = 0.0;
     int begin, end;
     thread_range(rows, tid, team, begin, end);
@@ -270,6 +284,7 @@ void DemSystem::compute_forces(bool update_history) {
     }
     thread_max_overlap_[tid] = max_ratio;
     thread_omega2_[tid] = omega2;
+    if (!direct) {
 #pragma omp barrier
     // Fixed-order reduction, split over particles.
     const Vec3 g = settings_.gravity;
@@ -285,6 +300,7 @@ void DemSystem::compute_forces(bool update_history) {
       }
       p_.fx[i] = fx; p_.fy[i] = fy; p_.fz[i] = fz;
       p_.tx[i] = tx; p_.ty[i] = ty; p_.tz[i] = tz;
+    }
     }
     // Walls in the same team (no extra fork/join): after every thread's rows
     // are reduced, one wall at a time (a grain may touch two).
@@ -329,13 +345,57 @@ void DemSystem::compute_forces(bool update_history) {
   diag_.max_overlap_ratio = m;
   omega2_max_ = w2;
   forces_valid_ = true;
-  if (!(m <= settings_.max_overlap_ratio)) {  // also catches NaN
-    std::ostringstream os;
-    os << "excessive overlap at t = " << time_ << " s: " << m * 100.0
-       << "% of the smaller radius (limit " << settings_.max_overlap_ratio * 100.0
-       << "%); the time step is too large for the impact speeds or the input overlaps";
-    throw SimulationError(os.str());
+  if (!(m <= settings_.max_overlap_ratio)) throw SimulationError(describe_overlap(m));  // also catches NaN
+}
+
+// The message for an excessive overlap: the worst contact (found by a serial
+// scan, on this rare path only), its closing speed, and whether the time step
+// is above the Hertz bound for that pair at that speed (the likely cause).
+std::string DemSystem::describe_overlap(double worst_ratio) const {
+  std::ostringstream os;
+  os.precision(3);
+  double best = -1.0, speed = 0.0, bound = 0.0;
+  std::string who;
+  auto consider = [&](double ratio, double v, const PairCoefficients& pc, double r_eff, double m_eff, const std::string& name) {
+    if (!(ratio > best)) return;
+    best = ratio;
+    speed = v;
+    who = name;
+    bound = v > 0.0 ? kHertzFraction * hertz_contact_time(pc.effective_youngs, r_eff, m_eff, v) : 0.0;
+  };
+  const int rows = static_cast<int>(list_.offset.size()) - 1;
+  for (int i = 0; i < rows; ++i)
+    for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+      const int j = list_.neighbor[k];
+      const Vec3 d = p_.position(i) - p_.position(j);
+      const double r = norm(d), rsum = p_.radius[i] + p_.radius[j];
+      if (r >= rsum) continue;
+      const double v = r > 0 ? std::fabs(dot(p_.velocity(i) - p_.velocity(j), d * (1.0 / r))) : norm(p_.velocity(i) - p_.velocity(j));
+      consider((rsum - r) / std::min(p_.radius[i], p_.radius[j]), v, materials_.pair(p_.material[i], p_.material[j]),
+               p_.radius[i] * p_.radius[j] / rsum, p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]),
+               "grains " + std::to_string(p_.id[i]) + " and " + std::to_string(p_.id[j]));
+    }
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (int i : wall_candidates_[w]) {
+      Vec3 n;
+      const double gap = walls_[w].surface_gap(p_.position(i), p_.radius[i], n);
+      if (gap >= 0.0) continue;
+      consider(-gap / p_.radius[i], std::fabs(dot(p_.velocity(i), n)), materials_.pair(p_.material[i], walls_[w].material),
+               p_.radius[i], p_.mass[i], "grain " + std::to_string(p_.id[i]) + " and wall " + walls_[w].name);
+    }
+  os << "excessive overlap at t = " << time_ << " s (step " << steps_ << "): ";
+  if (best >= 0.0) os << who << " overlap by ";
+  os << worst_ratio * 100.0 << "% of the smaller radius (limit " << settings_.max_overlap_ratio * 100.0 << "%)";
+  if (best >= 0.0) {
+    os << " at a closing speed of " << speed << " m/s; ";
+    if (bound > 0.0 && last_dt_ > bound)
+      os << "likely cause: dt " << last_dt_ << " s is above the Hertz bound " << bound << " s for that pair at that speed";
+    else
+      os << "likely cause: overlapping input, or a load beyond what the contact stiffness can carry at this radius";
+  } else {
+    os << "; the state may be non-finite (blow-up)";
   }
+  return os.str();
 }
 
 // The next step's length: the hard bound, or less when the stiffest current
@@ -420,7 +480,7 @@ void DemSystem::step() {
   const double dt = choose_timestep();
   last_dt_ = dt;
   const double half = 0.5 * dt;
-  const int nt = settings_.threads;
+  const int nt = team_threads();
   const bool states = sc.sleeping || sc.ballistic;
   char* state = state_.data();
   constexpr char kAwake = static_cast<char>(GrainState::Awake), kWoken = static_cast<char>(GrainState::Woken),
@@ -429,7 +489,48 @@ void DemSystem::step() {
   // is found in the same pass (it decides the rebuild).
   const double limit = 0.25 * settings_.skin * settings_.skin;
   const bool have_reference = !need_rebuild_ && x_at_build_.size() == p_.size();
-  const double moved = parallel_max(n, nt, [&](int i) -> double {
+  double moved = 0.0;
+  if (!states) {
+    // Brute force: every grain awake; contiguous SIMD loops per thread block.
+    double* __restrict x = p_.x.data(); double* __restrict y = p_.y.data(); double* __restrict z = p_.z.data();
+    double* __restrict vx = p_.vx.data(); double* __restrict vy = p_.vy.data(); double* __restrict vz = p_.vz.data();
+    double* __restrict wx = p_.wx.data(); double* __restrict wy = p_.wy.data(); double* __restrict wz = p_.wz.data();
+    const double* __restrict fx = p_.fx.data(); const double* __restrict fy = p_.fy.data(); const double* __restrict fz = p_.fz.data();
+    const double* __restrict tx = p_.tx.data(); const double* __restrict ty = p_.ty.data(); const double* __restrict tz = p_.tz.data();
+    const double* __restrict im = p_.inv_mass.data(); const double* __restrict ii = p_.inv_inertia.data();
+    const double* __restrict x0 = x_at_build_.data(); const double* __restrict y0 = y_at_build_.data();
+    const double* __restrict z0 = z_at_build_.data();
+    auto block = [&](int b, int e) -> double {
+      double mv = 0.0;
+#pragma omp simd
+      for (int i = b; i < e; ++i) {
+        const double hm = half * im[i], hi = half * ii[i];
+        vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
+        x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+        wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
+      }
+      if (!have_reference) return 0.0;
+      int bad = 0;
+#pragma omp simd reduction(max : mv) reduction(| : bad)
+      for (int i = b; i < e; ++i) {
+        const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        mv = mv > d2 ? mv : d2;
+        bad |= d2 != d2;
+      }
+      return bad ? 1e300 : mv;  // a NaN forces a rebuild, which reports it
+    };
+    if (nt <= 1) {
+      moved = block(0, n);
+    } else {
+#pragma omp parallel num_threads(nt) reduction(max : moved)
+      {
+        int b, e;
+        thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+        moved = std::max(moved, block(b, e));
+      }
+    }
+  } else moved = parallel_max(n, nt, [&](int i) -> double {
     if (states && state[i] != kAwake) {
       // A sleeping grain stays put; a grain woken last step starts from rest
       // with the full force of this step (its last force missed frozen pairs);
@@ -527,7 +628,15 @@ void DemSystem::check_finite() const {
     const double s = p_.x[i] + p_.y[i] + p_.z[i] + p_.vx[i] + p_.vy[i] + p_.vz[i] + p_.wx[i] + p_.wy[i] + p_.wz[i];
     if (!std::isfinite(s)) {
       std::ostringstream os;
-      os << "particle " << p_.id[i] << " has a non-finite state at t = " << time_ << " s (blow-up)";
+      os << "particle " << p_.id[i] << " has a non-finite state at t = " << time_ << " s, step " << steps_ << " (blow-up)";
+      throw SimulationError(os.str());
+    }
+    if (has_domain_ && (p_.x[i] < domain_lo_.x || p_.y[i] < domain_lo_.y || p_.z[i] < domain_lo_.z || p_.x[i] > domain_hi_.x ||
+                        p_.y[i] > domain_hi_.y || p_.z[i] > domain_hi_.z)) {
+      std::ostringstream os;
+      os << "grain " << p_.id[i] << " left the domain at (" << p_.x[i] << ", " << p_.y[i] << ", " << p_.z[i] << ") m, t = " << time_
+         << " s, step " << steps_ << ", speed " << norm(p_.velocity(i))
+         << " m/s; likely cause: it passed through a wall (the time step is too large for that speed, or the walls leave a gap)";
       throw SimulationError(os.str());
     }
   }

@@ -25,7 +25,7 @@ struct Shortcuts {
   // or a contact's normal force changes by more than wake_force * its weight.
   bool sleeping = false;
   double sleep_speed = 1e-3;        // m/s
-  double sleep_acceleration = 0.05; // multiple of |g| (a looser test freezes grains mid-settling: the wall share moves)
+  double sleep_acceleration = 0.01; // multiple of |g|; a frozen grain's residual force unbalances the bed by at most this
   double sleep_time = 0.02;         // s
   double wake_force = 0.05;         // of the grain's weight
   // Ballistic free flight: a grain added far from everything moves on its exact
@@ -48,6 +48,10 @@ struct SimulationSettings {
   ContactLaw law = ContactLaw::Liggghts;
   double skin = 0.0;              // m; 0 = 10% of the smallest diameter
   int threads = 1;
+  // Use the whole team only with at least this many grains per thread (a
+  // fork/join costs several microseconds: a small bed runs faster on one
+  // thread). 0 = always the whole team. Deterministic: it depends only on N.
+  int min_grains_per_thread = 0;
   // Stop with an error when an overlap exceeds this fraction of the smaller radius.
   double max_overlap_ratio = 0.1;
   Shortcuts shortcuts;
@@ -101,10 +105,20 @@ class DemSystem {
   Wall& wall(std::size_t k) { invalidate_neighbors(); return walls_[k]; }
   const StepDiagnostics& diagnostics() const { return diag_; }
 
+  // Threads used for the current grain count.
+  int team_threads() const {
+    const int nt = settings_.threads;
+    if (settings_.min_grains_per_thread <= 0 || nt <= 1) return nt;
+    return static_cast<int>(p_.size()) >= nt * settings_.min_grains_per_thread ? nt : 1;
+  }
   double kinetic_energy() const;   // translational + rotational, J
   double potential_energy() const; // gravitational, relative to the origin, J
-  // Checks that every particle is finite; throws SimulationError otherwise.
+  // Checks that every particle is finite and inside the domain (when one is
+  // set); throws SimulationError naming the grain otherwise.
   void check_finite() const;
+  // A box no grain may leave (e.g. the tube with a margin): leaving it means
+  // the grain passed through a wall.
+  void set_domain(const Vec3& lo, const Vec3& hi) { domain_lo_ = lo; domain_hi_ = hi; has_domain_ = true; }
   void invalidate_neighbors() { forces_valid_ = false; need_rebuild_ = true; }
 
  private:
@@ -112,6 +126,7 @@ class DemSystem {
   void compute_forces(bool update_history);
   void rebuild_neighbors();
   double choose_timestep();
+  std::string describe_overlap(double worst_ratio) const;
   void check_ballistic_joins();
 
   MaterialTable materials_;
@@ -145,6 +160,8 @@ class DemSystem {
   double hertz_coefficient_ = 0.0; // t_Hertz(v) = coefficient * v^-1/5 for the stiffest pair
   double omega2_max_ = 0.0;
   double last_dt_ = 0.0;
+  Vec3 domain_lo_, domain_hi_;
+  bool has_domain_ = false;
   StepDiagnostics diag_;
   double time_ = 0.0;
   std::int64_t steps_ = 0;

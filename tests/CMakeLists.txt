@@ -18,6 +18,7 @@ rig_test(test_physics physics
   physics/test_hertz_impact.cpp physics/test_restitution.cpp physics/test_chung_ooi.cpp
   physics/test_incline.cpp physics/test_energy.cpp physics/test_static_balance.cpp
   physics/test_liggghts_peer.cpp physics/test_shortcuts.cpp)
+rig_test(test_stress stress stress/test_stability.cpp)
 add_dependencies(test_unit rig)
 target_include_directories(test_unit PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(test_unit PRIVATE ${HDF5_CXX_LIBRARIES})

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Run time against error for the shortcuts, on the paper's reference case.
 
 Runs `rig run examples/reference.yaml` with every shortcut off (brute force, two
@@ -87,7 +87,13 @@ def main():
     ap.add_argument("--parallel", type=int, default=2)
     ap.add_argument("--only", default="", help="comma-separated variant names (brute is always run)")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench_filling"))
+    ap.add_argument("--plot-only", action="store_true", help="redraw the plot from DIR/time_vs_error.csv")
     args = ap.parse_args()
+    if args.plot_only:
+        with open(os.path.join(args.out, "time_vs_error.csv")) as f:
+            table = [dict(r, wall_s=float(r["wall_s"]), max_wall_err=float(r["max_wall_err"])) for r in csv.DictReader(f)]
+        plot(table, args.out)
+        return
     if not os.access(RIG, os.X_OK):
         sys.exit("build first: scripts/setup")
     os.makedirs(args.out, exist_ok=True)
@@ -129,6 +135,11 @@ def main():
                                                                   t["rms_wall_err"], t["max_base_err"], t["peak_rss_mb"],
                                                                   t["wall_norm_per_step"]))
     print("wrote", path)
+    plot(table, args.out)
+
+
+def plot(table, out):
+    ref_s = next(t["wall_s"] for t in table if t["variant"] == "brute")
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -139,7 +150,7 @@ def main():
             if t["variant"] == "brute":
                 continue
             ax.scatter(t["wall_s"], max(t["max_wall_err"], 1e-6), label=t["variant"])
-        ax.axvline(ref["wall_s"], color="k", ls=":", label="brute force run time")
+        ax.axvline(ref_s, color="k", ls=":", label="brute force run time")
         if noise:
             ax.axhline(noise, color="grey", ls="--", label="seed-to-seed difference")
         ax.axhline(0.005, color="r", ls="-.", label="target 0.005")
@@ -150,8 +161,8 @@ def main():
         ax.set_title("Shortcuts: run time against error (reference case)")
         ax.legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(os.path.join(args.out, "time_vs_error.png"), dpi=120)
-        print("wrote", os.path.join(args.out, "time_vs_error.png"))
+        fig.savefig(os.path.join(out, "time_vs_error.png"), dpi=120)
+        print("wrote", os.path.join(out, "time_vs_error.png"))
     except ImportError:
         print("matplotlib missing: no plot (scripts/setup installs it)")
 

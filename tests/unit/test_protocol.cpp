@@ -1,7 +1,12 @@
 // Experiment files and the stepwise filling protocol.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <thread>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 
@@ -265,6 +270,102 @@ TEST(StepFilling, PolydisperseGrainsFromAFluctuatingDischarge) {
   EXPECT_LT(r.steps[0].loaded_mass_kg, 40 * hi);
   EXPECT_NE(r.steps[0].loaded_mass_kg, 40 * m);  // sizes really vary
   EXPECT_LT(experiment_timestep(e), experiment_timestep(load_experiment_text(tiny_text(), "tiny.yaml")));  // smallest grain sets dt
+}
+
+}  // namespace
+
+namespace {
+
+// The quiet-window fast-forward on the tiny experiment: once the bed is at
+// rest the DEM stops, and the step values equal those of the fully integrated
+// window (same trajectory up to the quiet point) within 1e-3 of the weight.
+TEST(StepFilling, FastForwardMatchesTheIntegratedWindow) {
+  const std::vector<std::string> set = {
+      "protocol.steps=2", "protocol.waiting_time=0.6", "protocol.averaging_window=0.2",
+      "sensors.paths=[{name: wall, wall: tube, direction: up, resolution: 0}, {name: base, wall: base, direction: down, resolution: 0}]"};
+  Experiment ff = load_experiment_text(tiny_text(), "tiny.yaml", set);
+  Experiment brute = ff;  // the other shortcuts on in both: same trajectory up to the quiet point
+  brute.shortcuts.quiet_fast_forward = false;
+  const RealizationResult a = run_realization(ff, 0, 1), b = run_realization(brute, 0, 1);
+  ASSERT_EQ(a.steps.size(), 2u);
+  double skipped = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const StepResult &x = a.steps[k], &y = b.steps[k];
+    std::printf("step %d: quiet at %.3f s, skipped %.3f s, %lld vs %lld DEM steps; wall %.3e vs %.3e kg, base %.6e vs %.6e kg\n",
+                k + 1, x.quiet_at_s, x.skipped_s, x.dem_steps, y.dem_steps, x.dem_wall_force_kg, y.dem_wall_force_kg,
+                x.dem_base_force_kg, y.dem_base_force_kg);
+    skipped += x.skipped_s;
+    EXPECT_LE(x.dem_steps, y.dem_steps);
+    EXPECT_NEAR(x.dem_wall_force_kg, y.dem_wall_force_kg, 1e-3 * x.loaded_mass_kg);
+    EXPECT_NEAR(x.dem_base_force_kg, y.dem_base_force_kg, 1e-3 * x.loaded_mass_kg);
+    // The gauges (noise off) still see the frozen load through the whole window.
+    EXPECT_NEAR(x.base_force_kg - x.wall_force_kg, x.loaded_mass_kg, 0.005 * x.loaded_mass_kg + 3e-5);
+  }
+  // A grain rolling on the flat base keeps a small bed from being quiet in
+  // some steps; in this one the second step is quiet and skipped.
+  EXPECT_GT(skipped, 0.1) << "the bed never got quiet";
+}
+
+}  // namespace
+
+namespace {
+
+// An existing result directory is not overwritten without --force.
+TEST(StepFilling, ExistingOutputDirectoryNeedsForce) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_force_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  { std::ofstream(dir / "steps.csv") << "old results\n"; }
+  const fs::path log = fs::temp_directory_path() / ("rig_force_" + std::to_string(::getpid()) + ".log");
+  const std::string base = std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml --out " + dir.string() +
+                           " -q -j 1 --set protocol.steps=1 --set protocol.waiting_time=0.05 --set protocol.averaging_window=0.01";
+  const int rc = std::system((base + " > " + log.string() + " 2>&1").c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("--force"), std::string::npos) << ss.str();
+  std::ifstream old(dir / "steps.csv");
+  std::string line;
+  std::getline(old, line);
+  EXPECT_EQ(line, "old results");  // untouched
+  EXPECT_EQ(std::system((base + " --force > " + log.string() + " 2>&1").c_str()), 0);
+  fs::remove_all(dir);
+  fs::remove(log);
+}
+
+// SIGTERM during a run: the process stops with 130 and the completed steps'
+// outputs are written and parse.
+TEST(StepFilling, TerminatedRunKeepsCompletedSteps) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_term_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string cmd = std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml --out " + dir.string() +
+                          " -q -j 1 --brute-force --set protocol.steps=50 --set protocol.step_mass=2.1e-4"
+                          " --set protocol.waiting_time=0.05 --set protocol.averaging_window=0.01 > /dev/null 2>&1 & echo $!";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  int pid = 0;
+  ASSERT_EQ(std::fscanf(p, "%d", &pid), 1);
+  pclose(p);
+  // A few steps take about a second each; terminate after four seconds (the
+  // rows are written when the realization ends, here: by the signal).
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  for (int k = 0; k < 600 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::ifstream steps(dir / "steps.csv");
+  std::string header, row;
+  int rows = 0;
+  std::getline(steps, header);
+  while (std::getline(steps, row)) ++rows;
+  EXPECT_GE(rows, 1);
+  EXPECT_LT(rows, 50);  // it really stopped early
+  EXPECT_TRUE(fs::exists(dir / "summary.csv"));
+  const auto lvm = sensors::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
+  EXPECT_FALSE(lvm.segments.empty());
+  fs::remove_all(dir);
 }
 
 }  // namespace
