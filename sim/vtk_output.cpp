@@ -27,12 +27,15 @@ void VtkSeries::write_frame(const DemSystem& sys) {
   for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%.9g\n", p.radius[i]);
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n");
   for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%.9g %.9g %.9g\n", p.vx[i], p.vy[i], p.vz[i]);
-  // Contact force: the total force less gravity.
+  // Contact force: the total force less gravity (for a sleeping grain only
+  // its contacts with awake grains: its frozen ones are not re-evaluated).
   const Vec3 g = sys.settings().gravity;
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Float64\" Name=\"contact_force\" format=\"ascii\">\n");
   for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%.9g\n", norm(p.force(i) - g * p.mass[i]));
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Int32\" Name=\"sleeping\" format=\"ascii\">\n");
-  for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "0\n");  // no grain sleeps yet (speed issue)
+  for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%d\n", sys.state(i) == GrainState::Asleep ? 1 : 0);
+  std::fprintf(f, "</DataArray>\n<DataArray type=\"Int32\" Name=\"in_flight\" format=\"ascii\">\n");
+  for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%d\n", sys.state(i) == GrainState::Ballistic ? 1 : 0);
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n");
   for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%lld\n", static_cast<long long>(p.id[i]));
   std::fprintf(f, "</DataArray>\n</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");

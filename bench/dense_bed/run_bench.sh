@@ -29,7 +29,7 @@ steps=20000
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 ours() {  # threads -> loop seconds
-  "$rig" run "$work/bed_scene.yaml" --out "$work/ours" -q -j "$1" | sed -n 's/^ran .* in \([0-9.]*\) s .*/\1/p'
+  "$rig" run "$work/bed_scene.yaml" --out "$work/ours" --force -q -j "$1" | sed -n 's/^ran .* in \([0-9.]*\) s .*/\1/p'
 }
 peer() {  # ranks -> loop seconds
   local cmd=(liggghts -log none -echo none -in "$here/liggghts.in" -var data "$work/bed.data" -var nsteps $steps)
