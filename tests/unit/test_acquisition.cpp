@@ -188,11 +188,18 @@ TEST(Acquisition, StepsAreMarkedSummarisedAndResolvedByLayer) {
   for (double v : layers) sum += v;
   const auto wall_truth = read("observables/steps/wall_truth_mean");
   std::printf("layers sum %.6e N, wall truth %.6e N\n", sum, wall_truth[0] * 9.81);
-  EXPECT_GT(std::fabs(sum), 1e-5);  // the tube does carry load
-  // Same window up to its last, incomplete sample period (1 of 200).
-  EXPECT_NEAR(sum, wall_truth[0] * 9.81, 0.01 * std::fabs(wall_truth[0] * 9.81));
+  // Same window up to its last, incomplete sample period (1 of 200), within
+  // 0.2% of the bed's weight: the vertical wall share of such a small bed can
+  // be near zero in a given realization (see docs/verification.md), so a
+  // tolerance relative to it alone would be meaningless.
+  EXPECT_NEAR(sum, wall_truth[0] * 9.81, 0.002 * base_truth[0] * 9.81);
   const auto radial = read("observables/steps/layer_radial_force");
-  for (double v : radial) EXPECT_GE(v, 0.0);  // grains push outwards
+  double radial_sum = 0.0;
+  for (double v : radial) {
+    EXPECT_GE(v, 0.0);  // grains push outwards
+    radial_sum += v;
+  }
+  EXPECT_GT(radial_sum, 1e-4);  // the tube does carry the bed's side load
   fs::remove_all(dir);
 }
 

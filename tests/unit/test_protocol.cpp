@@ -350,9 +350,10 @@ TEST(StepFilling, TerminatedRunKeepsCompletedSteps) {
   int pid = 0;
   ASSERT_EQ(std::fscanf(p, "%d", &pid), 1);
   pclose(p);
-  // A few steps take about a second each; terminate after four seconds (the
-  // rows are written when the realization ends, here: by the signal).
-  std::this_thread::sleep_for(std::chrono::seconds(4));
+  // A step takes well under a second (a few under the sanitizers); terminate
+  // after eight seconds (the rows are written when the realization ends,
+  // here: by the signal).
+  std::this_thread::sleep_for(std::chrono::seconds(8));
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   for (int k = 0; k < 600 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::ifstream steps(dir / "steps.csv");
