@@ -30,9 +30,7 @@ double surface_height(const sim::ParticleArrays& p) {
   return h;
 }
 
-}  // namespace
-
-namespace {
+// The bound for the experiment's smallest grain at the largest release speed.
 sim::TimestepBound experiment_bound(const Experiment& e) {
   const int pm = e.materials.find(e.particle_material);
   const std::vector<int> walls = {e.materials.find(e.tube.tube_material), e.materials.find(e.tube.base_material)};
@@ -42,18 +40,13 @@ sim::TimestepBound experiment_bound(const Experiment& e) {
   const double smallest = 0.5 * (e.particle_diameter - 2.0 * e.particle_diameter_sd);
   return sim::timestep_bound(e.materials, {{pm, smallest}}, walls, v);
 }
+
 }  // namespace
 
 double experiment_stable_timestep(const Experiment& e) { return experiment_bound(e).stable; }
 
 double experiment_timestep(const Experiment& e) {
-  const int pm = e.materials.find(e.particle_material);
-  const std::vector<int> walls = {e.materials.find(e.tube.tube_material), e.materials.find(e.tube.base_material)};
-  const double drop = e.protocol.pour_height_above_surface ? std::max(*e.protocol.pour_height_above_surface, e.protocol.release_height)
-                                                           : e.protocol.release_height;
-  const double v = std::sqrt(2 * 9.81 * drop) + e.hopper.exit_velocity + e.protocol.radial_velocity;
-  const double smallest = 0.5 * (e.particle_diameter - 2.0 * e.particle_diameter_sd);
-  const sim::TimestepBound b = sim::timestep_bound(e.materials, {{pm, smallest}}, walls, v);
+  const sim::TimestepBound b = experiment_bound(e);
   if (e.timestep && *e.timestep > b.stable) {
     std::ostringstream os;
     os << e.source << ": numerics.timestep: " << *e.timestep << " s exceeds the stable bound " << b.stable << " s (set by the "

@@ -440,8 +440,8 @@ double DemSystem::choose_timestep() {
 void DemSystem::check_ballistic_joins() {
   if (ballistic_.empty()) return;
   const double skin = settings_.skin > 0.0 ? settings_.skin : 0.2 * p_.radius[ballistic_[0]];
-  std::vector<int> keep;
-  keep.reserve(ballistic_.size());
+  std::vector<int>& keep = ballistic_keep_;  // reused: no allocation in the step
+  keep.clear();
   bool joined = false;
   for (std::size_t a = 0; a < ballistic_.size(); ++a) {
     const int i = ballistic_[a];

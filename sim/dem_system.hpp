@@ -154,6 +154,7 @@ class DemSystem {
   std::vector<char> wake_;         // wake requests raised by the contact loop
   std::vector<double> quiet_time_; // how long each awake grain has met the sleep test
   std::vector<int> ballistic_;     // indices of ballistic grains
+  std::vector<int> ballistic_keep_;  // scratch for check_ballistic_joins()
   std::vector<char> in_list_;      // mask for the neighbour list (not ballistic)
   double top_at_build_ = -1e300;   // highest grain top (z + r) in the list at the last rebuild
   std::vector<double> thread_omega2_;  // largest contact omega^2 per thread (adaptive dt)

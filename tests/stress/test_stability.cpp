@@ -84,7 +84,9 @@ TEST(Stress, TimestepAroundTheBoundAtFiveMetresPerSecond) {
       EXPECT_EQ(o.what, "stable") << label;
       EXPECT_LT(o.energy_gain, 0.0) << label;  // a damped impact loses energy
     }
-    if (f <= 4.0) EXPECT_NE(o.what, "blew up") << label;  // where the real limit lies: 4x to 8x the bound
+    if (f <= 4.0) {
+      EXPECT_NE(o.what, "blew up") << label;  // where the real limit lies: 4x to 8x the bound
+    }
   }
 }
 
@@ -98,7 +100,9 @@ TEST(Stress, StiffnessAndRestitutionRanges) {
     print(label, o);
     EXPECT_NE(o.what, "blew up") << label;
     // Soft grains overlap deeply: either accurate or flagged by the guard.
-    if (E >= 1e9) EXPECT_EQ(o.what, "stable") << label;
+    if (E >= 1e9) {
+      EXPECT_EQ(o.what, "stable") << label;
+    }
   }
   // Heavily damped contacts need a finer step than the Hertz/Rayleigh bound:
   // e = 0.05 at half the bound rebounds 8% low, at a tenth of it within 2%.
@@ -109,7 +113,9 @@ TEST(Stress, StiffnessAndRestitutionRanges) {
       std::snprintf(label, sizeof label, "e = %.2f, 1 m/s on steel, dt = %.1f bound", e, f);
       const Outcome o = impact(f, 1.0, 10e9, e);
       print(label, o);
-      if (e >= 0.2 || f <= 0.1) EXPECT_EQ(o.what, "stable") << label;
+      if (e >= 0.2 || f <= 0.1) {
+        EXPECT_EQ(o.what, "stable") << label;
+      }
       EXPECT_NE(o.what, "blew up") << label;
       EXPECT_LT(o.energy_gain, e < 1.0 ? 0.0 : 1e-3) << label;  // elastic: Verlet's error on one impact, 1e-4
     }
