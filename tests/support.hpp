@@ -2,6 +2,7 @@
 // recorder for single impacts (contact duration, peak overlap and force, rebound).
 #pragma once
 #include <cmath>
+#include <cstdint>
 #include <ostream>
 #include <string>
 
@@ -98,6 +99,30 @@ ImpactResult record_impact(sim::DemSystem& sys, OverlapFn overlap_fn, ForceFn fo
   r.w_out = p.angular_velocity(0);
   if (p.size() > 1) { r.v_out_1 = p.velocity(1); r.w_out_1 = p.angular_velocity(1); }
   return r;
+}
+
+// The static-balance bed: the base plane, a tube of radius 11 mm hanging
+// 0.5 mm above it, and 150 glass grains (R = 2 mm) on a jittered lattice with
+// small random sideways velocities (fixed generator, so every caller gets the
+// same start).
+inline constexpr double kBedGrainRadius = 0.002, kBedTubeRadius = 0.011;
+inline void add_static_balance_bed(sim::DemSystem& sys, const Reference& ref) {
+  const double R = kBedGrainRadius, tube_r = kBedTubeRadius;
+  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+  sim::Wall tube = cylinder("tube", tube_r, ref.pmma);
+  tube.axial_min = 0.0005;
+  sys.add_wall(tube);
+  std::uint64_t s = 99;
+  auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
+  int count = 0;
+  for (int layer = 0; count < 150; ++layer)
+    for (int ix = -2; ix <= 2 && count < 150; ++ix)
+      for (int iy = -2; iy <= 2 && count < 150; ++iy) {
+        const double x = ix * 0.0042 + 1e-4 * uni(), y = iy * 0.0042 + 1e-4 * uni();
+        if (std::hypot(x, y) > tube_r - R - 1e-4) continue;
+        sys.add_particle({x, y, R + 0.0005 + layer * 0.0042}, {0.1 * uni(), 0.1 * uni(), 0}, {}, R, ref.glass);
+        ++count;
+      }
 }
 
 inline double relative_error(double got, double want) { return std::fabs(got - want) / std::fabs(want); }

@@ -25,27 +25,13 @@ Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3) {
   ref.table.set_interaction(ref.glass, ref.pmma, {0.3, restitution});
   sim::SimulationSettings set;
   set.gravity = {0, 0, -9.81};
-  const double R = 0.002, tube_r = 0.011;
+  const double R = kBedGrainRadius;
   const sim::TimestepBound b = sim::timestep_bound(ref.table, {{ref.glass, R}}, {ref.steel, ref.pmma}, 1.5);
   set.timestep = b.recommended;
   set.shortcuts = sc;
   if (sc.adaptive_timestep) set.shortcuts.max_timestep = b.stable;
   sim::DemSystem sys(ref.table, set);
-  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
-  sim::Wall tube = cylinder("tube", tube_r, ref.pmma);
-  tube.axial_min = 0.0005;
-  sys.add_wall(tube);
-  std::uint64_t s = 99;
-  auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
-  int count = 0;
-  for (int layer = 0; count < 150; ++layer)
-    for (int ix = -2; ix <= 2 && count < 150; ++ix)
-      for (int iy = -2; iy <= 2 && count < 150; ++iy) {
-        const double x = ix * 0.0042 + 1e-4 * uni(), y = iy * 0.0042 + 1e-4 * uni();
-        if (std::hypot(x, y) > tube_r - R - 1e-4) continue;
-        sys.add_particle({x, y, R + 0.0005 + layer * 0.0042}, {0.1 * uni(), 0.1 * uni(), 0}, {}, R, ref.glass);
-        ++count;
-      }
+  add_static_balance_bed(sys, ref);
   Bed bed;
   for (double m : sys.particles().mass) bed.weight += m * 9.81;
   while (sys.time() < 0.4) sys.step();
