@@ -17,6 +17,10 @@ if(NOT RIG_CPU_LEVEL STREQUAL "generic")
   add_compile_options(-march=${RIG_CPU_LEVEL})
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
+# std::sqrt without the errno branch and library fallback in the contact loop
+# (nothing here reads errno; a negative argument still yields NaN, which the
+# guards catch).
+add_compile_options(-fno-math-errno)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -56,9 +56,51 @@ double experiment_timestep(const Experiment& e) {
   return e.timestep ? *e.timestep : b.recommended;
 }
 
+// The acquisition's record of the completed steps and each step's values from
+// it (the gauges' and the DEM's window means).
+void summarise(RealizationResult& out, const rig::Acquisition& acq, bool check_fast_forward) {
+  const rig::AcquisitionSpec& acq_spec = acq.spec();
+  out.acquisition = acq.finish();
+  out.acquisition.steps.resize(std::min(out.acquisition.steps.size(), out.steps.size()));
+  // Step values from the acquisition: the gauges' and the DEM's window means.
+  for (std::size_t k = 0; k < out.steps.size() && k < out.acquisition.steps.size(); ++k) {
+    const auto& st = out.acquisition.steps[k];
+    for (std::size_t q = 0; q < acq_spec.paths.size(); ++q) {
+      if (acq_spec.paths[q].path.name == "wall") {
+        out.steps[k].wall_force_kg = st.lab_mean_kg[q];
+        out.steps[k].dem_wall_force_kg = st.truth_mean_kg[q];
+      } else if (acq_spec.paths[q].path.name == "base") {
+        out.steps[k].base_force_kg = st.lab_mean_kg[q];
+        out.steps[k].dem_base_force_kg = st.truth_mean_kg[q];
+      }
+    }
+    StepResult& sr = out.steps[k];
+    if (sr.quiet_at_s >= 0.0 && check_fast_forward) {
+      const double mg = sr.loaded_mass_kg;  // forces in kg here
+      sr.check_wall_norm = (sr.check_wall_norm / sensors::kStandardGravity - sr.dem_wall_force_kg) / mg;
+      sr.check_base_norm = (-sr.check_base_norm / sensors::kStandardGravity - sr.dem_base_force_kg) / mg;
+    }
+  }
+}
+
 RealizationResult run_realization(const Experiment& e, int realization, int threads,
                                   const std::function<void(const ProgressInfo&)>& progress,
                                   const std::string& snapshot_dir) {
+  RealizationControl c;
+  c.progress = progress;
+  c.snapshot_dir = snapshot_dir;
+  return run_realization(e, realization, threads, c);
+}
+
+std::vector<StepResult> checkpoint_steps(const sim::StateArchive& state) {
+  std::vector<StepResult> steps;
+  state.get("protocol/steps", steps);
+  return steps;
+}
+
+RealizationResult run_realization(const Experiment& e, int realization, int threads, const RealizationControl& control) {
+  const auto& progress = control.progress;
+  const std::string& snapshot_dir = control.snapshot_dir;
   RealizationResult out;
   const double dt = experiment_timestep(e);
   out.timestep = dt;
@@ -113,8 +155,46 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     vtk.emplace(snapshot_dir, "grains");
     vtk->write_walls(sys, 0.5 * e.tube.tube_diameter, 0.0, top);
   }
+  // The protocol's own state at a step boundary; with the DEM's and the
+  // acquisition's it is everything the next step depends on.
+  auto save_state = [&](int next_step) {
+    sim::StateArchive a;
+    sys.save_state(a, "dem/");
+    acq.save(a, "acquisition/");
+    a.put_value("protocol/next_step", static_cast<std::int32_t>(next_step));
+    a.put_value("protocol/total", static_cast<std::int32_t>(total));
+    a.put("protocol/sums", std::vector<double>{loaded_mass, next_snapshot, out.max_timestep_used, out.min_timestep_used});
+    a.put_value("protocol/dem_steps", static_cast<std::int64_t>(out.dem_steps));
+    a.put_value("protocol/rng", rng);
+    a.put("protocol/steps", out.steps);
+    a.put("protocol/snapshot_times", vtk ? vtk->times() : std::vector<double>{});
+    a.put_value("protocol/threads", static_cast<std::int32_t>(threads));
+    return a;
+  };
+  int first_step = 0;
+  if (control.resume) {
+    const sim::StateArchive& a = *control.resume;
+    sys.load_state(a, "dem/");
+    acq.load(a, "acquisition/");
+    first_step = a.get_value<std::int32_t>("protocol/next_step");
+    total = a.get_value<std::int32_t>("protocol/total");
+    std::vector<double> sums;
+    a.get("protocol/sums", sums);
+    if (sums.size() != 4 || first_step < 0 || first_step > steps)
+      throw std::runtime_error("checkpoint: protocol state does not fit this experiment");
+    loaded_mass = sums[0];
+    next_snapshot = sums[1];
+    out.max_timestep_used = sums[2];
+    out.min_timestep_used = sums[3];
+    out.dem_steps = a.get_value<std::int64_t>("protocol/dem_steps");
+    a.get_value("protocol/rng", rng);
+    a.get("protocol/steps", out.steps);
+    std::vector<double> times;
+    a.get("protocol/snapshot_times", times);
+    if (vtk) vtk->resume(times);
+  }
 
-  for (int k = 0; k < steps; ++k) {
+  for (int k = first_step; k < steps; ++k) {
     const auto& p = sys.particles();
     double z_release = e.protocol.release_height - r;
     if (e.protocol.pour_height_above_surface) z_release = surface_height(p) + *e.protocol.pour_height_above_surface + r;
@@ -248,28 +328,14 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     sr.fill_height_m = surface_height(sys.particles());
     sr.h_over_d = sr.fill_height_m / d;
     out.steps.push_back(sr);
-  }
-  out.acquisition = acq.finish();
-  out.acquisition.steps.resize(std::min(out.acquisition.steps.size(), out.steps.size()));
-  // Step values from the acquisition: the gauges' and the DEM's window means.
-  for (std::size_t k = 0; k < out.steps.size() && k < out.acquisition.steps.size(); ++k) {
-    const auto& st = out.acquisition.steps[k];
-    for (std::size_t q = 0; q < acq_spec.paths.size(); ++q) {
-      if (acq_spec.paths[q].path.name == "wall") {
-        out.steps[k].wall_force_kg = st.lab_mean_kg[q];
-        out.steps[k].dem_wall_force_kg = st.truth_mean_kg[q];
-      } else if (acq_spec.paths[q].path.name == "base") {
-        out.steps[k].base_force_kg = st.lab_mean_kg[q];
-        out.steps[k].dem_base_force_kg = st.truth_mean_kg[q];
-      }
-    }
-    StepResult& sr = out.steps[k];
-    if (sr.quiet_at_s >= 0.0 && e.shortcuts.check_fast_forward) {
-      const double mg = sr.loaded_mass_kg;  // forces in kg here
-      sr.check_wall_norm = (sr.check_wall_norm / sensors::kStandardGravity - sr.dem_wall_force_kg) / mg;
-      sr.check_base_norm = (-sr.check_base_norm / sensors::kStandardGravity - sr.dem_base_force_kg) / mg;
+    if (control.on_step) {
+      const sim::StateArchive state = save_state(k + 1);
+      RealizationResult so_far = out;
+      summarise(so_far, acq, e.shortcuts.check_fast_forward);
+      control.on_step(state, so_far);
     }
   }
+  summarise(out, acq, e.shortcuts.check_fast_forward);
   return out;
 }
 

@@ -9,6 +9,7 @@
 
 #include "protocols/experiment.hpp"
 #include "rig/acquisition.hpp"
+#include "sim/state_archive.hpp"
 
 namespace protocols {
 
@@ -44,11 +45,26 @@ struct ProgressInfo {
   double asleep = 0, ballistic = 0, timestep = 0, sleeps = 0, wakes = 0;
 };
 
+// How a realization reports and where it starts.
+struct RealizationControl {
+  std::function<void(const ProgressInfo&)> progress;
+  // ParaView snapshots every e.snapshot_interval go here (none when empty).
+  std::string snapshot_dir;
+  // Called after every completed step with the complete state (to write as a
+  // checkpoint) and the result so far, acquisition included.
+  std::function<void(const sim::StateArchive& state, const RealizationResult& so_far)> on_step;
+  // Continue from a state given to on_step (by a run of the same experiment,
+  // realization and thread count: then bit for bit as if never stopped).
+  const sim::StateArchive* resume = nullptr;
+};
+
 // Runs one realization (seeded by the experiment's seed and the index).
-// With a `snapshot_dir`, ParaView snapshots every e.snapshot_interval go there.
+RealizationResult run_realization(const Experiment& e, int realization, int threads, const RealizationControl& control);
 RealizationResult run_realization(const Experiment& e, int realization, int threads,
                                   const std::function<void(const ProgressInfo&)>& progress = {},
                                   const std::string& snapshot_dir = "");
+// Completed steps recorded in a state given to on_step.
+std::vector<StepResult> checkpoint_steps(const sim::StateArchive& state);
 
 // Asks a running realization to stop after the current DEM step (safe to call
 // from a signal handler); the completed steps are kept.

@@ -293,4 +293,30 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   std::fclose(f);
 }
 
+void Acquisition::save(sim::StateArchive& a, const std::string& pre) const {
+  for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].save(a, pre + spec_.paths[k].path.name + "/");
+  std::vector<double> lz, ln;
+  for (const auto& v : layer_z_) lz.insert(lz.end(), v.begin(), v.end());
+  for (const auto& v : layer_normal_) ln.insert(ln.end(), v.begin(), v.end());
+  a.put(pre + "layer_z", lz);
+  a.put(pre + "layer_normal", ln);
+  a.put(pre + "layer_time", layer_time_);
+}
+
+void Acquisition::load(const sim::StateArchive& a, const std::string& pre) {
+  for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].load(a, pre + spec_.paths[k].path.name + "/");
+  std::vector<double> lz, ln, lt;
+  a.get(pre + "layer_z", lz);
+  a.get(pre + "layer_normal", ln);
+  a.get(pre + "layer_time", lt);
+  const std::size_t steps = spec_.steps.size(), layers = static_cast<std::size_t>(std::max(0, spec_.layers.count));
+  if (lt.size() != steps || lz.size() != steps * layers || ln.size() != steps * layers)
+    throw std::runtime_error("checkpoint: layer record has the wrong shape (a different experiment?)");
+  for (std::size_t s = 0; s < steps; ++s) {
+    layer_z_[s].assign(lz.begin() + s * layers, lz.begin() + (s + 1) * layers);
+    layer_normal_[s].assign(ln.begin() + s * layers, ln.begin() + (s + 1) * layers);
+  }
+  layer_time_ = lt;
+}
+
 }  // namespace rig

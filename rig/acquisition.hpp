@@ -92,6 +92,9 @@ class Acquisition {
   // Runs the gauge chains over the whole record and summarises the steps.
   AcquisitionResult finish() const;
   const AcquisitionSpec& spec() const { return spec_; }
+  // The record so far and the layer integrals (for a restart).
+  void save(sim::StateArchive& a, const std::string& prefix) const;
+  void load(const sim::StateArchive& a, const std::string& prefix);
 
   // acquisition.lvm, acquisition.csv (catman) and truth.csv in `dir`; the
   // Comment column marks the tare, the DEM start and every step's pour,

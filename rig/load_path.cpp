@@ -52,4 +52,24 @@ void LoadPathRecorder::add_constant(double force_z, double duration) {
   }
 }
 
+void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const {
+  a.put(pre + "truth", truth_);
+  a.put(pre + "mount_oversampled", mount_os_);
+  a.put(pre + "mount_state", mount_.state());
+  a.put(pre + "clock", std::vector<double>{time_, sub_filled_, sub_sum_, truth_sum_});
+  a.put_value(pre + "subs_in_sample", static_cast<std::int32_t>(subs_in_sample_));
+}
+
+void LoadPathRecorder::load(const sim::StateArchive& a, const std::string& pre) {
+  a.get(pre + "truth", truth_);
+  a.get(pre + "mount_oversampled", mount_os_);
+  std::vector<double> m, c;
+  a.get(pre + "mount_state", m);
+  mount_.set_state(m);
+  a.get(pre + "clock", c);
+  if (c.size() != 4) throw std::runtime_error("checkpoint: load-path clock has the wrong shape");
+  time_ = c[0]; sub_filled_ = c[1]; sub_sum_ = c[2]; truth_sum_ = c[3];
+  subs_in_sample_ = a.get_value<std::int32_t>(pre + "subs_in_sample");
+}
+
 }  // namespace rig

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "rig/mount.hpp"
+#include "sim/state_archive.hpp"
 
 namespace rig {
 
@@ -32,6 +33,9 @@ class LoadPathRecorder {
   const std::vector<double>& truth() const { return truth_; }
   const std::vector<double>& mount_oversampled() const { return mount_os_; }
   double elapsed() const { return time_; }
+  // Everything recorded so far and the partial sample period (for a restart).
+  void save(sim::StateArchive& a, const std::string& prefix) const;
+  void load(const sim::StateArchive& a, const std::string& prefix);
 
  private:
   void accumulate(double load, double mount_mean, double dt);

@@ -62,4 +62,15 @@ double MountModel::advance(double force, double dt) {
   return x_;
 }
 
+std::vector<double> MountModel::state() const {
+  return {x_, v_, cached_dt_, phi_[0], phi_[1], phi_[2], phi_[3], gamma_[0], gamma_[1]};
+}
+
+void MountModel::set_state(const std::vector<double>& s) {
+  if (s.size() != 9) throw std::runtime_error("checkpoint: mount state has the wrong shape");
+  x_ = s[0]; v_ = s[1]; cached_dt_ = s[2];
+  for (int k = 0; k < 4; ++k) phi_[k] = s[3 + k];
+  gamma_[0] = s[7]; gamma_[1] = s[8];
+}
+
 }  // namespace rig

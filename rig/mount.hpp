@@ -6,6 +6,7 @@
 // at f_n and decays with zeta whatever the DEM step.
 #pragma once
 #include <array>
+#include <vector>
 
 namespace rig {
 
@@ -25,6 +26,9 @@ class MountModel {
   double rate() const { return v_; }      // N/s
   void reset(double reading) { x_ = reading; v_ = 0.0; }
   const MountSpec& spec() const { return spec_; }
+  // Dynamic state (reading, rate and the cached discretisation) for a restart.
+  std::vector<double> state() const;
+  void set_state(const std::vector<double>& s);
 
  private:
   void discretise(double dt);

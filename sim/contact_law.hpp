@@ -49,13 +49,14 @@ inline ContactForce hertz_history(const PairCoefficients& pc, const ContactState
                                   Vec3& shear, bool update_history) {
   const Vec3& n = s.normal;
   const double sqrt_rd = std::sqrt(s.r_eff * s.overlap);
-  const double sn = 2.0 * pc.effective_youngs * sqrt_rd;
-  const double st = 8.0 * pc.effective_shear * sqrt_rd;
   const double kn = (4.0 / 3.0) * pc.effective_youngs * sqrt_rd;
-  const double kt = st;
+  const double kt = 8.0 * pc.effective_shear * sqrt_rd;  // = S_t
   const double beta = (Law == ContactLaw::Liggghts) ? pc.beta : pc.beta_clipped;
-  const double gamma_n = -2.0 * kSqrtFiveSixths * beta * std::sqrt(sn * s.m_eff);
-  const double gamma_t = -2.0 * kSqrtFiveSixths * beta * std::sqrt(st * s.m_eff);
+  // gamma = -2 sqrt(5/6) beta sqrt(S m*) with S_n = 2 E* sqrt(R* delta) and
+  // S_t = 8 G* sqrt(R* delta): both share sqrt(sqrt(R* delta) m*), one root.
+  const double root = -2.0 * kSqrtFiveSixths * beta * std::sqrt(sqrt_rd * s.m_eff);
+  const double gamma_n = root * pc.sqrt_two_youngs;
+  const double gamma_t = root * pc.sqrt_eight_shear;
 
   const double vn = dot(s.v_rel, n);
   double fn = kn * s.overlap - gamma_n * vn;
@@ -86,16 +87,13 @@ inline ContactForce hertz_history(const PairCoefficients& pc, const ContactState
   if constexpr (Law == ContactLaw::Liggghts) {
     // The spring alone is compared with the cap; damping is added only when
     // sticking, and is not capped again (so |F_t| can exceed mu |F_n|).
+    // Squares are compared, so the root is taken only on slip.
     Vec3 ft = -kt * shear;
-    const double ft_spring = kt * std::sqrt(dot(shear, shear));
+    const double spring2 = kt * kt * dot(shear, shear);
     const double ft_cap = pc.friction * std::fabs(fn);
-    if (ft_spring > ft_cap) {
-      if (ft_spring > 0.0) {
-        ft *= ft_cap / ft_spring;
-        if (update_history) shear = ft * (-1.0 / kt);
-      } else {
-        ft = Vec3{};
-      }
+    if (spring2 > ft_cap * ft_cap) {
+      ft *= ft_cap / std::sqrt(spring2);
+      if (update_history) shear = ft * (-1.0 / kt);
     } else {
       ft -= gamma_t * vtr;
     }
@@ -105,15 +103,15 @@ inline ContactForce hertz_history(const PairCoefficients& pc, const ContactState
     // back to the cap (no damping); when sticking, spring + damping is capped
     // too, so |F_t| <= mu F_n always and gross sliding gets exactly mu F_n.
     Vec3 ft = -kt * shear;
-    const double ft_spring = kt * std::sqrt(dot(shear, shear));
+    const double spring2 = kt * kt * dot(shear, shear);
     const double ft_cap = pc.friction * fn;
-    if (ft_spring > ft_cap) {
-      ft *= ft_spring > 0.0 ? ft_cap / ft_spring : 0.0;
+    if (spring2 > ft_cap * ft_cap) {
+      ft *= ft_cap / std::sqrt(spring2);
       if (update_history) shear = ft * (-1.0 / kt);
     } else {
       ft -= gamma_t * vtr;
-      const double ft_mag = std::sqrt(dot(ft, ft));
-      if (ft_mag > ft_cap) ft *= ft_cap / ft_mag;
+      const double ft2 = dot(ft, ft);
+      if (ft2 > ft_cap * ft_cap) ft *= ft_cap / std::sqrt(ft2);
     }
     return {fn * n + ft, ft};
   }

@@ -11,6 +11,65 @@
 
 namespace sim {
 
+namespace {
+
+struct KickDriftArrays {
+  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz;
+  const double *fx, *fy, *fz, *tx, *ty, *tz, *im, *ii, *x0, *y0, *z0;
+};
+
+// Half kick and drift of grains [b, e); returns the largest squared
+// displacement since the list build (1e300 on a NaN, which forces a rebuild
+// that reports it), or 0 without a reference.
+double kick_drift_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
+                        double* __restrict vy, double* __restrict vz, double* __restrict wx, double* __restrict wy,
+                        double* __restrict wz, const double* __restrict fx, const double* __restrict fy,
+                        const double* __restrict fz, const double* __restrict tx, const double* __restrict ty,
+                        const double* __restrict tz, const double* __restrict im, const double* __restrict ii,
+                        const double* __restrict x0, const double* __restrict y0, const double* __restrict z0, int b,
+                        int e, double dt, bool have_reference) {
+  const double half = 0.5 * dt;
+#pragma omp simd
+  for (int i = b; i < e; ++i) {
+    const double hm = half * im[i], hi = half * ii[i];
+    vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
+    x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+    wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
+  }
+  if (!have_reference) return 0.0;
+  double mv = 0.0;
+  int bad = 0;
+#pragma omp simd reduction(max : mv) reduction(| : bad)
+  for (int i = b; i < e; ++i) {
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    mv = mv > d2 ? mv : d2;
+    bad |= d2 != d2;
+  }
+  return bad ? 1e300 : mv;
+}
+
+double kick_drift(const KickDriftArrays& a, int b, int e, double dt, bool have_reference) {
+  return kick_drift_block(a.x, a.y, a.z, a.vx, a.vy, a.vz, a.wx, a.wy, a.wz, a.fx, a.fy, a.fz, a.tx, a.ty, a.tz, a.im,
+                          a.ii, a.x0, a.y0, a.z0, b, e, dt, have_reference);
+}
+
+// Second half kick of grains [b, e) (brute force).
+void kick_block(double* __restrict vx, double* __restrict vy, double* __restrict vz, double* __restrict wx,
+                double* __restrict wy, double* __restrict wz, const double* __restrict fx, const double* __restrict fy,
+                const double* __restrict fz, const double* __restrict tx, const double* __restrict ty,
+                const double* __restrict tz, const double* __restrict im, const double* __restrict ii, int b, int e,
+                double half) {
+#pragma omp simd
+  for (int i = b; i < e; ++i) {
+    const double hm = half * im[i], hi = half * ii[i];
+    vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
+    wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
+  }
+}
+
+}  // namespace
+
 DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
     : materials_(std::move(materials)), settings_(settings) {
   if (!(settings_.timestep > 0.0)) throw std::invalid_argument("time step must be positive");
@@ -252,8 +311,11 @@ void DemSystem::compute_forces(bool update_history) {
         s.v_rel = Vec3{p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j]};
         const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
         s.w_lever = Vec3{ci * p_.wx[i] + cj * p_.wx[j], ci * p_.wy[i] + cj * p_.wy[j], ci * p_.wz[i] + cj * p_.wz[j]};
-        s.r_eff = ri * rj / rsum;
-        s.m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+        // R* and m* from one division.
+        const double mi_ = p_.mass[i], mj_ = p_.mass[j], msum = mi_ + mj_;
+        const double inv = 1.0 / (rsum * msum);
+        s.r_eff = ri * rj * msum * inv;
+        s.m_eff = mi_ * mj_ * rsum * inv;
         Vec3 shear{list_.shear_x[k], list_.shear_y[k], list_.shear_z[k]};
         const PairCoefficients& pc = materials_.pair(mi, p_.material[j]);
         const ContactForce cf = hertz_history<Law>(pc, s, dt, shear, update_history);
@@ -491,35 +553,14 @@ void DemSystem::step() {
   const bool have_reference = !need_rebuild_ && x_at_build_.size() == p_.size();
   double moved = 0.0;
   if (!states) {
-    // Brute force: every grain awake; contiguous SIMD loops per thread block.
-    double* __restrict x = p_.x.data(); double* __restrict y = p_.y.data(); double* __restrict z = p_.z.data();
-    double* __restrict vx = p_.vx.data(); double* __restrict vy = p_.vy.data(); double* __restrict vz = p_.vz.data();
-    double* __restrict wx = p_.wx.data(); double* __restrict wy = p_.wy.data(); double* __restrict wz = p_.wz.data();
-    const double* __restrict fx = p_.fx.data(); const double* __restrict fy = p_.fy.data(); const double* __restrict fz = p_.fz.data();
-    const double* __restrict tx = p_.tx.data(); const double* __restrict ty = p_.ty.data(); const double* __restrict tz = p_.tz.data();
-    const double* __restrict im = p_.inv_mass.data(); const double* __restrict ii = p_.inv_inertia.data();
-    const double* __restrict x0 = x_at_build_.data(); const double* __restrict y0 = y_at_build_.data();
-    const double* __restrict z0 = z_at_build_.data();
-    auto block = [&](int b, int e) -> double {
-      double mv = 0.0;
-#pragma omp simd
-      for (int i = b; i < e; ++i) {
-        const double hm = half * im[i], hi = half * ii[i];
-        vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
-        x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
-        wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
-      }
-      if (!have_reference) return 0.0;
-      int bad = 0;
-#pragma omp simd reduction(max : mv) reduction(| : bad)
-      for (int i = b; i < e; ++i) {
-        const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        mv = mv > d2 ? mv : d2;
-        bad |= d2 != d2;
-      }
-      return bad ? 1e300 : mv;  // a NaN forces a rebuild, which reports it
-    };
+    // Brute force: every grain awake; contiguous SIMD loops per thread block
+    // (a free function with restrict parameters: a lambda's captured pointers
+    // are reloaded after every store and the loop stays scalar).
+    KickDriftArrays a{p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
+                      p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(),
+                      p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(), p_.inv_inertia.data(),
+                      x_at_build_.data(), y_at_build_.data(), z_at_build_.data()};
+    auto block = [&](int b, int e) -> double { return kick_drift(a, b, e, dt, have_reference); };
     if (nt <= 1) {
       moved = block(0, n);
     } else {
@@ -555,11 +596,21 @@ void DemSystem::step() {
   if (need_rebuild_ || moved_too_far || !have_reference) rebuild_neighbors();
   compute_forces(true);
   if (!sc.sleeping && !sc.adaptive_timestep) {
-    parallel_for(n, nt, [&](int i) {
-      const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
-      p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
-      p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
-    });
+    auto kick = [&](int b, int e) {
+      kick_block(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(),
+                 p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(),
+                 p_.inv_inertia.data(), b, e, half);
+    };
+    if (nt <= 1) {
+      kick(0, n);
+    } else {
+#pragma omp parallel num_threads(nt)
+      {
+        int b, e;
+        thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+        kick(b, e);
+      }
+    }
   } else {
     // Second half kick, the sleep test and the largest speed in one pass.
     const double g = norm(settings_.gravity);
@@ -640,6 +691,100 @@ void DemSystem::check_finite() const {
       throw SimulationError(os.str());
     }
   }
+}
+
+namespace {
+
+// Every per-grain array by name (P is ParticleArrays or const ParticleArrays).
+template <class P, class F>
+void for_each_grain_array(P& p, F&& f) {
+  f("x", p.x); f("y", p.y); f("z", p.z);
+  f("vx", p.vx); f("vy", p.vy); f("vz", p.vz);
+  f("wx", p.wx); f("wy", p.wy); f("wz", p.wz);
+  f("fx", p.fx); f("fy", p.fy); f("fz", p.fz);
+  f("tx", p.tx); f("ty", p.ty); f("tz", p.tz);
+  f("radius", p.radius); f("mass", p.mass); f("inv_mass", p.inv_mass); f("inv_inertia", p.inv_inertia);
+  f("material", p.material); f("id", p.id);
+}
+
+}  // namespace
+
+void DemSystem::save_state(StateArchive& a, const std::string& pre) const {
+  for_each_grain_array(p_, [&](const char* name, const auto& v) { a.put(pre + "grains/" + name, v); });
+  a.put_value(pre + "walls", static_cast<std::int64_t>(walls_.size()));
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const std::string q = pre + "wall_" + std::to_string(w) + "/";
+    const WallTally& t = walls_[w].tally;
+    a.put(q + "tally_force_torque", std::vector<Vec3>{t.force, t.torque});
+    a.put_value(q + "tally_contacts", static_cast<std::int32_t>(t.contacts));
+    a.put(q + "tally_bin_force", t.bin_force);
+    a.put(q + "tally_bin_normal_force", t.bin_normal_force);
+    a.put(q + "candidates", wall_candidates_[w]);
+    a.put(q + "shear", wall_shear_[w]);
+    a.put(q + "hits", wall_hits_[w]);
+  }
+  list_.save(a, pre + "neighbors/");
+  a.put(pre + "x_at_build", x_at_build_);
+  a.put(pre + "y_at_build", y_at_build_);
+  a.put(pre + "z_at_build", z_at_build_);
+  a.put(pre + "grain_state", state_);
+  a.put(pre + "wake", wake_);
+  a.put(pre + "quiet_time", quiet_time_);
+  a.put(pre + "ballistic", ballistic_);
+  a.put(pre + "in_list", in_list_);
+  a.put(pre + "scalars", std::vector<double>{top_at_build_, hertz_coefficient_, omega2_max_, last_dt_, time_, settings_.skin});
+  a.put_value(pre + "steps", static_cast<std::int64_t>(steps_));
+  a.put(pre + "flags", std::vector<char>{static_cast<char>(need_rebuild_), static_cast<char>(forces_valid_)});
+  a.put_value(pre + "diagnostics", diag_);
+}
+
+void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
+  for_each_grain_array(p_, [&](const char* name, auto& v) { a.get(pre + "grains/" + name, v); });
+  const std::size_t n = p_.x.size();
+  for_each_grain_array(p_, [&](const char* name, const auto& v) {
+    if (v.size() != n) throw std::runtime_error(std::string("checkpoint: grain array '") + name + "' has the wrong length");
+  });
+  if (a.get_value<std::int64_t>(pre + "walls") != static_cast<std::int64_t>(walls_.size()))
+    throw std::runtime_error("checkpoint: the scene has a different number of walls");
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const std::string q = pre + "wall_" + std::to_string(w) + "/";
+    WallTally& t = walls_[w].tally;
+    std::vector<Vec3> ft;
+    a.get(q + "tally_force_torque", ft);
+    if (ft.size() != 2) throw std::runtime_error("checkpoint: wall tally has the wrong shape");
+    t.force = ft[0];
+    t.torque = ft[1];
+    t.contacts = a.get_value<std::int32_t>(q + "tally_contacts");
+    a.get(q + "tally_bin_force", t.bin_force);
+    a.get(q + "tally_bin_normal_force", t.bin_normal_force);
+    a.get(q + "candidates", wall_candidates_[w]);
+    a.get(q + "shear", wall_shear_[w]);
+    a.get(q + "hits", wall_hits_[w]);
+    if (wall_shear_[w].size() != n || wall_hits_[w].size() != wall_candidates_[w].size())
+      throw std::runtime_error("checkpoint: wall contact history is inconsistent");
+  }
+  list_.load(a, pre + "neighbors/");
+  a.get(pre + "x_at_build", x_at_build_);
+  a.get(pre + "y_at_build", y_at_build_);
+  a.get(pre + "z_at_build", z_at_build_);
+  a.get(pre + "grain_state", state_);
+  a.get(pre + "wake", wake_);
+  a.get(pre + "quiet_time", quiet_time_);
+  a.get(pre + "ballistic", ballistic_);
+  a.get(pre + "in_list", in_list_);
+  if (state_.size() != n || wake_.size() != n || quiet_time_.size() != n || in_list_.size() != n)
+    throw std::runtime_error("checkpoint: grain states are inconsistent");
+  std::vector<double> sc;
+  a.get(pre + "scalars", sc);
+  if (sc.size() != 6) throw std::runtime_error("checkpoint: DEM scalars have the wrong shape");
+  top_at_build_ = sc[0]; hertz_coefficient_ = sc[1]; omega2_max_ = sc[2]; last_dt_ = sc[3]; time_ = sc[4]; settings_.skin = sc[5];
+  steps_ = a.get_value<std::int64_t>(pre + "steps");
+  std::vector<char> flags;
+  a.get(pre + "flags", flags);
+  if (flags.size() != 2) throw std::runtime_error("checkpoint: DEM flags have the wrong shape");
+  need_rebuild_ = flags[0] != 0;
+  forces_valid_ = flags[1] != 0;
+  a.get_value(pre + "diagnostics", diag_);
 }
 
 }  // namespace sim

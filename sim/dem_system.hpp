@@ -121,6 +121,12 @@ class DemSystem {
   void set_domain(const Vec3& lo, const Vec3& hi) { domain_lo_ = lo; domain_hi_ = hi; has_domain_ = true; }
   void invalidate_neighbors() { forces_valid_ = false; need_rebuild_ = true; }
 
+  // The complete dynamic state (grains, contact history, neighbour list, grain
+  // states, clock), so that a system built with the same materials, settings
+  // and walls continues bit for bit after load_state().
+  void save_state(StateArchive& a, const std::string& prefix) const;
+  void load_state(const StateArchive& a, const std::string& prefix);
+
  private:
   template <ContactLaw Law, bool Shortcut> void compute_forces(bool update_history);
   void compute_forces(bool update_history);

@@ -42,6 +42,8 @@ void MaterialTable::set_interaction(int a, int b, const PairInteraction& p) {
   c.rolling_friction = p.rolling_friction;
   c.beta = damping_beta(p.restitution);
   c.beta_clipped = damping_beta_clipped(p.restitution);
+  c.sqrt_two_youngs = std::sqrt(2.0 * c.effective_youngs);
+  c.sqrt_eight_shear = std::sqrt(8.0 * c.effective_shear);
   c.defined = true;
   pairs_[a * stride_ + b] = c;
   pairs_[b * stride_ + a] = c;

@@ -29,6 +29,8 @@ struct PairCoefficients {
   double restitution = 1.0;
   double beta = 0.0;              // ln e / sqrt(ln^2 e + pi^2), LIGGGHTS' damping factor
   double beta_clipped = 0.0;      // damping factor giving exact e when Fn is clipped at 0
+  double sqrt_two_youngs = 0.0;   // sqrt(2 E*), sqrt(8 G*): the damping's constant factors
+  double sqrt_eight_shear = 0.0;
   double rolling_friction = 0.0;
   bool defined = false;
 };

@@ -179,4 +179,44 @@ std::vector<std::pair<int, int>> brute_force_pairs(const ParticleArrays& p, doub
   return out;
 }
 
+void NeighborList::save(StateArchive& a, const std::string& prefix) const {
+  a.put(prefix + "offset", offset);
+  a.put(prefix + "neighbor", neighbor);
+  a.put(prefix + "shear_x", shear_x);
+  a.put(prefix + "shear_y", shear_y);
+  a.put(prefix + "shear_z", shear_z);
+  a.put(prefix + "touching", touching);
+  a.put(prefix + "normal_ref", normal_ref);
+  a.put(prefix + "cell_of", cell_of_);
+  a.put(prefix + "cell_start", cell_start_);
+  a.put(prefix + "cell_items", cell_items_);
+  a.put(prefix + "grid", std::vector<double>{lo_[0], lo_[1], lo_[2], cell_, rmax_});
+  a.put(prefix + "grid_dim", std::vector<int>{dim_[0], dim_[1], dim_[2]});
+}
+
+void NeighborList::load(const StateArchive& a, const std::string& prefix) {
+  a.get(prefix + "offset", offset);
+  a.get(prefix + "neighbor", neighbor);
+  a.get(prefix + "shear_x", shear_x);
+  a.get(prefix + "shear_y", shear_y);
+  a.get(prefix + "shear_z", shear_z);
+  a.get(prefix + "touching", touching);
+  a.get(prefix + "normal_ref", normal_ref);
+  a.get(prefix + "cell_of", cell_of_);
+  a.get(prefix + "cell_start", cell_start_);
+  a.get(prefix + "cell_items", cell_items_);
+  std::vector<double> g;
+  std::vector<int> d;
+  a.get(prefix + "grid", g);
+  a.get(prefix + "grid_dim", d);
+  if (g.size() != 5 || d.size() != 3) throw std::runtime_error("checkpoint: neighbour grid has the wrong shape");
+  for (int k = 0; k < 3; ++k) { lo_[k] = g[k]; dim_[k] = d[k]; }
+  cell_ = g[3];
+  rmax_ = g[4];
+  const std::size_t rows = offset.empty() ? 0 : offset.size() - 1;
+  if (neighbor.size() != shear_x.size() || neighbor.size() != touching.size() || neighbor.size() != normal_ref.size() ||
+      (rows && static_cast<std::size_t>(offset.back()) != neighbor.size()))
+    throw std::runtime_error("checkpoint: the neighbour list is inconsistent");
+}
+
 }  // namespace sim

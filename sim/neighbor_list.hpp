@@ -3,9 +3,11 @@
 // over when the list is rebuilt. Rebuilt only when some particle has moved more
 // than half the skin since the last build, so contact detection is O(N).
 #pragma once
+#include <string>
 #include <vector>
 
 #include "sim/particles.hpp"
+#include "sim/state_archive.hpp"
 #include "sim/vec3.hpp"
 
 namespace sim {
@@ -28,6 +30,9 @@ class NeighborList {
   // `moved` since the build) lies within r + r_j + extra of the point c:
   // a query of the build's cell grid, O(1) per call.
   bool any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved) const;
+  // The list, its contact history and the build's cell grid (for a restart).
+  void save(StateArchive& a, const std::string& prefix) const;
+  void load(const StateArchive& a, const std::string& prefix);
 
  private:
   // Previous list, kept to carry contact history across rebuilds.

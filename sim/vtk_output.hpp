@@ -18,6 +18,9 @@ class VtkSeries {
   // an infinite cylinder between z_lo and z_hi.
   void write_walls(const DemSystem& sys, double extent, double z_lo, double z_hi) const;
   std::size_t frames() const { return times_.size(); }
+  const std::vector<double>& times() const { return times_; }
+  // Continues a series whose first frames (at these times) are already written.
+  void resume(std::vector<double> times) { times_ = std::move(times); write_pvd(); }
 
  private:
   void write_pvd() const;
