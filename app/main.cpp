@@ -78,6 +78,10 @@ int main(int argc, char** argv) {
                 "every shortcut off: fixed time step, every grain integrated, every window fully integrated");
   std::vector<std::string> overrides;
   run->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
+  std::string resume_dir;
+  run->add_option("--resume", resume_dir,
+                  "continue an interrupted experiment run in DIR from its checkpoints (same results, bit for bit, with the "
+                  "same thread count)");
 
   std::string validate_file;
   auto* validate = app.add_subcommand("validate", "check a scene file and print what would run");
@@ -103,6 +107,16 @@ int main(int argc, char** argv) {
       std::printf("# time step %g s\nok\n", protocols::experiment_timestep(e));
       return 0;
     }
+    if (*run && !resume_dir.empty()) {
+      if (!run_file.empty() || !overrides.empty() || brute_force || !law.empty())
+        throw sim::InputError("--resume " + resume_dir + ": the experiment is the one in " + resume_dir +
+                              "/experiment.yaml; give no file, --set, --law or --brute-force");
+      const std::string file = resume_dir + "/experiment.yaml";
+      if (!std::filesystem::is_regular_file(file))
+        throw sim::InputError("--resume " + resume_dir + ": no " + file + " (not a result directory of rig run)");
+      const auto e = protocols::load_experiment_file(file);
+      return rig_app::run_experiment(e, resume_dir, threads, quiet, true);
+    }
     if (*run && protocols::is_experiment(scene_text(run_file))) {
       auto e = load_experiment(run_file, overrides);
       if (law == "corrected") e.law = sim::ContactLaw::Corrected;
@@ -110,7 +124,7 @@ int main(int argc, char** argv) {
       if (brute_force) e.shortcuts.all_off();
       protocols::experiment_timestep(e);
       rig_app::check_output_directory(out_dir, force);  // refuse a too-large step before anything runs
-      return rig_app::run_experiment(e, out_dir, threads > 0 ? threads : omp_get_num_procs(), quiet);
+      return rig_app::run_experiment(e, out_dir, threads, quiet);
     }
     if (!overrides.empty()) throw sim::InputError("--set applies to experiment files (with a protocol section), not to scenes");
     if (*validate) {

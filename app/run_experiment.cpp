@@ -6,11 +6,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <cstdlib>
 #include <sys/resource.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include "protocols/step_filling.hpp"
+#include "rig/checkpoint_file.hpp"
 #include "rig/hdf5_archive.hpp"
 #include "sim/yaml_input.hpp"
 
@@ -47,19 +50,108 @@ void check_free_space(const std::string& out_dir, double bytes) {
   }
 }
 
-int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet) {
+namespace {
+
+// Writes a file beside its target and renames it over it: a kill at any moment
+// leaves the old file or the new one, never a torn one.
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".partial";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.flush();
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot write " + path + ": " + ec.message());
+}
+
+std::string steps_csv(const std::vector<std::vector<protocols::StepResult>>& all) {
+  std::string out =
+      "realization,step,loaded_mass_kg,fill_height_m,h_over_d,wall_force_kg,base_force_kg,wall_force_norm,"
+      "base_force_norm,dem_wall_force_kg,dem_base_force_kg,grains,release_height_m,quiet_at_s,skipped_s,"
+      "check_wall_norm,check_base_norm,dem_steps,wall_seconds\n";
+  char line[1024];
+  for (const auto& r : all)
+    for (const auto& s : r) {
+      std::snprintf(line, sizeof line, "%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.9g,%.9g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%lld,%.3f\n",
+                    s.realization + 1, s.step, s.loaded_mass_kg, s.fill_height_m, s.h_over_d, s.wall_force_kg,
+                    s.base_force_kg, s.wall_force_kg / s.loaded_mass_kg, s.base_force_kg / s.loaded_mass_kg,
+                    s.dem_wall_force_kg, s.dem_base_force_kg, s.grains, s.release_height_m, s.quiet_at_s, s.skipped_s,
+                    s.check_wall_norm, s.check_base_norm, s.dem_steps, s.wall_seconds);
+      out += line;
+    }
+  return out;
+}
+
+// Mean and standard deviation over realizations, per step (the paper's error
+// bars), over the steps every realization with results has completed.
+std::string summary_csv(const std::vector<std::vector<protocols::StepResult>>& all_in) {
+  std::vector<const std::vector<protocols::StepResult>*> all;
+  for (const auto& r : all_in)
+    if (!r.empty()) all.push_back(&r);
+  std::string out =
+      "step,realizations,loaded_mass_kg,h_over_d,wall_force_norm_mean,wall_force_norm_sd,base_force_norm_mean,"
+      "base_force_norm_sd,dem_wall_force_norm_mean,dem_wall_force_norm_sd\n";
+  if (all.empty()) return out;
+  std::size_t complete = all[0]->size();
+  for (const auto* r : all) complete = std::min(complete, r->size());
+  char line[512];
+  for (std::size_t s = 0; s < complete; ++s) {
+    auto stats = [&](auto get) {
+      double m = 0, m2 = 0;
+      for (const auto* r : all) m += get((*r)[s]);
+      m /= all.size();
+      for (const auto* r : all) m2 += (get((*r)[s]) - m) * (get((*r)[s]) - m);
+      return std::make_pair(m, all.size() > 1 ? std::sqrt(m2 / (all.size() - 1)) : 0.0);
+    };
+    const auto w = stats([](const protocols::StepResult& x) { return x.wall_force_kg / x.loaded_mass_kg; });
+    const auto b = stats([](const protocols::StepResult& x) { return x.base_force_kg / x.loaded_mass_kg; });
+    const auto dw = stats([](const protocols::StepResult& x) { return x.dem_wall_force_kg / x.loaded_mass_kg; });
+    const auto m = stats([](const protocols::StepResult& x) { return x.loaded_mass_kg; });
+    const auto h = stats([](const protocols::StepResult& x) { return x.h_over_d; });
+    std::snprintf(line, sizeof line, "%zu,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", s + 1, all.size(), m.first, h.first,
+                  w.first, w.second, b.first, b.second, dw.first, dw.second);
+    out += line;
+  }
+  return out;
+}
+
+void print_step(const protocols::Experiment& e, const protocols::StepResult& s) {
+  std::printf("  realization %d step %2d: M = %.4f kg, h/d = %5.1f, wall %+.5f kg (%+.4f M), base %.5f kg (%.4f M); "
+              "DEM wall %+.5f, base %.5f kg\n",
+              s.realization + 1, s.step, s.loaded_mass_kg, s.h_over_d, s.wall_force_kg, s.wall_force_kg / s.loaded_mass_kg,
+              s.base_force_kg, s.base_force_kg / s.loaded_mass_kg, s.dem_wall_force_kg, s.dem_base_force_kg);
+  if (s.quiet_at_s >= 0)
+    std::printf("      quiet %.2f s into the step; DEM skipped %.2f s; %lld DEM steps in %.1f s%s\n", s.quiet_at_s, s.skipped_s,
+                s.dem_steps, s.wall_seconds,
+                e.shortcuts.check_fast_forward
+                    ? (" (check: frozen - integrated = " + std::to_string(s.check_wall_norm) + " M wall, " +
+                       std::to_string(s.check_base_norm) + " M base)").c_str()
+                    : "");
+  else
+    std::printf("      never quiet; %lld DEM steps in %.1f s\n", s.dem_steps, s.wall_seconds);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int requested_threads, bool quiet, bool resume) {
   namespace fs = std::filesystem;
+  // 0 = all cores (a resumed realization: as many as it was run with).
+  const int threads = requested_threads > 0 ? requested_threads : omp_get_num_procs();
   const double bytes = estimated_output_bytes(e);
-  check_free_space(out_dir, bytes);
+  if (!resume) check_free_space(out_dir, bytes);
   fs::create_directories(out_dir);
   const std::string resolved = protocols::resolved_yaml(e);
-  { std::ofstream(out_dir + "/experiment.yaml") << resolved; }
+  if (!resume) write_file_atomically(out_dir + "/experiment.yaml", resolved);
   const bool tty = !quiet && isatty(fileno(stderr));
   std::printf("experiment   %s (%s)\n", e.name.c_str(), e.source.c_str());
   std::printf("protocol     %d steps of %.4g kg (%d grains) at %.4g kg/s (%.3g s pour), %.4g s per step, mean of the last %.4g s\n",
               e.step_count(), e.step_mass(), static_cast<int>(std::llround(e.step_mass() / e.particle_mass())), e.flux(),
               e.pour_duration(), e.pour_duration() + e.protocol.waiting_time, e.protocol.averaging_window);
-  std::printf("time step    %g s; %d realization(s)\n", protocols::experiment_timestep(e), e.realizations);
+  std::printf("time step    %g s; %d realization(s); %d thread(s)\n", protocols::experiment_timestep(e), e.realizations, threads);
   std::printf("outputs      %s (acquisition files about %.0f MB)\n", out_dir.c_str(), bytes / 1e6);
   {
     const auto& sc = e.shortcuts;
@@ -72,15 +164,10 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     on.pop_back();
     std::printf("shortcuts   %s\n", on.c_str());
   }
-  std::FILE* steps = std::fopen((out_dir + "/steps.csv").c_str(), "w");
-  if (!steps) throw std::runtime_error("cannot write " + out_dir + "/steps.csv");
-  std::fprintf(steps, "realization,step,loaded_mass_kg,fill_height_m,h_over_d,wall_force_kg,base_force_kg,wall_force_norm,"
-                      "base_force_norm,dem_wall_force_kg,dem_base_force_kg,grains,release_height_m,quiet_at_s,skipped_s,"
-                      "check_wall_norm,check_base_norm,dem_steps,wall_seconds\n");
-  std::vector<std::vector<protocols::StepResult>> all;
+  std::vector<std::vector<protocols::StepResult>> all(e.realizations);
   const auto t0 = std::chrono::steady_clock::now();
-  // Ctrl-C or SIGTERM: finish the current DEM step, write every completed
-  // step, exit 130.
+  // Ctrl-C or SIGTERM: finish the current DEM step and exit 130; every
+  // completed step is already written.
   std::signal(SIGINT, [](int) { protocols::request_stop(); });
   std::signal(SIGTERM, [](int) { protocols::request_stop(); });
   bool interrupted = false;
@@ -97,67 +184,67 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       if (std::getenv("RIG_PROGRESS_LOG")) std::fprintf(stderr, " sleeps %.0f wakes %.0f\n", p.sleeps, p.wakes);
     };
     const std::string dir = out_dir + "/realization_" + std::to_string(k + 1);
+    const std::string checkpoint = dir + "/checkpoint.h5";
     fs::create_directories(dir);
     if (e.snapshot_interval > 0) fs::create_directories(dir + "/snapshots");
-    const protocols::RealizationResult r =
-        protocols::run_realization(e, k, threads, progress, e.snapshot_interval > 0 ? dir + "/snapshots" : "");
+    protocols::RealizationControl control;
+    control.progress = progress;
+    if (e.snapshot_interval > 0) control.snapshot_dir = dir + "/snapshots";
+    sim::StateArchive state;
+    int realization_threads = threads;
+    if (resume && fs::exists(checkpoint)) {
+      std::map<std::string, std::string> attrs;
+      state = rig::read_checkpoint(checkpoint, &attrs);
+      // The first line names the file it was resolved from.
+      auto body = [](const std::string& t) { return t.substr(std::min(t.size(), t.find('\n'))); };
+      if (body(attrs["experiment"]) != body(resolved))
+        throw sim::InputError(checkpoint + ": the checkpoint is of another experiment than " + out_dir + "/experiment.yaml");
+      const int saved_threads = state.get_value<std::int32_t>("protocol/threads");
+      if (requested_threads <= 0) realization_threads = saved_threads;
+      if (saved_threads != realization_threads)
+        std::fprintf(stderr, "rig: note: realization %d was run with %d thread(s) and continues with %d: the result is "
+                             "valid but not bit-identical to an uninterrupted run\n", k + 1, saved_threads, realization_threads);
+      all[k] = protocols::checkpoint_steps(state);
+      if (static_cast<int>(all[k].size()) >= e.step_count()) {
+        std::printf("  realization %d: complete in the checkpoint (%zu steps)\n", k + 1, all[k].size());
+        continue;
+      }
+      std::printf("  realization %d: resuming after step %zu\n", k + 1, all[k].size());
+      control.resume = &state;
+    }
+    // After every step: the acquisition files, run.h5, steps.csv and
+    // summary.csv for what is complete, then the checkpoint (so a checkpoint
+    // of step n implies step n's outputs are on disk). Each file is written
+    // beside its target and renamed over it.
+    control.on_step = [&](const sim::StateArchive& st, const protocols::RealizationResult& r) {
+      const std::string partial = dir + "/.partial";
+      fs::create_directories(partial);
+      rig::Acquisition::write(partial, r.acquisition_spec, r.acquisition);
+      rig::write_run_archive(partial + "/run.h5", r.acquisition_spec, r.acquisition, resolved, r.timestep);
+      for (const auto& f : fs::directory_iterator(partial)) fs::rename(f.path(), dir + "/" + f.path().filename().string());
+      fs::remove(partial);
+      all[k] = r.steps;
+      write_file_atomically(out_dir + "/steps.csv", steps_csv(all));
+      write_file_atomically(out_dir + "/summary.csv", summary_csv(all));
+      rig::write_checkpoint(checkpoint, st, {{"creator", "rig run"}, {"experiment", resolved},
+                                             {"realization", std::to_string(k + 1)},
+                                             {"steps_completed", std::to_string(r.steps.size())}});
+      if (tty) std::fprintf(stderr, "\n");
+      print_step(e, r.steps.back());
+    };
+    const protocols::RealizationResult r = protocols::run_realization(e, k, realization_threads, control);
     if (tty) std::fprintf(stderr, "\n");
     interrupted = r.interrupted;
-    if (r.steps.empty()) break;
-    rig::Acquisition::write(dir, r.acquisition_spec, r.acquisition);
-    rig::write_run_archive(dir + "/run.h5", r.acquisition_spec, r.acquisition, resolved, r.timestep);
-    for (const auto& s : r.steps) {
-      std::fprintf(steps, "%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.9g,%.9g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%lld,%.3f\n",
-                   s.realization + 1, s.step, s.loaded_mass_kg, s.fill_height_m, s.h_over_d, s.wall_force_kg,
-                   s.base_force_kg, s.wall_force_kg / s.loaded_mass_kg, s.base_force_kg / s.loaded_mass_kg,
-                   s.dem_wall_force_kg, s.dem_base_force_kg, s.grains, s.release_height_m, s.quiet_at_s, s.skipped_s,
-                   s.check_wall_norm, s.check_base_norm, s.dem_steps, s.wall_seconds);
-      std::printf("  realization %d step %2d: M = %.4f kg, h/d = %5.1f, wall %+.5f kg (%+.4f M), base %.5f kg (%.4f M); "
-                  "DEM wall %+.5f, base %.5f kg\n",
-                  s.realization + 1, s.step, s.loaded_mass_kg, s.h_over_d, s.wall_force_kg, s.wall_force_kg / s.loaded_mass_kg,
-                  s.base_force_kg, s.base_force_kg / s.loaded_mass_kg, s.dem_wall_force_kg, s.dem_base_force_kg);
-      if (s.quiet_at_s >= 0)
-        std::printf("      quiet %.2f s into the step; DEM skipped %.2f s; %lld DEM steps in %.1f s%s\n", s.quiet_at_s, s.skipped_s,
-                    s.dem_steps, s.wall_seconds,
-                    e.shortcuts.check_fast_forward
-                        ? (" (check: frozen - integrated = " + std::to_string(s.check_wall_norm) + " M wall, " +
-                           std::to_string(s.check_base_norm) + " M base)").c_str()
-                        : "");
-      else
-        std::printf("      never quiet; %lld DEM steps in %.1f s\n", s.dem_steps, s.wall_seconds);
-    }
-    std::printf("  time step used: %.3g to %.3g s\n", r.min_timestep_used, r.max_timestep_used);
-    std::fflush(steps);
-    all.push_back(r.steps);
+    if (!r.steps.empty()) std::printf("  time step used: %.3g to %.3g s\n", r.min_timestep_used, r.max_timestep_used);
   }
-  std::fclose(steps);
-  if (all.empty()) {
+  write_file_atomically(out_dir + "/steps.csv", steps_csv(all));
+  write_file_atomically(out_dir + "/summary.csv", summary_csv(all));
+  bool any = false;
+  for (const auto& r : all) any = any || !r.empty();
+  if (!any) {
     std::fprintf(stderr, "rig: interrupted before the first step was complete; nothing to summarise\n");
     return 130;
   }
-  // Mean and standard deviation over realizations, per step (the paper's error bars).
-  std::FILE* sum = std::fopen((out_dir + "/summary.csv").c_str(), "w");
-  std::fprintf(sum, "step,realizations,loaded_mass_kg,h_over_d,wall_force_norm_mean,wall_force_norm_sd,base_force_norm_mean,"
-                    "base_force_norm_sd,dem_wall_force_norm_mean,dem_wall_force_norm_sd\n");
-  std::size_t complete = all[0].size();
-  for (const auto& r : all) complete = std::min(complete, r.size());
-  for (std::size_t s = 0; s < complete; ++s) {
-    auto stats = [&](auto get) {
-      double m = 0, m2 = 0;
-      for (const auto& r : all) m += get(r[s]);
-      m /= all.size();
-      for (const auto& r : all) m2 += (get(r[s]) - m) * (get(r[s]) - m);
-      return std::make_pair(m, all.size() > 1 ? std::sqrt(m2 / (all.size() - 1)) : 0.0);
-    };
-    const auto w = stats([](const protocols::StepResult& x) { return x.wall_force_kg / x.loaded_mass_kg; });
-    const auto b = stats([](const protocols::StepResult& x) { return x.base_force_kg / x.loaded_mass_kg; });
-    const auto dw = stats([](const protocols::StepResult& x) { return x.dem_wall_force_kg / x.loaded_mass_kg; });
-    const auto m = stats([](const protocols::StepResult& x) { return x.loaded_mass_kg; });
-    const auto h = stats([](const protocols::StepResult& x) { return x.h_over_d; });
-    std::fprintf(sum, "%zu,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", s + 1, all.size(), m.first, h.first, w.first, w.second,
-                 b.first, b.second, dw.first, dw.second);
-  }
-  std::fclose(sum);
   std::printf("wrote %s/experiment.yaml, steps.csv, summary.csv and realization_*/ (acquisition.lvm, acquisition.csv, "
               "truth.csv, run.h5)\n", out_dir.c_str());
   {
@@ -174,7 +261,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig: note: the pictures could not be drawn (%s)\n", cmd.c_str());
   }
   if (interrupted) {
-    std::fprintf(stderr, "rig: interrupted; the outputs hold every completed step\n");
+    std::fprintf(stderr, "rig: interrupted; the outputs hold every completed step. Continue with: rig run --resume %s\n",
+                 out_dir.c_str());
     return 130;
   }
   return 0;

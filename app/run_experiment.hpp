@@ -5,8 +5,11 @@
 
 namespace rig_app {
 // Runs every realization of `e` and writes DIR/experiment.yaml, steps.csv,
-// summary.csv and realization_<k>/ (acquisition.lvm/.csv, truth.csv, run.h5).
-int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet);
+// summary.csv and realization_<k>/ (acquisition.lvm/.csv, truth.csv, run.h5,
+// checkpoint.h5), all of them after every completed step. With `resume`, DIR
+// holds an earlier run of `e`: complete realizations are kept and the others
+// continue from their checkpoints (or start, without one).
+int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet, bool resume = false);
 
 // Refuses (sim::InputError) an output directory that exists and is not empty,
 // unless `force`; and one that is a file.

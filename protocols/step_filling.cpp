@@ -94,7 +94,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
 
 std::vector<StepResult> checkpoint_steps(const sim::StateArchive& state) {
   std::vector<StepResult> steps;
-  state.get("protocol/steps", steps);
+  state.get("protocol/results", steps);
   return steps;
 }
 
@@ -314,6 +314,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       out.interrupted = true;
       break;  // this step is incomplete: not reported
     }
+    acq.end_step(k);
     total += poured;
     loaded_mass += poured_mass;
     sr.dem_steps = out.dem_steps - steps_t0;
@@ -329,9 +330,10 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     sr.h_over_d = sr.fill_height_m / d;
     out.steps.push_back(sr);
     if (control.on_step) {
-      const sim::StateArchive state = save_state(k + 1);
+      sim::StateArchive state = save_state(k + 1);
       RealizationResult so_far = out;
       summarise(so_far, acq, e.shortcuts.check_fast_forward);
+      state.put("protocol/results", so_far.steps);  // with the window means
       control.on_step(state, so_far);
     }
   }

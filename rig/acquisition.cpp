@@ -101,7 +101,8 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
   return a;
 }
 
-Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys) : spec_(std::move(spec)) {
+Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
+    : spec_(std::move(spec)), start_time_(static_cast<std::int64_t>(std::time(nullptr))) {
   for (const PathSensors& ps : spec_.paths) {
     int idx = -1;
     for (std::size_t w = 0; w < sys.walls().size(); ++w)
@@ -120,6 +121,14 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys) : spec
   layer_z_.assign(spec_.steps.size(), std::vector<double>(spec_.layers.count, 0.0));
   layer_normal_.assign(spec_.steps.size(), std::vector<double>(spec_.layers.count, 0.0));
   layer_time_.assign(spec_.steps.size(), 0.0);
+  step_end_samples_.assign(spec_.steps.size(), -1);
+}
+
+void Acquisition::end_step(int index) {
+  if (index < 0 || index >= static_cast<int>(step_end_samples_.size())) return;
+  std::size_t n = recorders_.empty() ? 0 : recorders_[0].truth().size();
+  for (const auto& r : recorders_) n = std::min(n, r.truth().size());
+  step_end_samples_[index] = static_cast<std::int64_t>(n);
 }
 
 std::size_t AcquisitionResult::sample_of(double dem_time) const {
@@ -161,9 +170,14 @@ void Acquisition::hold(const sim::DemSystem& sys, double duration) {
 
 AcquisitionResult Acquisition::finish() const {
   AcquisitionResult result;
+  result.start_time = start_time_;
   result.pre_record = spec_.pre_record;
   result.sample_rate = spec_.sample_rate;
   std::vector<PathRecord>& out = result.paths;
+  // The whole planned record (pre-record and every step): a record of the
+  // first steps is then the prefix of the complete one.
+  const std::size_t planned =
+      spec_.steps.empty() ? 0 : static_cast<std::size_t>(std::llround((spec_.pre_record + spec_.steps.back().end) * spec_.sample_rate));
   for (std::size_t k = 0; k < recorders_.size(); ++k) {
     const PathSensors& ps = spec_.paths[k];
     PathRecord rec;
@@ -189,7 +203,7 @@ AcquisitionResult Acquisition::finish() const {
       // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
       gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
       sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
-      rec.gauge[g] = sensors::acquire_gauge(gs, spec_.filter, spec_.sample_rate, half, rng, spec_.tare);
+      rec.gauge[g] = sensors::acquire_gauge(gs, spec_.filter, spec_.sample_rate, half, rng, spec_.tare, planned);
     }
     rec.value_kg.resize(rec.gauge[0].value.size());
     for (std::size_t i = 0; i < rec.value_kg.size(); ++i) rec.value_kg[i] = rec.gauge[0].value[i] + rec.gauge[1].value[i];
@@ -201,7 +215,8 @@ AcquisitionResult Acquisition::finish() const {
     sum.window = spec_.steps[s];
     const std::size_t a = result.sample_of(sum.window.average_from), b = result.sample_of(sum.window.end);
     for (const PathRecord& rec : out) {
-      const std::size_t e = std::min(b, rec.value_kg.size());
+      std::size_t e = std::min({b, rec.value_kg.size(), rec.truth_n.size()});
+      if (step_end_samples_[s] >= 0) e = std::min(e, static_cast<std::size_t>(step_end_samples_[s]));
       double m = 0.0, m2 = 0.0, tr = 0.0;
       for (std::size_t i = a; i < e; ++i) { m += rec.value_kg[i]; tr += rec.truth_n[i]; }
       const double n = e > a ? static_cast<double>(e - a) : 1.0;
@@ -264,7 +279,8 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   sensors::LvmWriteOptions lo;
   lo.decimal_separator = spec.decimal_separator;
   {  // the record's start, as LabVIEW stamps it (local time)
-    const std::time_t now = std::time(nullptr);
+    // When the record started (the realization's start; now if not set).
+    const std::time_t now = result.start_time > 0 ? static_cast<std::time_t>(result.start_time) : std::time(nullptr);
     std::tm tm{};
     localtime_r(&now, &tm);
     char buf[64];
@@ -294,6 +310,8 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
 }
 
 void Acquisition::save(sim::StateArchive& a, const std::string& pre) const {
+  a.put_value(pre + "start_time", start_time_);
+  a.put(pre + "step_end_samples", step_end_samples_);
   for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].save(a, pre + spec_.paths[k].path.name + "/");
   std::vector<double> lz, ln;
   for (const auto& v : layer_z_) lz.insert(lz.end(), v.begin(), v.end());
@@ -304,6 +322,10 @@ void Acquisition::save(sim::StateArchive& a, const std::string& pre) const {
 }
 
 void Acquisition::load(const sim::StateArchive& a, const std::string& pre) {
+  a.get_value(pre + "start_time", start_time_);
+  a.get(pre + "step_end_samples", step_end_samples_);
+  if (step_end_samples_.size() != spec_.steps.size())
+    throw std::runtime_error("checkpoint: the record has another number of steps (a different experiment?)");
   for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].load(a, pre + spec_.paths[k].path.name + "/");
   std::vector<double> lz, ln, lt;
   a.get(pre + "layer_z", lz);

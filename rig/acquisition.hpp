@@ -78,6 +78,7 @@ struct AcquisitionResult {
   std::vector<StepSummary> steps;
   // Record sample index of a DEM time.
   double pre_record = 0.0, sample_rate = 0.0;
+  std::int64_t start_time = 0;  // wall-clock start of the record (Unix time), for the files' headers
   std::size_t sample_of(double dem_time) const;
 };
 
@@ -89,6 +90,9 @@ class Acquisition {
   // wall force frozen at its present value (the fast-forward of a bed at rest);
   // the mounts ring down and the gauges record as in a live window.
   void hold(const sim::DemSystem& sys, double duration);
+  // Marks the end of filling step `index` (0-based): its window means use
+  // only samples completed by now, so a step's values are final when it ends.
+  void end_step(int index);
   // Runs the gauge chains over the whole record and summarises the steps.
   AcquisitionResult finish() const;
   const AcquisitionSpec& spec() const { return spec_; }
@@ -105,6 +109,8 @@ class Acquisition {
   AcquisitionSpec spec_;
   std::vector<int> wall_index_;
   std::vector<LoadPathRecorder> recorders_;
+  std::int64_t start_time_ = 0;
+  std::vector<std::int64_t> step_end_samples_;  // per step: samples complete at its end (-1: not ended)
   int layer_wall_ = -1;
   std::vector<std::vector<double>> layer_z_, layer_normal_;  // per step, time integrals
   std::vector<double> layer_time_;

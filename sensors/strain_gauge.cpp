@@ -15,7 +15,8 @@ std::vector<double> anti_aliasing_taps(const FilterSpec& f, double rate) {
 }
 
 GaugeRecord acquire_gauge(const GaugeSpec& g, const FilterSpec& f, double rate, const std::vector<double>& load,
-                          Xoshiro256& rng, double tare_seconds) {
+                          Xoshiro256& rng, double tare_seconds,
+                          std::size_t planned_samples) {
   if (f.oversampling < 1) throw std::invalid_argument("oversampling must be >= 1");
   const double fs_os = rate * f.oversampling;
   const double vpn = g.bridge.volts_per_newton();
@@ -38,7 +39,8 @@ GaugeRecord acquire_gauge(const GaugeSpec& g, const FilterSpec& f, double rate, 
   if (n > 0 && s2 > 0.0 && shares > 0.0) {
     const double w = std::sqrt(s2 * g.noise.white_share / shares), p = std::sqrt(s2 * g.noise.pink_share / shares),
                  h = std::sqrt(s2 * g.noise.hum_share / shares);
-    std::vector<double> pink = coloured_noise(rng, n, rate, 1.0, rate / static_cast<double>(n), p);
+    const std::size_t planned = std::max(n, planned_samples);
+    std::vector<double> pink = coloured_noise(rng, planned, rate, 1.0, rate / static_cast<double>(planned), p);
     double norm = 0.0;
     for (int k = 1; k <= g.noise.harmonics; ++k) norm += 0.5 / (k * k);
     const double hum_scale = g.noise.harmonics > 0 ? h / std::sqrt(norm) : 0.0;

@@ -70,8 +70,12 @@ struct GaugeRecord {
 // Acquires a gauge at `rate_hz` from its load sampled at oversampling*rate_hz
 // (load[k] = mean load over that sub-period, N). The first `tare_seconds` of
 // the record are averaged and subtracted, as the lab zeroes its channels.
+// The coloured noise is drawn for `planned_samples` output samples (at least
+// the record's): a record cut short, or acquired step by step, is then the
+// prefix of the complete one, sample for sample.
 GaugeRecord acquire_gauge(const GaugeSpec& gauge, const FilterSpec& filter, double rate_hz,
-                          const std::vector<double>& load, Xoshiro256& rng, double tare_seconds);
+                          const std::vector<double>& load, Xoshiro256& rng, double tare_seconds,
+                          std::size_t planned_samples = 0);
 
 // The anti-aliasing filter of `filter` at the oversampled rate.
 std::vector<double> anti_aliasing_taps(const FilterSpec& filter, double rate_hz);

@@ -12,6 +12,8 @@
 
 #include "protocols/experiment.hpp"
 #include "protocols/step_filling.hpp"
+#include "rig/checkpoint_file.hpp"
+#include "sensors/lvm.hpp"
 #include "sim/yaml_input.hpp"
 
 using namespace protocols;
@@ -351,8 +353,7 @@ TEST(StepFilling, TerminatedRunKeepsCompletedSteps) {
   ASSERT_EQ(std::fscanf(p, "%d", &pid), 1);
   pclose(p);
   // A step takes well under a second (a few under the sanitizers); terminate
-  // after eight seconds (the rows are written when the realization ends,
-  // here: by the signal).
+  // after eight seconds.
   std::this_thread::sleep_for(std::chrono::seconds(8));
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   for (int k = 0; k < 600 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -366,6 +367,107 @@ TEST(StepFilling, TerminatedRunKeepsCompletedSteps) {
   EXPECT_TRUE(fs::exists(dir / "summary.csv"));
   const auto lvm = sensors::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
   EXPECT_FALSE(lvm.segments.empty());
+  fs::remove_all(dir);
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// steps.csv without the run-time column (the last), which no two runs share.
+std::string steps_without_timing(const std::filesystem::path& p) {
+  std::istringstream in(read_text(p));
+  std::string out;
+  for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+// The LVM without its Date and Time header lines (when the record started).
+std::string lvm_without_clock(const std::filesystem::path& p) {
+  std::istringstream in(read_text(p));
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("Date\t", 0) != 0 && line.rfind("Time\t", 0) != 0) out += line + "\n";
+  return out;
+}
+
+int count_rows(const std::filesystem::path& steps_csv) {
+  std::ifstream f(steps_csv);
+  std::string line;
+  int rows = -1;  // the header
+  while (std::getline(f, line)) ++rows;
+  return std::max(rows, 0);
+}
+
+// SIGKILL in the middle of a run: every completed step's outputs are on disk
+// and readable, and `rig run --resume` finishes the run with results identical
+// to an uninterrupted one (bit for bit: the same thread count).
+TEST(StepFilling, KilledRunResumesBitForBit) {
+  namespace fs = std::filesystem;
+  const fs::path base = fs::temp_directory_path() / ("rig_kill_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  const std::string args = std::string(" run ") + RIG_TEST_DATA +
+                           "/experiments/tiny.yaml -q -j 1 --set protocol.steps=5 --set protocol.waiting_time=0.05"
+                           " --set protocol.averaging_window=0.01";
+  const fs::path whole = base / "whole", killed = base / "killed";
+  ASSERT_EQ(std::system((std::string(RIG_BINARY) + args + " --out " + whole.string() + " > /dev/null 2>&1").c_str()), 0);
+
+  const std::string cmd = std::string(RIG_BINARY) + args + " --out " + killed.string() + " > /dev/null 2>&1 & echo $!";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  int pid = 0;
+  ASSERT_EQ(std::fscanf(p, "%d", &pid), 1);
+  pclose(p);
+  // Kill (no chance to clean up) once two steps are written.
+  for (int k = 0; k < 2400 && count_rows(killed / "steps.csv") < 2; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  for (int k = 0; k < 200 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const int done = count_rows(killed / "steps.csv");
+  ASSERT_GE(done, 2);
+  EXPECT_LT(done, 5) << "the run finished before the kill: the test shows nothing";
+
+  // What is on disk is valid: the completed steps, readable.
+  const auto lvm = sensors::read_lvm((killed / "realization_1" / "acquisition.lvm").string());
+  EXPECT_FALSE(lvm.segments.empty());
+  const auto ck = rig::read_checkpoint((killed / "realization_1" / "checkpoint.h5").string());
+  EXPECT_EQ(static_cast<int>(checkpoint_steps(ck).size()), done);
+  // Each completed step's values are already final (a prefix of the whole run).
+  const std::string whole_steps = steps_without_timing(whole / "steps.csv");
+  const std::string part = steps_without_timing(killed / "steps.csv");
+  EXPECT_EQ(whole_steps.substr(0, part.size()), part);
+
+  const std::string resume = std::string(RIG_BINARY) + " run --resume " + killed.string() + " -q > /dev/null 2>&1";
+  ASSERT_EQ(std::system(resume.c_str()), 0);
+  EXPECT_EQ(steps_without_timing(killed / "steps.csv"), whole_steps);
+  EXPECT_EQ(read_text(killed / "summary.csv"), read_text(whole / "summary.csv"));
+  for (const char* f : {"truth.csv", "acquisition.csv"})
+    EXPECT_EQ(read_text(killed / "realization_1" / f), read_text(whole / "realization_1" / f)) << f;
+  EXPECT_EQ(lvm_without_clock(killed / "realization_1" / "acquisition.lvm"),
+            lvm_without_clock(whole / "realization_1" / "acquisition.lvm"));
+  // Resuming a finished run changes nothing and says so.
+  ASSERT_EQ(std::system(resume.c_str()), 0);
+  EXPECT_EQ(steps_without_timing(killed / "steps.csv"), whole_steps);
+  fs::remove_all(base);
+}
+
+TEST(StepFilling, ResumeRefusesWhatIsNotAResultDirectory) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_noresume_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string out = (dir / "msg.txt").string();
+  auto run = [&](const std::string& args) {
+    const int rc = std::system((std::string(RIG_BINARY) + " run " + args + " > " + out + " 2>&1").c_str());
+    return std::make_pair(WEXITSTATUS(rc), read_text(out));
+  };
+  auto [rc, msg] = run("--resume " + dir.string());
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(msg.find("experiment.yaml"), std::string::npos) << msg;
+  std::tie(rc, msg) = run(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml --resume " + dir.string());
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(msg.find("give no file"), std::string::npos) << msg;
   fs::remove_all(dir);
 }
 
