@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <cstdlib>
 #include <sys/resource.h>
 #include <omp.h>
@@ -15,6 +16,7 @@
 #include "protocols/step_filling.hpp"
 #include "rig/checkpoint_file.hpp"
 #include "rig/hdf5_archive.hpp"
+#include "sim/vtk_output.hpp"
 #include "sim/yaml_input.hpp"
 
 namespace rig_app {
@@ -231,6 +233,28 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
                                              {"steps_completed", std::to_string(r.steps.size())}});
       if (tty) std::fprintf(stderr, "\n");
       print_step(e, r.steps.back());
+    };
+    // A numerical failure: the state at that moment (HDF5 and a ParaView
+    // frame) and the diagnostics beside the outputs; the checkpoint of the
+    // last completed step stays the one to restart from.
+    control.on_failure = [&](const sim::StateArchive& st, const sim::DemSystem& sys, const std::string& message) {
+      try {
+        rig::write_checkpoint(dir + "/failure_state.h5", st, {{"creator", "rig run"}, {"failure", message}});
+        sim::VtkSeries(dir, "failure").write_frame(sys);
+        const auto& d = sys.diagnostics();
+        std::ostringstream os;
+        os << "rig run stopped: " << message << "\n"
+           << "time " << sys.time() << " s, DEM step " << sys.step_count() << ", last dt " << sys.last_timestep() << " s\n"
+           << "grains " << sys.particles().size() << " (" << d.asleep << " asleep, " << d.ballistic << " in flight)\n"
+           << "largest overlap " << d.max_overlap_ratio << " of the smaller radius, fastest grain " << d.max_speed << " m/s\n"
+           << "kinetic energy " << sys.kinetic_energy() << " J\n"
+           << "the state at the failure: failure_state.h5, failure_0.vtp (ParaView); the last completed step (if "
+              "any) is in checkpoint.h5\n";
+        write_file_atomically(dir + "/failure.txt", os.str());
+        std::fprintf(stderr, "rig: wrote %s/failure.txt, failure_state.h5 and failure_0.vtp\n", dir.c_str());
+      } catch (const std::exception& ex) {
+        std::fprintf(stderr, "rig: could not write the failure state: %s\n", ex.what());
+      }
     };
     const protocols::RealizationResult r = protocols::run_realization(e, k, realization_threads, control);
     if (tty) std::fprintf(stderr, "\n");

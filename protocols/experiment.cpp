@@ -248,8 +248,10 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   if (root["seed"].IsDefined()) e.seed = static_cast<std::uint64_t>(r.integer(root["seed"], "seed", 0, 1LL << 62));
   if (root["numerics"].IsDefined()) {
     const YAML::Node n = root["numerics"];
-    r.check_keys(n, "numerics", {"timestep", "contact_law"});
+    r.check_keys(n, "numerics", {"timestep", "contact_law", "max_overlap", "energy_tolerance"});
     if (n["timestep"].IsDefined()) e.timestep = r.number(n["timestep"], "numerics.timestep", sim::positive("s"));
+    e.max_overlap = r.number(n, "max_overlap", "numerics", sim::Range{0.0, 0.5, true, false, "of the radius"}, e.max_overlap);
+    e.energy_tolerance = r.number(n, "energy_tolerance", "numerics", sim::Range{0.0, 10.0, true, false, ""}, e.energy_tolerance);
     if (n["contact_law"].IsDefined()) {
       const std::string law = r.string(n["contact_law"], "numerics.contact_law");
       if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
@@ -334,7 +336,7 @@ std::string resolved_yaml(const Experiment& e) {
   o << "realizations: " << e.realizations << "\nseed: " << e.seed << "\n";
   o << "numerics: {contact_law: " << (e.law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected");
   if (e.timestep) o << ", timestep: " << *e.timestep;
-  o << "}\n";
+  o << ", max_overlap: " << e.max_overlap << ", energy_tolerance: " << e.energy_tolerance << "}\n";
   if (e.snapshot_interval > 0) o << "outputs: {snapshot_interval: " << e.snapshot_interval << "}\n";
   {
     const ShortcutSpec& s = e.shortcuts;

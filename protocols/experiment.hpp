@@ -81,6 +81,8 @@ struct Experiment {
   int realizations = 1;
   std::uint64_t seed = 1;
   std::optional<double> timestep;       // s; default: the automatic bound
+  double max_overlap = 0.1;             // overlap guard, fraction of the smaller radius
+  double energy_tolerance = 0.05;       // energy guard: allowed rise, fraction of kinetic + elastic energy
   sim::ContactLaw law = sim::ContactLaw::Liggghts;
   rig::AcquisitionSpec sensors;
   double snapshot_interval = 0.0;       // s between ParaView snapshots; 0 = none

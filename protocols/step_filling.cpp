@@ -109,6 +109,8 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   set.gravity = {0, 0, -9.81};
   set.law = e.law;
   set.threads = threads;
+  set.max_overlap_ratio = e.max_overlap;
+  set.energy_tolerance = e.energy_tolerance;
   set.min_grains_per_thread = 1000;  // measured: 2 threads pay off from about 2000 grains
   set.shortcuts = e.shortcuts.dem;
   if (set.shortcuts.max_timestep <= 0.0) set.shortcuts.max_timestep = experiment_stable_timestep(e);
@@ -194,6 +196,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     if (vtk) vtk->resume(times);
   }
 
+  try {
   for (int k = first_step; k < steps; ++k) {
     const auto& p = sys.particles();
     double z_release = e.protocol.release_height - r;
@@ -336,6 +339,14 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       state.put("protocol/results", so_far.steps);  // with the window means
       control.on_step(state, so_far);
     }
+  }
+  } catch (const sim::SimulationError& err) {
+    if (control.on_failure) {
+      sim::StateArchive state;
+      sys.save_state(state, "dem/");
+      control.on_failure(state, sys, err.what());
+    }
+    throw;
   }
   summarise(out, acq, e.shortcuts.check_fast_forward);
   return out;

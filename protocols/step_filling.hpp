@@ -9,6 +9,7 @@
 
 #include "protocols/experiment.hpp"
 #include "rig/acquisition.hpp"
+#include "sim/dem_system.hpp"
 #include "sim/state_archive.hpp"
 
 namespace protocols {
@@ -56,6 +57,10 @@ struct RealizationControl {
   // Continue from a state given to on_step (by a run of the same experiment,
   // realization and thread count: then bit for bit as if never stopped).
   const sim::StateArchive* resume = nullptr;
+  // Called when the DEM stops with a SimulationError (before it propagates),
+  // with the state at that moment (for inspection; the last on_step state is
+  // the one to restart from), the system itself, and the message.
+  std::function<void(const sim::StateArchive& state, const sim::DemSystem& sys, const std::string& message)> on_failure;
 };
 
 // Runs one realization (seeded by the experiment's seed and the index).

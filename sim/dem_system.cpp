@@ -102,6 +102,10 @@ std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3
   quiet_time_.push_back(0.0);
   in_list_.push_back(settings_.shortcuts.ballistic ? 0 : 1);
   hertz_coefficient_ = 0.0;  // recomputed for the new grain kinds
+  if (energy_ref_valid_) {  // a source: the new grain's energy
+    const double m = p_.mass[i];
+    energy_ref_ += 0.5 * m * dot(vel, vel) + 0.5 * dot(omega, omega) / p_.inv_inertia[i] - m * dot(settings_.gravity, pos);
+  }
   if (!settings_.shortcuts.ballistic) {
     invalidate_neighbors();
   } else {
@@ -657,6 +661,80 @@ void DemSystem::step() {
   diag_.ballistic = ballistic_.size();
   time_ += dt;
   ++steps_;
+  // The first step sets the guard's reference (so even a short run is checked).
+  if (settings_.energy_check_interval > 0 && (!energy_ref_valid_ || steps_ % settings_.energy_check_interval == 0)) check_energy();
+}
+
+double DemSystem::elastic_energy() const {
+  double e = 0.0;
+  const int rows = static_cast<int>(list_.offset.size()) - 1;
+  for (int i = 0; i < rows; ++i)
+    for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+      const int j = list_.neighbor[k];
+      const Vec3 d = p_.position(i) - p_.position(j);
+      const double rsum = p_.radius[i] + p_.radius[j], r = norm(d);
+      if (r >= rsum) continue;
+      const double delta = rsum - r, r_eff = p_.radius[i] * p_.radius[j] / rsum;
+      const PairCoefficients& pc = materials_.pair(p_.material[i], p_.material[j]);
+      const double sq = std::sqrt(r_eff * delta);
+      // Normal: integral of 4/3 E* sqrt(R* x) x dx; tangential: k_t xi^2 / 2.
+      const double xi2 = list_.shear_x[k] * list_.shear_x[k] + list_.shear_y[k] * list_.shear_y[k] + list_.shear_z[k] * list_.shear_z[k];
+      e += (8.0 / 15.0) * pc.effective_youngs * sq * delta * delta + 0.5 * 8.0 * pc.effective_shear * sq * xi2;
+    }
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (int i : wall_candidates_[w]) {
+      Vec3 n;
+      const double gap = walls_[w].surface_gap(p_.position(i), p_.radius[i], n);
+      if (gap >= 0.0) continue;
+      const double delta = -gap, sq = std::sqrt(p_.radius[i] * delta);
+      const PairCoefficients& pc = materials_.pair(p_.material[i], walls_[w].material);
+      const Vec3& xi = wall_shear_[w][i];
+      e += (8.0 / 15.0) * pc.effective_youngs * sq * delta * delta + 0.5 * 8.0 * pc.effective_shear * sq * dot(xi, xi);
+    }
+  return e;
+}
+
+void DemSystem::check_energy() {
+  const double kinetic = kinetic_energy(), elastic = elastic_energy();
+  const double e = kinetic + potential_energy() + elastic;
+  if (!std::isfinite(e)) {
+    check_finite();  // names the grain
+    throw SimulationError("the energy is not finite at t = " + std::to_string(time_) + " s (blow-up)");
+  }
+  if (energy_ref_valid_) {
+    // Floor: a millionth of the grains' weight times their radius (a bed at rest).
+    double floor = 0.0;
+    for (std::size_t i = 0; i < p_.size(); ++i) floor += 1e-6 * p_.mass[i] * norm(settings_.gravity) * p_.radius[i];
+    const double rise = e - energy_ref_, allowed = settings_.energy_tolerance * energy_ref_scale_ + floor;
+    if (rise > allowed) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "energy rose by " << rise << " J without a source between step " << energy_ref_step_ << " and step " << steps_
+         << " (t = " << time_ << " s); the kinetic + elastic energy was " << energy_ref_scale_ << " J (tolerance "
+         << settings_.energy_tolerance * 100.0 << "%). ";
+      // Likely cause: the step against the Hertz bound of the fastest grain on the stiffest pair.
+      double vmax = 0.0;
+      for (std::size_t i = 0; i < p_.size(); ++i) vmax = std::max(vmax, norm(p_.velocity(i)));
+      double bound = 1e300;
+      for (std::size_t a = 0; a < p_.size() && vmax > 0; a += std::max<std::size_t>(1, p_.size() / 64)) {
+        for (const Wall& w : walls_)
+          bound = std::min(bound, kHertzFraction * hertz_contact_time(materials_.pair(p_.material[a], w.material).effective_youngs,
+                                                                      p_.radius[a], p_.mass[a], vmax));
+        bound = std::min(bound, kHertzFraction * hertz_contact_time(materials_.pair(p_.material[a], p_.material[a]).effective_youngs,
+                                                                    0.5 * p_.radius[a], 0.5 * p_.mass[a], 2.0 * vmax));
+      }
+      if (bound < 1e300 && last_dt_ > bound)
+        os << "Likely cause: dt " << last_dt_ << " s is above the Hertz bound " << bound << " s at the fastest grain's speed "
+           << vmax << " m/s";
+      else
+        os << "Likely cause: a contact stiffer than the time step resolves (a step near the stability bound), or overlapping input";
+      throw SimulationError(os.str());
+    }
+  }
+  energy_ref_ = e;
+  energy_ref_scale_ = kinetic + elastic;
+  energy_ref_valid_ = true;
+  energy_ref_step_ = steps_;
 }
 
 double DemSystem::kinetic_energy() const {

@@ -54,6 +54,13 @@ struct SimulationSettings {
   int min_grains_per_thread = 0;
   // Stop with an error when an overlap exceeds this fraction of the smaller radius.
   double max_overlap_ratio = 0.1;
+  // Energy guard: every this many steps (0 = never) the mechanical energy
+  // (kinetic + gravitational + elastic in the contacts) is compared with the
+  // last check plus what added grains brought; without a source it can only
+  // fall (damping, friction), so a rise beyond energy_tolerance times the
+  // kinetic + elastic energy stops the run (a blow-up, or a step too large).
+  int energy_check_interval = 1000;
+  double energy_tolerance = 0.05;
   Shortcuts shortcuts;
 };
 
@@ -100,9 +107,9 @@ class DemSystem {
   const MaterialTable& materials() const { return materials_; }
   const ParticleArrays& particles() const { return p_; }
   // Changing positions or velocities only; add grains with add_particle().
-  ParticleArrays& particles_mutable() { invalidate_neighbors(); return p_; }
+  ParticleArrays& particles_mutable() { invalidate_neighbors(); energy_ref_valid_ = false; return p_; }
   const std::vector<Wall>& walls() const { return walls_; }
-  Wall& wall(std::size_t k) { invalidate_neighbors(); return walls_[k]; }
+  Wall& wall(std::size_t k) { invalidate_neighbors(); energy_ref_valid_ = false; return walls_[k]; }
   const StepDiagnostics& diagnostics() const { return diag_; }
 
   // Threads used for the current grain count.
@@ -116,6 +123,12 @@ class DemSystem {
   // Checks that every particle is finite and inside the domain (when one is
   // set); throws SimulationError naming the grain otherwise.
   void check_finite() const;
+  // Elastic energy stored in the touching contacts (normal Hertz and
+  // tangential springs), J.
+  double elastic_energy() const;
+  // The energy guard (see SimulationSettings::energy_check_interval); step()
+  // calls it at that interval, callers may call it at any time.
+  void check_energy();
   // A box no grain may leave (e.g. the tube with a margin): leaving it means
   // the grain passed through a wall.
   void set_domain(const Vec3& lo, const Vec3& hi) { domain_lo_ = lo; domain_hi_ = hi; has_domain_ = true; }
@@ -167,6 +180,10 @@ class DemSystem {
   double hertz_coefficient_ = 0.0; // t_Hertz(v) = coefficient * v^-1/5 for the stiffest pair
   double omega2_max_ = 0.0;
   double last_dt_ = 0.0;
+  double energy_ref_ = 0.0;        // mechanical energy at the last check, plus grains added since
+  double energy_ref_scale_ = 0.0;  // kinetic + elastic energy then
+  bool energy_ref_valid_ = false;
+  std::int64_t energy_ref_step_ = 0;
   Vec3 domain_lo_, domain_hi_;
   bool has_domain_ = false;
   StepDiagnostics diag_;

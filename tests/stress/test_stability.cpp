@@ -51,6 +51,7 @@ Outcome impact(double factor, double v, double youngs, double restitution, bool 
       if (sys.particles().vz[0] > 0 && sys.particles().z[0] > R + 1e-6) break;
     }
     sys.check_finite();
+    sys.check_energy();  // the guard, as a run makes it every 1000 steps
     o.restitution = sys.particles().vz[0] / v;
     o.energy_gain = (sys.kinetic_energy() - e0) / e0;
     const bool ok = std::isfinite(o.restitution) && std::fabs(o.restitution - restitution) < 0.02 * restitution + 1e-3;
@@ -65,14 +66,14 @@ Outcome impact(double factor, double v, double youngs, double restitution, bool 
 
 void print(const char* label, const Outcome& o) {
   std::printf("  %-44s %-8s e = %8.5f  max overlap %7.4f R  energy gain %+9.2e  %s\n", label, o.what.c_str(), o.restitution,
-              o.max_overlap, o.energy_gain, o.message.substr(0, 90).c_str());
+              o.max_overlap, o.energy_gain, o.message.substr(0, 400).c_str());
 }
 
 // Time step from 0.1x to 8x the computed bound at 5 m/s on the stiffest pair
 // (grain-steel, 200 GPa): stable up to the bound. Beyond it the integrator
-// loses accuracy and at 8x gains energy without the overlap guard noticing:
-// that is why input files cannot set a step above the bound (they are refused)
-// and the adaptive step never exceeds it.
+// loses accuracy and at 8x gains energy, which the energy guard flags (the
+// overlap guard does not see it). Input files cannot set a step above the
+// bound (they are refused) and the adaptive step never exceeds it.
 TEST(Stress, TimestepAroundTheBoundAtFiveMetresPerSecond) {
   std::printf("case                                         outcome\n");
   for (double f : {0.1, 0.5, 1.0, 1.5, 2.0, 4.0, 8.0}) {
@@ -84,8 +85,12 @@ TEST(Stress, TimestepAroundTheBoundAtFiveMetresPerSecond) {
       EXPECT_EQ(o.what, "stable") << label;
       EXPECT_LT(o.energy_gain, 0.0) << label;  // a damped impact loses energy
     }
-    if (f <= 4.0) {
-      EXPECT_NE(o.what, "blew up") << label;  // where the real limit lies: 4x to 8x the bound
+    // The energy guard flags the step that gains energy (8x: the real limit
+    // lies between 4x and 8x the bound); nothing blows up unflagged.
+    EXPECT_NE(o.what, "blew up") << label;
+    if (f >= 8.0) {
+      EXPECT_EQ(o.what, "flagged") << label;
+      EXPECT_NE(o.message.find("energy rose"), std::string::npos) << o.message;
     }
   }
 }

@@ -471,4 +471,29 @@ TEST(StepFilling, ResumeRefusesWhatIsNotAResultDirectory) {
   fs::remove_all(dir);
 }
 
+// A numerical failure (here the overlap guard, set strict) stops the run with
+// exit code 3, a message naming the contact, and the state and diagnostics
+// beside the outputs.
+TEST(StepFilling, NumericalFailureLeavesStateAndDiagnostics) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_fail_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string cmd = std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml -q -j 1 --out " +
+                          dir.string() + " --set protocol.steps=2 --set protocol.waiting_time=0.05"
+                          " --set protocol.averaging_window=0.01 --set numerics.max_overlap=0.002 > " +
+                          (dir.string() + ".txt") + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 3);
+  const std::string msg = read_text(dir.string() + ".txt");
+  EXPECT_NE(msg.find("excessive overlap"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("limit 0.2%"), std::string::npos) << msg;
+  const fs::path r = dir / "realization_1";
+  EXPECT_NE(read_text(r / "failure.txt").find("DEM step"), std::string::npos);
+  const auto state = rig::read_checkpoint((r / "failure_state.h5").string());
+  EXPECT_TRUE(state.has("dem/grains/x"));
+  EXPECT_TRUE(fs::exists(r / "failure_0.vtp"));
+  fs::remove_all(dir);
+  fs::remove(dir.string() + ".txt");
+}
+
 }  // namespace
