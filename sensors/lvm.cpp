@@ -1,5 +1,9 @@
 #include "sensors/lvm.hpp"
 
+#include <algorithm>
+
+#include <cerrno>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -31,9 +35,22 @@ double parse_number(std::string s, char decimal, const std::string& name, std::s
     for (char& c : s)
       if (c == decimal) c = '.';
   char* end = nullptr;
+  errno = 0;
   const double v = std::strtod(s.c_str(), &end);
   if (end == s.c_str() || *end != '\0') fail(name, line, "'" + s + "' is not a number");
+  // LabVIEW writes NaN and Inf as words; a finite spelling beyond double is corruption.
+  if (errno == ERANGE && std::isinf(v)) fail(name, line, "'" + s + "' is beyond the range of a double");
   return v;
+}
+
+// A count in a header field: a whole number in [lo, hi].
+std::size_t parse_count(const std::string& s, char decimal, const std::string& name, std::size_t line, const char* key,
+                        double lo, double hi) {
+  const double v = parse_number(s, decimal, name, line);
+  if (!(v >= lo && v <= hi) || v != std::floor(v))
+    fail(name, line, std::string(key) + " must be a whole number from " + std::to_string(static_cast<long long>(lo)) + " to " +
+                         std::to_string(static_cast<long long>(hi)) + ", not '" + s + "'");
+  return static_cast<std::size_t>(v);
 }
 
 bool is_end_of_header(const std::string& line) { return line.rfind("***End_of_Header***", 0) == 0; }
@@ -49,6 +66,11 @@ std::vector<double> LvmFile::column(std::size_t ch) const {
 
 LvmFile parse_lvm(const std::string& text, const std::string& name) {
   LvmFile f;
+  // A text log holds no NUL byte: one means binary data or a torn write.
+  if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + nul, '\n'));
+    fail(name, line, "a NUL byte at offset " + std::to_string(nul) + " (binary data in a text log)");
+  }
   std::istringstream in(text);
   std::string line;
   std::size_t ln = 0;
@@ -100,8 +122,12 @@ LvmFile parse_lvm(const std::string& text, const std::string& name) {
       fields.erase(fields.begin());
       if (key == "Channels") {
         if (fields.empty()) fail(name, ln, "Channels has no value");
-        channels = static_cast<std::size_t>(parse_number(fields[0], dec, name, ln));
+        // LabVIEW's limit is far below this; a larger count is a corrupt header.
+        channels = parse_count(fields[0], dec, name, ln, "Channels", 1, 65536);
       }
+      if (key == "Samples")
+        for (const std::string& v : fields)
+          if (!v.empty()) (void)parse_count(v, dec, name, ln, "Samples", 0, 1e15);
       seg.header[key] = fields;
     } while (next(line));
     if (!seg_ended) fail(name, ln, "channel header has no ***End_of_Header***");

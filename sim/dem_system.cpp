@@ -243,7 +243,6 @@ void DemSystem::compute_forces(bool update_history) {
     hits[c] = {-cf.force, p_.position(i) - nrm * (ri - 0.5 * overlap), nrm, true, true};
     return overlap / ri;
   };
-  double wall_max_ratio = 0.0, wall_omega2 = 0.0;
   // Particle-particle contacts: each thread owns a contiguous block of rows and
   // accumulates into its own buffer; buffers are summed in thread order, so the
   // result is bit-identical for a given thread count.
@@ -371,11 +370,15 @@ void DemSystem::compute_forces(bool update_history) {
     // Walls in the same team (no extra fork/join): after every thread's rows
     // are reduced, one wall at a time (a grain may touch two).
 #pragma omp barrier
+    // Per-thread maxima (order-independent, so deterministic), folded in below.
+    double wall_ratio = 0.0, wall_w2 = 0.0;
     for (std::size_t w = 0; w < walls_.size(); ++w) {
       const int nc = static_cast<int>(wall_candidates_[w].size());
-#pragma omp for schedule(static) reduction(max : wall_max_ratio, wall_omega2)
-      for (int c = 0; c < nc; ++c) wall_max_ratio = std::max(wall_max_ratio, wall_contact(w, c, wall_omega2));
+#pragma omp for schedule(static)
+      for (int c = 0; c < nc; ++c) wall_ratio = std::max(wall_ratio, wall_contact(w, c, wall_w2));
     }
+    thread_max_overlap_[tid] = std::max(thread_max_overlap_[tid], wall_ratio);
+    thread_omega2_[tid] = std::max(thread_omega2_[tid], wall_w2);
   });
 
   // Wall tallies, summed in particle order (deterministic for any thread count).
@@ -406,7 +409,7 @@ void DemSystem::compute_forces(bool update_history) {
       }
     }
   }
-  double m = wall_max_ratio, w2 = wall_omega2;
+  double m = 0.0, w2 = 0.0;
   for (int t = 0; t < team_size; ++t) { m = std::max(m, thread_max_overlap_[t]); w2 = std::max(w2, thread_omega2_[t]); }
   diag_.max_overlap_ratio = m;
   omega2_max_ = w2;

@@ -13,7 +13,7 @@ endfunction()
 
 rig_test(test_unit unit
   unit/test_contact_law.cpp unit/test_neighbor_list.cpp unit/test_scene_input.cpp unit/test_determinism.cpp
-  unit/test_mount.cpp unit/test_sensor_chain.cpp unit/test_lvm.cpp unit/test_acquisition.cpp unit/test_protocol.cpp unit/test_checkpoint.cpp)
+  unit/test_mount.cpp unit/test_sensor_chain.cpp unit/test_lvm.cpp unit/test_acquisition.cpp unit/test_protocol.cpp unit/test_checkpoint.cpp unit/test_malformed_inputs.cpp)
 rig_test(test_physics physics
   physics/test_hertz_impact.cpp physics/test_restitution.cpp physics/test_chung_ooi.cpp
   physics/test_incline.cpp physics/test_energy.cpp physics/test_static_balance.cpp
@@ -22,3 +22,16 @@ rig_test(test_stress stress stress/test_stability.cpp)
 add_dependencies(test_unit rig)
 target_include_directories(test_unit PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(test_unit PRIVATE ${HDF5_CXX_LIBRARIES})
+
+# Fuzz targets (clang only; built and run by scripts/fuzz, not by CI).
+option(RIG_FUZZ "build the libFuzzer targets (needs clang)" OFF)
+if(RIG_FUZZ)
+  foreach(kind experiment scene lvm)
+    add_executable(fuzz_${kind} fuzz/fuzz_inputs.cpp)
+    target_compile_definitions(fuzz_${kind} PRIVATE RIG_FUZZ_TARGET="${kind}")
+    target_include_directories(fuzz_${kind} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_compile_options(fuzz_${kind} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${kind} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${kind} PRIVATE protocols sim sensors)
+  endforeach()
+endif()

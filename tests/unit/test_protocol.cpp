@@ -433,7 +433,10 @@ TEST(StepFilling, KilledRunResumesBitForBit) {
   const auto lvm = sensors::read_lvm((killed / "realization_1" / "acquisition.lvm").string());
   EXPECT_FALSE(lvm.segments.empty());
   const auto ck = rig::read_checkpoint((killed / "realization_1" / "checkpoint.h5").string());
-  EXPECT_EQ(static_cast<int>(checkpoint_steps(ck).size()), done);
+  // The checkpoint is written last after a step, so a kill between the two
+  // leaves it one step behind steps.csv (the resume then redoes that step).
+  const int saved = static_cast<int>(checkpoint_steps(ck).size());
+  EXPECT_TRUE(saved == done || saved == done - 1) << saved << " steps in the checkpoint, " << done << " in steps.csv";
   // Each completed step's values are already final (a prefix of the whole run).
   const std::string whole_steps = steps_without_timing(whole / "steps.csv");
   const std::string part = steps_without_timing(killed / "steps.csv");

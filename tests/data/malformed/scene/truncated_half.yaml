@@ -1,0 +1,8 @@
+materials:
+  glass: {E: 1.0e10, nu: 0.2, rho: 2500}
+interactions:
+  - {between: [glass, glass], friction: 0.4, restitution: 0.9}
+simulation:
+  duration: 0.001
+  timestep: 5.0e-7
+walls

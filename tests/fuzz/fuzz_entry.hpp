@@ -1,0 +1,51 @@
+// One entry point per input kind, shared by the fuzz targets and by the
+// regression test that replays the committed corpus of malformed inputs
+// (tests/data/malformed/<kind>/), so both hold every input to one contract.
+#pragma once
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "protocols/experiment.hpp"
+#include "protocols/step_filling.hpp"
+#include "sensors/lvm.hpp"
+#include "sim/scene.hpp"
+#include "sim/yaml_input.hpp"
+
+namespace rigfuzz {
+
+enum class Outcome { Accepted, Refused, Defect };
+
+// kind: "experiment", "scene" or "lvm". `message` receives the refusal or
+// the defect's description.
+inline Outcome feed(const std::string& kind, const std::string& text, std::string* message = nullptr) {
+  const std::string name = "fuzz." + kind;
+  auto say = [&](const std::string& m) { if (message) *message = m; };
+  try {
+    if (kind == "experiment") {
+      const protocols::Experiment e = protocols::load_experiment_text(text, name);
+      (void)protocols::resolved_yaml(e);          // what a run would write
+      (void)protocols::experiment_timestep(e);    // and the step it would take
+    } else if (kind == "scene") {
+      (void)sim::load_scene_text(text, name);
+    } else if (kind == "lvm") {
+      (void)sensors::parse_lvm(text, name);
+    } else {
+      say("unknown input kind " + kind);
+      return Outcome::Defect;
+    }
+    return Outcome::Accepted;
+  } catch (const sim::InputError& e) {
+    say(e.what());
+    return Outcome::Refused;
+  } catch (const sensors::LvmError& e) {
+    say(e.what());
+    return Outcome::Refused;
+  } catch (const std::exception& e) {
+    say(std::string("unexpected exception: ") + e.what());
+    std::fprintf(stderr, "defect: %s input raised an unexpected exception: %s\n", kind.c_str(), e.what());
+    return Outcome::Defect;
+  }
+}
+
+}  // namespace rigfuzz
