@@ -79,6 +79,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   run->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
   std::string resume_dir;
+  double checkpoint_every = 600.0;
+  run->add_option("--checkpoint-every", checkpoint_every,
+                  "seconds of run time between checkpoints inside a filling step (0: only at step ends)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   run->add_option("--resume", resume_dir,
                   "continue an interrupted experiment run in DIR from its checkpoints (same results, bit for bit, with the "
                   "same thread count)");
@@ -115,7 +120,7 @@ int main(int argc, char** argv) {
       if (!std::filesystem::is_regular_file(file))
         throw sim::InputError("--resume " + resume_dir + ": no " + file + " (not a result directory of rig run)");
       const auto e = protocols::load_experiment_file(file);
-      return rig_app::run_experiment(e, resume_dir, threads, quiet, true);
+      return rig_app::run_experiment(e, resume_dir, threads, quiet, true, checkpoint_every);
     }
     if (*run && protocols::is_experiment(scene_text(run_file))) {
       auto e = load_experiment(run_file, overrides);
@@ -124,7 +129,7 @@ int main(int argc, char** argv) {
       if (brute_force) e.shortcuts.all_off();
       protocols::experiment_timestep(e);
       rig_app::check_output_directory(out_dir, force);  // refuse a too-large step before anything runs
-      return rig_app::run_experiment(e, out_dir, threads, quiet);
+      return rig_app::run_experiment(e, out_dir, threads, quiet, false, checkpoint_every);
     }
     if (!overrides.empty()) throw sim::InputError("--set applies to experiment files (with a protocol section), not to scenes");
     if (*validate) {

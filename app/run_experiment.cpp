@@ -139,7 +139,8 @@ void print_step(const protocols::Experiment& e, const protocols::StepResult& s) 
 
 }  // namespace
 
-int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int requested_threads, bool quiet, bool resume) {
+int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int requested_threads, bool quiet, bool resume,
+                   double checkpoint_seconds) {
   namespace fs = std::filesystem;
   // 0 = all cores (a resumed realization: as many as it was run with).
   const int threads = requested_threads > 0 ? requested_threads : omp_get_num_procs();
@@ -211,7 +212,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
         std::printf("  realization %d: complete in the checkpoint (%zu steps)\n", k + 1, all[k].size());
         continue;
       }
-      std::printf("  realization %d: resuming after step %zu\n", k + 1, all[k].size());
+      std::printf("  realization %d: resuming %s step %zu\n", k + 1, state.has("protocol/cursor") ? "inside" : "after",
+                  all[k].size() + (state.has("protocol/cursor") ? 1 : 0));
       control.resume = &state;
     }
     // After every step: the acquisition files, run.h5, steps.csv and
@@ -255,6 +257,15 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       } catch (const std::exception& ex) {
         std::fprintf(stderr, "rig: could not write the failure state: %s\n", ex.what());
       }
+    };
+    // Inside a long step: a checkpoint every checkpoint_seconds of run time,
+    // and one when Ctrl-C or SIGTERM stops the run.
+    control.checkpoint_seconds = checkpoint_seconds;
+    control.on_checkpoint = [&](const sim::StateArchive& st) {
+      rig::write_checkpoint(checkpoint, st, {{"creator", "rig run"}, {"experiment", resolved},
+                                             {"realization", std::to_string(k + 1)},
+                                             {"steps_completed", std::to_string(protocols::checkpoint_steps(st).size())},
+                                             {"inside_step", "yes"}});
     };
     const protocols::RealizationResult r = protocols::run_realization(e, k, realization_threads, control);
     if (tty) std::fprintf(stderr, "\n");

@@ -9,7 +9,10 @@ namespace rig_app {
 // checkpoint.h5), all of them after every completed step. With `resume`, DIR
 // holds an earlier run of `e`: complete realizations are kept and the others
 // continue from their checkpoints (or start, without one).
-int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet, bool resume = false);
+// A checkpoint is also taken every `checkpoint_seconds` of run time inside a
+// step (0 = only at step ends) and when the run is stopped by a signal.
+int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet, bool resume = false,
+                   double checkpoint_seconds = 600.0);
 
 // Refuses (sim::InputError) an output directory that exists and is not empty,
 // unless `force`; and one that is a file.

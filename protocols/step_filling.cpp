@@ -41,6 +41,21 @@ sim::TimestepBound experiment_bound(const Experiment& e) {
   return sim::timestep_bound(e.materials, {{pm, smallest}}, walls, v);
 }
 
+// Where a realization stands inside a filling step: everything the step's loop
+// keeps besides the DEM, acquisition and random stream (for a checkpoint
+// taken in the middle of a step).
+struct StepCursor {
+  std::int32_t step = -1;  // 0-based; -1: at a step boundary
+  StepResult result;
+  double next_arrival = 0.0, poured_mass = 0.0, next_sample = 0.0, quiet_since = -1.0;
+  double f_lo[2] = {0, 0}, f_hi[2] = {0, 0}, frozen[2] = {0, 0};
+  double seconds_before = 0.0;  // run time of this step before the checkpoint
+  std::int64_t steps_t0 = 0;
+  std::int32_t poured = 0;
+  bool frozen_taken = false;
+  sensors::Xoshiro256 rng{0};
+};
+
 }  // namespace
 
 double experiment_stable_timestep(const Experiment& e) { return experiment_bound(e).stable; }
@@ -174,6 +189,8 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     return a;
   };
   int first_step = 0;
+  StepCursor cursor;  // a mid-step checkpoint's place (step -1: none)
+  std::vector<StepResult> results_so_far;  // completed steps with their window means
   if (control.resume) {
     const sim::StateArchive& a = *control.resume;
     sys.load_state(a, "dem/");
@@ -194,6 +211,8 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     std::vector<double> times;
     a.get("protocol/snapshot_times", times);
     if (vtk) vtk->resume(times);
+    if (a.has("protocol/cursor")) a.get_value("protocol/cursor", cursor);
+    if (a.has("protocol/results")) a.get("protocol/results", results_so_far);
   }
 
   try {
@@ -227,6 +246,47 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       if (sys.walls()[w].name == "tube") wall_idx[0] = static_cast<int>(w);
       if (sys.walls()[w].name == "base") wall_idx[1] = static_cast<int>(w);
     }
+    double seconds_before = 0.0;
+    long long steps_at_start = steps_t0;
+    if (cursor.step == k) {
+      // Resuming inside this step: its loop state as it was (and the random
+      // stream after its draws, not after the fresh start's above).
+      sr = cursor.result;
+      next_arrival = cursor.next_arrival;
+      poured = cursor.poured;
+      poured_mass = cursor.poured_mass;
+      next_sample = cursor.next_sample;
+      quiet_since = cursor.quiet_since;
+      for (int a = 0; a < 2; ++a) { f_lo[a] = cursor.f_lo[a]; f_hi[a] = cursor.f_hi[a]; frozen[a] = cursor.frozen[a]; }
+      frozen_taken = cursor.frozen_taken;
+      seconds_before = cursor.seconds_before;
+      steps_at_start = cursor.steps_t0;
+      rng = cursor.rng;
+      cursor.step = -1;
+    }
+    // A checkpoint inside the step (every control.checkpoint_seconds of run
+    // time, and when asked to stop): the full state plus this loop's place.
+    auto save_inside = [&] {
+      if (!control.on_checkpoint) return;
+      StepCursor c;
+      c.step = k;
+      c.result = sr;
+      c.next_arrival = next_arrival;
+      c.poured = poured;
+      c.poured_mass = poured_mass;
+      c.next_sample = next_sample;
+      c.quiet_since = quiet_since;
+      for (int a = 0; a < 2; ++a) { c.f_lo[a] = f_lo[a]; c.f_hi[a] = f_hi[a]; c.frozen[a] = frozen[a]; }
+      c.frozen_taken = frozen_taken;
+      c.seconds_before = seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_t0).count();
+      c.steps_t0 = steps_at_start;
+      c.rng = rng;
+      sim::StateArchive state = save_state(k);
+      state.put_value("protocol/cursor", c);
+      state.put("protocol/results", results_so_far);
+      control.on_checkpoint(state);
+    };
+    auto last_checkpoint = std::chrono::steady_clock::now();
     while (sys.time() < t_end - 0.5 * dt) {
       while (poured < grains_per_step && sys.time() >= next_arrival) {
         // This grain's size (a truncated normal distribution, or monodisperse).
@@ -310,7 +370,15 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
                   static_cast<double>(sys.diagnostics().wakes)});
       if ((out.dem_steps & 1023) == 0) {
         sys.check_finite();
-        if (stop_requested()) break;
+        if (stop_requested()) {
+          save_inside();  // resume continues from here
+          break;
+        }
+        if (control.checkpoint_seconds > 0 &&
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >= control.checkpoint_seconds) {
+          save_inside();
+          last_checkpoint = std::chrono::steady_clock::now();
+        }
       }
     }
     if (stop_requested()) {
@@ -320,8 +388,8 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     acq.end_step(k);
     total += poured;
     loaded_mass += poured_mass;
-    sr.dem_steps = out.dem_steps - steps_t0;
-    sr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_t0).count();
+    sr.dem_steps = out.dem_steps - steps_at_start;
+    sr.wall_seconds = seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_t0).count();
     if (frozen_taken && sc.check_fast_forward) {
       // Frozen values against the integrated DEM window means (filled in below).
       sr.check_wall_norm = frozen[0];
@@ -337,6 +405,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       RealizationResult so_far = out;
       summarise(so_far, acq, e.shortcuts.check_fast_forward);
       state.put("protocol/results", so_far.steps);  // with the window means
+      results_so_far = so_far.steps;
       control.on_step(state, so_far);
     }
   }

@@ -57,6 +57,10 @@ struct RealizationControl {
   // Continue from a state given to on_step (by a run of the same experiment,
   // realization and thread count: then bit for bit as if never stopped).
   const sim::StateArchive* resume = nullptr;
+  // Checkpoints inside a step: every this many seconds of run time (0 = only
+  // at step ends) and when asked to stop, given to on_checkpoint.
+  double checkpoint_seconds = 0.0;
+  std::function<void(const sim::StateArchive& state)> on_checkpoint;
   // Called when the DEM stops with a SimulationError (before it propagates),
   // with the state at that moment (for inspection; the last on_step state is
   // the one to restart from), the system itself, and the message.

@@ -402,57 +402,75 @@ int count_rows(const std::filesystem::path& steps_csv) {
   return std::max(rows, 0);
 }
 
-// SIGKILL in the middle of a run: every completed step's outputs are on disk
-// and readable, and `rig run --resume` finishes the run with results identical
-// to an uninterrupted one (bit for bit: the same thread count).
+// Starts `rig ARGS` in the background; returns its pid.
+int spawn(const std::string& args) {
+  const std::string cmd = std::string(RIG_BINARY) + args + " > /dev/null 2>&1 & echo $!";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  int pid = -1;
+  if (std::fscanf(p, "%d", &pid) != 1) pid = -1;
+  pclose(p);
+  return pid;
+}
+
+void wait_for_exit(int pid) {
+  for (int k = 0; k < 600 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+// SIGKILL in the middle of a step (with checkpoints inside steps every 0.2 s)
+// and SIGTERM: every completed step's outputs are on disk and readable, and
+// `rig run --resume` finishes the run with results identical to an
+// uninterrupted one (bit for bit: the same thread count).
 TEST(StepFilling, KilledRunResumesBitForBit) {
   namespace fs = std::filesystem;
   const fs::path base = fs::temp_directory_path() / ("rig_kill_" + std::to_string(::getpid()));
   fs::remove_all(base);
   const std::string args = std::string(" run ") + RIG_TEST_DATA +
                            "/experiments/tiny.yaml -q -j 1 --set protocol.steps=5 --set protocol.waiting_time=0.05"
-                           " --set protocol.averaging_window=0.01";
-  const fs::path whole = base / "whole", killed = base / "killed";
+                           " --set protocol.averaging_window=0.01 --checkpoint-every 0.2";
+  const fs::path whole = base / "whole";
   ASSERT_EQ(std::system((std::string(RIG_BINARY) + args + " --out " + whole.string() + " > /dev/null 2>&1").c_str()), 0);
-
-  const std::string cmd = std::string(RIG_BINARY) + args + " --out " + killed.string() + " > /dev/null 2>&1 & echo $!";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  int pid = 0;
-  ASSERT_EQ(std::fscanf(p, "%d", &pid), 1);
-  pclose(p);
-  // Kill (no chance to clean up) once two steps are written.
-  for (int k = 0; k < 2400 && count_rows(killed / "steps.csv") < 2; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  ASSERT_EQ(::kill(pid, SIGKILL), 0);
-  for (int k = 0; k < 200 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  const int done = count_rows(killed / "steps.csv");
-  ASSERT_GE(done, 2);
-  EXPECT_LT(done, 5) << "the run finished before the kill: the test shows nothing";
-
-  // What is on disk is valid: the completed steps, readable.
-  const auto lvm = sensors::read_lvm((killed / "realization_1" / "acquisition.lvm").string());
-  EXPECT_FALSE(lvm.segments.empty());
-  const auto ck = rig::read_checkpoint((killed / "realization_1" / "checkpoint.h5").string());
-  // The checkpoint is written last after a step, so a kill between the two
-  // leaves it one step behind steps.csv (the resume then redoes that step).
-  const int saved = static_cast<int>(checkpoint_steps(ck).size());
-  EXPECT_TRUE(saved == done || saved == done - 1) << saved << " steps in the checkpoint, " << done << " in steps.csv";
-  // Each completed step's values are already final (a prefix of the whole run).
   const std::string whole_steps = steps_without_timing(whole / "steps.csv");
-  const std::string part = steps_without_timing(killed / "steps.csv");
-  EXPECT_EQ(whole_steps.substr(0, part.size()), part);
 
-  const std::string resume = std::string(RIG_BINARY) + " run --resume " + killed.string() + " -q > /dev/null 2>&1";
-  ASSERT_EQ(std::system(resume.c_str()), 0);
-  EXPECT_EQ(steps_without_timing(killed / "steps.csv"), whole_steps);
-  EXPECT_EQ(read_text(killed / "summary.csv"), read_text(whole / "summary.csv"));
-  for (const char* f : {"truth.csv", "acquisition.csv"})
-    EXPECT_EQ(read_text(killed / "realization_1" / f), read_text(whole / "realization_1" / f)) << f;
-  EXPECT_EQ(lvm_without_clock(killed / "realization_1" / "acquisition.lvm"),
-            lvm_without_clock(whole / "realization_1" / "acquisition.lvm"));
-  // Resuming a finished run changes nothing and says so.
-  ASSERT_EQ(std::system(resume.c_str()), 0);
-  EXPECT_EQ(steps_without_timing(killed / "steps.csv"), whole_steps);
+  for (const int sig : {SIGKILL, SIGTERM}) {
+    SCOPED_TRACE(sig == SIGKILL ? "SIGKILL" : "SIGTERM");
+    const fs::path killed = base / (sig == SIGKILL ? "killed" : "terminated");
+    const int pid = spawn(args + " --out " + killed.string());
+    ASSERT_GT(pid, 0);
+    // Two steps written, then a little into the next one.
+    for (int k = 0; k < 2400 && count_rows(killed / "steps.csv") < 2; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_EQ(::kill(pid, sig), 0);
+    wait_for_exit(pid);
+    const int done = count_rows(killed / "steps.csv");
+    ASSERT_GE(done, 2);
+    EXPECT_LT(done, 5) << "the run finished before the signal: the test shows nothing";
+
+    // What is on disk is valid: the completed steps, readable, already final.
+    const auto lvm = sensors::read_lvm((killed / "realization_1" / "acquisition.lvm").string());
+    EXPECT_FALSE(lvm.segments.empty());
+    const auto ck = rig::read_checkpoint((killed / "realization_1" / "checkpoint.h5").string());
+    // The checkpoint is written last after a step, so a kill between the two
+    // leaves it one step behind steps.csv (the resume then redoes that part).
+    const int saved = static_cast<int>(checkpoint_steps(ck).size());
+    EXPECT_TRUE(saved == done || saved == done - 1) << saved << " steps in the checkpoint, " << done << " in steps.csv";
+    const std::string part = steps_without_timing(killed / "steps.csv");
+    EXPECT_EQ(whole_steps.substr(0, part.size()), part);
+
+    const std::string resume = std::string(RIG_BINARY) + " run --resume " + killed.string() + " -q > /dev/null 2>&1";
+    ASSERT_EQ(std::system(resume.c_str()), 0);
+    EXPECT_EQ(steps_without_timing(killed / "steps.csv"), whole_steps);
+    EXPECT_EQ(read_text(killed / "summary.csv"), read_text(whole / "summary.csv"));
+    for (const char* f : {"truth.csv", "acquisition.csv"})
+      EXPECT_EQ(read_text(killed / "realization_1" / f), read_text(whole / "realization_1" / f)) << f;
+    EXPECT_EQ(lvm_without_clock(killed / "realization_1" / "acquisition.lvm"),
+              lvm_without_clock(whole / "realization_1" / "acquisition.lvm"));
+    if (sig == SIGTERM) {
+      // Resuming a finished run changes nothing.
+      ASSERT_EQ(std::system(resume.c_str()), 0);
+      EXPECT_EQ(steps_without_timing(killed / "steps.csv"), whole_steps);
+    }
+  }
   fs::remove_all(base);
 }
 
