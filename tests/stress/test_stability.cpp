@@ -4,7 +4,9 @@
 // "blew up" (a wrong or non-finite state that was not flagged, a defect).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <cstdio>
 #include <string>
 
@@ -217,6 +219,59 @@ TEST(Stress, GrainRestingInTheWallBaseCornerDoesNotCreep) {
   EXPECT_LT(sim::norm(x1 - x0), 1e-9);
   EXPECT_LE(sys.kinetic_energy(), ke0 + 1e-15);
   EXPECT_NEAR(-sys.walls()[0].tally.force.z - sys.walls()[1].tally.force.z, weight, 1e-6 * weight);
+}
+
+// The long part (bench/stress/run_stress.sh, not CI): a resting bed of 150
+// beads in the gap geometry for 10^7 steps of 5e-7 s (5 s). Printed: the
+// creep of the wall force (its range over the run, against the wall
+// sensor's 0.001 kg resolution), the balance of base + wall against the bed's
+// weight, and the mechanical energy's drift (it may only fall). The energy
+// guard runs every 1000 steps throughout.
+TEST(Stress, DISABLED_RestingBedForTenMillionSteps) {
+  const Reference ref = reference_materials();
+  sim::SimulationSettings set;
+  set.timestep = 5e-7;
+  sim::DemSystem sys(ref.table, set);
+  add_static_balance_bed(sys, ref);
+  double weight = 0.0;
+  for (double m : sys.particles().mass) weight += m * 9.81;
+  sys.run(1000000);  // settle: 0.5 s
+  const long steps = 10000000, every = 100000;
+  std::vector<double> wall, balance;
+  const double e0 = sys.kinetic_energy() + sys.potential_energy() + sys.elastic_energy();
+  double e_max = e0;
+  for (long k = 0; k < steps; k += every) {
+    sys.run(every);
+    const double w = sys.walls()[1].tally.force.z, base = -sys.walls()[0].tally.force.z;
+    wall.push_back(w);
+    balance.push_back((base - w - weight) / weight);
+    e_max = std::max(e_max, sys.kinetic_energy() + sys.potential_energy() + sys.elastic_energy());
+  }
+  const double e1 = sys.kinetic_energy() + sys.potential_energy() + sys.elastic_energy();
+  const double bead_scale = weight * kBedGrainRadius;  // the bed's weight times a grain radius
+  // Over the whole run and over its second half (creep once settled).
+  auto range = [](const std::vector<double>& v, std::size_t from) {
+    const auto [lo, hi] = std::minmax_element(v.begin() + from, v.end());
+    return *hi - *lo;
+  };
+  auto worst = [](const std::vector<double>& v, std::size_t from) {
+    double m = 0.0;
+    for (std::size_t i = from; i < v.size(); ++i) m = std::max(m, std::fabs(v[i]));
+    return m;
+  };
+  const std::size_t half = wall.size() / 2;
+  std::printf("resting bed, %ld steps of %.1e s after 0.5 s of settling:\n", steps, set.timestep);
+  std::printf("  wall force %+.4e N at the start of the run, %+.4e N at its middle, %+.4e N at its end\n", wall.front(), wall[half],
+              wall.back());
+  std::printf("  wall force range: whole run %.2e kg, second half %.2e kg (sensor resolution 1e-3 kg)\n", range(wall, 0) / 9.81,
+              range(wall, half) / 9.81);
+  std::printf("  |base - wall - weight| / weight: worst %.2e over the whole run, %.2e over the second half\n", worst(balance, 0),
+              worst(balance, half));
+  std::printf("  energy change %+.3e J = %+.2e W R; largest rise above the start %+.2e W R; KE at the end %.2e J\n", e1 - e0,
+              (e1 - e0) / bead_scale, (e_max - e0) / bead_scale, sys.kinetic_energy());
+  EXPECT_LT(range(wall, half) / 9.81, 1e-4);  // creep once settled: a tenth of the sensor resolution
+  EXPECT_LT(worst(balance, half), 1e-3);
+  EXPECT_LE(e_max - e0, 1e-6 * bead_scale);     // no energy gain
 }
 
 }  // namespace
