@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes tests/data/malformed/<kind>/: malformed variants of valid inputs
-(the tiny experiment, a small scene, a short LVM log), one file per failure
+(the tiny experiment, a small scene, a short LVM log, a catman CSV log), one file per failure
 mode the program must refuse cleanly. The regression test replays every file
 in these folders (and every crash scripts/fuzz finds is added beside them).
     scripts/make_malformed_corpus.py
@@ -14,6 +14,8 @@ out = data / "malformed"
 
 experiment = (data / "experiments" / "tiny.yaml").read_text()
 lvm = (data / "lvm" / "short.lvm").read_text()
+csv = ('"Time";"wall gauge 1";"wall gauge 2";"Comment"\n"s";"kg";"kg";""\n'
+       "0,0000;0,0012;-0,0003;tare\n0,0005;0,0011;-0,0001;\n0,0010;0,0013;0,0002;\n0,0015;0,0010;0,0000;\n")
 scene = """materials:
   glass: {E: 1.0e10, nu: 0.2, rho: 2500}
 interactions:
@@ -89,15 +91,27 @@ def variants(text, kind):
             "header_only": text[: text.rindex("***End_of_Header***") + 20],
             "decimal_point_mismatch": text.replace("0,", "0.", 5),
         })
+    if kind == "csv":
+        v.update({
+            "missing_units_row": "".join(lines[:1]),
+            "too_few_columns": '"Time";"Comment"\n"s";""\n0,0;x\n',
+            "wrong_separator": text.replace(";", ","),
+            "non_numeric_cell": text.replace("0,0011", "abc", 1),
+            "huge_number": text.replace("0,0011", "1E+999999", 1),
+            "ragged_rows": text + "0,0020;1,0\n",
+            "time_not_increasing": text.replace("0,0005;", "0,0000;", 1),
+        })
     return v
 
 
-for kind, base in (("experiment", experiment), ("scene", scene), ("lvm", lvm)):
+for kind, base in (("experiment", experiment), ("scene", scene), ("lvm", lvm), ("csv", csv)):
     d = out / kind
     d.mkdir(parents=True, exist_ok=True)
     for name, body in variants(base, kind).items():
-        (d / (name + (".yaml" if kind != "lvm" else ".lvm"))).write_bytes(body.encode("latin-1", errors="replace"))
-    os.makedirs(d / "a_directory.yaml" if kind != "lvm" else d / "a_directory.lvm", exist_ok=True)
-    keep = (d / ("a_directory.yaml" if kind != "lvm" else "a_directory.lvm")) / ".keep"
+        ext = {"lvm": ".lvm", "csv": ".csv"}.get(kind, ".yaml")
+        (d / (name + ext)).write_bytes(body.encode("latin-1", errors="replace"))
+    ext = {"lvm": ".lvm", "csv": ".csv"}.get(kind, ".yaml")
+    os.makedirs(d / ("a_directory" + ext), exist_ok=True)
+    keep = d / ("a_directory" + ext) / ".keep"
     keep.write_text("a file that is a directory: the folder must be refused, not read\n")
 print("wrote", out)

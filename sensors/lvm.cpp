@@ -1,5 +1,7 @@
 #include "sensors/lvm.hpp"
 
+#include <filesystem>
+
 #include <algorithm>
 
 #include <cerrno>
@@ -186,6 +188,8 @@ LvmFile parse_lvm(const std::string& text, const std::string& name) {
 }
 
 LvmFile read_lvm(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw LvmError(path + ": is a directory, not a LabVIEW measurement file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LvmError(path + ": cannot open the file");
   std::stringstream ss;
@@ -307,8 +311,19 @@ void write_catman_csv(const std::string& path, const LvmTable& t, const CsvOptio
 }
 
 LvmTable read_catman_csv(const std::string& path, const CsvOptions& o) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LvmError(path + ": cannot open the file");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw LvmError(path + ": is a directory, not a CSV file");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw LvmError(path + ": cannot open the file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parse_catman_csv(ss.str(), path, o);
+}
+
+LvmTable parse_catman_csv(const std::string& text, const std::string& path, const CsvOptions& o) {
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw LvmError(path + ": a NUL byte at offset " + std::to_string(nul) + " (binary data in a text log)");
+  std::istringstream in(text);
   LvmTable t;
   std::string line;
   auto unquote = [](std::string v) {
@@ -336,7 +351,12 @@ LvmTable read_catman_csv(const std::string& path, const CsvOptions& o) {
     for (std::size_t c = 0; c < t.columns.size(); ++c) t.columns[c].push_back(parse_number(f[c + 1], o.decimal_separator, path, ln));
     t.comments.push_back(f.back());
   }
-  if (time.size() > 1) t.rate_hz = 1.0 / (time[1] - time[0]);
+  if (time.size() > 1) {
+    const double step = time[1] - time[0];
+    if (!(step > 0.0) || !std::isfinite(step))
+      throw LvmError(path + ":4: the time column does not increase (" + std::to_string(time[0]) + ", " + std::to_string(time[1]) + ")");
+    t.rate_hz = 1.0 / step;
+  }
   return t;
 }
 

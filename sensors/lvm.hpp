@@ -71,5 +71,7 @@ struct CsvOptions {
 };
 void write_catman_csv(const std::string& path, const LvmTable& table, const CsvOptions& options);
 LvmTable read_catman_csv(const std::string& path, const CsvOptions& options);
+// The same from text; `name` is the file name used in messages.
+LvmTable parse_catman_csv(const std::string& text, const std::string& name, const CsvOptions& options);
 
 }  // namespace sensors

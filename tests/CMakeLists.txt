@@ -26,7 +26,7 @@ target_link_libraries(test_unit PRIVATE ${HDF5_CXX_LIBRARIES})
 # Fuzz targets (clang only; built and run by scripts/fuzz, not by CI).
 option(RIG_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 if(RIG_FUZZ)
-  foreach(kind experiment scene lvm)
+  foreach(kind experiment scene lvm csv)
     add_executable(fuzz_${kind} fuzz/fuzz_inputs.cpp)
     target_compile_definitions(fuzz_${kind} PRIVATE RIG_FUZZ_TARGET="${kind}")
     target_include_directories(fuzz_${kind} PRIVATE ${PROJECT_SOURCE_DIR})

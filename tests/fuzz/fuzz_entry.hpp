@@ -16,7 +16,7 @@ namespace rigfuzz {
 
 enum class Outcome { Accepted, Refused, Defect };
 
-// kind: "experiment", "scene" or "lvm". `message` receives the refusal or
+// kind: "experiment", "scene", "lvm" (LabVIEW) or "csv" (catman CSV). `message` receives the refusal or
 // the defect's description.
 inline Outcome feed(const std::string& kind, const std::string& text, std::string* message = nullptr) {
   const std::string name = "fuzz." + kind;
@@ -30,6 +30,8 @@ inline Outcome feed(const std::string& kind, const std::string& text, std::strin
       (void)sim::load_scene_text(text, name);
     } else if (kind == "lvm") {
       (void)sensors::parse_lvm(text, name);
+    } else if (kind == "csv") {
+      (void)sensors::parse_catman_csv(text, name, sensors::CsvOptions{});
     } else {
       say("unknown input kind " + kind);
       return Outcome::Defect;

@@ -50,12 +50,27 @@ void replay(const std::string& kind) {
       EXPECT_NE(message.find("fuzz." + kind), std::string::npos) << entry.path() << ": the message names no file: " << message;
     }
   }
-  EXPECT_GE(files, 15);
+  EXPECT_GE(files, kind == "csv" ? 10 : 15);
 }
 
 TEST(MalformedInputs, ExperimentFiles) { replay("experiment"); }
 TEST(MalformedInputs, SceneFiles) { replay("scene"); }
 TEST(MalformedInputs, LabViewLogs) { replay("lvm"); }
+TEST(MalformedInputs, CatmanCsvLogs) { replay("csv"); }
+
+// A log that is a directory is refused by the file readers, naming it.
+TEST(MalformedInputs, LogThatIsADirectory) {
+  const fs::path m = fs::path(RIG_TEST_DATA) / "malformed";
+  for (const fs::path& d : {m / "lvm" / "a_directory.lvm", m / "csv" / "a_directory.csv"}) {
+    try {
+      if (d.extension() == ".lvm") (void)sensors::read_lvm(d.string());
+      else (void)sensors::read_catman_csv(d.string(), sensors::CsvOptions{});
+      ADD_FAILURE() << d << " was read";
+    } catch (const sensors::LvmError& e) {
+      EXPECT_NE(std::string(e.what()).find(d.filename().string()), std::string::npos) << e.what();
+    }
+  }
+}
 
 // Through the command line: a file that is a directory, an absent file and a
 // corrupt file each end with a message naming the file and exit code 2.
