@@ -12,6 +12,8 @@
 #include "embedded_default.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/step_filling.hpp"
+#include "compare.hpp"
+#include "sensors/lvm.hpp"
 #include "run_experiment.hpp"
 #include "rig/acquisition.hpp"
 #include "rig/hdf5_archive.hpp"
@@ -88,6 +90,25 @@ int main(int argc, char** argv) {
                   "continue an interrupted experiment run in DIR from its checkpoints (same results, bit for bit, with the "
                   "same thread count)");
 
+  rig_app::CompareOptions cmp;
+  cmp.out_dir = "out/compare";
+  auto* compare = app.add_subcommand("compare", "compare lab strain-gauge logs with a simulation result (same step processing on both)");
+  compare->add_option("logs", cmp.logs, "lab logs, one per realization: LabVIEW .lvm or catman .csv")->required();
+  compare->add_option("--sim", cmp.sim_dir, "a `rig run` result directory")->required();
+  compare->add_option("--out,-o", cmp.out_dir, "where compare.csv, metrics.csv, traces and figures go")->capture_default_str();
+  compare->add_option("--wall", cmp.wall, "1-based channel numbers of the wall gauges (default: from the channel names)")
+      ->delimiter(',')->check(CLI::PositiveNumber);
+  compare->add_option("--base", cmp.base, "1-based channel numbers of the base gauges (default: from the channel names)")
+      ->delimiter(',')->check(CLI::PositiveNumber);
+  compare->add_option("--scale", cmp.scale, "kg per unit of the lab channels")->capture_default_str();
+  compare->add_option("--tare", cmp.tare_seconds, "tare the lab channels over the first SECONDS (0: already tared)")
+      ->check(CLI::NonNegativeNumber);
+  compare->add_option("--step-mass", cmp.step_mass, "kg poured per step (default: the simulation's)")->check(CLI::PositiveNumber);
+  compare->add_option("--averaging", cmp.averaging, "s averaged at the end of each step (default: the simulation's)")
+      ->check(CLI::PositiveNumber);
+  compare->add_option("--step-starts", cmp.starts, "pour start times in the lab logs, s (default: found from the pours)")
+      ->delimiter(',');
+
   std::string validate_file;
   auto* validate = app.add_subcommand("validate", "check a scene file and print what would run");
   validate->add_option("file", validate_file, "experiment or scene YAML file (no file: the embedded default)");
@@ -98,6 +119,10 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*compare) {
+      if (cmp.wall.empty() != cmp.base.empty()) throw sim::InputError("rig compare: give both --wall and --base, or neither");
+      return rig_app::compare(cmp);
+    }
     if (*show_default) {
       std::fputs(rig_app::kEmbeddedDefault, stdout);
       return 0;
@@ -196,6 +221,9 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const sim::InputError& e) {
+    std::fprintf(stderr, "rig: error: %s\n", e.what());
+    return 2;
+  } catch (const sensors::LvmError& e) {  // a lab log that cannot be read
     std::fprintf(stderr, "rig: error: %s\n", e.what());
     return 2;
   } catch (const sim::SimulationError& e) {

@@ -1,0 +1,193 @@
+#include "compare.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "protocols/experiment.hpp"
+#include "sensors/step_analysis.hpp"
+#include "sim/yaml_input.hpp"
+
+namespace rig_app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Side {
+  std::string name;
+  std::vector<std::vector<sensors::DetectedStep>> runs;  // per realization
+  std::vector<sensors::LoadRecord> records;
+};
+
+struct Stat {
+  double mean = 0.0, sd = 0.0, se = 0.0;
+  int n = 0;
+};
+
+// Mean, sd and standard error over realizations of a step's value. With one
+// realization the standard error is the window's own (sd / sqrt(samples)),
+// which ignores correlated noise and so is a lower bound.
+Stat over_runs(const Side& s, std::size_t k, bool wall, double rate, double averaging) {
+  Stat st;
+  std::vector<double> v;
+  double window_sd = 0.0;
+  for (const auto& r : s.runs) {
+    if (k >= r.size()) continue;
+    const double norm = r[k].loaded_mass > 0 ? 1.0 / r[k].loaded_mass : 0.0;
+    v.push_back((wall ? r[k].wall_mean : r[k].base_mean) * norm);
+    window_sd = (wall ? r[k].wall_sd : r[k].base_sd) * norm;
+  }
+  st.n = static_cast<int>(v.size());
+  if (v.empty()) return st;
+  for (double x : v) st.mean += x;
+  st.mean /= v.size();
+  for (double x : v) st.sd += (x - st.mean) * (x - st.mean);
+  st.sd = v.size() > 1 ? std::sqrt(st.sd / (v.size() - 1)) : 0.0;
+  st.se = v.size() > 1 ? st.sd / std::sqrt(static_cast<double>(v.size())) : window_sd / std::sqrt(std::max(1.0, averaging * rate));
+  return st;
+}
+
+std::vector<double> steps_column(const std::string& csv, const std::string& column) {
+  std::ifstream f(csv);
+  if (!f) throw sim::InputError(csv + ": cannot read (is the simulation directory a `rig run` result?)");
+  std::string header, line;
+  std::getline(f, header);
+  std::vector<std::string> names;
+  {
+    std::stringstream ss(header);
+    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
+  }
+  const auto it = std::find(names.begin(), names.end(), column);
+  if (it == names.end()) throw sim::InputError(csv + ": no column " + column);
+  const std::size_t col = it - names.begin();
+  std::map<int, double> by_step;  // realization 1 (the h/d of the others is alike)
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (cells.size() <= col || cells[0] != "1") continue;
+    by_step[std::stoi(cells[1])] = std::stod(cells[col]);
+  }
+  std::vector<double> out;
+  for (const auto& [k, v] : by_step) out.push_back(v);
+  return out;
+}
+
+// A trace of the normalised path forces, decimated to `rate` Hz, for the figures.
+void write_trace(const std::string& path, const sensors::LoadRecord& r, double step_mass, double rate) {
+  std::ofstream f(path);
+  f << "time_s,wall_kg,base_kg\n";
+  const std::size_t every = std::max<std::size_t>(1, static_cast<std::size_t>(r.rate / rate));
+  for (std::size_t i = 0; i + every <= r.wall.size(); i += every) {
+    double w = 0, b = 0;
+    for (std::size_t q = 0; q < every; ++q) { w += r.wall[i + q]; b += r.base[i + q]; }
+    f << (i + 0.5 * every) / r.rate << "," << w / every << "," << b / every << "\n";
+  }
+  (void)step_mass;
+}
+
+}  // namespace
+
+int compare(const CompareOptions& o) {
+  if (o.logs.empty()) throw sim::InputError("rig compare: give at least one lab log (LVM or catman CSV)");
+  if (!fs::is_directory(o.sim_dir)) throw sim::InputError("--sim " + o.sim_dir + ": not a directory");
+  const std::string exp_file = o.sim_dir + "/experiment.yaml";
+  if (!fs::is_regular_file(exp_file)) throw sim::InputError("--sim " + o.sim_dir + ": no experiment.yaml (not a `rig run` result)");
+  const protocols::Experiment e = protocols::load_experiment_file(exp_file);
+
+  sensors::StepDetection d;
+  d.step_mass_kg = o.step_mass > 0 ? o.step_mass : e.step_mass();
+  d.averaging_s = o.averaging > 0 ? o.averaging : e.protocol.averaging_window;
+  d.expected_window_s = e.pour_duration() + e.protocol.waiting_time;
+
+  // Both sides through the same code: records, then steps.
+  Side lab{"lab", {}, {}}, sim{"simulation", {}, {}};
+  sensors::ChannelRoles roles;
+  for (int c : o.wall) roles.wall.push_back(c - 1);
+  for (int c : o.base) roles.base.push_back(c - 1);
+  roles.scale = o.scale;
+  roles.tare_seconds = o.tare_seconds;
+  for (const std::string& log : o.logs) {
+    lab.records.push_back(sensors::read_load_record(log, roles));
+    sensors::StepDetection dl = d;
+    dl.starts = o.starts;
+    lab.runs.push_back(sensors::analyse_steps(lab.records.back(), dl));
+  }
+  for (int k = 1;; ++k) {
+    const std::string f = o.sim_dir + "/realization_" + std::to_string(k) + "/acquisition.lvm";
+    if (!fs::exists(f)) break;
+    sim.records.push_back(sensors::read_load_record(f, {}));
+    sim.runs.push_back(sensors::analyse_steps(sim.records.back(), d));
+  }
+  if (sim.runs.empty()) throw sim::InputError("--sim " + o.sim_dir + ": no realization_<k>/acquisition.lvm");
+  const std::vector<double> hd = steps_column(o.sim_dir + "/steps.csv", "h_over_d");
+
+  std::size_t steps = 0;
+  for (const auto* s : {&lab, &sim})
+    for (const auto& r : s->runs) steps = std::max(steps, r.size());
+  fs::create_directories(o.out_dir);
+  std::ofstream csv(o.out_dir + "/compare.csv");
+  csv << "step,h_over_d,lab_n,lab_wall_norm_mean,lab_wall_norm_sd,sim_n,sim_wall_norm_mean,sim_wall_norm_sd,"
+         "difference,difference_in_se,lab_base_norm_mean,sim_base_norm_mean,notes\n";
+  std::printf("compare: %zu lab log(s) against %zu simulated realization(s) of %s\n", o.logs.size(), sim.runs.size(),
+              e.name.c_str());
+  std::printf("processing: step mass %.4g kg, mean over the last %.4g s of each step, forces / (loaded mass g)\n",
+              d.step_mass_kg, d.averaging_s);
+  std::printf("%4s %6s %22s %22s %10s %8s\n", "step", "h/d", "lab wall/Mg", "sim wall/Mg", "diff", "diff/se");
+  double sum2 = 0.0, lab_peak = -1e300, sim_peak = -1e300, lab_peak_hd = 0, sim_peak_hd = 0;
+  int compared = 0, same_sign = 0;
+  for (std::size_t k = 0; k < steps; ++k) {
+    const Stat lw = over_runs(lab, k, true, lab.records[0].rate, d.averaging_s);
+    const Stat sw = over_runs(sim, k, true, sim.records[0].rate, d.averaging_s);
+    const Stat lb = over_runs(lab, k, false, lab.records[0].rate, d.averaging_s);
+    const Stat sb = over_runs(sim, k, false, sim.records[0].rate, d.averaging_s);
+    const double h = k < hd.size() ? hd[k] : std::nan("");
+    std::string notes;
+    for (const auto* s : {&lab, &sim})
+      for (std::size_t r = 0; r < s->runs.size(); ++r)
+        if (k < s->runs[r].size() && !s->runs[r][k].note.empty())
+          notes += s->name + " " + std::to_string(r + 1) + ": " + s->runs[r][k].note;
+    const bool both = lw.n > 0 && sw.n > 0;
+    const double diff = both ? sw.mean - lw.mean : std::nan("");
+    const double se = std::sqrt(lw.se * lw.se + sw.se * sw.se);
+    const double z = both && se > 0 ? diff / se : std::nan("");
+    if (both) {
+      sum2 += diff * diff;
+      ++compared;
+      same_sign += (lw.mean >= 0) == (sw.mean >= 0);
+    }
+    if (lw.n && lw.mean > lab_peak) { lab_peak = lw.mean; lab_peak_hd = h; }
+    if (sw.n && sw.mean > sim_peak) { sim_peak = sw.mean; sim_peak_hd = h; }
+    char row[512];
+    std::snprintf(row, sizeof row, "%zu,%.6g,%d,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,", k + 1, h, lw.n, lw.mean, lw.sd, sw.n,
+                  sw.mean, sw.sd, diff, z, lb.mean, sb.mean);
+    csv << row << '"' << notes << "\"\n";
+    std::printf("%4zu %6.1f %+10.4f +- %-9.4f %+10.4f +- %-9.4f %+10.4f %8.2f%s\n", k + 1, h, lw.mean, lw.sd, sw.mean, sw.sd, diff, z,
+                notes.empty() ? "" : "  *");
+  }
+  if (compared > 0) {
+    std::printf("overall: RMS difference %.4f over %d steps; peak wall/Mg lab %+.4f at h/d %.1f, simulation %+.4f at h/d %.1f; "
+                "sign agrees in %d of %d steps\n",
+                std::sqrt(sum2 / compared), compared, lab_peak, lab_peak_hd, sim_peak, sim_peak_hd, same_sign, compared);
+    std::ofstream m(o.out_dir + "/metrics.csv");
+    m << "steps_compared,rms_difference,lab_peak,lab_peak_h_over_d,sim_peak,sim_peak_h_over_d,sign_agreement\n"
+      << compared << "," << std::sqrt(sum2 / compared) << "," << lab_peak << "," << lab_peak_hd << "," << sim_peak << ","
+      << sim_peak_hd << "," << static_cast<double>(same_sign) / compared << "\n";
+  }
+  write_trace(o.out_dir + "/trace_lab.csv", lab.records[0], d.step_mass_kg, 50.0);
+  write_trace(o.out_dir + "/trace_sim.csv", sim.records[0], d.step_mass_kg, 50.0);
+  std::printf("wrote %s/compare.csv, metrics.csv, trace_lab.csv, trace_sim.csv\n", o.out_dir.c_str());
+  const std::string script = std::string(RIG_SOURCE_DIR) + "/scripts/plot_compare.py";
+  if (fs::exists(script)) {
+    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + o.out_dir + "'";
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig: note: the pictures could not be drawn (%s)\n", cmd.c_str());
+  }
+  return 0;
+}
+
+}  // namespace rig_app

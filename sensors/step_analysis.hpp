@@ -1,0 +1,63 @@
+// The lab's processing of a stepwise-filling record, applied alike to real
+// strain-gauge logs and to emulated ones: combine the two gauges of each load
+// path, find every filling step (from the pour transients, or at given
+// times), check the waiting windows, and take each step's mean over the end
+// of its window. Knows samples and kilograms, not grains.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "sensors/lvm.hpp"
+
+namespace sensors {
+
+// Which channels of a log make up each load path (0-based data columns) and
+// how to turn them into kg mass-force: value = scale * (sum of the channels) - tare.
+struct ChannelRoles {
+  std::vector<int> wall, base;
+  double scale = 1.0;        // kg per unit of the channels (1: calibrated in kg)
+  double tare_seconds = 0.0; // >0: subtract the mean of the first tare_seconds (else: the log is tared)
+};
+
+// A load record: both paths in kg, at `rate` Hz, from t = 0 at the first sample.
+struct LoadRecord {
+  std::string source;
+  double rate = 0.0;
+  std::vector<double> wall, base;
+};
+
+// Roles from the channel names: names containing "wall" (or "tube") and
+// "gauge" are the wall gauges, "base" and "gauge" the base gauges; throws
+// LvmError naming the file and its channels when that finds none.
+ChannelRoles roles_from_names(const std::vector<std::string>& names, const std::string& source);
+// The record of an LVM file or a catman CSV file (by extension), with the
+// given roles (or roles from the channel names when both lists are empty).
+LoadRecord read_load_record(const std::string& path, ChannelRoles roles);
+
+struct StepDetection {
+  double step_mass_kg = 0.0;     // mass poured per step
+  double averaging_s = 20.0;     // the step's value: mean over the last averaging_s of its window
+  double expected_window_s = 0;  // >0: warn when a window (pour start to next pour start) differs by > 10%
+  double smoothing_s = 0.25;     // moving average used to find the pours
+  std::vector<double> starts;    // given pour start times (s from the record start); empty: detect
+};
+
+struct DetectedStep {
+  int index = 0;                     // 1-based
+  double start = 0.0, end = 0.0;     // step start (the previous window's end) and window end (next pour), s
+  double filled = 0.0;               // when the loaded mass had settled at the step's level, s
+  double average_from = 0.0;         // start of the averaging window, s
+  double wall_mean = 0.0, base_mean = 0.0;  // kg, over the averaging window
+  double wall_sd = 0.0, base_sd = 0.0;      // kg, sample standard deviation in the window
+  double loaded_mass = 0.0;          // index * step mass, kg
+  double measured_mass = 0.0;        // base - wall over the window, kg
+  std::string note;                  // a window shorter or longer than expected, etc.
+};
+
+// Finds the filling steps as plateaus of the loaded mass (base minus wall,
+// smoothed), each at least half a step mass above the last (or at the given
+// pour start times), and takes each step's means over the end of its window.
+// Throws LvmError when the record holds no step.
+std::vector<DetectedStep> analyse_steps(const LoadRecord& r, const StepDetection& d);
+
+}  // namespace sensors

@@ -1,0 +1,89 @@
+// `rig compare` end to end on emulated logs, whose step values are known from
+// the emulator's own steps.csv: every step is found, the recovered means agree
+// with the emulator's within the noise bound, a log compared with itself
+// differs by exactly zero, and bad input is refused with exit code 2.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
+  std::ifstream f(p);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(f, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+std::size_t column(const std::vector<std::string>& header, const std::string& name) {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return i;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+TEST(Compare, EmulatedLogsGiveBackTheirStepValues) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_compare_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  // Gauges 100x finer than the rig's, so the 0.4 g steps of the tiny fill stand out.
+  const std::string run = std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny_quiet_gauges.yaml -q -j 1 --out " +
+                          (dir / "sim").string() +
+                          " --set protocol.steps=2 --set protocol.waiting_time=2 --set protocol.averaging_window=0.5"
+                          " --set realizations=2 > /dev/null 2>&1";
+  ASSERT_EQ(std::system(run.c_str()), 0);
+  const std::string logs = (dir / "sim" / "realization_1" / "acquisition.lvm").string() + " " +
+                           (dir / "sim" / "realization_2" / "acquisition.lvm").string();
+  const std::string cmp = std::string(RIG_BINARY) + " compare " + logs + " --sim " + (dir / "sim").string() + " --out " +
+                          (dir / "cmp").string() + " > " + (dir / "out.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmp.c_str()), 0);
+  const auto c = read_csv(dir / "cmp" / "compare.csv");
+  ASSERT_EQ(c.size(), 3u);  // header + both steps found
+  const auto s = read_csv(dir / "sim" / "steps.csv");
+  const std::size_t lab = column(c[0], "lab_wall_norm_mean"), sim = column(c[0], "sim_wall_norm_mean"),
+                    diff = column(c[0], "difference"), n = column(c[0], "lab_n"), norm = column(s[0], "wall_force_norm");
+  for (int k = 1; k <= 2; ++k) {
+    SCOPED_TRACE("step " + std::to_string(k));
+    EXPECT_EQ(c[k][n], "2");
+    EXPECT_EQ(std::stod(c[k][diff]), 0.0);  // the same logs on both sides: identical processing
+    EXPECT_EQ(c[k][lab], c[k][sim]);
+    // The emulator's own window means (its exact windows) against the
+    // detected windows: the noise bound for 1e-5 kg gauges over a 0.5 s
+    // window of 0.4-0.8 g is about 7e-4 of the loaded weight; allow 3x.
+    const double emulated = 0.5 * (std::stod(s[k][norm]) + std::stod(s[k + 2][norm]));
+    EXPECT_NEAR(std::stod(c[k][lab]), emulated, 2e-3);
+  }
+  std::ifstream out(dir / "out.txt");
+  std::stringstream text;
+  text << out.rdbuf();
+  EXPECT_NE(text.str().find("RMS difference 0.0000 over 2 steps"), std::string::npos) << text.str();
+  EXPECT_TRUE(fs::exists(dir / "cmp" / "compare_wall_force.png"));
+  EXPECT_TRUE(fs::exists(dir / "cmp" / "metrics.csv"));
+
+  // Refusals: a log that is not one, a missing channel, a directory that is no result.
+  auto refused = [&](const std::string& args, const std::string& needle) {
+    const int rc = std::system((std::string(RIG_BINARY) + " compare " + args + " > " + (dir / "err.txt").string() + " 2>&1").c_str());
+    std::ifstream f(dir / "err.txt");
+    std::stringstream t;
+    t << f.rdbuf();
+    EXPECT_EQ(WEXITSTATUS(rc), 2) << args << ": " << t.str();
+    EXPECT_NE(t.str().find(needle), std::string::npos) << args << ": " << t.str();
+  };
+  refused((dir / "sim" / "steps.csv").string() + " --sim " + (dir / "sim").string(), "steps.csv");
+  refused(logs + " --sim " + (dir / "sim").string() + " --wall 1,2 --base 40", "channel 40 does not exist");
+  refused(logs + " --sim " + dir.string(), "experiment.yaml");
+  fs::remove_all(dir);
+}
+
+}  // namespace
