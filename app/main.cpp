@@ -12,6 +12,7 @@
 #include "embedded_default.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/step_filling.hpp"
+#include "calibrate.hpp"
 #include "compare.hpp"
 #include "sensors/lvm.hpp"
 #include "run_experiment.hpp"
@@ -109,6 +110,21 @@ int main(int argc, char** argv) {
   compare->add_option("--step-starts", cmp.starts, "pour start times in the lab logs, s (default: found from the pours)")
       ->delimiter(',');
 
+  rig_app::CalibrateOptions cal;
+  auto* calibrate = app.add_subcommand("calibrate", "estimate the gauges' noise and the mounts' ring-down from a lab log, as a sensors: section");
+  calibrate->add_option("log", cal.log, "a lab log: LabVIEW .lvm or catman .csv")->required();
+  calibrate->add_option("--out,-o", cal.out, "the YAML fragment to write")->capture_default_str();
+  calibrate->add_option("--wall", cal.wall, "1-based channel numbers of the wall gauges (default: from the names)")
+      ->delimiter(',')->check(CLI::PositiveNumber);
+  calibrate->add_option("--base", cal.base, "1-based channel numbers of the base gauges (default: from the names)")
+      ->delimiter(',')->check(CLI::PositiveNumber);
+  calibrate->add_option("--scale", cal.scale, "kg per unit of the channels")->capture_default_str();
+  calibrate->add_option("--step-mass", cal.step_mass, "kg per pour: find the pours (noise before the first, ring-down after each)")
+      ->check(CLI::PositiveNumber);
+  calibrate->add_option("--step-seconds", cal.step_seconds, "length of a filling step, pour and wait (s)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  calibrate->add_option("--quiet-seconds", cal.quiet_seconds, "take the noise from the first SECONDS only")->check(CLI::PositiveNumber);
+
   std::string validate_file;
   auto* validate = app.add_subcommand("validate", "check a scene file and print what would run");
   validate->add_option("file", validate_file, "experiment or scene YAML file (no file: the embedded default)");
@@ -119,6 +135,10 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*calibrate) {
+      if (cal.wall.empty() != cal.base.empty()) throw sim::InputError("rig calibrate: give both --wall and --base, or neither");
+      return rig_app::calibrate(cal);
+    }
     if (*compare) {
       if (cmp.wall.empty() != cmp.base.empty()) throw sim::InputError("rig compare: give both --wall and --base, or neither");
       return rig_app::compare(cmp);

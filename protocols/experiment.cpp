@@ -1,5 +1,7 @@
 #include "protocols/experiment.hpp"
 
+#include "sensors/strain_gauge.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -354,7 +356,10 @@ std::string resolved_yaml(const Experiment& e) {
   for (const auto& ps : e.sensors.paths)
     o << "    - {name: " << ps.path.name << ", wall: " << ps.path.wall << ", direction: " << (ps.path.sign > 0 ? "up" : "down")
       << ", resolution: " << ps.resolution_kg << ", natural_frequency: " << ps.path.mount.natural_frequency
-      << ", damping_ratio: " << ps.path.mount.damping_ratio << ", effective_mass: " << ps.path.mount.effective_mass << "}\n";
+      << ", damping_ratio: " << ps.path.mount.damping_ratio << ", effective_mass: " << ps.path.mount.effective_mass
+      << ",\n       noise: {white_share: " << ps.noise.white_share << ", pink_share: " << ps.noise.pink_share
+      << ", hum_share: " << ps.noise.hum_share << ", mains_hz: " << ps.noise.mains_hz << ", harmonics: " << ps.noise.harmonics
+      << ", drift_per_second: " << ps.noise.drift_per_second / sensors::kStandardGravity << "}}\n";
   return o.str();
 }
 

@@ -53,7 +53,7 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
       const YAML::Node n = node["paths"][k];
       const std::string q = p + ".paths[" + std::to_string(k) + "]";
       r.check_keys(n, q, {"name", "wall", "direction", "resolution", "natural_frequency", "damping_ratio",
-                          "effective_mass"});
+                          "effective_mass", "noise"});
       const std::string name = r.string(r.require(n, "name", q), q + ".name");
       PathSensors ps = name == "base" ? a.paths[1] : a.paths[0];
       ps.path.name = name;
@@ -69,6 +69,25 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
       zeta.lo = 0.0; zeta.lo_open = false; zeta.hi = 1.0; zeta.hi_open = true; zeta.unit = "";
       ps.path.mount.damping_ratio = r.number(n, "damping_ratio", q, zeta, ps.path.mount.damping_ratio);
       ps.path.mount.effective_mass = r.number(n, "effective_mass", q, sim::positive("kg"), ps.path.mount.effective_mass);
+      if (n["noise"].IsDefined()) {
+        // The spectrum of each gauge's noise (its level is `resolution`), as rig calibrate writes it.
+        const YAML::Node z = n["noise"];
+        const std::string qn = q + ".noise";
+        r.expect_map(z, qn);
+        r.check_keys(z, qn, {"white_share", "pink_share", "hum_share", "mains_hz", "harmonics", "drift_per_second"});
+        sensors::NoiseSpec& ns = ps.noise;
+        ns.white_share = r.number(z, "white_share", qn, sim::non_negative(""), ns.white_share);
+        ns.pink_share = r.number(z, "pink_share", qn, sim::non_negative(""), ns.pink_share);
+        ns.hum_share = r.number(z, "hum_share", qn, sim::non_negative(""), ns.hum_share);
+        if (!(ns.white_share + ns.pink_share + ns.hum_share > 0.0)) r.fail(z, qn, "the shares must not all be zero");
+        ns.mains_hz = r.number(z, "mains_hz", qn, sim::positive("Hz"), ns.mains_hz);
+        if (z["harmonics"].IsDefined()) ns.harmonics = static_cast<int>(r.integer(z["harmonics"], qn + ".harmonics", 0, 20));
+        // Given in kg/s of mass-force per gauge; the chain works in N.
+        sim::Range any;
+        any.unit = "kg/s";
+        ns.drift_per_second =
+            sensors::kStandardGravity * r.number(z, "drift_per_second", qn, any, ns.drift_per_second / sensors::kStandardGravity);
+      }
       paths.push_back(ps);
     }
     a.paths = paths;

@@ -60,27 +60,33 @@ ChannelRoles roles_from_names(const std::vector<std::string>& names, const std::
   return r;
 }
 
-LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> columns;
-  double rate = 0.0;
+LogChannels read_log_channels(const std::string& path) {
+  LogChannels out;
   const std::string ext = lower(path.size() > 4 ? path.substr(path.size() - 4) : path);
   if (ext == ".csv") {
     const LvmTable t = read_catman_csv(path, CsvOptions{});
-    names = t.names;
-    columns = t.columns;
-    rate = t.rate_hz;
+    out.names = t.names;
+    out.columns = t.columns;
+    out.rate = t.rate_hz;
   } else {
     const LvmFile f = read_lvm(path);
     if (f.segments.empty() || f.segments[0].channels.empty()) throw LvmError(path + ": no data segment");
     for (std::size_t c = 0; c < f.segments[0].channels.size(); ++c) {
-      names.push_back(f.segments[0].channels[c].name);
-      columns.push_back(f.column(c));
+      out.names.push_back(f.segments[0].channels[c].name);
+      out.columns.push_back(f.column(c));
     }
     const double dx = f.segments[0].channels[0].delta_x;
-    rate = dx > 0.0 ? 1.0 / dx : 0.0;
+    out.rate = dx > 0.0 ? 1.0 / dx : 0.0;
   }
-  if (!(rate > 0.0) || !std::isfinite(rate)) throw LvmError(path + ": no sample interval (Delta_X or the time column)");
+  if (!(out.rate > 0.0) || !std::isfinite(out.rate)) throw LvmError(path + ": no sample interval (Delta_X or the time column)");
+  return out;
+}
+
+LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
+  LogChannels ch = read_log_channels(path);
+  const std::vector<std::string>& names = ch.names;
+  const std::vector<std::vector<double>>& columns = ch.columns;
+  const double rate = ch.rate;
   if (roles.wall.empty() && roles.base.empty()) {
     const double scale = roles.scale, tare = roles.tare_seconds;
     roles = roles_from_names(names, path);

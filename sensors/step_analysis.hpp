@@ -26,6 +26,14 @@ struct LoadRecord {
   std::vector<double> wall, base;
 };
 
+// Every data channel of an LVM file or a catman CSV file (by extension).
+struct LogChannels {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+  double rate = 0.0;
+};
+LogChannels read_log_channels(const std::string& path);
+
 // Roles from the channel names: names containing "wall" (or "tube") and
 // "gauge" are the wall gauges, "base" and "gauge" the base gauges; throws
 // LvmError naming the file and its channels when that finds none.

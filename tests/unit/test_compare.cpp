@@ -86,4 +86,52 @@ TEST(Compare, EmulatedLogsGiveBackTheirStepValues) {
   fs::remove_all(dir);
 }
 
+// `rig calibrate` on an emulated log with a 20 s unloaded pre-record: the
+// path resolutions (0.001 and 0.0023 kg) and the noise spectrum the emulator
+// was given come back, and the fragment it writes is a sensors section that
+// `rig validate` accepts in an experiment file.
+TEST(Calibrate, EmulatedLogGivesBackItsNoise) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_calibrate_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string tiny = std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml";
+  ASSERT_EQ(std::system((std::string(RIG_BINARY) + " run " + tiny + " -q -j 1 --out " + (dir / "sim").string() +
+                         " --set protocol.steps=1 --set protocol.waiting_time=0.5 --set sensors.pre_record=20 > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  const fs::path frag = dir / "calibration.yaml";
+  const std::string cal = std::string(RIG_BINARY) + " calibrate " + (dir / "sim" / "realization_1" / "acquisition.lvm").string() +
+                          " --quiet-seconds 19 --out " + frag.string() + " > " + (dir / "out.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cal.c_str()), 0);
+  std::ifstream f(frag);
+  std::stringstream text;
+  text << f.rdbuf();
+  const std::string y = text.str();
+  auto value_after = [&](std::size_t from, const std::string& key) {
+    const std::size_t at = y.find(key + ": ", from);
+    EXPECT_NE(at, std::string::npos) << key;
+    return at == std::string::npos ? std::nan("") : std::stod(y.substr(at + key.size() + 2));
+  };
+  const std::size_t wall = y.find("name: wall"), base = y.find("name: base");
+  ASSERT_NE(wall, std::string::npos);
+  ASSERT_NE(base, std::string::npos);
+  EXPECT_NEAR(value_after(wall, "resolution"), 0.001, 0.1 * 0.001);
+  EXPECT_NEAR(value_after(base, "resolution"), 0.0023, 0.1 * 0.0023);
+  for (std::size_t at : {wall, base}) {
+    EXPECT_NEAR(value_after(at, "white_share"), 0.80, 0.1 * 0.80);
+    EXPECT_NEAR(value_after(at, "pink_share"), 0.15, 0.3 * 0.15);  // two 19 s records: see Calibration.NoiseOfAGaugeIsRecovered
+    EXPECT_NEAR(value_after(at, "hum_share"), 0.05, 0.1 * 0.05);
+    EXPECT_EQ(value_after(at, "mains_hz"), 50.0);
+  }
+  // The fragment in place of the experiment's sensors section.
+  std::ifstream t(tiny);
+  std::string exp, line;
+  while (std::getline(t, line)) {
+    if (line.rfind("sensors:", 0) == 0) break;
+    exp += line + "\n";
+  }
+  std::ofstream(dir / "calibrated.yaml") << exp << y;
+  EXPECT_EQ(std::system((std::string(RIG_BINARY) + " validate " + (dir / "calibrated.yaml").string() + " > /dev/null 2>&1").c_str()), 0);
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -1,0 +1,131 @@
+#include "calibrate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "sensors/calibration.hpp"
+#include "sensors/step_analysis.hpp"
+#include "sensors/strain_gauge.hpp"
+#include "sim/yaml_input.hpp"
+
+namespace rig_app {
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+}  // namespace
+
+int calibrate(const CalibrateOptions& o) {
+  const sensors::LogChannels ch = sensors::read_log_channels(o.log);
+  sensors::ChannelRoles roles;
+  for (int c : o.wall) roles.wall.push_back(c - 1);
+  for (int c : o.base) roles.base.push_back(c - 1);
+  if (roles.wall.empty() && roles.base.empty()) roles = sensors::roles_from_names(ch.names, o.log);
+  for (const auto* cols : {&roles.wall, &roles.base})
+    for (int c : *cols)
+      if (c < 0 || c >= static_cast<int>(ch.columns.size()))
+        throw sim::InputError(o.log + ": channel " + std::to_string(c + 1) + " does not exist (the file has " +
+                              std::to_string(ch.columns.size()) + ")");
+  const double record_s = ch.columns.empty() ? 0.0 : ch.columns[0].size() / ch.rate;
+
+  // The quiet stretch: given, or the unloaded record before the first pour,
+  // or (no step mass) the whole log.
+  roles.scale = o.scale;
+  std::size_t quiet_end = ch.columns[0].size();
+  std::vector<sensors::DetectedStep> steps;
+  sensors::LoadRecord rec;
+  if (o.step_mass > 0.0) {
+    rec = sensors::read_load_record(o.log, roles);
+    sensors::StepDetection d;
+    d.step_mass_kg = o.step_mass;
+    d.expected_window_s = o.step_seconds;
+    steps = sensors::analyse_steps(rec, d);
+    quiet_end = static_cast<std::size_t>(steps.front().start * ch.rate);
+    if (quiet_end == 0) {
+      // A pre-record too short to be a plateau: up to 0.1 s before the loaded
+      // mass first rises by a tenth of a step (20 ms moving average).
+      const std::size_t w = std::max<std::size_t>(1, static_cast<std::size_t>(0.02 * ch.rate));
+      double sum = 0.0;
+      for (std::size_t i = 0; i < rec.base.size(); ++i) {
+        sum += rec.base[i] - rec.wall[i];
+        if (i >= w) sum -= rec.base[i - w] - rec.wall[i - w];
+        if (i >= w && sum / w > 0.1 * o.step_mass) {
+          quiet_end = i > w + static_cast<std::size_t>(0.1 * ch.rate) ? i - w - static_cast<std::size_t>(0.1 * ch.rate) : 0;
+          break;
+        }
+      }
+    }
+  }
+  if (o.quiet_seconds > 0.0) quiet_end = std::min(quiet_end, static_cast<std::size_t>(o.quiet_seconds * ch.rate));
+  if (quiet_end < static_cast<std::size_t>(0.25 * ch.rate))
+    throw sim::InputError(o.log + ": the quiet stretch before the first pour is " + std::to_string(quiet_end / ch.rate) +
+                          " s; at least 0.25 s is needed (give --quiet-seconds, or a log with an unloaded pre-record)");
+
+  std::printf("calibrate: %s, %.1f s at %.0f Hz; noise from the first %.2f s (quiet)\n", o.log.c_str(), record_s, ch.rate,
+              quiet_end / ch.rate);
+  std::ostringstream yaml;
+  yaml << "# rig calibrate " << o.log << ": noise from the first " << quiet_end / ch.rate << " s";
+  if (!steps.empty()) yaml << ", ring-down after " << steps.size() << " pour(s)";
+  yaml << ".\n# Paste into an experiment file (it replaces its sensors section).\nsensors:\n  sample_rate: " << ch.rate
+       << "\n  paths:\n";
+  for (const auto& [name, cols] : {std::pair<std::string, std::vector<int>>{"wall", roles.wall}, {"base", roles.base}}) {
+    double var = 0.0, white = 0.0, pink = 0.0, hum = 0.0, drift = 0.0, mains = 0.0;
+    int harmonics = 0;
+    for (int c : cols) {
+      std::vector<double> x(ch.columns[c].begin(), ch.columns[c].begin() + quiet_end);
+      for (double& v : x) v *= o.scale;
+      const sensors::NoiseEstimate e = sensors::estimate_noise(x, ch.rate, record_s);
+      std::printf("  %-16s sigma %.3g kg; white %.2f, 1/f %.2f, mains %.2f (%.0f Hz x %d); drift %.3g kg/s\n", ch.names[c].c_str(),
+                  e.sigma, e.white_share, e.pink_share, e.hum_share, e.mains_hz, e.harmonics, e.drift_per_second);
+      var += e.sigma * e.sigma;
+      white += e.white_share / cols.size();
+      pink += e.pink_share / cols.size();
+      hum += e.hum_share / cols.size();
+      drift += e.drift_per_second / cols.size();
+      mains = std::max(mains, e.mains_hz);
+      harmonics = std::max(harmonics, e.harmonics);
+    }
+    // The path value is the sum of its gauges, whose noise is independent.
+    const double resolution = std::sqrt(var);
+    double fn = std::nan(""), zeta = std::nan("");
+    int found = 0;
+    if (!steps.empty()) {
+      const std::vector<double>& path = name == "wall" ? rec.wall : rec.base;
+      std::vector<double> f, z;
+      for (const auto& s : steps) {
+        // From where the mass settled, for at most 2 s or half the window.
+        const std::size_t a = static_cast<std::size_t>(s.filled * ch.rate);
+        const std::size_t b = static_cast<std::size_t>(std::min(s.end, s.filled + std::min(2.0, 0.5 * (s.end - s.filled))) * ch.rate);
+        const sensors::RingDown rd = sensors::estimate_ring_down(path, a, b, ch.rate, resolution);
+        if (rd.found) { f.push_back(rd.frequency_hz); z.push_back(rd.damping_ratio); }
+      }
+      found = static_cast<int>(f.size());
+      fn = median(f);
+      zeta = median(z);
+    }
+    std::printf("  %s path: resolution %.3g kg", name.c_str(), resolution);
+    if (found) std::printf("; mount ring-down %.1f Hz, damping ratio %.3f (median of %d pours)", fn, zeta, found);
+    else if (!steps.empty()) std::printf("; no ring-down stood out of the noise");
+    std::printf("\n");
+    yaml << "    - {name: " << name << ", wall: " << (name == "wall" ? "tube" : "base") << ", direction: "
+         << (name == "wall" ? "up" : "down") << ", resolution: " << resolution;
+    if (found) yaml << ", natural_frequency: " << fn << ", damping_ratio: " << zeta;
+    yaml << ",\n       noise: {white_share: " << white << ", pink_share: " << pink << ", hum_share: " << hum;
+    if (mains > 0) yaml << ", mains_hz: " << mains << ", harmonics: " << harmonics;
+    else yaml << ", harmonics: 0";
+    yaml << ", drift_per_second: " << drift << "}}\n";
+  }
+  std::ofstream(o.out) << yaml.str();
+  std::printf("wrote %s\n", o.out.c_str());
+  return 0;
+}
+
+}  // namespace rig_app

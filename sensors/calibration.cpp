@@ -1,0 +1,185 @@
+#include "sensors/calibration.hpp"
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <cstdlib>
+
+#include "sensors/signal.hpp"
+
+namespace sensors {
+
+namespace {
+
+// Mean of the density over [f0, f1], skipping bins within `guard` Hz of mains lines.
+double band_mean(const Spectrum& s, double f0, double f1, double mains, double guard) {
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t k = 1; k < s.frequency.size(); ++k) {
+    const double f = s.frequency[k];
+    if (f < f0 || f > f1) continue;
+    if (mains > 0.0) {
+      const double m = std::fmod(f, mains);
+      if (std::min(m, mains - m) < guard) continue;
+    }
+    sum += s.density[k];
+    ++n;
+  }
+  return n ? sum / n : 0.0;
+}
+
+}  // namespace
+
+NoiseEstimate estimate_noise(const std::vector<double>& x, double rate, double record_seconds) {
+  NoiseEstimate e;
+  const std::size_t n = x.size();
+  e.seconds = n / rate;
+  if (n < 64) return e;
+  // Linear drift by least squares, then the residual's spread.
+  double st = 0, sx = 0, stt = 0, stx = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = i / rate;
+    st += t; sx += x[i]; stt += t * t; stx += t * x[i];
+  }
+  const double slope = (n * stx - st * sx) / (n * stt - st * st), icpt = (sx - slope * st) / n;
+  std::vector<double> r(n);
+  for (std::size_t i = 0; i < n; ++i) r[i] = x[i] - icpt - slope * (i / rate);
+  e.drift_per_second = slope;
+  e.sigma = standard_deviation(r);
+  // Welch PSD with about 0.25 Hz bins where the stretch allows (at least 8 segments).
+  std::size_t seg = 1;
+  while (seg * 2 <= std::min<std::size_t>(n / 4, static_cast<std::size_t>(4.0 * rate))) seg *= 2;
+  const Spectrum s = welch_psd(r, rate, seg);
+  const double df = rate / seg, nyq = 0.5 * rate;
+  // Mains: a line at 50 or 60 Hz well above its neighbourhood.
+  for (double f0 : {50.0, 60.0}) {
+    auto peak_ratio = [&](double f) {
+      const std::size_t k = static_cast<std::size_t>(std::llround(f / df));
+      if (k + 8 >= s.density.size() || k < 8) return 0.0;
+      double peak = 0.0;
+      for (std::size_t q = k - 2; q <= k + 2; ++q) peak = std::max(peak, s.density[q]);
+      double around = 0.0;
+      for (std::size_t q = k - 8; q <= k + 8; ++q)
+        if (q + 4 < k || q > k + 4) around += s.density[q];
+      return peak / (around / 10.0);
+    };
+    if (peak_ratio(f0) > 20.0) {
+      e.mains_hz = f0;
+      for (int h = 1; h <= 10 && h * f0 < nyq - 5 * df; ++h)
+        if (peak_ratio(h * f0) > 5.0) e.harmonics = h;
+      break;
+    }
+  }
+  const double guard = 4.0 * df;
+  // White floor: the top of the band (the 1/f part is negligible there).
+  e.white_floor = band_mean(s, 0.5 * nyq, 0.9 * nyq, e.mains_hz, guard);
+  // 1/f level C from (PSD - floor) f over the low band.
+  double c = 0.0;
+  int m = 0;
+  for (std::size_t k = 1; k < s.frequency.size(); ++k) {
+    const double f = s.frequency[k];
+    if (f < std::max(4.0 * df, 1.0) || f > 30.0) continue;
+    if (e.mains_hz > 0.0) {
+      const double q = std::fmod(f, e.mains_hz);
+      if (std::min(q, e.mains_hz - q) < guard) continue;
+    }
+    c += (s.density[k] - e.white_floor) * f;
+    ++m;
+  }
+  e.pink_level = m ? std::max(0.0, c / m) : 0.0;
+  // Hum: the lines' power above the floor.
+  double hum = 0.0;
+  if (e.mains_hz > 0.0) {
+    for (int h = 1; h <= e.harmonics; ++h) {
+      const std::size_t k = static_cast<std::size_t>(std::llround(h * e.mains_hz / df));
+      for (std::size_t q = k - 4; q <= k + 4 && q < s.density.size(); ++q) {
+        const double f = s.frequency[q];
+        hum += std::max(0.0, s.density[q] - e.white_floor - e.pink_level / f) * df;
+      }
+    }
+  }
+  const double f_low = record_seconds > 0.0 ? 1.0 / record_seconds : 1.0 / e.seconds;
+  // The emulator's 1/f noise is a sum over the record's frequency bins, so its
+  // variance is C (ln(nyq / f_low) + Euler's gamma), not the integral alone.
+  const double white = e.white_floor * nyq, pink = e.pink_level * (std::log(nyq / f_low) + 0.5772156649);
+  const double total = white + pink + hum;
+  if (total > 0.0) {
+    e.white_share = white / total;
+    e.pink_share = pink / total;
+    e.hum_share = hum / total;
+  }
+  return e;
+}
+
+RingDown estimate_ring_down(const std::vector<double>& x, std::size_t begin, std::size_t end, double rate, double noise_sd) {
+  RingDown rd;
+  end = std::min(end, x.size());
+  if (end <= begin + 64) return rd;
+  const std::size_t n = end - begin;
+  // Remove the level it settles to (the last quarter's mean).
+  const double level = mean(x, begin + 3 * n / 4, end);
+  std::size_t nfft = 1;
+  while (nfft < 8 * n) nfft *= 2;  // zero padding: fine frequency bins
+  std::vector<double> in(nfft, 0.0);
+  for (std::size_t i = 0; i < n; ++i) in[i] = x[begin + i] - level;
+  const std::size_t nf = nfft / 2 + 1;
+  fftw_complex* spec = fftw_alloc_complex(nf);
+  fftw_plan fwd = fftw_plan_dft_r2c_1d(static_cast<int>(nfft), in.data(), spec, FFTW_ESTIMATE);
+  fftw_execute(fwd);
+  fftw_destroy_plan(fwd);
+  // The largest peak above 2 Hz (below: the settling trend).
+  std::size_t kpeak = 0;
+  double best = 0.0;
+  for (std::size_t k = 1; k < nf; ++k) {
+    const double f = k * rate / nfft;
+    if (f < 2.0) continue;
+    const double p = spec[k][0] * spec[k][0] + spec[k][1] * spec[k][1];
+    if (p > best) { best = p; kpeak = k; }
+  }
+  const double fd = kpeak * rate / nfft;
+  // Analytic signal of the band fd +- 60%: zero the negative frequencies and
+  // everything outside the band, double the rest, back to the time domain.
+  std::vector<std::complex<double>> band(nfft, 0.0);
+  for (std::size_t k = 1; k < nf; ++k) {
+    const double f = k * rate / nfft;
+    if (std::fabs(f - fd) <= 0.6 * fd) band[k] = 2.0 * std::complex<double>(spec[k][0], spec[k][1]);
+  }
+  fftw_free(spec);
+  fftw_complex* buf = fftw_alloc_complex(nfft);
+  for (std::size_t k = 0; k < nfft; ++k) { buf[k][0] = band[k].real(); buf[k][1] = band[k].imag(); }
+  fftw_plan inv = fftw_plan_dft_1d(static_cast<int>(nfft), buf, buf, FFTW_BACKWARD, FFTW_ESTIMATE);
+  fftw_execute(inv);
+  fftw_destroy_plan(inv);
+  std::vector<double> env(n);
+  for (std::size_t i = 0; i < n; ++i) env[i] = std::hypot(buf[i][0], buf[i][1]) / nfft;
+  fftw_free(buf);
+  // ln(envelope) against time from its maximum while above 4 noise sd (and
+  // not in the last tenth, where the band edge rings).
+  const std::size_t i0 = std::max_element(env.begin(), env.begin() + n / 2) - env.begin();
+  double st = 0, sy = 0, stt = 0, sty = 0;
+  int m = 0;
+  // The fit skips the first 10% of the decay (the band filter's rise) and
+  // stops at 2% of the start (its leakage tail).
+  for (std::size_t i = i0; i < n - n / 10; ++i) {
+    if (env[i] < std::max(4.0 * noise_sd, 0.02 * env[i0])) break;
+    if (env[i] > 0.9 * env[i0]) continue;
+    const double t = i / rate, y = std::log(env[i]);
+    st += t; sy += y; stt += t * t; sty += t * y;
+    ++m;
+  }
+  if (m < 16 || fd <= 0.0) return rd;
+  const double slope = (m * sty - st * sy) / (m * stt - st * st);  // = -zeta omega_n
+  const double wd = 2.0 * M_PI * fd, sigma = -slope;
+  if (!(sigma > 0.0)) return rd;
+  const double wn = std::sqrt(wd * wd + sigma * sigma);
+  rd.frequency_hz = wn / (2.0 * M_PI);
+  rd.damping_ratio = sigma / wn;
+  rd.amplitude = env[i0];
+  rd.found = true;
+  return rd;
+}
+
+}  // namespace sensors
