@@ -14,6 +14,7 @@
 #include "protocols/step_filling.hpp"
 #include "calibrate.hpp"
 #include "compare.hpp"
+#include "plan.hpp"
 #include "sensors/lvm.hpp"
 #include "run_experiment.hpp"
 #include "rig/acquisition.hpp"
@@ -125,6 +126,23 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   calibrate->add_option("--quiet-seconds", cal.quiet_seconds, "take the noise from the first SECONDS only")->check(CLI::PositiveNumber);
 
+  rig_app::PlanOptions pl;
+  std::string plan_file;
+  std::vector<std::string> plan_overrides;
+  auto* plan = app.add_subcommand("plan", "before building an experiment: expected signal, noise, realizations needed, window, "
+                                          "clipping and file sizes, from the sensor model and a short emulation");
+  plan->add_option("file", plan_file, "experiment YAML file (no file: the embedded default)");
+  plan->add_option("--set", plan_overrides, "override an experiment field: key.path=value (repeatable)");
+  plan->add_option("--out,-o", pl.out_dir, "where plan.md and plan.csv go")->capture_default_str();
+  plan->add_option("--emulate-steps", pl.emulate_steps, "filling steps to emulate")->check(CLI::PositiveNumber)->capture_default_str();
+  plan->add_option("--emulate-realizations", pl.emulate_realizations, "realizations to emulate (their spread is the scatter)")
+      ->check(CLI::Range(2, 100))->capture_default_str();
+  plan->add_option("--confidence", pl.confidence, "two-sided confidence level")->check(CLI::Range(0.5, 0.9999))->capture_default_str();
+  plan->add_option("--power", pl.power, "probability of resolving the effect")->check(CLI::Range(0.5, 0.9999))->capture_default_str();
+  plan->add_option("--difference", pl.difference, "resolve this difference of wall force / M g between two configurations")
+      ->check(CLI::PositiveNumber);
+  plan->add_option("--threads,-j", pl.threads, "OpenMP threads")->check(CLI::PositiveNumber);
+
   std::string validate_file;
   auto* validate = app.add_subcommand("validate", "check a scene file and print what would run");
   validate->add_option("file", validate_file, "experiment or scene YAML file (no file: the embedded default)");
@@ -135,6 +153,11 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*plan) {
+      const auto e = load_experiment(plan_file, plan_overrides);
+      protocols::experiment_timestep(e);
+      return rig_app::plan(e, pl);
+    }
     if (*calibrate) {
       if (cal.wall.empty() != cal.base.empty()) throw sim::InputError("rig calibrate: give both --wall and --base, or neither");
       return rig_app::calibrate(cal);

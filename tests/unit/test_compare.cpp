@@ -134,4 +134,34 @@ TEST(Calibrate, EmulatedLogGivesBackItsNoise) {
   fs::remove_all(dir);
 }
 
+// `rig plan` on the tiny fill: every section of the report is there, the
+// sensor noise on a step value is at least the white-noise floor
+// sigma sqrt(white share) / sqrt(samples), and asking for a difference gives
+// a number of realizations per configuration.
+TEST(Plan, ReportOnTheTinyFill) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_plan_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string cmd = std::string(RIG_BINARY) + " plan " + RIG_TEST_DATA +
+                          "/experiments/tiny.yaml --set protocol.steps=4 --set protocol.waiting_time=0.5 --emulate-steps 2"
+                          " --difference 0.01 --out " + dir.string() + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream f(dir / "plan.md");
+  std::stringstream text;
+  text << f.rdbuf();
+  const std::string md = text.str();
+  for (const char* section : {"## Expected signal per step", "## Realizations needed", "## Window and averaging", "## Channel ranges",
+                              "## Files", "realizations of each", "no clipping"})
+    EXPECT_NE(md.find(section), std::string::npos) << section << "\n" << md;
+  const auto rows = read_csv(dir / "plan.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  // Wall path: resolution 0.001 kg, white share 0.8, a 0.1 s window of 200 samples.
+  const double floor = 0.001 * std::sqrt(0.8) / std::sqrt(200.0);
+  for (int k = 1; k <= 2; ++k) {
+    const double noise_kg = std::stod(rows[k][column(rows[0], "sensor_noise_norm")]) * k * 0.000418879;
+    EXPECT_GT(noise_kg, 0.9 * floor) << "step " << k;
+    EXPECT_LT(noise_kg, 10.0 * floor) << "step " << k;
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace

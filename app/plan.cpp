@@ -1,0 +1,230 @@
+#include "plan.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "protocols/step_filling.hpp"
+#include "run_experiment.hpp"
+#include "sensors/strain_gauge.hpp"
+
+namespace rig_app {
+
+namespace {
+
+// Inverse of the standard normal distribution function (Acklam's rational
+// approximation, relative error below 1.2e-9).
+double normal_quantile(double p) {
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                             1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549671348583410e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00};
+  const double lo = 0.02425;
+  if (p < lo) {
+    const double q = std::sqrt(-2 * std::log(p));
+    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+  }
+  if (p > 1 - lo) return -normal_quantile(1 - p);
+  const double q = p - 0.5, r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+}
+
+// The standard deviation of a step's window mean from the sensor noise alone:
+// noise-only records of the whole planned length through the gauge chain
+// (white, 1/f and mains as the experiment's sensors have them), the lab's
+// path value (gauge 1 + gauge 2), its mean over every step's averaging window.
+double window_noise_sd(const rig::AcquisitionSpec& spec, const rig::PathSensors& ps, int steps, double step_time, double averaging,
+                       int records) {
+  const double rate = spec.sample_rate, record = spec.pre_record + steps * step_time;
+  const std::size_t n_os = static_cast<std::size_t>(record * rate * spec.filter.oversampling);
+  const std::vector<double> zero(n_os, 0.0);
+  std::vector<double> means;
+  for (int rr = 0; rr < records; ++rr) {
+    std::vector<double> path;
+    for (int g = 0; g < 2; ++g) {
+      sensors::GaugeSpec gs;
+      gs.bridge = ps.bridge;
+      gs.adc = ps.adc;
+      gs.noise = ps.noise;
+      gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
+      sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(spec.seed + 1000003, static_cast<std::uint64_t>(rr), g);
+      const sensors::GaugeRecord r = sensors::acquire_gauge(gs, spec.filter, rate, zero, rng, spec.tare);
+      if (path.empty()) path.assign(r.value.size(), 0.0);
+      for (std::size_t i = 0; i < path.size(); ++i) path[i] += r.value[i];
+    }
+    for (int k = 0; k < steps; ++k) {
+      const std::size_t b = static_cast<std::size_t>((spec.pre_record + (k + 1) * step_time) * rate);
+      const std::size_t a = b - static_cast<std::size_t>(averaging * rate);
+      double m = 0.0;
+      for (std::size_t i = a; i < b && i < path.size(); ++i) m += path[i];
+      means.push_back(m / static_cast<double>(b - a));
+    }
+  }
+  double mu = 0.0, var = 0.0;
+  for (double m : means) mu += m;
+  mu /= means.size();
+  for (double m : means) var += (m - mu) * (m - mu);
+  return means.size() > 1 ? std::sqrt(var / (means.size() - 1)) : 0.0;
+}
+
+}  // namespace
+
+int plan(const protocols::Experiment& full, const PlanOptions& o) {
+  namespace fs = std::filesystem;
+  const auto t0 = std::chrono::steady_clock::now();
+  fs::create_directories(o.out_dir);
+  const int steps = full.step_count();
+  const double step_time = full.pour_duration() + full.protocol.waiting_time;
+  const double m_s = full.step_mass();
+  std::ostringstream md;
+  auto both = [&](const std::string& s) {
+    std::fputs(s.c_str(), stdout);
+    md << s;
+  };
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "# Plan: %s\n\n%d steps of %.4g kg (%d beads of %.3g mm) into D = %.0f mm, %.4g s pour + %.4g s wait, "
+                "mean of the last %.4g s; %d realization(s) planned.\n\n",
+                full.name.c_str(), steps, m_s, static_cast<int>(std::llround(m_s / full.particle_mass())), full.particle_diameter * 1e3,
+                full.tube.tube_diameter * 1e3, full.pour_duration(), full.protocol.waiting_time, full.protocol.averaging_window,
+                full.realizations);
+  both(buf);
+
+  // 1. A short emulation: the expected signal of the first steps and the
+  // scatter between realizations.
+  protocols::Experiment e = full;
+  e.protocol.steps = std::min(o.emulate_steps, steps);
+  e.protocol.loaded_mass.reset();
+  e.realizations = o.emulate_realizations;
+  std::vector<std::vector<protocols::StepResult>> runs;
+  for (int r = 0; r < e.realizations; ++r) {
+    std::fprintf(stderr, "  emulating realization %d/%d (%d steps, shortcuts on) ...\n", r + 1, e.realizations, e.protocol.steps);
+    runs.push_back(protocols::run_realization(e, r, o.threads).steps);
+  }
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::snprintf(buf, sizeof buf, "Emulated: %d step(s) x %d realization(s), all shortcuts on, %.0f s of run time.\n\n", e.protocol.steps,
+                e.realizations, run_s);
+  both(buf);
+
+  // 2. Sensor noise on a step value.
+  const rig::PathSensors* wall = nullptr;
+  const rig::PathSensors* base = nullptr;
+  for (const auto& ps : full.sensors.paths) {
+    if (ps.path.name == "wall") wall = &ps;
+    if (ps.path.name == "base") base = &ps;
+  }
+  const double noise_wall = wall ? window_noise_sd(full.sensors, *wall, steps, step_time, full.protocol.averaging_window, 4) : 0.0;
+  const double noise_base = base ? window_noise_sd(full.sensors, *base, steps, step_time, full.protocol.averaging_window, 4) : 0.0;
+
+  both("## Expected signal per step\n\n| step | h/d | wall force / M g (mean of emulated realizations) | sd between realizations | "
+       "sensor noise on the step value / M g |\n|---:|---:|---:|---:|---:|\n");
+  std::ofstream csv(fs::path(o.out_dir) / "plan.csv");
+  csv << "step,h_over_d,wall_norm_mean,wall_norm_sd_realizations,sensor_noise_norm\n";
+  double peak = -1e300, peak_hd = 0.0, peak_sd = 0.0, peak_noise = 0.0;
+  for (int k = 0; k < e.protocol.steps; ++k) {
+    double m = 0.0, m2 = 0.0, hd = 0.0;
+    int n = 0;
+    for (const auto& r : runs)
+      if (k < static_cast<int>(r.size())) {
+        m += r[k].dem_wall_force_kg / r[k].loaded_mass_kg;
+        hd += r[k].h_over_d;
+        ++n;
+      }
+    if (n == 0) continue;
+    m /= n;
+    hd /= n;
+    for (const auto& r : runs)
+      if (k < static_cast<int>(r.size())) m2 += std::pow(r[k].dem_wall_force_kg / r[k].loaded_mass_kg - m, 2);
+    const double sd = n > 1 ? std::sqrt(m2 / (n - 1)) : 0.0;
+    const double noise = noise_wall / ((k + 1) * m_s);
+    std::snprintf(buf, sizeof buf, "| %d | %.1f | %+.4f | %.4f | %.5f |\n", k + 1, hd, m, sd, noise);
+    both(buf);
+    csv << k + 1 << "," << hd << "," << m << "," << sd << "," << noise << "\n";
+    if (m > peak) { peak = m; peak_hd = hd; peak_sd = sd; peak_noise = noise; }
+  }
+  std::snprintf(buf, sizeof buf,
+                "\nSensor noise on one step's mean (the %.4g s window, white + 1/f + mains, from noise-only records through the "
+                "gauge chain): wall %.3g kg, base %.3g kg.\n\n",
+                full.protocol.averaging_window, noise_wall, noise_base);
+  both(buf);
+
+  // 3. Realizations needed: n = ((z_conf + z_power) sigma / effect)^2 for a
+  // one-sample test of the effect (or a two-sample test of a difference).
+  const double z = normal_quantile(0.5 + 0.5 * o.confidence) + normal_quantile(o.power);
+  const double sigma = std::sqrt(peak_sd * peak_sd + peak_noise * peak_noise);
+  both("## Realizations needed\n\n");
+  if (o.difference > 0.0) {
+    const double n = 2.0 * std::pow(z * sigma / o.difference, 2);
+    std::snprintf(buf, sizeof buf,
+                  "To tell two configurations apart by %.4g of M g (per-realization sd %.4g: scatter %.4g, noise %.4g) at %.0f%% "
+                  "confidence with %.0f%% power: %d realizations of each.\n\n",
+                  o.difference, sigma, peak_sd, peak_noise, 100 * o.confidence, 100 * o.power, std::max(2, static_cast<int>(std::ceil(n))));
+  } else if (peak > 0.0 && sigma > 0.0) {
+    const double n = std::pow(z * sigma / peak, 2);
+    std::snprintf(buf, sizeof buf,
+                  "To show the largest emulated upward wall force, %+.4f of M g at h/d %.1f, is above zero (per-realization sd "
+                  "%.4g: scatter %.4g, noise %.4g) at %.0f%% confidence with %.0f%% power: %d realization(s). The scatter "
+                  "comes from only %d emulated realizations; emulate more for a firmer number.\n\n",
+                  peak, peak_hd, sigma, peak_sd, peak_noise, 100 * o.confidence, 100 * o.power,
+                  std::max(2, static_cast<int>(std::ceil(n))), e.realizations);
+  } else {
+    std::snprintf(buf, sizeof buf, "The emulated steps show no upward wall force to resolve (largest %+.4f of M g); emulate more "
+                                   "steps (--emulate-steps) to reach the reverse Janssen peak.\n\n", peak);
+  }
+  both(buf);
+
+  // 4. Is the window long enough: the mounts' ring-down, and the bed's settling.
+  both("## Window and averaging\n\n");
+  double quiet = 0.0;
+  for (const auto& r : runs)
+    for (const auto& s : r) quiet = std::max(quiet, s.quiet_at_s >= 0 ? s.quiet_at_s - full.pour_duration() : step_time);
+  for (const rig::PathSensors* ps : {wall, base}) {
+    if (!ps) continue;
+    const double tau = 1.0 / (ps->path.mount.damping_ratio * 2 * M_PI * ps->path.mount.natural_frequency);
+    const double before = full.protocol.waiting_time - full.protocol.averaging_window;  // s from the pour's end to the window
+    const double residual = m_s * std::exp(-std::max(0.0, before) / tau);                // kg, from a ring of one step's mass
+    std::snprintf(buf, sizeof buf,
+                  "- %s mount: %.0f Hz, damping %.3f, decay time %.3g s. A ring-down of one step's mass has decayed to %.2g kg "
+                  "when the averaging starts %.4g s after the pour: %s.\n",
+                  ps->path.name.c_str(), ps->path.mount.natural_frequency, ps->path.mount.damping_ratio, tau, residual, before,
+                  residual < 0.1 * ps->resolution_kg ? "long enough" : "NOT long enough (the ring-down is above a tenth of the resolution)");
+    both(buf);
+  }
+  std::snprintf(buf, sizeof buf, "- The emulated bed came to rest (every grain below 5 mm/s, forces steady) at most %.2f s after a "
+                                 "pour ended: %s.\n\n", quiet,
+                quiet < full.protocol.waiting_time - full.protocol.averaging_window ? "before the averaging starts" : "NOT before the averaging starts");
+  both(buf);
+
+  // 5. Clipping: the largest load on a gauge against its ADC range.
+  both("## Channel ranges\n\n");
+  const double total_mass = steps * m_s;
+  for (const rig::PathSensors* ps : {wall, base}) {
+    if (!ps) continue;
+    // A gauge carries half its path; the base carries the whole fill, the wall
+    // at most a fraction of it (take half, beyond the paper's largest).
+    const double load_kg = 0.5 * (ps->path.name == "base" ? 1.1 * total_mass : 0.5 * total_mass);
+    const double volts = load_kg * sensors::kStandardGravity * ps->bridge.volts_per_newton();
+    std::snprintf(buf, sizeof buf, "- %s gauges: up to %.3g kg each, %.3g mV at the ADC against a range of +-%.3g mV: %s.\n",
+                  ps->path.name.c_str(), load_kg, volts * 1e3, ps->adc.range * 1e3,
+                  volts < ps->adc.range ? "no clipping" : "CLIPS: lower the gain or the bridge excitation");
+    both(buf);
+  }
+  // 6. Files.
+  std::snprintf(buf, sizeof buf, "\n## Files\n\nThe acquisition files of %d realization(s) take about %.0f MB (LVM, catman CSV, "
+                                 "truth CSV and run.h5; 0.6 MB per simulated second and realization).\n",
+                full.realizations, estimated_output_bytes(full) / 1e6);
+  both(buf);
+  std::ofstream(fs::path(o.out_dir) / "plan.md") << md.str();
+  std::printf("\nwrote %s/plan.md and plan.csv\n", o.out_dir.c_str());
+  return 0;
+}
+
+}  // namespace rig_app
