@@ -62,6 +62,15 @@ void describe(const sim::Scene& s) {
 
 }  // namespace
 
+// Which channels of a lab log are the gauges, and their unit (compare, calibrate).
+void add_channel_options(CLI::App* cmd, std::vector<int>& wall, std::vector<int>& base, double& scale) {
+  cmd->add_option("--wall", wall, "1-based channel numbers of the wall gauges (default: from the channel names)")
+      ->delimiter(',')->check(CLI::PositiveNumber);
+  cmd->add_option("--base", base, "1-based channel numbers of the base gauges (default: from the channel names)")
+      ->delimiter(',')->check(CLI::PositiveNumber);
+  cmd->add_option("--scale", scale, "kg per unit of the lab channels")->capture_default_str();
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"rig: a virtual granular-column rig (DEM core, rig and sensor models)"};
   app.require_subcommand(1);
@@ -98,11 +107,7 @@ int main(int argc, char** argv) {
   compare->add_option("logs", cmp.logs, "lab logs, one per realization: LabVIEW .lvm or catman .csv")->required();
   compare->add_option("--sim", cmp.sim_dir, "a `rig run` result directory")->required();
   compare->add_option("--out,-o", cmp.out_dir, "where compare.csv, metrics.csv, traces and figures go")->capture_default_str();
-  compare->add_option("--wall", cmp.wall, "1-based channel numbers of the wall gauges (default: from the channel names)")
-      ->delimiter(',')->check(CLI::PositiveNumber);
-  compare->add_option("--base", cmp.base, "1-based channel numbers of the base gauges (default: from the channel names)")
-      ->delimiter(',')->check(CLI::PositiveNumber);
-  compare->add_option("--scale", cmp.scale, "kg per unit of the lab channels")->capture_default_str();
+  add_channel_options(compare, cmp.wall, cmp.base, cmp.scale);
   compare->add_option("--tare", cmp.tare_seconds, "tare the lab channels over the first SECONDS (0: already tared)")
       ->check(CLI::NonNegativeNumber);
   compare->add_option("--step-mass", cmp.step_mass, "kg poured per step (default: the simulation's)")->check(CLI::PositiveNumber);
@@ -115,11 +120,7 @@ int main(int argc, char** argv) {
   auto* calibrate = app.add_subcommand("calibrate", "estimate the gauges' noise and the mounts' ring-down from a lab log, as a sensors: section");
   calibrate->add_option("log", cal.log, "a lab log: LabVIEW .lvm or catman .csv")->required();
   calibrate->add_option("--out,-o", cal.out, "the YAML fragment to write")->capture_default_str();
-  calibrate->add_option("--wall", cal.wall, "1-based channel numbers of the wall gauges (default: from the names)")
-      ->delimiter(',')->check(CLI::PositiveNumber);
-  calibrate->add_option("--base", cal.base, "1-based channel numbers of the base gauges (default: from the names)")
-      ->delimiter(',')->check(CLI::PositiveNumber);
-  calibrate->add_option("--scale", cal.scale, "kg per unit of the channels")->capture_default_str();
+  add_channel_options(calibrate, cal.wall, cal.base, cal.scale);
   calibrate->add_option("--step-mass", cal.step_mass, "kg per pour: find the pours (noise before the first, ring-down after each)")
       ->check(CLI::PositiveNumber);
   calibrate->add_option("--step-seconds", cal.step_seconds, "length of a filling step, pour and wait (s)")

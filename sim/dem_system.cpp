@@ -790,6 +790,20 @@ void for_each_grain_array(P& p, F&& f) {
 
 }  // namespace
 
+// The per-grain and per-build arrays of the dynamic state, by name, for both
+// save_state and load_state (one list, so the two cannot drift apart).
+template <class Self, class F>
+void DemSystem::visit_state_arrays(Self& self, F&& f) {
+  f("x_at_build", self.x_at_build_);
+  f("y_at_build", self.y_at_build_);
+  f("z_at_build", self.z_at_build_);
+  f("grain_state", self.state_);
+  f("wake", self.wake_);
+  f("quiet_time", self.quiet_time_);
+  f("ballistic", self.ballistic_);
+  f("in_list", self.in_list_);
+}
+
 void DemSystem::save_state(StateArchive& a, const std::string& pre) const {
   for_each_grain_array(p_, [&](const char* name, const auto& v) { a.put(pre + "grains/" + name, v); });
   a.put_value(pre + "walls", static_cast<std::int64_t>(walls_.size()));
@@ -805,14 +819,7 @@ void DemSystem::save_state(StateArchive& a, const std::string& pre) const {
     a.put(q + "hits", wall_hits_[w]);
   }
   list_.save(a, pre + "neighbors/");
-  a.put(pre + "x_at_build", x_at_build_);
-  a.put(pre + "y_at_build", y_at_build_);
-  a.put(pre + "z_at_build", z_at_build_);
-  a.put(pre + "grain_state", state_);
-  a.put(pre + "wake", wake_);
-  a.put(pre + "quiet_time", quiet_time_);
-  a.put(pre + "ballistic", ballistic_);
-  a.put(pre + "in_list", in_list_);
+  visit_state_arrays(*this, [&](const char* name, const auto& v) { a.put(pre + name, v); });
   a.put(pre + "scalars", std::vector<double>{top_at_build_, hertz_coefficient_, omega2_max_, last_dt_, time_, settings_.skin});
   a.put_value(pre + "steps", static_cast<std::int64_t>(steps_));
   a.put(pre + "flags", std::vector<char>{static_cast<char>(need_rebuild_), static_cast<char>(forces_valid_)});
@@ -845,14 +852,7 @@ void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
       throw std::runtime_error("checkpoint: wall contact history is inconsistent");
   }
   list_.load(a, pre + "neighbors/");
-  a.get(pre + "x_at_build", x_at_build_);
-  a.get(pre + "y_at_build", y_at_build_);
-  a.get(pre + "z_at_build", z_at_build_);
-  a.get(pre + "grain_state", state_);
-  a.get(pre + "wake", wake_);
-  a.get(pre + "quiet_time", quiet_time_);
-  a.get(pre + "ballistic", ballistic_);
-  a.get(pre + "in_list", in_list_);
+  visit_state_arrays(*this, [&](const char* name, auto& v) { a.get(pre + name, v); });
   if (state_.size() != n || wake_.size() != n || quiet_time_.size() != n || in_list_.size() != n)
     throw std::runtime_error("checkpoint: grain states are inconsistent");
   std::vector<double> sc;

@@ -146,6 +146,7 @@ class DemSystem {
   void rebuild_neighbors();
   double choose_timestep();
   std::string describe_overlap(double worst_ratio) const;
+  template <class Self, class F> static void visit_state_arrays(Self& self, F&& f);
   void check_ballistic_joins();
 
   MaterialTable materials_;
