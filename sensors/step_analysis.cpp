@@ -1,5 +1,7 @@
 #include "sensors/step_analysis.hpp"
 
+#include "sensors/strain_gauge.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -66,6 +68,7 @@ LogChannels read_log_channels(const std::string& path) {
   if (ext == ".csv") {
     const LvmTable t = read_catman_csv(path, CsvOptions{});
     out.names = t.names;
+    out.units = t.units;
     out.columns = t.columns;
     out.rate = t.rate_hz;
   } else {
@@ -73,6 +76,7 @@ LogChannels read_log_channels(const std::string& path) {
     if (f.segments.empty() || f.segments[0].channels.empty()) throw LvmError(path + ": no data segment");
     for (std::size_t c = 0; c < f.segments[0].channels.size(); ++c) {
       out.names.push_back(f.segments[0].channels[c].name);
+      out.units.push_back(f.segments[0].channels[c].unit);
       out.columns.push_back(f.column(c));
     }
     const double dx = f.segments[0].channels[0].delta_x;
@@ -104,7 +108,16 @@ LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
         throw LvmError(path + ": " + role + " channel " + std::to_string(c + 1) + " does not exist (the file has " +
                        std::to_string(columns.size()) + ": " + describe(names) + ")");
       if (v.empty()) v.assign(columns[c].size(), 0.0);
-      for (std::size_t i = 0; i < v.size() && i < columns[c].size(); ++i) v[i] += roles.scale * columns[c][i];
+      double factor = roles.scale;
+      if (roles.scale == 1.0 && c < static_cast<int>(ch.units.size())) {
+        const std::string u = lower(ch.units[c]);
+        if (u == "n" || u == "newton" || u == "newtons") factor = 1.0 / kStandardGravity;
+        else if (u == "g") factor = 1e-3;
+        else if (!u.empty() && u != "kg" && u != "-")
+          throw LvmError(path + ": " + role + " channel " + std::to_string(c + 1) + " is in '" + ch.units[c] +
+                         "'; give --scale (kg per unit)");
+      }
+      for (std::size_t i = 0; i < v.size() && i < columns[c].size(); ++i) v[i] += factor * columns[c][i];
     }
     if (roles.tare_seconds > 0.0) {
       const std::size_t n = std::min(v.size(), static_cast<std::size_t>(roles.tare_seconds * rate));

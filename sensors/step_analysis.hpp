@@ -15,7 +15,9 @@ namespace sensors {
 // how to turn them into kg mass-force: value = scale * (sum of the channels) - tare.
 struct ChannelRoles {
   std::vector<int> wall, base;
-  double scale = 1.0;        // kg per unit of the channels (1: calibrated in kg)
+  // kg per unit of the channels. Left at 1, the unit in the file's header
+  // decides: kg (or none) as is, g / 1000, N (Newton, Newtons) / g.
+  double scale = 1.0;
   double tare_seconds = 0.0; // >0: subtract the mean of the first tare_seconds (else: the log is tared)
 };
 
@@ -28,7 +30,7 @@ struct LoadRecord {
 
 // Every data channel of an LVM file or a catman CSV file (by extension).
 struct LogChannels {
-  std::vector<std::string> names;
+  std::vector<std::string> names, units;
   std::vector<std::vector<double>> columns;
   double rate = 0.0;
 };

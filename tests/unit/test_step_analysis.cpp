@@ -11,6 +11,7 @@
 
 #include "sensors/random.hpp"
 #include "sensors/step_analysis.hpp"
+#include "sensors/strain_gauge.hpp"
 
 namespace {
 
@@ -105,9 +106,20 @@ TEST(StepAnalysis, GivenStartTimesAndAnLvmFileWithNamedChannels) {
   const std::string file = (std::filesystem::temp_directory_path() / ("rig_steps_" + std::to_string(::getpid()) + ".lvm")).string();
   sensors::write_lvm(file, t, sensors::LvmWriteOptions{});
   const sensors::LoadRecord r = sensors::read_load_record(file, {});
-  std::filesystem::remove(file);
   ASSERT_EQ(r.wall.size(), s.record.wall.size());
   EXPECT_NEAR(r.wall[5000], s.record.wall[5000], 2e-6);  // LabVIEW's 6 decimals
+  // The same in newtons: the header's unit converts it (no --scale needed).
+  for (auto& col : t.columns)
+    for (double& v : col) v *= sensors::kStandardGravity;
+  t.units = {"N", "N", "Newtons", "N"};
+  sensors::write_lvm(file, t, sensors::LvmWriteOptions{});
+  const sensors::LoadRecord rn = sensors::read_load_record(file, {});
+  t.units = {"N", "N", "psi", "N"};
+  sensors::write_lvm(file, t, sensors::LvmWriteOptions{});
+  EXPECT_THROW((void)sensors::read_load_record(file, {}), sensors::LvmError);  // a unit it cannot convert
+  std::filesystem::remove(file);
+  EXPECT_NEAR(rn.wall[5000], r.wall[5000], 2e-6);
+  EXPECT_NEAR(rn.base[5000], r.base[5000], 2e-6);
   sensors::StepDetection d;
   d.step_mass_kg = m_s;
   d.averaging_s = 2.0;
