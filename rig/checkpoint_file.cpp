@@ -39,16 +39,17 @@ hsize_t stored_count(const sim::StateArchive::Entry& e) {
 }
 
 // The group holding `name` (creating the path's groups as needed) and the leaf.
-H5::Group parent_group(H5::Group root, const std::string& name, std::string& leaf, bool create) {
+H5::Group parent_group(const H5::Group& root, const std::string& name, std::string& leaf, bool create) {
+  std::vector<H5::Group> chain{root};  // H5::Group has no usable assignment
   std::size_t start = 0;
   for (std::size_t slash; (slash = name.find('/', start)) != std::string::npos; start = slash + 1) {
     const std::string part = name.substr(start, slash - start);
     if (part.empty()) continue;
-    if (create && !root.nameExists(part)) root = root.createGroup(part);
-    else root = root.openGroup(part);
+    if (create && !chain.back().nameExists(part)) chain.push_back(chain.back().createGroup(part));
+    else chain.push_back(chain.back().openGroup(part));
   }
   leaf = name.substr(start);
-  return root;
+  return chain.back();
 }
 
 }  // namespace
