@@ -78,8 +78,8 @@ std::vector<double> steps_column(const std::string& csv, const std::string& colu
   return out;
 }
 
-// A trace of the normalised path forces, decimated to `rate` Hz, for the figures.
-void write_trace(const std::string& path, const sensors::LoadRecord& r, double step_mass, double rate) {
+// A trace of the path forces (kg), decimated to `rate` Hz, for the figures.
+void write_trace(const std::string& path, const sensors::LoadRecord& r, double rate) {
   std::ofstream f(path);
   f << "time_s,wall_kg,base_kg\n";
   const std::size_t every = std::max<std::size_t>(1, static_cast<std::size_t>(r.rate / rate));
@@ -88,7 +88,6 @@ void write_trace(const std::string& path, const sensors::LoadRecord& r, double s
     for (std::size_t q = 0; q < every; ++q) { w += r.wall[i + q]; b += r.base[i + q]; }
     f << (i + 0.5 * every) / r.rate << "," << w / every << "," << b / every << "\n";
   }
-  (void)step_mass;
 }
 
 }  // namespace
@@ -179,8 +178,8 @@ int compare(const CompareOptions& o) {
       << compared << "," << std::sqrt(sum2 / compared) << "," << lab_peak << "," << lab_peak_hd << "," << sim_peak << ","
       << sim_peak_hd << "," << static_cast<double>(same_sign) / compared << "\n";
   }
-  write_trace(o.out_dir + "/trace_lab.csv", lab.records[0], d.step_mass_kg, 50.0);
-  write_trace(o.out_dir + "/trace_sim.csv", sim.records[0], d.step_mass_kg, 50.0);
+  write_trace(o.out_dir + "/trace_lab.csv", lab.records[0], 50.0);
+  write_trace(o.out_dir + "/trace_sim.csv", sim.records[0], 50.0);
   std::printf("wrote %s/compare.csv, metrics.csv, trace_lab.csv, trace_sim.csv\n", o.out_dir.c_str());
   const std::string script = std::string(RIG_SOURCE_DIR) + "/scripts/plot_compare.py";
   if (fs::exists(script)) {

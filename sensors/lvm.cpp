@@ -187,15 +187,22 @@ LvmFile parse_lvm(const std::string& text, const std::string& name) {
   return f;
 }
 
-LvmFile read_lvm(const std::string& path) {
+namespace {
+
+// The whole text of a log file; `kind` names what it should be in the refusal of a directory.
+std::string read_log_text(const std::string& path, const char* kind) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw LvmError(path + ": is a directory, not a LabVIEW measurement file");
+  if (std::filesystem::is_directory(path, ec)) throw LvmError(path + ": is a directory, not " + kind);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LvmError(path + ": cannot open the file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_lvm(ss.str(), path);
+  return ss.str();
 }
+
+}  // namespace
+
+LvmFile read_lvm(const std::string& path) { return parse_lvm(read_log_text(path, "a LabVIEW measurement file"), path); }
 
 std::string lvm_number(double v, char dec) {
   char buf[64];
@@ -311,13 +318,7 @@ void write_catman_csv(const std::string& path, const LvmTable& t, const CsvOptio
 }
 
 LvmTable read_catman_csv(const std::string& path, const CsvOptions& o) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw LvmError(path + ": is a directory, not a CSV file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw LvmError(path + ": cannot open the file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parse_catman_csv(ss.str(), path, o);
+  return parse_catman_csv(read_log_text(path, "a CSV file"), path, o);
 }
 
 LvmTable parse_catman_csv(const std::string& text, const std::string& path, const CsvOptions& o) {

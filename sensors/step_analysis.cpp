@@ -139,7 +139,7 @@ std::vector<DetectedStep> analyse_steps(const LoadRecord& r, const StepDetection
   if (n == 0) throw LvmError(r.source + ": the record is empty");
   if (!(d.step_mass_kg > 0.0)) throw LvmError(r.source + ": the step mass must be positive to find the steps");
   auto t_of = [&](std::size_t i) { return static_cast<double>(i) / r.rate; };
-  auto i_of = [&](double t) { return std::min(n, static_cast<std::size_t>(std::max(0.0, std::llround(t * r.rate) * 1.0))); };
+  auto i_of = [&](double t) { return std::min(n, static_cast<std::size_t>(std::max(0.0, std::round(t * r.rate)))); };
   std::vector<DetectedStep> steps;
   std::vector<double> mass(n);
   for (std::size_t i = 0; i < n; ++i) mass[i] = r.base[i] - r.wall[i];
