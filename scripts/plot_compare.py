@@ -8,7 +8,6 @@
 
 usage: plot_compare.py DIR      (Debian: python3-matplotlib)
 """
-import csv
 import os
 import sys
 
@@ -16,10 +15,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_run import read_csv  # noqa: E402  (the same reader as the run's pictures)
 
 
 def main(out):

@@ -338,38 +338,6 @@ TEST(StepFilling, ExistingOutputDirectoryNeedsForce) {
   fs::remove(log);
 }
 
-// SIGTERM during a run: the process stops with 130 and the completed steps'
-// outputs are written and parse.
-TEST(StepFilling, TerminatedRunKeepsCompletedSteps) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("rig_term_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  const std::string cmd = std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml --out " + dir.string() +
-                          " -q -j 1 --brute-force --set protocol.steps=50 --set protocol.step_mass=2.1e-4"
-                          " --set protocol.waiting_time=0.05 --set protocol.averaging_window=0.01 > /dev/null 2>&1 & echo $!";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  int pid = 0;
-  ASSERT_EQ(std::fscanf(p, "%d", &pid), 1);
-  pclose(p);
-  // A step takes well under a second (a few under the sanitizers); terminate
-  // after eight seconds.
-  std::this_thread::sleep_for(std::chrono::seconds(8));
-  ASSERT_EQ(::kill(pid, SIGTERM), 0);
-  for (int k = 0; k < 600 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  std::ifstream steps(dir / "steps.csv");
-  std::string header, row;
-  int rows = 0;
-  std::getline(steps, header);
-  while (std::getline(steps, row)) ++rows;
-  EXPECT_GE(rows, 1);
-  EXPECT_LT(rows, 50);  // it really stopped early
-  EXPECT_TRUE(fs::exists(dir / "summary.csv"));
-  const auto lvm = sensors::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
-  EXPECT_FALSE(lvm.segments.empty());
-  fs::remove_all(dir);
-}
-
 std::string read_text(const std::filesystem::path& p) {
   std::ifstream f(p, std::ios::binary);
   std::stringstream ss;
@@ -414,7 +382,31 @@ int spawn(const std::string& args) {
 }
 
 void wait_for_exit(int pid) {
-  for (int k = 0; k < 600 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int k = 0; k < 1200 && ::kill(pid, 0) == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+// SIGTERM during a run: the process stops with 130 and the completed steps'
+// outputs are written and parse.
+TEST(StepFilling, TerminatedRunKeepsCompletedSteps) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_term_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const int pid = spawn(std::string(" run ") + RIG_TEST_DATA + "/experiments/tiny.yaml --out " + dir.string() +
+                        " -q -j 1 --brute-force --set protocol.steps=50 --set protocol.step_mass=2.1e-4"
+                        " --set protocol.waiting_time=0.05 --set protocol.averaging_window=0.01");
+  ASSERT_GT(pid, 0);
+  // A step takes well under a second (a few under the sanitizers); terminate
+  // after eight seconds.
+  std::this_thread::sleep_for(std::chrono::seconds(8));
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  wait_for_exit(pid);
+  const int rows = count_rows(dir / "steps.csv");
+  EXPECT_GE(rows, 1);
+  EXPECT_LT(rows, 50);  // it really stopped early
+  EXPECT_TRUE(fs::exists(dir / "summary.csv"));
+  const auto lvm = sensors::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
+  EXPECT_FALSE(lvm.segments.empty());
+  fs::remove_all(dir);
 }
 
 // SIGKILL in the middle of a step (with checkpoints inside steps every 0.2 s)
