@@ -68,6 +68,79 @@ void kick_block(double* __restrict vx, double* __restrict vy, double* __restrict
   }
 }
 
+constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState = static_cast<char>(GrainState::Awake),
+               kWokenState = static_cast<char>(GrainState::Woken), kBallisticState = static_cast<char>(GrainState::Ballistic);
+
+// Half kick and drift of grains [b, e) with grain states (sleeping or
+// ballistic on). An awake grain moves and spins; a ballistic grain flies
+// (outside the list, so it decides no rebuild); a sleeping grain stays put and
+// a grain woken last step starts from rest with the full force of this step
+// (its last force missed its frozen pairs). Both of those are at rest (v = w =
+// 0), so masking their kick leaves them bit for bit where they were. Returns
+// the largest squared displacement of an awake grain since the list build.
+double kick_drift_states_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
+                               double* __restrict vy, double* __restrict vz, double* __restrict wx,
+                               double* __restrict wy, double* __restrict wz, const double* __restrict fx,
+                               const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
+                               const double* __restrict ty, const double* __restrict tz, const double* __restrict im,
+                               const double* __restrict ii, const double* __restrict x0, const double* __restrict y0,
+                               const double* __restrict z0, char* __restrict state, int b, int e, double dt,
+                               bool have_reference) {
+  const double half = 0.5 * dt;
+  double mv = 0.0;
+  int bad = 0;
+  for (int i = b; i < e; ++i) {
+    const char s = state[i];
+    const bool awake = s == kAwakeState;
+    const double hm = (awake || s == kBallisticState ? half : 0.0) * im[i], hi = (awake ? half : 0.0) * ii[i];
+    vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
+    x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+    wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
+    state[i] = s == kWokenState ? kAwakeState : s;
+    if (have_reference) {
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      const double d2 = awake ? dx * dx + dy * dy + dz * dz : 0.0;
+      mv = mv > d2 ? mv : d2;
+      bad |= d2 != d2;
+    }
+  }
+  return bad ? 1e300 : mv;
+}
+
+// Second half kick of grains [b, e) with grain states, the sleep test (how
+// long each awake grain has been slow and nearly force-free) and the largest
+// squared speed. A sleeping grain is skipped; a ballistic one only falls.
+double kick_sleep_test_block(double* __restrict vx, double* __restrict vy, double* __restrict vz,
+                             double* __restrict wx, double* __restrict wy, double* __restrict wz,
+                             const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
+                             const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
+                             const double* __restrict im, const double* __restrict ii, const double* __restrict mass,
+                             const double* __restrict radius, double* __restrict quiet_time,
+                             const char* __restrict state, int b, int e, double dt, bool sleeping,
+                             double speed2_limit, double acceleration_limit) {
+  const double half = 0.5 * dt;
+  double v2max = 0.0;
+  for (int i = b; i < e; ++i) {
+    const char s = state[i];
+    if (s == kAsleepState) continue;
+    const double hm = half * im[i];
+    vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
+    const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+    v2max = v2max > v2 ? v2max : v2;
+    if (s == kBallisticState) continue;
+    const double hi = half * ii[i];
+    wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
+    if (sleeping) {
+      const double r = radius[i];
+      const double w2 = (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]) * r * r;
+      const double f2 = fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i];
+      const double fa = acceleration_limit * mass[i];
+      quiet_time[i] = v2 < speed2_limit && w2 < speed2_limit && f2 < fa * fa ? quiet_time[i] + dt : 0.0;
+    }
+  }
+  return v2max;
+}
+
 }  // namespace
 
 DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
@@ -552,8 +625,7 @@ void DemSystem::step() {
   const int nt = team_threads();
   const bool states = sc.sleeping || sc.ballistic;
   char* state = state_.data();
-  constexpr char kAwake = static_cast<char>(GrainState::Awake), kWoken = static_cast<char>(GrainState::Woken),
-                 kBallistic = static_cast<char>(GrainState::Ballistic), kAsleep = static_cast<char>(GrainState::Asleep);
+  constexpr char kAwake = kAwakeState, kWoken = kWokenState, kAsleep = kAsleepState;
   // Half kick and drift; the largest displacement since the last list build
   // is found in the same pass (it decides the rebuild).
   const double limit = 0.25 * settings_.skin * settings_.skin;
@@ -578,26 +650,25 @@ void DemSystem::step() {
         moved = std::max(moved, block(b, e));
       }
     }
-  } else moved = parallel_max(n, nt, [&](int i) -> double {
-    if (states && state[i] != kAwake) {
-      // A sleeping grain stays put; a grain woken last step starts from rest
-      // with the full force of this step (its last force missed frozen pairs);
-      // a ballistic grain flies (outside the list: it decides no rebuild).
-      if (state[i] == kWoken) { state[i] = kAwake; return 0.0; }
-      if (state[i] != kBallistic) return 0.0;
-      const double hm = half * p_.inv_mass[i];
-      p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
-      p_.x[i] += dt * p_.vx[i]; p_.y[i] += dt * p_.vy[i]; p_.z[i] += dt * p_.vz[i];
-      return 0.0;
+  } else {
+    auto block = [&](int b, int e) -> double {
+      return kick_drift_states_block(p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
+                                     p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(),
+                                     p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(),
+                                     p_.inv_inertia.data(), x_at_build_.data(), y_at_build_.data(),
+                                     z_at_build_.data(), state, b, e, dt, have_reference);
+    };
+    if (nt <= 1) {
+      moved = block(0, n);
+    } else {
+#pragma omp parallel num_threads(nt) reduction(max : moved)
+      {
+        int b, e;
+        thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+        moved = std::max(moved, block(b, e));
+      }
     }
-    const double hm = half * p_.inv_mass[i], hi = half * p_.inv_inertia[i];
-    p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
-    p_.x[i] += dt * p_.vx[i]; p_.y[i] += dt * p_.vy[i]; p_.z[i] += dt * p_.vz[i];
-    p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
-    if (!have_reference) return 0.0;
-    const double dx = p_.x[i] - x_at_build_[i], dy = p_.y[i] - y_at_build_[i], dz = p_.z[i] - z_at_build_[i];
-    return dx * dx + dy * dy + dz * dz;
-  });
+  }
   if (sc.ballistic) check_ballistic_joins();
   const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
   if (need_rebuild_ || moved_too_far || !have_reference) rebuild_neighbors();
@@ -622,27 +693,23 @@ void DemSystem::step() {
     // Second half kick, the sleep test and the largest speed in one pass.
     const double g = norm(settings_.gravity);
     const double vs2 = sc.sleep_speed * sc.sleep_speed, as = sc.sleep_acceleration * g;
-    const double v2max = parallel_max(n, nt, [&](int i) -> double {
-      if (state[i] == kAsleep) return 0.0;
-      const double hm = half * p_.inv_mass[i];
-      p_.vx[i] += hm * p_.fx[i]; p_.vy[i] += hm * p_.fy[i]; p_.vz[i] += hm * p_.fz[i];
-      const double v2 = p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
-      if (state[i] == kBallistic) return v2;
-      const double hi = half * p_.inv_inertia[i];
-      p_.wx[i] += hi * p_.tx[i]; p_.wy[i] += hi * p_.ty[i]; p_.wz[i] += hi * p_.tz[i];
-      if (sc.sleeping) {
-        const double r = p_.radius[i];
-        const double w2 = (p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i]) * r * r;
-        const double f2 = p_.fx[i] * p_.fx[i] + p_.fy[i] * p_.fy[i] + p_.fz[i] * p_.fz[i];
-        const double fa = as * p_.mass[i];
-        if (v2 < vs2 && w2 < vs2 && f2 < fa * fa) {
-          quiet_time_[i] += dt;
-        } else {
-          quiet_time_[i] = 0.0;
-        }
+    auto block = [&](int b, int e) -> double {
+      return kick_sleep_test_block(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
+                                   p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(),
+                                   p_.inv_mass.data(), p_.inv_inertia.data(), p_.mass.data(), p_.radius.data(),
+                                   quiet_time_.data(), state, b, e, dt, sc.sleeping, vs2, as);
+    };
+    double v2max = 0.0;
+    if (nt <= 1) {
+      v2max = block(0, n);
+    } else {
+#pragma omp parallel num_threads(nt) reduction(max : v2max)
+      {
+        int b, e;
+        thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+        v2max = std::max(v2max, block(b, e));
       }
-      return v2;
-    });
+    }
     diag_.max_speed = std::sqrt(v2max);
     if (sc.sleeping) {
       std::size_t asleep = 0;
