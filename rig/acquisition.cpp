@@ -128,7 +128,7 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
       if (sys.walls()[w].name == ps.path.wall) idx = static_cast<int>(w);
     if (idx < 0) throw sim::InputError("acquisition: load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not have");
     wall_index_.push_back(idx);
-    recorders_.emplace_back(ps.path, spec_.sample_rate, spec_.filter.oversampling);
+    recorders_.emplace_back(ps.path, spec_.sample_rate, spec_.filter);
     recorders_.back().add_constant(0.0, spec_.pre_record);  // unloaded, while the lab tares
   }
   if (spec_.layers.count > 0) {
@@ -202,16 +202,9 @@ AcquisitionResult Acquisition::finish() const {
     PathRecord rec;
     rec.name = ps.path.name;
     rec.truth_n = recorders_[k].truth();
-    const auto& os = recorders_[k].mount_oversampled();
-    const int m = spec_.filter.oversampling;
-    rec.mount_n.resize(os.size() / m);
-    for (std::size_t i = 0; i < rec.mount_n.size(); ++i) {
-      double sum = 0.0;
-      for (int q = 0; q < m; ++q) sum += os[i * m + q];
-      rec.mount_n[i] = sum / m;
-    }
+    rec.mount_n = recorders_[k].mount_mean();
     // Symmetric mount: each gauge carries half the load and is calibrated for it.
-    std::vector<double> half(recorders_[k].mount_oversampled());
+    std::vector<double> half(recorders_[k].mount_filtered());
     for (double& v : half) v *= 0.5;
     for (int g = 0; g < 2; ++g) {
       sensors::GaugeSpec gs;
@@ -222,7 +215,8 @@ AcquisitionResult Acquisition::finish() const {
       // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
       gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
       sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
-      rec.gauge[g] = sensors::acquire_gauge(gs, spec_.filter, spec_.sample_rate, half, rng, spec_.tare, planned);
+      rec.gauge[g] = sensors::acquire_filtered_gauge(gs, spec_.sample_rate, half, recorders_[k].anti_aliasing().dc_gain,
+                                                     rng, spec_.tare, planned);
     }
     rec.value_kg.resize(rec.gauge[0].value.size());
     for (std::size_t i = 0; i < rec.value_kg.size(); ++i) rec.value_kg[i] = rec.gauge[0].value[i] + rec.gauge[1].value[i];
@@ -292,9 +286,9 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   if (!result.steps.empty()) {
     t.names.push_back("step");
     t.units.push_back("-");
-    t.columns.push_back(step_channel);
+    t.columns.push_back(std::move(step_channel));
   }
-  t.comments = comments;
+  t.comments = std::move(comments);
   sensors::LvmWriteOptions lo;
   lo.decimal_separator = spec.decimal_separator;
   {  // the record's start, as LabVIEW stamps it (local time)

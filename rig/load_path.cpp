@@ -5,10 +5,42 @@
 
 namespace rig {
 
-LoadPathRecorder::LoadPathRecorder(LoadPathSpec spec, double rate, int oversampling)
-    : spec_(std::move(spec)), rate_(rate), oversampling_(oversampling), mount_(spec_.mount),
-      sub_period_(1.0 / (rate * oversampling)) {
-  if (!(rate > 0.0) || oversampling < 1) throw std::invalid_argument("load path: bad sample rate");
+LoadPathRecorder::LoadPathRecorder(LoadPathSpec spec, double rate, const sensors::FilterSpec& filter)
+    : spec_(std::move(spec)), rate_(rate), oversampling_(filter.oversampling), mount_(spec_.mount),
+      sub_period_(1.0 / (rate * filter.oversampling)) {
+  if (!(rate > 0.0) || filter.oversampling < 1) throw std::invalid_argument("load path: bad sample rate");
+  aa_ = sensors::anti_aliasing(filter, rate);
+}
+
+// One more oversampled mount reading; at the end of a sample period, that
+// period's means and its filtered value (the same sum, in the same order, as
+// sensors::anti_alias() over the whole record).
+void LoadPathRecorder::complete_sub_period(double mount) {
+  if (history_base_ == 0 && history_.empty()) first_sub_ = mount;
+  history_.push_back(mount);
+  mount_sum_ += mount;
+  if (++subs_in_sample_ < oversampling_) return;
+  const long m = static_cast<long>(filtered_.size());
+  const long newest = m * oversampling_ - aa_.delay;
+  const long taps = static_cast<long>(aa_.taps.size());
+  double acc = 0.0;
+  for (long k = 0; k < taps; ++k) {
+    const long idx = newest - k;
+    acc += aa_.taps[k] * (idx < 0 ? first_sub_ : history_[idx - history_base_]);
+  }
+  filtered_.push_back(acc);
+  truth_.push_back(truth_sum_ * rate_);
+  mount_mean_.push_back(mount_sum_ / oversampling_);
+  truth_sum_ = 0.0;
+  mount_sum_ = 0.0;
+  subs_in_sample_ = 0;
+  // Forget what the next output no longer reaches (in chunks: amortised O(1)).
+  const long oldest_needed = (m + 1) * oversampling_ - aa_.delay - taps + 1;
+  const long drop = oldest_needed - history_base_;
+  if (drop > 4 * taps) {
+    history_.erase(history_.begin(), history_.begin() + drop);
+    history_base_ += drop;
+  }
 }
 
 // Split [t, t + dt) over sub-period boundaries; within the piece the load is
@@ -22,14 +54,10 @@ void LoadPathRecorder::accumulate(double load, double mount_mean, double dt) {
     sub_filled_ += piece;
     left -= piece;
     if (sub_filled_ >= sub_period_ * (1.0 - 1e-9)) {
-      mount_os_.push_back(sub_sum_ / sub_filled_);
+      const double mean = sub_sum_ / sub_filled_;
       sub_sum_ = 0.0;
       sub_filled_ = 0.0;
-      if (++subs_in_sample_ == oversampling_) {
-        truth_.push_back(truth_sum_ * rate_);
-        truth_sum_ = 0.0;
-        subs_in_sample_ = 0;
-      }
+      complete_sub_period(mean);
     }
   }
 }
@@ -54,21 +82,29 @@ void LoadPathRecorder::add_constant(double force_z, double duration) {
 
 void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const {
   a.put(pre + "truth", truth_);
-  a.put(pre + "mount_oversampled", mount_os_);
+  a.put(pre + "mount_mean", mount_mean_);
+  a.put(pre + "mount_filtered", filtered_);
+  a.put(pre + "mount_history", history_);
+  a.put_value(pre + "mount_history_base", static_cast<std::int64_t>(history_base_));
   a.put(pre + "mount_state", mount_.state());
-  a.put(pre + "clock", std::vector<double>{time_, sub_filled_, sub_sum_, truth_sum_});
+  a.put(pre + "clock", std::vector<double>{time_, sub_filled_, sub_sum_, truth_sum_, mount_sum_, first_sub_});
   a.put_value(pre + "subs_in_sample", static_cast<std::int32_t>(subs_in_sample_));
 }
 
 void LoadPathRecorder::load(const sim::StateArchive& a, const std::string& pre) {
   a.get(pre + "truth", truth_);
-  a.get(pre + "mount_oversampled", mount_os_);
+  a.get(pre + "mount_mean", mount_mean_);
+  a.get(pre + "mount_filtered", filtered_);
+  a.get(pre + "mount_history", history_);
+  history_base_ = static_cast<long>(a.get_value<std::int64_t>(pre + "mount_history_base"));
+  if (mount_mean_.size() != truth_.size() || filtered_.size() != truth_.size())
+    throw std::runtime_error("checkpoint: load-path record has the wrong shape");
   std::vector<double> m, c;
   a.get(pre + "mount_state", m);
   mount_.set_state(m);
   a.get(pre + "clock", c);
-  if (c.size() != 4) throw std::runtime_error("checkpoint: load-path clock has the wrong shape");
-  time_ = c[0]; sub_filled_ = c[1]; sub_sum_ = c[2]; truth_sum_ = c[3];
+  if (c.size() != 6) throw std::runtime_error("checkpoint: load-path clock has the wrong shape");
+  time_ = c[0]; sub_filled_ = c[1]; sub_sum_ = c[2]; truth_sum_ = c[3]; mount_sum_ = c[4]; first_sub_ = c[5];
   subs_in_sample_ = a.get_value<std::int32_t>(pre + "subs_in_sample");
 }
 

@@ -1,13 +1,16 @@
 // A load path of the rig (the tube wall, or the base plate): the vertical DEM
 // force on its wall, averaged per sample period (the "truth" the paper plotted),
-// drives the path's mount; the mount reading is averaged per sub-period of the
-// oversampled acquisition clock, ready for the sensor chain. The sample clock is
-// independent of the DEM step: a step that straddles a boundary is split.
+// drives the path's mount. The mount reading, averaged per sub-period of the
+// oversampled acquisition clock, goes through the acquisition module's
+// anti-aliasing filter as the record grows: only the filter's reach of the
+// oversampled signal is kept, the rest is stored at the sample rate. The sample
+// clock is independent of the DEM step: a step that straddles a boundary is split.
 #pragma once
 #include <string>
 #include <vector>
 
 #include "rig/mount.hpp"
+#include "sensors/strain_gauge.hpp"
 #include "sim/state_archive.hpp"
 
 namespace rig {
@@ -21,7 +24,7 @@ struct LoadPathSpec {
 
 class LoadPathRecorder {
  public:
-  LoadPathRecorder(LoadPathSpec spec, double sample_rate_hz, int oversampling);
+  LoadPathRecorder(LoadPathSpec spec, double sample_rate_hz, const sensors::FilterSpec& filter);
   // One DEM step of length dt during which the wall's F_z was `force_z`.
   void add_step(double force_z, double dt);
   // A quiet interval with a constant force (the mount still rings down).
@@ -29,9 +32,13 @@ class LoadPathRecorder {
 
   const LoadPathSpec& spec() const { return spec_; }
   double sample_rate() const { return rate_; }
-  // Completed sample periods: mean load (N), and the mount reading per sub-period.
+  // Per completed sample period: the mean load (N), the mean mount reading
+  // (N), and the mount reading through the anti-aliasing stage (N; what the
+  // converter of a gauge carrying the whole load sees, before offset and noise).
   const std::vector<double>& truth() const { return truth_; }
-  const std::vector<double>& mount_oversampled() const { return mount_os_; }
+  const std::vector<double>& mount_mean() const { return mount_mean_; }
+  const std::vector<double>& mount_filtered() const { return filtered_; }
+  const sensors::AntiAliasing& anti_aliasing() const { return aa_; }
   double elapsed() const { return time_; }
   // Everything recorded so far and the partial sample period (for a restart).
   void save(sim::StateArchive& a, const std::string& prefix) const;
@@ -39,15 +46,22 @@ class LoadPathRecorder {
 
  private:
   void accumulate(double load, double mount_mean, double dt);
+  void complete_sub_period(double mount_mean);
   LoadPathSpec spec_;
   double rate_;
   int oversampling_;
+  sensors::AntiAliasing aa_;
   MountModel mount_;
   double time_ = 0.0;
   double sub_period_, sub_filled_ = 0.0, sub_sum_ = 0.0;  // current sub-period
-  double truth_sum_ = 0.0;
+  double truth_sum_ = 0.0, mount_sum_ = 0.0;              // current sample period
   int subs_in_sample_ = 0;
-  std::vector<double> truth_, mount_os_;
+  std::vector<double> truth_, mount_mean_, filtered_;
+  // The oversampled mount readings the filter still reaches: history_[k] is
+  // sub-period history_base_ + k; before the record it reads the first one.
+  std::vector<double> history_;
+  double first_sub_ = 0.0;
+  long history_base_ = 0;
 };
 
 }  // namespace rig

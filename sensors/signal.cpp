@@ -50,22 +50,6 @@ double fir_gain(const std::vector<double>& h, double rate, double f) {
   return std::abs(s);
 }
 
-std::vector<double> fir_decimate(const std::vector<double>& x, const std::vector<double>& h, int factor) {
-  const std::size_t n_out = x.size() / factor;
-  std::vector<double> y(n_out);
-  const long taps = static_cast<long>(h.size());
-  for (std::size_t m = 0; m < n_out; ++m) {
-    const long centre = static_cast<long>(m) * factor;
-    double acc = 0.0;
-    for (long k = 0; k < taps; ++k) {
-      const long idx = centre - k;
-      acc += h[k] * x[idx < 0 ? 0 : idx];
-    }
-    y[m] = acc;
-  }
-  return y;
-}
-
 std::vector<double> coloured_noise(Xoshiro256& rng, std::size_t n, double rate, double alpha, double f_low,
                                    double sigma) {
   std::vector<double> out(n, 0.0);

@@ -1,5 +1,5 @@
 // Signal processing for the acquisition chain: the anti-aliasing FIR filter
-// and decimator, coloured-noise synthesis by spectral shaping (FFTW) and the
+// design, coloured-noise synthesis by spectral shaping (FFTW) and the
 // Welch power spectral density used to check and to calibrate noise.
 #pragma once
 #include <cstddef>
@@ -15,8 +15,6 @@ namespace sensors {
 std::vector<double> kaiser_lowpass(double rate_hz, double passband_hz, double stopband_hz, double attenuation_db);
 // |H(f)| of an FIR filter.
 double fir_gain(const std::vector<double>& taps, double rate_hz, double f_hz);
-// y[m] = sum_k h[k] x[m factor - k] (samples before the record count as x[0]).
-std::vector<double> fir_decimate(const std::vector<double>& x, const std::vector<double>& taps, int factor);
 
 // Gaussian noise with a 1/f^alpha spectrum between f_low and rate/2, zero
 // mean and standard deviation `sigma` over the record (FFTW_ESTIMATE plans,

@@ -14,24 +14,50 @@ std::vector<double> anti_aliasing_taps(const FilterSpec& f, double rate) {
   return kaiser_lowpass(rate * f.oversampling, f.passband * rate, f.stopband * rate, f.attenuation_db);
 }
 
-GaugeRecord acquire_gauge(const GaugeSpec& g, const FilterSpec& f, double rate, const std::vector<double>& load,
-                          Xoshiro256& rng, double tare_seconds,
-                          std::size_t planned_samples) {
+AntiAliasing anti_aliasing(const FilterSpec& f, double rate) {
   if (f.oversampling < 1) throw std::invalid_argument("oversampling must be >= 1");
+  AntiAliasing aa;
+  aa.taps = anti_aliasing_taps(f, rate);
+  aa.oversampling = f.oversampling;
   const double fs_os = rate * f.oversampling;
-  const double vpn = g.bridge.volts_per_newton();
-  // Bridge output, delayed by the module's fixed input delay beyond the FIR's own.
-  const std::vector<double> taps = anti_aliasing_taps(f, rate);
-  const double fir_delay = 0.5 * (static_cast<double>(taps.size()) - 1.0);  // oversampled samples
-  const long extra = std::max(0L, std::lround((f.delay_samples / rate + f.delay_seconds) * fs_os - fir_delay));
-  const double offset = g.noise.offset_sigma * rng.normal();
-  std::vector<double> volts(load.size());
-  for (std::size_t k = 0; k < load.size(); ++k) {
-    const long src = static_cast<long>(k) - extra;
-    volts[k] = (load[src < 0 ? 0 : src] + offset) * vpn;
+  const double fir_delay = 0.5 * (static_cast<double>(aa.taps.size()) - 1.0);  // oversampled samples
+  aa.delay = std::max(0L, std::lround((f.delay_samples / rate + f.delay_seconds) * fs_os - fir_delay));
+  aa.dc_gain = 0.0;
+  for (double h : aa.taps) aa.dc_gain += h;
+  return aa;
+}
+
+std::vector<double> anti_alias(const AntiAliasing& aa, const std::vector<double>& x) {
+  const std::size_t n_out = x.size() / aa.oversampling;
+  std::vector<double> y(n_out);
+  const long taps = static_cast<long>(aa.taps.size());
+  for (std::size_t m = 0; m < n_out; ++m) {
+    const long newest = static_cast<long>(m) * aa.oversampling - aa.delay;
+    double acc = 0.0;
+    for (long k = 0; k < taps; ++k) {
+      const long idx = newest - k;
+      acc += aa.taps[k] * x[idx < 0 ? 0 : idx];
+    }
+    y[m] = acc;
   }
-  std::vector<double> out = fir_decimate(volts, taps, f.oversampling);
-  const std::size_t n = out.size();
+  return y;
+}
+
+GaugeRecord acquire_gauge(const GaugeSpec& g, const FilterSpec& f, double rate, const std::vector<double>& load,
+                          Xoshiro256& rng, double tare_seconds, std::size_t planned_samples) {
+  const AntiAliasing aa = anti_aliasing(f, rate);
+  return acquire_filtered_gauge(g, rate, anti_alias(aa, load), aa.dc_gain, rng, tare_seconds, planned_samples);
+}
+
+GaugeRecord acquire_filtered_gauge(const GaugeSpec& g, double rate, const std::vector<double>& filtered_load,
+                                   double dc_gain, Xoshiro256& rng, double tare_seconds,
+                                   std::size_t planned_samples) {
+  const double vpn = g.bridge.volts_per_newton();
+  // The bridge's imbalance passes the filter as a constant.
+  const double offset = g.noise.offset_sigma * rng.normal();
+  const std::size_t n = filtered_load.size();
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = (filtered_load[i] + offset * dc_gain) * vpn;
 
   // Noise at the output rate (the converter's own noise sits after its filter).
   const double s2 = g.noise.sigma * g.noise.sigma;

@@ -80,4 +80,27 @@ GaugeRecord acquire_gauge(const GaugeSpec& gauge, const FilterSpec& filter, doub
 // The anti-aliasing filter of `filter` at the oversampled rate.
 std::vector<double> anti_aliasing_taps(const FilterSpec& filter, double rate_hz);
 
+// The module's input stage as a causal filter at the oversampled rate: output
+// sample m is sum_k taps[k] x[m * oversampling - k - delay] (samples before the
+// record count as the first one). `delay` is the module's input delay beyond
+// the FIR's own, in oversampled samples.
+struct AntiAliasing {
+  std::vector<double> taps;
+  long delay = 0;
+  int oversampling = 1;
+  double dc_gain = 1.0;  // sum of the taps
+};
+AntiAliasing anti_aliasing(const FilterSpec& filter, double rate_hz);
+// The filtered, delayed and decimated signal of an oversampled record.
+std::vector<double> anti_alias(const AntiAliasing& aa, const std::vector<double>& oversampled);
+
+// The rest of the chain after the anti-aliasing stage: `filtered_load` is the
+// gauge's load (N) through anti_aliasing(filter, rate_hz), one value per
+// output sample; a streaming acquisition computes it as the record grows
+// (rig::LoadPathRecorder). Same result as acquire_gauge() on the oversampled
+// load, up to the rounding of the filter's sum.
+GaugeRecord acquire_filtered_gauge(const GaugeSpec& gauge, double rate_hz, const std::vector<double>& filtered_load,
+                                   double dc_gain, Xoshiro256& rng, double tare_seconds,
+                                   std::size_t planned_samples = 0);
+
 }  // namespace sensors

@@ -28,7 +28,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-RIG = os.path.join(ROOT, "build", "app", "rig")
+# RIG=path/to/rig runs another build (e.g. a copy, while the tree is rebuilt).
+RIG = os.environ.get("RIG", os.path.join(ROOT, "build", "app", "rig"))
 EXPERIMENT = os.path.join(ROOT, "examples", "reference.yaml")
 
 OFF = ["shortcuts.quiet_fast_forward=false", "shortcuts.sleeping=false", "shortcuts.ballistic=false",

@@ -51,7 +51,7 @@ TEST(LoadPath, TruthIsTheSamplePeriodAverageOfTheForce) {
   rig::LoadPathSpec spec;
   spec.name = "base";
   spec.sign = -1.0;
-  rig::LoadPathRecorder rec(spec, 2000.0, 8);
+  rig::LoadPathRecorder rec(spec, 2000.0, sensors::FilterSpec{});
   double t = 0.0;
   const double dt = 7e-5;
   while (t < 0.1) {
@@ -60,12 +60,43 @@ TEST(LoadPath, TruthIsTheSamplePeriodAverageOfTheForce) {
     t += dt;
   }
   ASSERT_EQ(rec.truth().size(), static_cast<std::size_t>(std::floor(t * 2000.0)));
-  EXPECT_EQ(rec.mount_oversampled().size(), rec.truth().size() * 8);
+  EXPECT_EQ(rec.mount_mean().size(), rec.truth().size());
+  EXPECT_EQ(rec.mount_filtered().size(), rec.truth().size());
   for (std::size_t k = 0; k < rec.truth().size(); ++k) {
     const double a = k / 2000.0, b = (k + 1) / 2000.0;
     const double exact = 1.0 + (std::cos(2 * M_PI * 30 * a) - std::cos(2 * M_PI * 30 * b)) / (2 * M_PI * 30 * (b - a));
     EXPECT_NEAR(rec.truth()[k], exact, 2e-3) << k;  // midpoint rule per DEM step
   }
+}
+
+// The recorder filters as the record grows and keeps only the filter's reach
+// of the 16 kHz signal; its output must be the whole-record filter's, sample
+// for sample, over a record many times the kept history (a load step and a
+// 120 Hz component that the filter passes).
+TEST(LoadPath, StreamingAntiAliasingEqualsTheWholeRecordFilter) {
+  rig::LoadPathSpec spec;
+  spec.name = "wall";
+  const sensors::FilterSpec filter;
+  rig::LoadPathRecorder rec(spec, 2000.0, filter);
+  rig::MountModel mount(spec.mount);
+  const double dt = 1.0 / (2000.0 * filter.oversampling);  // one DEM step per sub-period
+  std::vector<double> oversampled;
+  for (int k = 0; k < 4 * 16000; ++k) {
+    const double t = k * dt;
+    const double f = (t > 0.5 ? 3.0 : 0.0) + 0.2 * std::sin(2 * M_PI * 120.0 * t);
+    const double before = mount.reading();
+    oversampled.push_back(0.5 * (before + mount.advance(f, dt)));
+    rec.add_step(f, dt);
+  }
+  const std::vector<double> whole = sensors::anti_alias(rec.anti_aliasing(), oversampled);
+  ASSERT_GT(oversampled.size(), 20 * rec.anti_aliasing().taps.size());
+  ASSERT_EQ(rec.mount_filtered().size(), whole.size());
+  // (to rounding: the recorder averages each sub-period as sum / duration)
+  for (std::size_t m = 0; m < whole.size(); ++m) ASSERT_NEAR(rec.mount_filtered()[m], whole[m], 1e-12) << m;
+  // Unity gain at DC: long after the step the filtered load is the load.
+  double mean = 0.0;
+  for (std::size_t m = whole.size() - 2000; m < whole.size(); ++m) mean += rec.mount_filtered()[m] / 2000.0;
+  EXPECT_NEAR(mean, 3.0, 3e-3);
 }
 
 }  // namespace
