@@ -72,6 +72,8 @@ void add_channel_options(CLI::App* cmd, std::vector<int>& wall, std::vector<int>
 }
 
 int main(int argc, char** argv) {
+  // Line-buffered even into a file or pipe: a long run's log shows each step as it ends.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   CLI::App app{"rig: a virtual granular-column rig (DEM core, rig and sensor models)"};
   app.require_subcommand(1);
 

@@ -269,7 +269,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
     const YAML::Node n = root["shortcuts"];
     const std::string q = "shortcuts";
     r.check_keys(n, q, {"quiet_fast_forward", "quiet_speed", "quiet_force_change", "quiet_confirmation", "check_fast_forward",
-                        "sleeping", "sleep_speed", "sleep_acceleration", "sleep_time", "wake_force", "ballistic",
+                        "sleeping", "sleep_speed", "sleep_acceleration", "sleep_time", "wake_force", "deep_bed_depth", "ballistic",
                         "adaptive_timestep", "max_timestep", "oscillation_fraction", "hertz_fraction"});
     ShortcutSpec& s = e.shortcuts;
     auto flag = [&](const char* key, bool& v) { if (n[key].IsDefined()) v = r.boolean(n[key], q + "." + key); };
@@ -290,6 +290,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
     s.dem.sleep_acceleration = r.number(n, "sleep_acceleration", q, sim::positive("(multiple of g)"), s.dem.sleep_acceleration);
     s.dem.sleep_time = r.number(n, "sleep_time", q, sim::positive("s"), s.dem.sleep_time);
     s.dem.wake_force = r.number(n, "wake_force", q, fraction("(fraction of the grain's weight)"), s.dem.wake_force);
+    s.dem.deep_bed_depth = r.number(n, "deep_bed_depth", q, sim::non_negative("m (0: off)"), s.dem.deep_bed_depth);
     s.dem.max_timestep = r.number(n, "max_timestep", q, sim::non_negative("s (0: the stable bound)"), s.dem.max_timestep);
     s.dem.oscillation_fraction = r.number(n, "oscillation_fraction", q, fraction(""), s.dem.oscillation_fraction);
     s.dem.hertz_fraction = r.number(n, "hertz_fraction", q, fraction(""), s.dem.hertz_fraction);
@@ -347,7 +348,7 @@ std::string resolved_yaml(const Experiment& e) {
       << "\n  quiet_force_change: " << s.quiet_force_change << "\n  quiet_confirmation: " << s.quiet_confirmation
       << "\n  check_fast_forward: " << b(s.check_fast_forward) << "\n  sleeping: " << b(s.dem.sleeping)
       << "\n  sleep_speed: " << s.dem.sleep_speed << "\n  sleep_acceleration: " << s.dem.sleep_acceleration
-      << "\n  sleep_time: " << s.dem.sleep_time << "\n  wake_force: " << s.dem.wake_force << "\n  ballistic: " << b(s.dem.ballistic)
+      << "\n  sleep_time: " << s.dem.sleep_time << "\n  wake_force: " << s.dem.wake_force << "\n  deep_bed_depth: " << s.dem.deep_bed_depth << "\n  ballistic: " << b(s.dem.ballistic)
       << "\n  adaptive_timestep: " << b(s.dem.adaptive_timestep) << "\n  max_timestep: " << s.dem.max_timestep
       << "\n  oscillation_fraction: " << s.dem.oscillation_fraction << "\n  hertz_fraction: " << s.dem.hertz_fraction << "\n";
   }

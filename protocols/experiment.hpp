@@ -65,7 +65,7 @@ struct ShortcutSpec {
     s.adaptive_timestep = true;
     return s;
   }();
-  void all_off() { quiet_fast_forward = false; check_fast_forward = false; dem.sleeping = dem.ballistic = dem.adaptive_timestep = false; }
+  void all_off() { quiet_fast_forward = false; check_fast_forward = false; dem.sleeping = dem.ballistic = dem.adaptive_timestep = false; dem.deep_bed_depth = 0.0; }
 };
 
 struct Experiment {

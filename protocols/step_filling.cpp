@@ -52,6 +52,7 @@ struct StepCursor {
   double seconds_before = 0.0;  // run time of this step before the checkpoint
   std::int64_t steps_t0 = 0;
   std::int32_t poured = 0;
+  double last_added = 0.0;  // DEM time of the step's latest grain
   bool frozen_taken = false;
   sensors::Xoshiro256 rng{0};
 };
@@ -230,7 +231,12 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     auto interval = [&] { return e.hopper.poisson_arrivals ? -std::log(1.0 - rng.uniform()) / rate : 1.0 / rate; };
     double next_arrival = k * step_time + interval();
     int poured = 0;
-    double poured_mass = 0.0;
+    double poured_mass = 0.0, last_added = 0.0;
+    // Deep-bed rest: the bed deeper than deep_bed_depth below the surface
+    // ignores wake requests until the step's last grain has fallen.
+    const double deep = e.shortcuts.dem.sleeping ? e.shortcuts.dem.deep_bed_depth : 0.0;
+    const double fall_time = std::sqrt(2.0 * std::max(0.0, z_release - surface_height(p)) / 9.81);
+    if (deep > 0.0 && cursor.step != k) sys.set_wake_floor(surface_height(p) - deep);
     const auto wall_t0 = std::chrono::steady_clock::now();
     const long long steps_t0 = out.dem_steps;
     // Quiet detection: sampled every millisecond once the step's grains have
@@ -254,6 +260,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       sr = cursor.result;
       next_arrival = cursor.next_arrival;
       poured = cursor.poured;
+      last_added = cursor.last_added;
       poured_mass = cursor.poured_mass;
       next_sample = cursor.next_sample;
       quiet_since = cursor.quiet_since;
@@ -273,6 +280,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       c.result = sr;
       c.next_arrival = next_arrival;
       c.poured = poured;
+      c.last_added = last_added;
       c.poured_mass = poured_mass;
       c.next_sample = next_sample;
       c.quiet_since = quiet_since;
@@ -315,12 +323,16 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
                               -e.hopper.exit_velocity};
           const std::size_t idx = sys.add_particle(pos, vel, {}, ri, material);
           poured_mass += sys.particles().mass[idx];
+          last_added = sys.time();
           placed = true;
         }
         if (!placed) break;  // no room this DEM step: try again on the next
         next_arrival += interval();
         ++poured;
       }
+      if (deep > 0.0 && poured >= grains_per_step && sys.wake_floor() > -1e300 && sys.diagnostics().ballistic == 0 &&
+          sys.time() >= last_added + fall_time)
+        sys.set_wake_floor(-1e300);  // the pour is over: the deep bed takes its load
       sys.step();
       acq.after_step(sys);
       ++out.dem_steps;

@@ -716,7 +716,7 @@ void DemSystem::step() {
       for (int i = 0; i < n; ++i) {
         if (wake_[i]) {
           wake_[i] = 0;
-          if (state[i] == kAsleep) { state[i] = kWoken; quiet_time_[i] = 0.0; ++diag_.wakes; }
+          if (state[i] == kAsleep && p_.z[i] >= wake_floor_) { state[i] = kWoken; quiet_time_[i] = 0.0; ++diag_.wakes; }
         } else if (state[i] == kAwake && quiet_time_[i] >= sc.sleep_time) {
           state[i] = kAsleep;
           p_.vx[i] = p_.vy[i] = p_.vz[i] = 0.0;
@@ -887,7 +887,8 @@ void DemSystem::save_state(StateArchive& a, const std::string& pre) const {
   }
   list_.save(a, pre + "neighbors/");
   visit_state_arrays(*this, [&](const char* name, const auto& v) { a.put(pre + name, v); });
-  a.put(pre + "scalars", std::vector<double>{top_at_build_, hertz_coefficient_, omega2_max_, last_dt_, time_, settings_.skin});
+  a.put(pre + "scalars",
+        std::vector<double>{top_at_build_, hertz_coefficient_, omega2_max_, last_dt_, time_, settings_.skin, wake_floor_});
   a.put_value(pre + "steps", static_cast<std::int64_t>(steps_));
   a.put(pre + "flags", std::vector<char>{static_cast<char>(need_rebuild_), static_cast<char>(forces_valid_)});
   a.put_value(pre + "diagnostics", diag_);
@@ -924,8 +925,9 @@ void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
     throw std::runtime_error("checkpoint: grain states are inconsistent");
   std::vector<double> sc;
   a.get(pre + "scalars", sc);
-  if (sc.size() != 6) throw std::runtime_error("checkpoint: DEM scalars have the wrong shape");
+  if (sc.size() != 7) throw std::runtime_error("checkpoint: DEM scalars have the wrong shape");
   top_at_build_ = sc[0]; hertz_coefficient_ = sc[1]; omega2_max_ = sc[2]; last_dt_ = sc[3]; time_ = sc[4]; settings_.skin = sc[5];
+  wake_floor_ = sc[6];
   steps_ = a.get_value<std::int64_t>(pre + "steps");
   std::vector<char> flags;
   a.get(pre + "flags", flags);

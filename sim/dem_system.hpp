@@ -28,6 +28,12 @@ struct Shortcuts {
   double sleep_acceleration = 0.01; // multiple of |g|; a frozen grain's residual force unbalances the bed by at most this
   double sleep_time = 0.02;         // s
   double wake_force = 0.05;         // of the grain's weight
+  // Deep-bed rest (needs sleeping): while a step pours, a sleeping grain more
+  // than deep_bed_depth below the free surface ignores wake requests, so the
+  // bed below the impact zone rests; its requests are raised again, and
+  // honoured, once the pour is over (see DemSystem::set_wake_floor). An
+  // approximation: the deep bed takes the pour's load only after the pour.
+  double deep_bed_depth = 0.0;      // m; 0 = off
   // Ballistic free flight: a grain added far from everything moves on its exact
   // parabola outside the neighbour list until it comes within one skin of a
   // grain or a wall (velocity Verlet is exact for a constant force, so the
@@ -102,6 +108,10 @@ class DemSystem {
   GrainState state(std::size_t i) const { return static_cast<GrainState>(state_[i]); }
   // Wakes every grain (e.g. before the bed is disturbed from outside).
   void wake_all();
+  // Sleeping grains whose centre lies below z ignore wake requests (the
+  // deep-bed rest while a step pours); -infinity (the default) lifts it.
+  void set_wake_floor(double z) { wake_floor_ = z; }
+  double wake_floor() const { return wake_floor_; }
   std::int64_t step_count() const { return steps_; }
   const SimulationSettings& settings() const { return settings_; }
   const MaterialTable& materials() const { return materials_; }
@@ -181,6 +191,7 @@ class DemSystem {
   double hertz_coefficient_ = 0.0; // t_Hertz(v) = coefficient * v^-1/5 for the stiffest pair
   double omega2_max_ = 0.0;
   double last_dt_ = 0.0;
+  double wake_floor_ = -1e300;     // see set_wake_floor()
   double energy_ref_ = 0.0;        // mechanical energy at the last check, plus grains added since
   double energy_ref_scale_ = 0.0;  // kinetic + elastic energy then
   bool energy_ref_valid_ = false;

@@ -163,3 +163,64 @@ TEST(Shortcuts, AdaptiveTimestepKeepsHertzAndRestitution) {
 }
 
 }  // namespace
+
+// Deep-bed rest: while grains are poured onto a sleeping bed, the grains more
+// than the rest depth below its surface ignore wake requests (their contacts
+// stay frozen); once the pour is over they wake where their loads changed, and
+// the bed carries the whole weight again (base + wall = weight, the static
+// balance) without the deep bed having been integrated during the pour.
+TEST(Shortcuts, DeepBedRestsDuringThePourAndCarriesTheLoadAfterIt) {
+  Reference ref = reference_materials();
+  for (int m : {ref.glass, ref.steel, ref.pmma}) ref.table.set_interaction(ref.glass, m, {0.4, 0.3});
+  sim::SimulationSettings set;
+  set.gravity = {0, 0, -9.81};
+  const double R = kBedGrainRadius;
+  set.timestep = sim::timestep_bound(ref.table, {{ref.glass, R}}, {ref.steel, ref.pmma}, 1.5).recommended;
+  set.shortcuts.sleeping = true;
+  sim::DemSystem sys(ref.table, set);
+  add_static_balance_bed(sys, ref);
+  while (sys.time() < 0.4) sys.step();
+  const auto& p = sys.particles();
+  double top = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.z[i] + p.radius[i]);
+  const double floor = top - 4 * R;  // two grain diameters below the surface
+  std::vector<std::size_t> deep;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.z[i] < floor && sys.state(i) == sim::GrainState::Asleep) deep.push_back(i);
+  ASSERT_GT(deep.size(), 80u);  // most of the bed sleeps below the floor
+  sys.set_wake_floor(floor);
+  // Pour: 12 grains dropped from 2 cm above the surface, one every 10 ms.
+  const std::int64_t wakes_before = sys.diagnostics().wakes;
+  for (int k = 0; k < 12; ++k) {
+    const double a = 2.4 * k;
+    sys.add_particle({0.005 * std::cos(a), 0.005 * std::sin(a), top + 0.02}, {0, 0, -0.5}, {}, R, ref.glass);
+    const double until = sys.time() + 0.01;
+    while (sys.time() < until) sys.step();
+    for (std::size_t i : deep) ASSERT_EQ(sys.state(i), sim::GrainState::Asleep) << "deep grain " << i << " woke during the pour";
+  }
+  while (sys.time() < 0.65) sys.step();  // the last grain lands and rebounds
+  for (std::size_t i : deep) ASSERT_EQ(sys.state(i), sim::GrainState::Asleep);
+  sys.set_wake_floor(-1e300);  // the pour is over
+  std::size_t woken = 0;
+  while (sys.time() < 0.7) {
+    sys.step();
+    for (std::size_t i : deep) woken += sys.state(i) != sim::GrainState::Asleep;
+  }
+  EXPECT_GT(woken, 0u);  // the deep bed takes the new load
+  EXPECT_GT(sys.diagnostics().wakes, wakes_before);
+  while (sys.time() < 1.0) sys.step();
+  double weight = 0.0, base = 0.0, wall = 0.0;
+  for (double m : p.mass) weight += m * 9.81;
+  int n = 0;
+  while (sys.time() < 1.02) {
+    sys.step();
+    base -= sys.walls()[0].tally.force.z;
+    wall -= sys.walls()[1].tally.force.z;
+    ++n;
+  }
+  base /= n;
+  wall /= n;
+  std::printf("deep-bed rest: %zu deep grains; after the pour base %.6g N + wall %.6g N against weight %.6g N\n", deep.size(),
+              base, wall, weight);
+  EXPECT_NEAR(base + wall, weight, 2e-3 * weight);
+}
