@@ -128,6 +128,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   set.max_overlap_ratio = e.max_overlap;
   set.energy_tolerance = e.energy_tolerance;
   set.min_grains_per_thread = 1000;  // measured: 2 threads pay off from about 2000 grains
+  set.sort_every = 20;               // poured grains arrive in time order, not in space order
   set.shortcuts = e.shortcuts.dem;
   if (set.shortcuts.max_timestep <= 0.0) set.shortcuts.max_timestep = experiment_stable_timestep(e);
   out.max_timestep_used = 0.0;

@@ -207,12 +207,98 @@ std::size_t DemSystem::add_wall(const Wall& wall) {
   return walls_.size() - 1;
 }
 
+namespace {
+
+// Every per-grain array by name (P is ParticleArrays or const ParticleArrays).
+template <class P, class F>
+void for_each_grain_array(P& p, F&& f) {
+  f("x", p.x); f("y", p.y); f("z", p.z);
+  f("vx", p.vx); f("vy", p.vy); f("vz", p.vz);
+  f("wx", p.wx); f("wy", p.wy); f("wz", p.wz);
+  f("fx", p.fx); f("fy", p.fy); f("fz", p.fz);
+  f("tx", p.tx); f("ty", p.ty); f("tz", p.tz);
+  f("radius", p.radius); f("mass", p.mass); f("inv_mass", p.inv_mass); f("inv_inertia", p.inv_inertia);
+  f("material", p.material); f("id", p.id);
+}
+
+}  // namespace
+
+// The per-grain and per-build arrays of the dynamic state, by name, for both
+// save_state and load_state (one list, so the two cannot drift apart).
+template <class Self, class F>
+void DemSystem::visit_state_arrays(Self& self, F&& f) {
+  f("x_at_build", self.x_at_build_);
+  f("y_at_build", self.y_at_build_);
+  f("z_at_build", self.z_at_build_);
+  f("grain_state", self.state_);
+  f("wake", self.wake_);
+  f("quiet_time", self.quiet_time_);
+  f("ballistic", self.ballistic_);
+  f("in_list", self.in_list_);
+}
+
+// Renumbers the grains in the order of their cells (a stable counting sort), so
+// that a grain's neighbours lie close to it in every array. Runs just before a
+// list build: the contact history moves with the grains (NeighborList::renumber),
+// the wall candidates and hits are rebuilt anyway.
+void DemSystem::sort_grains_by_cell() {
+  const int n = static_cast<int>(p_.size());
+  if (n < 2) return;
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, rmax = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double c[3] = {p_.x[i], p_.y[i], p_.z[i]};
+    for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], c[a]); hi[a] = std::max(hi[a], c[a]); }
+    rmax = std::max(rmax, p_.radius[i]);
+  }
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(lo[a]) || !std::isfinite(hi[a])) return;  // the list build reports it
+  const double cell = 2.0 * rmax + settings_.skin;
+  long dim[3];
+  for (int a = 0; a < 3; ++a) dim[a] = std::min(1L << 20, static_cast<long>((hi[a] - lo[a]) / cell) + 1);
+  const long cells = dim[0] * dim[1] * dim[2];
+  if (cells > 64L * n + 1024) return;  // a sparse scene: nothing to gain
+  std::vector<int> key(n), start(cells + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const double c[3] = {p_.x[i], p_.y[i], p_.z[i]};
+    long ix[3];
+    for (int a = 0; a < 3; ++a) ix[a] = std::min(dim[a] - 1, static_cast<long>((c[a] - lo[a]) / cell));
+    key[i] = static_cast<int>((ix[2] * dim[1] + ix[1]) * dim[0] + ix[0]);
+    ++start[key[i] + 1];
+  }
+  for (long c = 0; c < cells; ++c) start[c + 1] += start[c];
+  std::vector<int> old_of_new(n), new_of_old(n);
+  for (int i = 0; i < n; ++i) {
+    const int k = start[key[i]]++;
+    old_of_new[k] = i;
+    new_of_old[i] = k;
+  }
+  bool identity = true;
+  for (int i = 0; i < n && identity; ++i) identity = new_of_old[i] == i;
+  if (identity) return;
+  // In place (through a copy): the step holds pointers into these arrays.
+  auto permute = [&](auto& v) {
+    if (v.size() != static_cast<std::size_t>(n)) return;
+    const auto old = v;
+    for (int k = 0; k < n; ++k) v[k] = old[old_of_new[k]];
+  };
+  for_each_grain_array(p_, [&](const char*, auto& v) { permute(v); });
+  visit_state_arrays(*this, [&](const char* name, auto& v) {
+    if (std::string(name) != "ballistic") permute(v);
+  });
+  for (auto& s : wall_shear_) permute(s);
+  for (int& b : ballistic_) b = new_of_old[b];
+  std::sort(ballistic_.begin(), ballistic_.end());
+  list_.renumber(new_of_old);
+  need_rebuild_ = true;
+}
+
 void DemSystem::rebuild_neighbors() {
   if (settings_.skin <= 0.0) {
     double rmin = 1e300;
     for (double r : p_.radius) rmin = std::min(rmin, r);
     settings_.skin = p_.size() ? 0.2 * rmin : 1e-4;
   }
+  if (settings_.sort_every > 0 && diag_.neighbor_rebuilds % settings_.sort_every == 0) sort_grains_by_cell();
   const bool mask = settings_.shortcuts.ballistic;
   try {
     list_.build(p_, settings_.skin, team_threads(), mask ? in_list_.data() : nullptr);
@@ -839,36 +925,6 @@ void DemSystem::check_finite() const {
       throw SimulationError(os.str());
     }
   }
-}
-
-namespace {
-
-// Every per-grain array by name (P is ParticleArrays or const ParticleArrays).
-template <class P, class F>
-void for_each_grain_array(P& p, F&& f) {
-  f("x", p.x); f("y", p.y); f("z", p.z);
-  f("vx", p.vx); f("vy", p.vy); f("vz", p.vz);
-  f("wx", p.wx); f("wy", p.wy); f("wz", p.wz);
-  f("fx", p.fx); f("fy", p.fy); f("fz", p.fz);
-  f("tx", p.tx); f("ty", p.ty); f("tz", p.tz);
-  f("radius", p.radius); f("mass", p.mass); f("inv_mass", p.inv_mass); f("inv_inertia", p.inv_inertia);
-  f("material", p.material); f("id", p.id);
-}
-
-}  // namespace
-
-// The per-grain and per-build arrays of the dynamic state, by name, for both
-// save_state and load_state (one list, so the two cannot drift apart).
-template <class Self, class F>
-void DemSystem::visit_state_arrays(Self& self, F&& f) {
-  f("x_at_build", self.x_at_build_);
-  f("y_at_build", self.y_at_build_);
-  f("z_at_build", self.z_at_build_);
-  f("grain_state", self.state_);
-  f("wake", self.wake_);
-  f("quiet_time", self.quiet_time_);
-  f("ballistic", self.ballistic_);
-  f("in_list", self.in_list_);
 }
 
 void DemSystem::save_state(StateArchive& a, const std::string& pre) const {

@@ -65,6 +65,10 @@ struct SimulationSettings {
   // last check plus what added grains brought; without a source it can only
   // fall (damping, friction), so a rise beyond energy_tolerance times the
   // kinetic + elastic energy stops the run (a blow-up, or a step too large).
+  // Every this many neighbour-list builds (0 = never), the grains are renumbered
+  // in cell order (z, then y, then x) before the build, so that neighbours are
+  // close in memory. Changes only the order of force sums; deterministic.
+  int sort_every = 0;
   int energy_check_interval = 1000;
   double energy_tolerance = 0.05;
   Shortcuts shortcuts;
@@ -154,6 +158,7 @@ class DemSystem {
   template <ContactLaw Law, bool Shortcut> void compute_forces(bool update_history);
   void compute_forces(bool update_history);
   void rebuild_neighbors();
+  void sort_grains_by_cell();
   double choose_timestep();
   std::string describe_overlap(double worst_ratio) const;
   template <class Self, class F> static void visit_state_arrays(Self& self, F&& f);

@@ -143,6 +143,36 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads, cons
   });
 }
 
+void NeighborList::renumber(const std::vector<int>& nw) {
+  const int rows = offset.empty() ? 0 : static_cast<int>(offset.size()) - 1;
+  const int n = static_cast<int>(nw.size());
+  std::vector<int> off(n + 1, 0);
+  for (int i = 0; i < rows; ++i)
+    for (int k = offset[i]; k < offset[i + 1]; ++k)
+      if (touching[k]) ++off[std::min(nw[i], nw[neighbor[k]]) + 1];
+  for (int i = 0; i < n; ++i) off[i + 1] += off[i];
+  const int m = off[n];
+  std::vector<int> nb(m), fill(off.begin(), off.end() - 1);
+  std::vector<double> sx(m), sy(m), sz(m), nref(m);
+  for (int i = 0; i < rows; ++i)
+    for (int k = offset[i]; k < offset[i + 1]; ++k) {
+      if (!touching[k]) continue;  // a build keeps the history of touching pairs only
+      const int a = nw[i], b = nw[neighbor[k]];
+      // The spring is i's displacement relative to j: swapping the pair's
+      // order flips it; the normal force is the same either way.
+      const double sign = a < b ? 1.0 : -1.0;
+      const int q = fill[std::min(a, b)]++;
+      nb[q] = std::max(a, b);
+      sx[q] = sign * shear_x[k]; sy[q] = sign * shear_y[k]; sz[q] = sign * shear_z[k];
+      nref[q] = normal_ref[k];
+    }
+  offset.swap(off);
+  neighbor.swap(nb);
+  shear_x.swap(sx); shear_y.swap(sy); shear_z.swap(sz);
+  normal_ref.swap(nref);
+  touching.assign(m, 1);
+}
+
 bool NeighborList::any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved) const {
   if (cell_start_.empty() || cell_items_.empty()) return false;
   const double reach = r + rmax_ + extra + moved;

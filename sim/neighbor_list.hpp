@@ -26,6 +26,10 @@ class NeighborList {
   // only grains with include[i] != 0 take part (their rows; others get none).
   void build(const ParticleArrays& p, double skin, int threads, const char* include = nullptr);
   std::size_t pairs() const { return neighbor.size(); }
+  // The grains were renumbered (grain i is now new_of_old[i]): rewrites the
+  // pairs in contact, with their history, in the new numbering, so that the
+  // next build() carries them over. Only build() may follow.
+  void renumber(const std::vector<int>& new_of_old);
   // True if a grain of the list (at its current position, moved at most
   // `moved` since the build) lies within r + r_j + extra of the point c:
   // a query of the build's cell grid, O(1) per call.

@@ -11,25 +11,42 @@ using namespace rigtest;
 
 namespace {
 
-std::vector<double> pour(int threads, int steps) {
+std::vector<double> pour(int threads, int steps, int sort_every = 0, bool scrambled = false,
+                         std::size_t* first_moved = nullptr) {
   Reference ref = reference_materials();
   sim::SimulationSettings set;
   set.timestep = 5e-7;
   set.threads = threads;
+  set.sort_every = sort_every;
   sim::DemSystem sys(ref.table, set);
   sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
   sys.add_wall(cylinder("tube", 0.026, ref.pmma));
   std::uint64_t s = 3;
   auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
+  struct Seed { sim::Vec3 x, v; };
+  std::vector<Seed> grains;
   for (int iz = 0; iz < 8; ++iz)
     for (int ix = -5; ix <= 5; ++ix)
       for (int iy = -5; iy <= 5; ++iy)
         if (std::hypot(ix, iy) * 0.0041 < 0.0235)
-          sys.add_particle({ix * 0.0041, iy * 0.0041, 0.0021 + iz * 0.0041}, {uni(), uni(), uni()}, {}, 0.002, ref.glass);
+          grains.push_back({{ix * 0.0041, iy * 0.0041, 0.0021 + iz * 0.0041}, {uni(), uni(), uni()}});
+  // Scrambled: added in an order unrelated to space (as grains poured over time).
+  if (scrambled)
+    for (std::size_t k = grains.size() - 1; k > 0; --k) std::swap(grains[k], grains[(k * 7919 + 13) % (k + 1)]);
+  for (const Seed& g : grains) sys.add_particle(g.x, g.v, {}, 0.002, ref.glass);
   sys.run(steps);
   const auto& p = sys.particles();
+  // By grain id, whatever the arrays' order.
+  std::vector<std::size_t> at(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) at[p.id[i]] = i;
+  if (first_moved) {
+    *first_moved = p.size();
+    for (std::size_t i = 0; i < p.size() && *first_moved == p.size(); ++i)
+      if (p.id[i] != static_cast<std::int64_t>(i)) *first_moved = i;
+  }
   std::vector<double> state;
-  for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) state.insert(state.end(), v->begin(), v->end());
+  for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz})
+    for (std::size_t k = 0; k < p.size(); ++k) state.push_back((*v)[at[k]]);
   state.push_back(sys.walls()[0].tally.force.z);
   state.push_back(sys.walls()[1].tally.force.z);
   return state;
@@ -45,6 +62,24 @@ TEST(Determinism, TwoThreadRunsAreBitIdenticalAndMatchOneThread) {
   for (std::size_t k = 0; k < 3 * n; ++k) worst = std::max(worst, std::fabs(a[k] - c[k]));  // positions, m
   EXPECT_LT(worst, 1e-12);
   EXPECT_NEAR(a.back(), c.back(), 1e-9 * std::fabs(c[a.size() - 2]) + 1e-9);
+}
+
+// Renumbering the grains in cell order (for memory locality) moves every
+// grain's contact history with it: the run differs from the unsorted one only
+// by the order of its force sums, i.e. to rounding over a short run.
+TEST(Determinism, SortingGrainsByCellChangesOnlyTheOrderOfSums) {
+  const int steps = 3000;
+  std::size_t moved = 0;
+  const auto plain = pour(1, steps, 0, true), sorted = pour(1, steps, 1, true, &moved);
+  EXPECT_LT(moved, 10u);  // the arrays really were renumbered
+  ASSERT_EQ(plain.size(), sorted.size());
+  const std::size_t n = (plain.size() - 2) / 9;
+  double dx = 0.0, dw = 0.0;
+  for (std::size_t k = 0; k < 3 * n; ++k) dx = std::max(dx, std::fabs(plain[k] - sorted[k]));            // m
+  for (std::size_t k = 6 * n; k < 9 * n; ++k) dw = std::max(dw, std::fabs(plain[k] - sorted[k]));        // rad/s
+  EXPECT_LT(dx, 1e-12);
+  EXPECT_LT(dw, 1e-6);  // spins: the tangential springs (history) were carried over
+  EXPECT_NEAR(plain.back(), sorted.back(), 1e-9 * std::fabs(plain[plain.size() - 2]) + 1e-9);
 }
 
 // If the runtime gives fewer threads than asked (here: a nested region with
