@@ -89,7 +89,7 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
   }
   const YAML::Node sc = r.require(root, "scene", "");
   r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed",
-                              "allowed_initial_overlap"});
+                              "allowed_initial_overlap", "sort_every"});
   s.duration = r.number(r.require(sc, "duration", "scene"), "scene.duration", positive("s"));
   if (sc["timestep"].IsDefined()) s.timestep = r.number(sc["timestep"], "scene.timestep", positive("s"));
   if (sc["gravity"].IsDefined()) s.gravity = r.vec3(sc["gravity"], "scene.gravity");
@@ -100,6 +100,7 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
     else r.fail(sc["contact_law"], "scene.contact_law", "unknown law '" + law + "' (allowed: liggghts, corrected)");
   }
   s.skin = r.number(sc, "skin", "scene", non_negative("m"), 0.0);
+  if (sc["sort_every"].IsDefined()) s.sort_every = static_cast<int>(r.integer(sc["sort_every"], "scene.sort_every", 0, 1000000));
   {
     Range frac;
     frac.lo = 0.0; frac.lo_open = false; frac.hi = 0.05; frac.hi_open = false;
@@ -242,6 +243,7 @@ DemSystem build_system(const Scene& scene, int threads) {
   set.gravity = scene.gravity;
   set.law = scene.law;
   set.skin = scene.skin;
+  set.sort_every = scene.sort_every;
   set.threads = threads;
   DemSystem sys(scene.materials, set);
   for (const Wall& w : scene.walls) sys.add_wall(w);
@@ -258,6 +260,7 @@ void write_scene_state(const Scene& scene, const DemSystem& sys, double duration
   std::fprintf(f, "  gravity: [%.17g, %.17g, %.17g]\n  contact_law: %s\n", scene.gravity.x, scene.gravity.y,
                scene.gravity.z, scene.law == ContactLaw::Liggghts ? "liggghts" : "corrected");
   if (scene.skin > 0) std::fprintf(f, "  skin: %.17g\n", scene.skin);
+  if (scene.sort_every > 0) std::fprintf(f, "  sort_every: %d\n", scene.sort_every);
   std::fprintf(f, "  allowed_initial_overlap: 0.05  # static contacts of the saved state\n");
   if (scene.max_impact_speed) std::fprintf(f, "  max_impact_speed: %.17g\n", *scene.max_impact_speed);
   std::fprintf(f, "materials:\n");

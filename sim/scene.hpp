@@ -27,6 +27,7 @@ struct Scene {
   Vec3 gravity{0.0, 0.0, -9.81};
   ContactLaw law = ContactLaw::Liggghts;
   double skin = 0.0;  // 0 = automatic
+  int sort_every = 0;  // list builds between renumberings of the grains in cell order (0 = never)
   std::optional<double> max_impact_speed;
   // Initial overlaps accepted, as a fraction of the smaller radius (a settled
   // state written by a run has small static overlaps); 0 for hand-made scenes.
