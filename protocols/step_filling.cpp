@@ -53,6 +53,7 @@ struct StepCursor {
   std::int64_t steps_t0 = 0;
   std::int32_t poured = 0;
   double last_added = 0.0;  // DEM time of the step's latest grain
+  double fall_time = 0.0;   // release to surface at the step's start (deep-bed rest)
   bool frozen_taken = false;
   sensors::Xoshiro256 rng{0};
 };
@@ -236,7 +237,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     // Deep-bed rest: the bed deeper than deep_bed_depth below the surface
     // ignores wake requests until the step's last grain has fallen.
     const double deep = e.shortcuts.dem.sleeping ? e.shortcuts.dem.deep_bed_depth : 0.0;
-    const double fall_time = std::sqrt(2.0 * std::max(0.0, z_release - surface_height(p)) / 9.81);
+    double fall_time = std::sqrt(2.0 * std::max(0.0, z_release - surface_height(p)) / 9.81);
     if (deep > 0.0 && cursor.step != k) sys.set_wake_floor(surface_height(p) - deep);
     const auto wall_t0 = std::chrono::steady_clock::now();
     const long long steps_t0 = out.dem_steps;
@@ -262,6 +263,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       next_arrival = cursor.next_arrival;
       poured = cursor.poured;
       last_added = cursor.last_added;
+      fall_time = cursor.fall_time;
       poured_mass = cursor.poured_mass;
       next_sample = cursor.next_sample;
       quiet_since = cursor.quiet_since;
@@ -282,6 +284,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       c.next_arrival = next_arrival;
       c.poured = poured;
       c.last_added = last_added;
+      c.fall_time = fall_time;
       c.poured_mass = poured_mass;
       c.next_sample = next_sample;
       c.quiet_since = quiet_since;
@@ -331,15 +334,21 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
         next_arrival += interval();
         ++poured;
       }
-      if (deep > 0.0 && poured >= grains_per_step && sys.wake_floor() > -1e300 && sys.diagnostics().ballistic == 0 &&
-          sys.time() >= last_added + fall_time)
-        sys.set_wake_floor(-1e300);  // the pour is over: the deep bed takes its load
+      if (deep > 0.0 && sys.wake_floor() > -1e300 &&
+          ((poured >= grains_per_step && sys.diagnostics().ballistic == 0 && sys.time() >= last_added + fall_time) ||
+           sys.time() >= t_end - e.protocol.averaging_window)) {
+        // The pour is over (or the averaging window begins): the whole bed
+        // wakes and takes the new load; wake requests dropped under the floor
+        // (a contact let go, a light new contact) are not raised again.
+        sys.set_wake_floor(-1e300);
+        sys.wake_all();
+      }
       sys.step();
       acq.after_step(sys);
       ++out.dem_steps;
       out.max_timestep_used = std::max(out.max_timestep_used, sys.last_timestep());
       out.min_timestep_used = std::min(out.min_timestep_used, sys.last_timestep());
-      if (detect && poured >= grains_per_step && !frozen_taken && sys.time() >= next_sample) {
+      if (detect && poured >= grains_per_step && !frozen_taken && sys.time() >= next_sample && sys.wake_floor() <= -1e300) {
         next_sample = sys.time() + 1e-3;
         const auto& q = sys.particles();
         double v2 = 0.0;

@@ -30,9 +30,9 @@ struct Shortcuts {
   double wake_force = 0.05;         // of the grain's weight
   // Deep-bed rest (needs sleeping): while a step pours, a sleeping grain more
   // than deep_bed_depth below the free surface ignores wake requests, so the
-  // bed below the impact zone rests; its requests are raised again, and
-  // honoured, once the pour is over (see DemSystem::set_wake_floor). An
-  // approximation: the deep bed takes the pour's load only after the pour.
+  // bed below the impact zone rests (DemSystem::set_wake_floor); when the
+  // pour is over the protocol wakes the whole bed. An approximation: the deep
+  // bed takes the pour's load only after the pour.
   double deep_bed_depth = 0.0;      // m; 0 = off
   // Ballistic free flight: a grain added far from everything moves on its exact
   // parabola outside the neighbour list until it comes within one skin of a

@@ -138,6 +138,21 @@ TEST(StepFilling, PoursTheStepMassAndBalancesTheWeight) {
   }
 }
 
+// Deep-bed rest in the protocol: with the bed below one grain diameter under
+// the surface resting during each pour, the whole bed is woken after it and
+// carries the loaded weight again: DEM base - wall within 0.1% at every step.
+TEST(StepFilling, DeepBedRestStillBalancesTheWeight) {
+  const Experiment e = load_experiment_text(
+      tiny_text(), "tiny.yaml", {"protocol.steps=3", "shortcuts.deep_bed_depth=0.002"});
+  const RealizationResult r = run_realization(e, 0, 1);
+  ASSERT_EQ(r.steps.size(), 3u);
+  for (const auto& s : r.steps) {
+    const double dem = s.dem_base_force_kg - s.dem_wall_force_kg;
+    std::printf("step %d: h/d %.2f, loaded %.6e kg, DEM base - wall %.6e kg\n", s.step, s.h_over_d, s.loaded_mass_kg, dem);
+    EXPECT_NEAR(dem, s.loaded_mass_kg, 0.001 * s.loaded_mass_kg);
+  }
+}
+
 TEST(StepFilling, SameSeedSameNumbersAndFixedHeightAboveTheSurface) {
   const std::vector<std::string> set = {"protocol.steps=2", "protocol.waiting_time=0.1", "protocol.averaging_window=0.02",
                                         "protocol.pour_height_above_surface=0.02", "realizations=1"};
