@@ -733,35 +733,15 @@ void DemSystem::step() {
                       p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(),
                       p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(), p_.inv_inertia.data(),
                       x_at_build_.data(), y_at_build_.data(), z_at_build_.data()};
-    auto block = [&](int b, int e) -> double { return kick_drift(a, b, e, dt, have_reference); };
-    if (nt <= 1) {
-      moved = block(0, n);
-    } else {
-#pragma omp parallel num_threads(nt) reduction(max : moved)
-      {
-        int b, e;
-        thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
-        moved = std::max(moved, block(b, e));
-      }
-    }
+    moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); });
   } else {
-    auto block = [&](int b, int e) -> double {
+    moved = parallel_blocks_max(n, nt, [&](int b, int e) {
       return kick_drift_states_block(p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
                                      p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(),
                                      p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(),
                                      p_.inv_inertia.data(), x_at_build_.data(), y_at_build_.data(),
                                      z_at_build_.data(), state, b, e, dt, have_reference);
-    };
-    if (nt <= 1) {
-      moved = block(0, n);
-    } else {
-#pragma omp parallel num_threads(nt) reduction(max : moved)
-      {
-        int b, e;
-        thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
-        moved = std::max(moved, block(b, e));
-      }
-    }
+    });
   }
   if (sc.ballistic) check_ballistic_joins();
   const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
@@ -787,23 +767,12 @@ void DemSystem::step() {
     // Second half kick, the sleep test and the largest speed in one pass.
     const double g = norm(settings_.gravity);
     const double vs2 = sc.sleep_speed * sc.sleep_speed, as = sc.sleep_acceleration * g;
-    auto block = [&](int b, int e) -> double {
+    const double v2max = parallel_blocks_max(n, nt, [&](int b, int e) {
       return kick_sleep_test_block(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
                                    p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(),
                                    p_.inv_mass.data(), p_.inv_inertia.data(), p_.mass.data(), p_.radius.data(),
                                    quiet_time_.data(), state, b, e, dt, sc.sleeping, vs2, as);
-    };
-    double v2max = 0.0;
-    if (nt <= 1) {
-      v2max = block(0, n);
-    } else {
-#pragma omp parallel num_threads(nt) reduction(max : v2max)
-      {
-        int b, e;
-        thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
-        v2max = std::max(v2max, block(b, e));
-      }
-    }
+    });
     diag_.max_speed = std::sqrt(v2max);
     if (sc.sleeping) {
       std::size_t asleep = 0;

@@ -3,6 +3,7 @@
 // partial sums are combined in a fixed order (deterministic results).
 #pragma once
 #include <algorithm>
+#include <omp.h>
 
 namespace sim {
 
@@ -28,16 +29,19 @@ void parallel_for(int n, int nt, F&& body) {
   for (int i = 0; i < n; ++i) body(i);
 }
 
-// Largest value of body(i) (which must return a double >= 0).
+// The largest of block(b, e) over the contiguous blocks [b, e) of [0, n) that
+// a team of nt threads takes (one block on one thread); the maximum does not
+// depend on the order, so the result is deterministic.
 template <class F>
-double parallel_max(int n, int nt, F&& body) {
+double parallel_blocks_max(int n, int nt, F&& block) {
+  if (nt <= 1) return block(0, n);
   double m = 0.0;
-  if (nt <= 1) {
-    for (int i = 0; i < n; ++i) m = std::max(m, body(i));
-    return m;
+#pragma omp parallel num_threads(nt) reduction(max : m)
+  {
+    int b, e;
+    thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+    m = std::max(m, block(b, e));
   }
-#pragma omp parallel for num_threads(nt) schedule(static) reduction(max : m)
-  for (int i = 0; i < n; ++i) m = std::max(m, body(i));
   return m;
 }
 
