@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <omp.h>
 #include <sstream>
 
@@ -283,7 +284,7 @@ void DemSystem::sort_grains_by_cell() {
   };
   for_each_grain_array(p_, [&](const char*, auto& v) { permute(v); });
   visit_state_arrays(*this, [&](const char* name, auto& v) {
-    if (std::string(name) != "ballistic") permute(v);
+    if (std::strcmp(name, "ballistic") != 0) permute(v);  // indices, remapped below
   });
   for (auto& s : wall_shear_) permute(s);
   for (int& b : ballistic_) b = new_of_old[b];
@@ -331,24 +332,19 @@ void DemSystem::rebuild_neighbors() {
 void DemSystem::compute_forces(bool update_history) {
   const Shortcuts& sc = settings_.shortcuts;
   const bool shortcut = sc.sleeping || sc.adaptive_timestep;
-  // While no grain sleeps (a bed under a pour) the wake tests cannot fire:
-  // that variant only keeps the contacts' reference forces.
-  const bool any_asleep = sc.sleeping && diag_.asleep > 0;
   if (settings_.law == ContactLaw::Liggghts) {
-    if (!shortcut) compute_forces<ContactLaw::Liggghts, false, false>(update_history);
-    else if (any_asleep) compute_forces<ContactLaw::Liggghts, true, true>(update_history);
-    else compute_forces<ContactLaw::Liggghts, true, false>(update_history);
+    if (shortcut) compute_forces<ContactLaw::Liggghts, true>(update_history);
+    else compute_forces<ContactLaw::Liggghts, false>(update_history);
   } else {
-    if (!shortcut) compute_forces<ContactLaw::Corrected, false, false>(update_history);
-    else if (any_asleep) compute_forces<ContactLaw::Corrected, true, true>(update_history);
-    else compute_forces<ContactLaw::Corrected, true, false>(update_history);
+    if (shortcut) compute_forces<ContactLaw::Corrected, true>(update_history);
+    else compute_forces<ContactLaw::Corrected, false>(update_history);
   }
 }
 
 // Shortcut = sleeping or adaptive dt: the variant that skips frozen pairs,
 // raises wake requests and tracks the stiffest contact. The brute-force
 // variant carries none of that in its loop.
-template <ContactLaw Law, bool Shortcut, bool AnyAsleep>
+template <ContactLaw Law, bool Shortcut>
 void DemSystem::compute_forces(bool update_history) {
   const int n = static_cast<int>(p_.size());
   const int rows = static_cast<int>(list_.offset.size()) - 1;  // grains added ballistically have none yet
@@ -356,7 +352,6 @@ void DemSystem::compute_forces(bool update_history) {
   const double dt = last_dt_;
   const Shortcuts& sc = settings_.shortcuts;
   const bool sleeping = Shortcut && sc.sleeping;
-  const bool some_asleep = sleeping && AnyAsleep;  // else no grain is asleep in this evaluation
   const bool adaptive = Shortcut && sc.adaptive_timestep;
   const double g_mag = norm(settings_.gravity);
   const char* state = state_.data();
@@ -375,7 +370,7 @@ void DemSystem::compute_forces(bool update_history) {
     auto& hits = wall_hits_[w];
     const int i = cand[c];
     const double ri = p_.radius[i];
-    const bool frozen = some_asleep && state[i] == kAsleep;
+    const bool frozen = sleeping && state[i] == kAsleep;
     // A sleeping grain's wall contact is frozen: reuse it (after a rebuild it
     // is recomputed once, without advancing its history).
     if (frozen && hits[c].valid) return 0.0;
@@ -444,10 +439,10 @@ void DemSystem::compute_forces(bool update_history) {
     for (int i = begin; i < end; ++i) {
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
       const int mi = p_.material[i];
-      const bool i_asleep = some_asleep && state[i] == kAsleep;
+      const bool i_asleep = sleeping && state[i] == kAsleep;
       for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
         const int j = list_.neighbor[k];
-        const bool j_asleep = some_asleep && state[j] == kAsleep;
+        const bool j_asleep = sleeping && state[j] == kAsleep;
         // Two sleeping grains: the contact is frozen (force, history, flag).
         if (i_asleep && j_asleep) continue;
         const double dx = xi - p_.x[j], dy = yi - p_.y[j], dz = zi - p_.z[j];

@@ -155,7 +155,7 @@ class DemSystem {
   void load_state(const StateArchive& a, const std::string& prefix);
 
  private:
-  template <ContactLaw Law, bool Shortcut, bool AnyAsleep> void compute_forces(bool update_history);
+  template <ContactLaw Law, bool Shortcut> void compute_forces(bool update_history);
   void compute_forces(bool update_history);
   void rebuild_neighbors();
   void sort_grains_by_cell();
