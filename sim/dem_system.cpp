@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#ifdef __AVX2__
+#include <immintrin.h>
+#endif
 #include <omp.h>
 #include <sstream>
 
@@ -67,6 +71,134 @@ void kick_block(double* __restrict vx, double* __restrict vy, double* __restrict
     vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
     wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
   }
+}
+
+#ifdef __AVX2__
+// For a 4-bit touching mask: the four flag bytes, and the lanes of its set
+// bits packed to the front (the rest padding, overwritten by the next store).
+struct TouchingTables {
+  std::uint32_t bytes[16];
+  alignas(16) std::int32_t lanes[16][4];
+  constexpr TouchingTables() : bytes{}, lanes{} {
+    for (int m = 0; m < 16; ++m) {
+      int n = 0;
+      for (int b = 0; b < 4; ++b) {
+        if (m & (1 << b)) {
+          bytes[m] |= 1u << (8 * b);
+          lanes[m][n++] = b;
+        }
+      }
+    }
+  }
+};
+constexpr TouchingTables kTouchingTables;
+constexpr const std::uint32_t* kTouchingBytes = kTouchingTables.bytes;
+constexpr const std::int32_t (*kPackedLanes)[4] = kTouchingTables.lanes;
+#endif
+
+// Brute-force particle-particle contacts of list rows [b, e), accumulated into
+// f and t. Per chunk of rows, a branch-free pass marks the touching entries and
+// collects them; the contact law then runs on those alone. In a dense bed about
+// half of the listed pairs do not touch, and branching on that inside the law
+// was the loop's costliest misprediction. Every array is a restrict parameter,
+// so no store (the char flags least of all) makes the compiler reload the
+// others. Returns the largest overlap / smaller radius.
+template <ContactLaw Law>
+double pair_contacts_block(const double* __restrict xr, const double* __restrict x, const double* __restrict y, const double* __restrict z,
+                           const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
+                           const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
+                           const double* __restrict rad, const double* __restrict mass, const int* __restrict mat,
+                           const int* __restrict offset, const int* __restrict row, const int* __restrict nb,
+                           char* __restrict touching,
+                           double* __restrict sx, double* __restrict sy, double* __restrict sz,
+                           const PairCoefficients* __restrict table, int stride, double* __restrict fx,
+                           double* __restrict fy, double* __restrict fz, double* __restrict tx, double* __restrict ty,
+                           double* __restrict tz, detail::PairScratch& w, int b, int e, double dt, bool update_history) {
+  constexpr int kChunkRows = 64;  // keeps a chunk's grains in L1 between the passes
+  double max_ratio = 0.0;
+  for (int r0 = b; r0 < e; r0 += kChunkRows) {
+    const int r1 = std::min(e, r0 + kChunkRows);
+    w.reserve(static_cast<std::size_t>(offset[r1] - offset[r0]) + 4);  // + 4: the packed store writes four lanes
+    int* __restrict ck = w.k.data();
+    const int k1 = offset[r1];
+    int k = offset[r0], nc = 0;
+#ifdef __AVX2__
+    // Four entries at a time. Each grain's x, y, z, r is one 32-byte load;
+    // a 4x4 transpose turns four pairs into dx, dy, dz and r_i + r_j vectors,
+    // and the test is the scalar one, operation for operation (same FMAs), so
+    // it decides exactly as the scalar loop below would. The touching entries
+    // are packed to the front of ck without a branch (a table of positions).
+    for (; k + 4 <= k1; k += 4) {
+      __m256d v[4];
+      for (int m = 0; m < 4; ++m) {
+        const __m256d a = _mm256_loadu_pd(xr + 4 * row[k + m]);
+        const __m256d q = _mm256_loadu_pd(xr + 4 * nb[k + m]);
+        v[m] = _mm256_blend_pd(_mm256_sub_pd(a, q), _mm256_add_pd(a, q), 0x8);  // dx, dy, dz, r_i + r_j
+      }
+      const __m256d t0 = _mm256_unpacklo_pd(v[0], v[1]), t1 = _mm256_unpackhi_pd(v[0], v[1]);
+      const __m256d t2 = _mm256_unpacklo_pd(v[2], v[3]), t3 = _mm256_unpackhi_pd(v[2], v[3]);
+      const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dy = _mm256_permute2f128_pd(t1, t3, 0x20);
+      const __m256d dz = _mm256_permute2f128_pd(t0, t2, 0x31), rs = _mm256_permute2f128_pd(t1, t3, 0x31);
+      const __m256d d2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx)));
+      const __m256d in = _mm256_cmp_pd(d2, _mm256_mul_pd(rs, rs), _CMP_LT_OQ);
+      const int mask = _mm256_movemask_pd(in);
+      std::memcpy(touching + k, &kTouchingBytes[mask], 4);
+      if constexpr (Law == ContactLaw::Corrected) {
+        _mm256_storeu_pd(sx + k, _mm256_and_pd(_mm256_loadu_pd(sx + k), in));
+        _mm256_storeu_pd(sy + k, _mm256_and_pd(_mm256_loadu_pd(sy + k), in));
+        _mm256_storeu_pd(sz + k, _mm256_and_pd(_mm256_loadu_pd(sz + k), in));
+      }
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(ck + nc),
+                       _mm_add_epi32(_mm_set1_epi32(k), _mm_load_si128(reinterpret_cast<const __m128i*>(kPackedLanes[mask]))));
+      nc += __builtin_popcount(static_cast<unsigned>(mask));
+    }
+#endif
+    for (; k < k1; ++k) {
+      const int i = row[k], j = nb[k];
+      const double* __restrict a = xr + 4 * i;
+      const double* __restrict q = xr + 4 * j;
+      const double dx = a[0] - q[0], dy = a[1] - q[1], dz = a[2] - q[2];
+      const double rsum = a[3] + q[3];
+      const bool t = dx * dx + dy * dy + dz * dz < rsum * rsum;
+      touching[k] = t;
+      // LIGGGHTS 3.8 keeps a separated pair's spring until the next rebuild
+      // (a quick re-contact resumes it); the corrected law forgets it at once.
+      if constexpr (Law == ContactLaw::Corrected) {
+        sx[k] = t ? sx[k] : 0.0; sy[k] = t ? sy[k] : 0.0; sz[k] = t ? sz[k] : 0.0;
+      }
+      ck[nc] = k;
+      nc += t;
+    }
+    for (int c = 0; c < nc; ++c) {
+      const int k = ck[c], i = row[k], j = nb[k];
+      const double ri = rad[i], rj = rad[j];
+      const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+      const double rsum = ri + rj;
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double overlap = rsum - r;
+      max_ratio = std::max(max_ratio, overlap / std::min(ri, rj));
+      ContactState s;
+      s.normal = Vec3{dx, dy, dz} * (1.0 / r);
+      s.overlap = overlap;
+      s.v_rel = Vec3{vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]};
+      const double li = ri - 0.5 * overlap, lj = rj - 0.5 * overlap;
+      s.w_lever = Vec3{li * wx[i] + lj * wx[j], li * wy[i] + lj * wy[j], li * wz[i] + lj * wz[j]};
+      // R* and m* from one division.
+      const double mi = mass[i], mj = mass[j], msum = mi + mj;
+      const double inv = 1.0 / (rsum * msum);
+      s.r_eff = ri * rj * msum * inv;
+      s.m_eff = mi * mj * rsum * inv;
+      Vec3 shear{sx[k], sy[k], sz[k]};
+      const ContactForce cf = hertz_history<Law>(table[mat[i] * stride + mat[j]], s, dt, shear, update_history);
+      sx[k] = shear.x; sy[k] = shear.y; sz[k] = shear.z;
+      const Vec3 tq = cross(s.normal, cf.tangential);
+      fx[i] += cf.force.x; fy[i] += cf.force.y; fz[i] += cf.force.z;
+      fx[j] -= cf.force.x; fy[j] -= cf.force.y; fz[j] -= cf.force.z;
+      tx[i] -= li * tq.x; ty[i] -= li * tq.y; tz[i] -= li * tq.z;
+      tx[j] -= lj * tq.x; ty[j] -= lj * tq.y; tz[j] -= lj * tq.z;
+    }
+  }
+  return max_ratio;
 }
 
 constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState = static_cast<char>(GrainState::Awake),
@@ -357,6 +489,16 @@ void DemSystem::compute_forces(bool update_history) {
   const char* state = state_.data();
   constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
   thread_buffers_.resize(nt);
+  pair_scratch_.resize(nt);
+  if constexpr (!Shortcut) {
+    // x, y, z, r of a grain side by side: the contact search reads them for a
+    // grain j anywhere in the bed, one cache line instead of four.
+    packed_xr_.resize(4 * static_cast<std::size_t>(n));
+    double* __restrict xr = packed_xr_.data();
+    const double *__restrict px = p_.x.data(), *__restrict py = p_.y.data(), *__restrict pz = p_.z.data(),
+                 *__restrict pr = p_.radius.data();
+    for (int i = 0; i < n; ++i) { xr[4 * i] = px[i]; xr[4 * i + 1] = py[i]; xr[4 * i + 2] = pz[i]; xr[4 * i + 3] = pr[i]; }
+  }
   thread_max_overlap_.assign(nt, 0.0);
   thread_omega2_.assign(nt, 0.0);
   auto request_wake = [&](int i) { std::atomic_ref<char>(wake_[i]).store(1, std::memory_order_relaxed); };
@@ -436,6 +578,17 @@ void DemSystem::compute_forces(bool update_history) {
     double max_ratio = 0.0, omega2 = 0.0;
     int begin, end;
     thread_range(rows, tid, team, begin, end);
+    if constexpr (!Shortcut) {
+      if (end > begin) {
+        max_ratio = pair_contacts_block<Law>(
+            packed_xr_.data(), p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(),
+            p_.wy.data(), p_.wz.data(), p_.radius.data(), p_.mass.data(), p_.material.data(), list_.offset.data(),
+            list_.row.data(), list_.neighbor.data(), list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(),
+            list_.shear_z.data(), materials_.pair_data(), materials_.pair_stride(), bfx, bfy, bfz, btx, bty, btz,
+            pair_scratch_[tid], begin, end, dt, update_history);
+      }
+      end = begin;  // the loop below is the shortcut variant's
+    }
     for (int i = begin; i < end; ++i) {
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
       const int mi = p_.material[i];

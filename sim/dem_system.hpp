@@ -91,6 +91,17 @@ struct StepDiagnostics {
   double max_speed = 0.0;                  // largest grain speed after the last step, m/s
 };
 
+namespace detail {
+// Scratch of the brute-force pair kernel, per thread: the touching entries of a
+// chunk of rows.
+struct PairScratch {
+  std::vector<int> k;
+  void reserve(std::size_t n) {
+    if (k.size() < n) k.resize(n);
+  }
+};
+}  // namespace detail
+
 class DemSystem {
  public:
   DemSystem(MaterialTable materials, SimulationSettings settings);
@@ -184,6 +195,8 @@ class DemSystem {
   std::vector<std::vector<WallHit>> wall_hits_;
   std::vector<double> x_at_build_, y_at_build_, z_at_build_;
   std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N
+  std::vector<double> packed_xr_;                    // x, y, z, r per grain (brute-force pair kernel)
+  std::vector<detail::PairScratch> pair_scratch_;     // per thread, for the brute-force pair kernel
   std::vector<double> thread_max_overlap_;
   std::vector<char> state_;        // GrainState per grain
   std::vector<char> wake_;         // wake requests raised by the contact loop

@@ -46,6 +46,9 @@ class MaterialTable {
   const Material& material(int i) const { return materials_[i]; }
   const PairCoefficients& pair(int a, int b) const { return pairs_[a * stride_ + b]; }
   bool has_pair(int a, int b) const { return pair(a, b).defined; }
+  // The table itself, for kernels that index it as pair_data()[a * pair_stride() + b].
+  const PairCoefficients* pair_data() const { return pairs_.data(); }
+  int pair_stride() const { return stride_; }
 
  private:
   void grow();

@@ -19,7 +19,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads, cons
   const int old_n = old_offset_.empty() ? 0 : static_cast<int>(old_offset_.size()) - 1;
 
   offset.assign(n + 1, 0);
-  if (n == 0) { neighbor.clear(); shear_x.clear(); shear_y.clear(); shear_z.clear(); touching.clear(); normal_ref.clear(); return; }
+  if (n == 0) { neighbor.clear(); row.clear(); shear_x.clear(); shear_y.clear(); shear_z.clear(); touching.clear(); normal_ref.clear(); return; }
 
   // Grid over the bounding box; cells at least one cutoff wide.
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -115,12 +115,14 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads, cons
     {
       for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + row_count_[i];
       neighbor.resize(offset[n]);
+      row.resize(offset[n]);
       shear_x.assign(offset[n], 0.0); shear_y.assign(offset[n], 0.0); shear_z.assign(offset[n], 0.0);
       touching.assign(offset[n], 0);
       normal_ref.assign(offset[n], 0.0);
     }
     // Each thread copies its rows (contiguous) and carries the history over.
     std::copy(out.begin(), out.end(), neighbor.begin() + offset[begin]);
+    for (int i = begin; i < end; ++i) std::fill(row.begin() + offset[i], row.begin() + offset[i + 1], i);
     for (int i = begin; i < end; ++i) {
       if (i >= old_n) continue;
       const int ob = old_offset_[i], oe = old_offset_[i + 1];
@@ -247,6 +249,8 @@ void NeighborList::load(const StateArchive& a, const std::string& prefix) {
   if (neighbor.size() != shear_x.size() || neighbor.size() != touching.size() || neighbor.size() != normal_ref.size() ||
       (rows && static_cast<std::size_t>(offset.back()) != neighbor.size()))
     throw std::runtime_error("checkpoint: the neighbour list is inconsistent");
+  row.resize(neighbor.size());
+  for (std::size_t i = 0; i < rows; ++i) std::fill(row.begin() + offset[i], row.begin() + offset[i + 1], static_cast<int>(i));
 }
 
 }  // namespace sim

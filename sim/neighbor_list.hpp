@@ -16,6 +16,7 @@ class NeighborList {
  public:
   std::vector<int> offset;    // row i is [offset[i], offset[i+1])
   std::vector<int> neighbor;  // j of each entry
+  std::vector<int> row;       // i of each entry (so a contact loop can run flat over the entries)
   std::vector<double> shear_x, shear_y, shear_z;  // tangential spring per entry
   std::vector<char> touching;  // in contact at the last force evaluation (decides what a rebuild keeps)
   // Normal force of the pair when both grains were last awake (sleeping grains
