@@ -96,6 +96,153 @@ constexpr const std::uint32_t* kTouchingBytes = kTouchingTables.bytes;
 constexpr const std::int32_t (*kPackedLanes)[4] = kTouchingTables.lanes;
 #endif
 
+#ifdef __AVX2__
+using V4 = __m256d;  // four doubles; + - * / act lane by lane (GCC vector type)
+inline V4 v4(double a) { return _mm256_set1_pd(a); }
+inline V4 select(V4 mask, V4 a, V4 b) { return _mm256_blendv_pd(b, a, mask); }
+inline V4 greater(V4 a, V4 b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+// Rows r[0..3] (one grain's four fields each) to columns c[0..3] (one field of four grains).
+[[gnu::always_inline]] inline void transpose(const V4 r[4], V4 c[4]) {
+  const V4 t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
+  const V4 t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
+  c[0] = _mm256_permute2f128_pd(t0, t2, 0x20); c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c[2] = _mm256_permute2f128_pd(t0, t2, 0x31); c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+[[gnu::always_inline]] inline void load_columns(const double* packed, const int idx[4], V4 c[4]) {
+  V4 r[4];
+  for (int l = 0; l < 4; ++l) r[l] = _mm256_loadu_pd(packed + 4 * idx[l]);
+  transpose(r, c);
+}
+
+// The results of the contact law for four contacts, lane by lane.
+struct FourContacts {
+  V4 fx, fy, fz;  // force on i
+  V4 qx, qy, qz;  // n x F_t (torques: -l_i q on i, -l_j q on j)
+  V4 li, lj;      // lever arms
+  V4 sx, sy, sz;  // the spring after this step
+  V4 ratio;       // overlap / smaller radius
+};
+
+// hertz_history() for four touching contacts at once, branch-free (both
+// outcomes computed, the right one selected per lane); the operations are
+// those of the scalar law, in the same order. Inputs: x, y, z, r and
+// vx, vy, vz, m and wx, wy, wz of both grains as packed rows, the springs, and
+// the pair coefficients per lane.
+template <ContactLaw Law>
+[[gnu::always_inline]] inline FourContacts hertz_history_x4(const double* xr, const double* vm, const double* wq, const int ii[4],
+                                     const int jj[4], V4 sx, V4 sy, V4 sz, const PairCoefficients* const pcs[4],
+                                     double dt, bool update_history) {
+  V4 a[4], b[4], va[4], vb[4], wa[4], wb[4];
+  load_columns(xr, ii, a); load_columns(xr, jj, b);
+  load_columns(vm, ii, va); load_columns(vm, jj, vb);
+  load_columns(wq, ii, wa); load_columns(wq, jj, wb);
+  const V4 ri = a[3], rj = b[3];
+  const V4 dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  const V4 rsum = ri + rj;
+  const V4 r = _mm256_sqrt_pd(dx * dx + dy * dy + dz * dz);
+  const V4 overlap = rsum - r;
+  FourContacts out;
+  out.ratio = overlap / _mm256_min_pd(ri, rj);
+  const V4 ir = v4(1.0) / r;
+  const V4 nx = dx * ir, ny = dy * ir, nz = dz * ir;
+  const V4 vrx = va[0] - vb[0], vry = va[1] - vb[1], vrz = va[2] - vb[2];
+  const V4 li = ri - v4(0.5) * overlap, lj = rj - v4(0.5) * overlap;
+  const V4 lx = li * wa[0] + lj * wb[0], ly = li * wa[1] + lj * wb[1], lz = li * wa[2] + lj * wb[2];
+  const V4 mi = va[3], mj = vb[3], msum = mi + mj;
+  const V4 inv = v4(1.0) / (rsum * msum);
+  const V4 r_eff = ri * rj * msum * inv;
+  const V4 m_eff = mi * mj * rsum * inv;
+  V4 youngs, shear_mod, friction, beta, s2e, s8g;
+  if (pcs[0] == pcs[1] && pcs[0] == pcs[2] && pcs[0] == pcs[3]) {  // one pair kind (the usual bed)
+    const PairCoefficients& pc = *pcs[0];
+    youngs = v4(pc.effective_youngs); shear_mod = v4(pc.effective_shear); friction = v4(pc.friction);
+    beta = v4(Law == ContactLaw::Liggghts ? pc.beta : pc.beta_clipped);
+    s2e = v4(pc.sqrt_two_youngs); s8g = v4(pc.sqrt_eight_shear);
+  } else {
+    auto lanes = [&](auto field) {
+      return _mm256_set_pd(field(*pcs[3]), field(*pcs[2]), field(*pcs[1]), field(*pcs[0]));
+    };
+    youngs = lanes([](const PairCoefficients& p) { return p.effective_youngs; });
+    shear_mod = lanes([](const PairCoefficients& p) { return p.effective_shear; });
+    friction = lanes([](const PairCoefficients& p) { return p.friction; });
+    beta = lanes([](const PairCoefficients& p) { return Law == ContactLaw::Liggghts ? p.beta : p.beta_clipped; });
+    s2e = lanes([](const PairCoefficients& p) { return p.sqrt_two_youngs; });
+    s8g = lanes([](const PairCoefficients& p) { return p.sqrt_eight_shear; });
+  }
+  const V4 sqrt_rd = _mm256_sqrt_pd(r_eff * overlap);
+  const V4 kn = v4(4.0 / 3.0) * youngs * sqrt_rd;
+  const V4 kt = v4(8.0) * shear_mod * sqrt_rd;
+  const V4 root = v4(-2.0 * kSqrtFiveSixths) * beta * _mm256_sqrt_pd(sqrt_rd * m_eff);
+  const V4 gamma_n = root * s2e;
+  const V4 gamma_t = root * s8g;
+  const V4 vn = vrx * nx + vry * ny + vrz * nz;
+  V4 fn = kn * overlap - gamma_n * vn;
+  if constexpr (Law == ContactLaw::Corrected) fn = _mm256_max_pd(fn, v4(0.0));
+  const V4 vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+  const V4 vtrx = vtx + (ny * lz - nz * ly), vtry = vty + (nz * lx - nx * lz), vtrz = vtz + (nx * ly - ny * lx);
+  if (update_history) {
+    if constexpr (Law == ContactLaw::Liggghts) {
+      sx = sx + vtrx * v4(dt); sy = sy + vtry * v4(dt); sz = sz + vtrz * v4(dt);
+      const V4 rsht = sx * nx + sy * ny + sz * nz;
+      sx = sx - rsht * nx; sy = sy - rsht * ny; sz = sz - rsht * nz;
+    } else {
+      const V4 mag2 = sx * sx + sy * sy + sz * sz;
+      const V4 rsht = sx * nx + sy * ny + sz * nz;
+      sx = sx - rsht * nx; sy = sy - rsht * ny; sz = sz - rsht * nz;
+      const V4 proj2 = sx * sx + sy * sy + sz * sz;
+      const V4 some = greater(proj2, v4(0.0));
+      const V4 keep = _mm256_sqrt_pd(mag2 / select(some, proj2, v4(1.0)));
+      sx = select(some, sx * keep, sx); sy = select(some, sy * keep, sy); sz = select(some, sz * keep, sz);
+      sx = sx + vtrx * v4(dt); sy = sy + vtry * v4(dt); sz = sz + vtrz * v4(dt);
+    }
+  }
+  V4 ftx = sx * -kt, fty = sy * -kt, ftz = sz * -kt;
+  const V4 spring2 = kt * kt * (sx * sx + sy * sy + sz * sz);
+  const V4 cap = Law == ContactLaw::Liggghts ? friction * _mm256_andnot_pd(v4(-0.0), fn) : friction * fn;
+  const V4 slip = greater(spring2, cap * cap);
+  // Slip: the spring cut back to the cap, no damping (and the history with it).
+  const V4 cut = cap / _mm256_sqrt_pd(select(slip, spring2, v4(1.0)));
+  const V4 cx = ftx * cut, cy = fty * cut, cz = ftz * cut;
+  ftx = select(slip, cx, ftx - gamma_t * vtrx);
+  fty = select(slip, cy, fty - gamma_t * vtry);
+  ftz = select(slip, cz, ftz - gamma_t * vtrz);
+  if (update_history) {
+    const V4 back = v4(-1.0) / kt;
+    sx = select(slip, ftx * back, sx); sy = select(slip, fty * back, sy); sz = select(slip, ftz * back, sz);
+  }
+  if constexpr (Law == ContactLaw::Corrected) {
+    // Sticking: spring + damping capped as well.
+    const V4 ft2 = ftx * ftx + fty * fty + ftz * ftz;
+    const V4 over = _mm256_andnot_pd(slip, greater(ft2, cap * cap));
+    const V4 scale = cap / _mm256_sqrt_pd(select(over, ft2, v4(1.0)));
+    ftx = select(over, ftx * scale, ftx); fty = select(over, fty * scale, fty); ftz = select(over, ftz * scale, ftz);
+  }
+  out.fx = fn * nx + ftx; out.fy = fn * ny + fty; out.fz = fn * nz + ftz;
+  out.qx = ny * ftz - nz * fty; out.qy = nz * ftx - nx * ftz; out.qz = nx * fty - ny * ftx;
+  out.li = li; out.lj = lj;
+  out.sx = sx; out.sy = sy; out.sz = sz;
+  return out;
+}
+#endif
+
+// Four arrays a, b, c, d (d may be null: zeros) into rows a_i, b_i, c_i, d_i.
+void pack_rows(const double* __restrict a, const double* __restrict b, const double* __restrict c,
+               const double* __restrict d, double* __restrict out, int n) {
+  int i = 0;
+#ifdef __AVX2__
+  for (; i + 4 <= n; i += 4) {
+    const V4 cols[4] = {_mm256_loadu_pd(a + i), _mm256_loadu_pd(b + i), _mm256_loadu_pd(c + i),
+                        d ? _mm256_loadu_pd(d + i) : v4(0.0)};
+    V4 rows[4];
+    transpose(cols, rows);
+    for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out + 4 * (i + l), rows[l]);
+  }
+#endif
+  for (; i < n; ++i) {
+    out[4 * i] = a[i]; out[4 * i + 1] = b[i]; out[4 * i + 2] = c[i]; out[4 * i + 3] = d ? d[i] : 0.0;
+  }
+}
+
 // Brute-force particle-particle contacts of list rows [b, e), accumulated into
 // f and t. Per chunk of rows, a branch-free pass marks the touching entries and
 // collects them; the contact law then runs on those alone. In a dense bed about
@@ -104,7 +251,8 @@ constexpr const std::int32_t (*kPackedLanes)[4] = kTouchingTables.lanes;
 // so no store (the char flags least of all) makes the compiler reload the
 // others. Returns the largest overlap / smaller radius.
 template <ContactLaw Law>
-double pair_contacts_block(const double* __restrict xr, const double* __restrict x, const double* __restrict y, const double* __restrict z,
+double pair_contacts_block(const double* __restrict xr, const double* __restrict vm, const double* __restrict wq,
+                           const double* __restrict x, const double* __restrict y, const double* __restrict z,
                            const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
                            const double* __restrict wx, const double* __restrict wy, const double* __restrict wz,
                            const double* __restrict rad, const double* __restrict mass, const int* __restrict mat,
@@ -169,7 +317,37 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
       ck[nc] = k;
       nc += t;
     }
-    for (int c = 0; c < nc; ++c) {
+    int c = 0;
+#ifdef __AVX2__
+    // Four contacts at a time; a last group of fewer repeats its first
+    // contact in the spare lanes and adds only the real ones.
+    for (; c < nc; c += 4) {
+      const int lanes = std::min(4, nc - c);
+      int kk[4], ii[4], jj[4];
+      const PairCoefficients* pcs[4];
+      for (int l = 0; l < 4; ++l) {
+        kk[l] = ck[c + (l < lanes ? l : 0)];
+        ii[l] = row[kk[l]];
+        jj[l] = nb[kk[l]];
+        pcs[l] = &table[mat[ii[l]] * stride + mat[jj[l]]];
+      }
+      const FourContacts o = hertz_history_x4<Law>(
+          xr, vm, wq, ii, jj, _mm256_set_pd(sx[kk[3]], sx[kk[2]], sx[kk[1]], sx[kk[0]]),
+          _mm256_set_pd(sy[kk[3]], sy[kk[2]], sy[kk[1]], sy[kk[0]]),
+          _mm256_set_pd(sz[kk[3]], sz[kk[2]], sz[kk[1]], sz[kk[0]]), pcs, dt, update_history);
+      max_ratio = std::max(max_ratio, std::max(std::max(o.ratio[0], o.ratio[1]), std::max(o.ratio[2], o.ratio[3])));
+      for (int l = 0; l < lanes; ++l) {
+        const int k = kk[l], i = ii[l], j = jj[l];
+        sx[k] = o.sx[l]; sy[k] = o.sy[l]; sz[k] = o.sz[l];
+        fx[i] += o.fx[l]; fy[i] += o.fy[l]; fz[i] += o.fz[l];
+        fx[j] -= o.fx[l]; fy[j] -= o.fy[l]; fz[j] -= o.fz[l];
+        const double li = o.li[l], lj = o.lj[l];
+        tx[i] -= li * o.qx[l]; ty[i] -= li * o.qy[l]; tz[i] -= li * o.qz[l];
+        tx[j] -= lj * o.qx[l]; ty[j] -= lj * o.qy[l]; tz[j] -= lj * o.qz[l];
+      }
+    }
+#endif
+    for (; c < nc; ++c) {
       const int k = ck[c], i = row[k], j = nb[k];
       const double ri = rad[i], rj = rad[j];
       const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
@@ -491,13 +669,15 @@ void DemSystem::compute_forces(bool update_history) {
   thread_buffers_.resize(nt);
   pair_scratch_.resize(nt);
   if constexpr (!Shortcut) {
-    // x, y, z, r of a grain side by side: the contact search reads them for a
-    // grain j anywhere in the bed, one cache line instead of four.
+    // A grain's x, y, z, r side by side (and vx, vy, vz, m and wx, wy, wz):
+    // the contact loop reads them for a grain j anywhere in the bed, one
+    // 32-byte load each instead of four scattered ones.
     packed_xr_.resize(4 * static_cast<std::size_t>(n));
-    double* __restrict xr = packed_xr_.data();
-    const double *__restrict px = p_.x.data(), *__restrict py = p_.y.data(), *__restrict pz = p_.z.data(),
-                 *__restrict pr = p_.radius.data();
-    for (int i = 0; i < n; ++i) { xr[4 * i] = px[i]; xr[4 * i + 1] = py[i]; xr[4 * i + 2] = pz[i]; xr[4 * i + 3] = pr[i]; }
+    packed_vm_.resize(4 * static_cast<std::size_t>(n));
+    packed_w_.resize(4 * static_cast<std::size_t>(n));
+    pack_rows(p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data(), packed_xr_.data(), n);
+    pack_rows(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.mass.data(), packed_vm_.data(), n);
+    pack_rows(p_.wx.data(), p_.wy.data(), p_.wz.data(), nullptr, packed_w_.data(), n);
   }
   thread_max_overlap_.assign(nt, 0.0);
   thread_omega2_.assign(nt, 0.0);
@@ -581,7 +761,7 @@ void DemSystem::compute_forces(bool update_history) {
     if constexpr (!Shortcut) {
       if (end > begin) {
         max_ratio = pair_contacts_block<Law>(
-            packed_xr_.data(), p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(),
+            packed_xr_.data(), packed_vm_.data(), packed_w_.data(), p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(),
             p_.wy.data(), p_.wz.data(), p_.radius.data(), p_.mass.data(), p_.material.data(), list_.offset.data(),
             list_.row.data(), list_.neighbor.data(), list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(),
             list_.shear_z.data(), materials_.pair_data(), materials_.pair_stride(), bfx, bfy, bfz, btx, bty, btz,

@@ -195,7 +195,8 @@ class DemSystem {
   std::vector<std::vector<WallHit>> wall_hits_;
   std::vector<double> x_at_build_, y_at_build_, z_at_build_;
   std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N
-  std::vector<double> packed_xr_;                    // x, y, z, r per grain (brute-force pair kernel)
+  // x, y, z, r; vx, vy, vz, m; wx, wy, wz, 0 per grain (brute-force pair kernel)
+  std::vector<double> packed_xr_, packed_vm_, packed_w_;
   std::vector<detail::PairScratch> pair_scratch_;     // per thread, for the brute-force pair kernel
   std::vector<double> thread_max_overlap_;
   std::vector<char> state_;        // GrainState per grain
