@@ -99,3 +99,58 @@ TEST(Determinism, FewerThreadsThanAskedGivesTheOneThreadResult) {
 }
 
 }  // namespace
+
+// The brute-force pair kernel runs the contact law four contacts at a time;
+// the sleeping variant (with a sleep speed no grain can meet, so every grain
+// stays awake) runs the scalar hertz_history() one pair at a time. On a
+// polydisperse cluster of two grain materials (so lanes mix pair kinds, and
+// contact counts are rarely a multiple of four) both must integrate to the
+// same state, for both laws.
+namespace {
+std::vector<double> cluster(sim::ContactLaw law, bool scalar_loop, int steps) {
+  Reference ref = reference_materials();
+  sim::SimulationSettings set;
+  set.timestep = 2e-7;
+  set.law = law;
+  set.threads = 1;
+  if (scalar_loop) {
+    set.shortcuts.sleeping = true;
+    set.shortcuts.sleep_speed = 0.0;  // nothing ever sleeps
+  }
+  sim::DemSystem sys(ref.table, set);
+  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+  std::uint64_t s = 11;
+  auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
+  for (int iz = 0; iz < 6; ++iz)
+    for (int ix = 0; ix < 7; ++ix)
+      for (int iy = 0; iy < 7; ++iy) {
+        const double r = 0.0019 + 0.0002 * (uni() + 0.5);
+        // Spacing 4.05 mm: about a third of the neighbours overlap, by up to 8%.
+        sys.add_particle({ix * 0.00405, iy * 0.00405, 0.0022 + iz * 0.00405}, {uni(), uni(), uni()},
+                         {200 * uni(), 200 * uni(), 200 * uni()}, r, (ix + iy + iz) % 3 == 0 ? ref.steel : ref.glass);
+      }
+  sys.run(steps);
+  const auto& p = sys.particles();
+  std::vector<double> state;
+  for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) state.insert(state.end(), v->begin(), v->end());
+  return state;
+}
+}  // namespace
+
+TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
+  for (auto law : {sim::ContactLaw::Liggghts, sim::ContactLaw::Corrected}) {
+    const auto a = cluster(law, false, 400), b = cluster(law, true, 400);
+    ASSERT_EQ(a.size(), b.size());
+    double worst = 0.0, moved = 0.0;
+    const std::size_t n = a.size() / 9;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);  // m, m/s, rad/s
+      worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
+    }
+    // The grains did interact: velocities changed well beyond the tolerance.
+    const auto c = cluster(law, false, 0);
+    for (std::size_t k = 3 * n; k < 6 * n; ++k) moved = std::max(moved, std::fabs(a[k] - c[k]));
+    EXPECT_GT(moved, 0.01) << "the cluster did not collide";
+    EXPECT_LT(worst, 1e-12) << "law " << static_cast<int>(law);
+  }
+}
