@@ -10,6 +10,7 @@
 #endif
 #include <omp.h>
 #include <sstream>
+#include <type_traits>
 
 #include "sim/parallel.hpp"
 #include "sim/timestep.hpp"
@@ -121,14 +122,17 @@ struct FourContacts {
   V4 li, lj;      // lever arms
   V4 sx, sy, sz;  // the spring after this step
   V4 ratio;       // overlap / smaller radius
+  V4 fn_ref;      // F . n (the sleeping shortcut's reference load), when tracked
+  V4 omega2;      // contact stiffness / m* (the adaptive step's bound), when tracked
 };
 
 // hertz_history() for four touching contacts at once, branch-free (both
 // outcomes computed, the right one selected per lane); the operations are
 // those of the scalar law, in the same order. Inputs: x, y, z, r and
-// vx, vy, vz, m and wx, wy, wz of both grains as packed rows, the springs, and
-// the pair coefficients per lane.
-template <ContactLaw Law>
+// vx, vy, vz, m and wx, wy, wz, 1/m of both grains as packed rows, the
+// springs, and the pair coefficients per lane. Track: also the reference load
+// and stiffness the sleeping and adaptive-step shortcuts keep.
+template <ContactLaw Law, bool Track>
 [[gnu::always_inline]] inline FourContacts hertz_history_x4(const double* xr, const double* vm, const double* wq, const int ii[4],
                                      const int jj[4], V4 sx, V4 sy, V4 sz, const PairCoefficients* const pcs[4],
                                      double dt, bool update_history) {
@@ -152,12 +156,12 @@ template <ContactLaw Law>
   const V4 inv = v4(1.0) / (rsum * msum);
   const V4 r_eff = ri * rj * msum * inv;
   const V4 m_eff = mi * mj * rsum * inv;
-  V4 youngs, shear_mod, friction, beta, s2e, s8g;
+  V4 youngs, shear_mod, friction, beta, s2e, s8g, stiffness;
   if (pcs[0] == pcs[1] && pcs[0] == pcs[2] && pcs[0] == pcs[3]) {  // one pair kind (the usual bed)
     const PairCoefficients& pc = *pcs[0];
     youngs = v4(pc.effective_youngs); shear_mod = v4(pc.effective_shear); friction = v4(pc.friction);
     beta = v4(Law == ContactLaw::Liggghts ? pc.beta : pc.beta_clipped);
-    s2e = v4(pc.sqrt_two_youngs); s8g = v4(pc.sqrt_eight_shear);
+    s2e = v4(pc.sqrt_two_youngs); s8g = v4(pc.sqrt_eight_shear); stiffness = v4(pc.step_stiffness);
   } else {
     auto lanes = [&](auto field) {
       return _mm256_set_pd(field(*pcs[3]), field(*pcs[2]), field(*pcs[1]), field(*pcs[0]));
@@ -168,6 +172,7 @@ template <ContactLaw Law>
     beta = lanes([](const PairCoefficients& p) { return Law == ContactLaw::Liggghts ? p.beta : p.beta_clipped; });
     s2e = lanes([](const PairCoefficients& p) { return p.sqrt_two_youngs; });
     s8g = lanes([](const PairCoefficients& p) { return p.sqrt_eight_shear; });
+    stiffness = lanes([](const PairCoefficients& p) { return p.step_stiffness; });
   }
   const V4 sqrt_rd = _mm256_sqrt_pd(r_eff * overlap);
   const V4 kn = v4(4.0 / 3.0) * youngs * sqrt_rd;
@@ -177,7 +182,7 @@ template <ContactLaw Law>
   const V4 gamma_t = root * s8g;
   const V4 vn = vrx * nx + vry * ny + vrz * nz;
   V4 fn = kn * overlap - gamma_n * vn;
-  if constexpr (Law == ContactLaw::Corrected) fn = _mm256_max_pd(fn, v4(0.0));
+  if constexpr (Law == ContactLaw::Corrected) fn = select(_mm256_cmp_pd(fn, v4(0.0), _CMP_LT_OQ), v4(0.0), fn);
   const V4 vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
   const V4 vtrx = vtx + (ny * lz - nz * ly), vtry = vty + (nz * lx - nx * lz), vtrz = vtz + (nx * ly - ny * lx);
   if (update_history) {
@@ -221,6 +226,11 @@ template <ContactLaw Law>
   out.qx = ny * ftz - nz * fty; out.qy = nz * ftx - nx * ftz; out.qz = nx * fty - ny * ftx;
   out.li = li; out.lj = lj;
   out.sx = sx; out.sy = sy; out.sz = sz;
+  if constexpr (Track) {
+    out.fn_ref = out.fx * nx + out.fy * ny + out.fz * nz;
+    // 1/m* = 1/m_i + 1/m_j (the w rows carry 1/m in their fourth lane)
+    out.omega2 = stiffness * sqrt_rd * (wa[3] + wb[3]);
+  }
   return out;
 }
 #endif
@@ -250,7 +260,7 @@ void pack_rows(const double* __restrict a, const double* __restrict b, const dou
 // was the loop's costliest misprediction. Every array is a restrict parameter,
 // so no store (the char flags least of all) makes the compiler reload the
 // others. Returns the largest overlap / smaller radius.
-template <ContactLaw Law>
+template <ContactLaw Law, bool Track>
 double pair_contacts_block(const double* __restrict xr, const double* __restrict vm, const double* __restrict wq,
                            const double* __restrict x, const double* __restrict y, const double* __restrict z,
                            const double* __restrict vx, const double* __restrict vy, const double* __restrict vz,
@@ -261,8 +271,12 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
                            double* __restrict sx, double* __restrict sy, double* __restrict sz,
                            const PairCoefficients* __restrict table, int stride, double* __restrict fx,
                            double* __restrict fy, double* __restrict fz, double* __restrict tx, double* __restrict ty,
-                           double* __restrict tz, detail::PairScratch& w, int b, int e, double dt, bool update_history) {
+                           double* __restrict tz, detail::PairScratch& w, int b, int e, double dt, bool update_history,
+                           double* __restrict nref, const double* __restrict inv_mass, double& omega2) {
   constexpr int kChunkRows = 64;  // keeps a chunk's grains in L1 between the passes
+#ifndef __AVX2__
+  (void)vm; (void)wq;  // the four-wide loops' packed rows
+#endif
   double max_ratio = 0.0;
   for (int r0 = b; r0 < e; r0 += kChunkRows) {
     const int r1 = std::min(e, r0 + kChunkRows);
@@ -296,6 +310,9 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
         _mm256_storeu_pd(sy + k, _mm256_and_pd(_mm256_loadu_pd(sy + k), in));
         _mm256_storeu_pd(sz + k, _mm256_and_pd(_mm256_loadu_pd(sz + k), in));
       }
+      if constexpr (Track) {
+        if (nref) _mm256_storeu_pd(nref + k, _mm256_and_pd(_mm256_loadu_pd(nref + k), in));
+      }
       _mm_storeu_si128(reinterpret_cast<__m128i*>(ck + nc),
                        _mm_add_epi32(_mm_set1_epi32(k), _mm_load_si128(reinterpret_cast<const __m128i*>(kPackedLanes[mask]))));
       nc += __builtin_popcount(static_cast<unsigned>(mask));
@@ -314,6 +331,9 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
       if constexpr (Law == ContactLaw::Corrected) {
         sx[k] = t ? sx[k] : 0.0; sy[k] = t ? sy[k] : 0.0; sz[k] = t ? sz[k] : 0.0;
       }
+      if constexpr (Track) {
+        if (nref) nref[k] = t ? nref[k] : 0.0;
+      }
       ck[nc] = k;
       nc += t;
     }
@@ -331,11 +351,17 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
         jj[l] = nb[kk[l]];
         pcs[l] = &table[mat[ii[l]] * stride + mat[jj[l]]];
       }
-      const FourContacts o = hertz_history_x4<Law>(
+      const FourContacts o = hertz_history_x4<Law, Track>(
           xr, vm, wq, ii, jj, _mm256_set_pd(sx[kk[3]], sx[kk[2]], sx[kk[1]], sx[kk[0]]),
           _mm256_set_pd(sy[kk[3]], sy[kk[2]], sy[kk[1]], sy[kk[0]]),
           _mm256_set_pd(sz[kk[3]], sz[kk[2]], sz[kk[1]], sz[kk[0]]), pcs, dt, update_history);
       max_ratio = std::max(max_ratio, std::max(std::max(o.ratio[0], o.ratio[1]), std::max(o.ratio[2], o.ratio[3])));
+      if constexpr (Track) {
+        // Spare lanes repeat a real contact, so they change no maximum.
+        omega2 = std::max(omega2, std::max(std::max(o.omega2[0], o.omega2[1]), std::max(o.omega2[2], o.omega2[3])));
+        if (nref)
+          for (int l = 0; l < lanes; ++l) nref[kk[l]] = o.fn_ref[l];
+      }
       for (int l = 0; l < lanes; ++l) {
         const int k = kk[l], i = ii[l], j = jj[l];
         sx[k] = o.sx[l]; sy[k] = o.sy[l]; sz[k] = o.sz[l];
@@ -369,6 +395,12 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
       Vec3 shear{sx[k], sy[k], sz[k]};
       const ContactForce cf = hertz_history<Law>(table[mat[i] * stride + mat[j]], s, dt, shear, update_history);
       sx[k] = shear.x; sy[k] = shear.y; sz[k] = shear.z;
+      if constexpr (Track) {
+        const PairCoefficients& pc = table[mat[i] * stride + mat[j]];
+        omega2 = std::max(omega2, pc.step_stiffness *
+                                      std::sqrt(s.r_eff * overlap) * (inv_mass[i] + inv_mass[j]));
+        if (nref) nref[k] = dot(cf.force, s.normal);
+      }
       const Vec3 tq = cross(s.normal, cf.tangential);
       fx[i] += cf.force.x; fy[i] += cf.force.y; fz[i] += cf.force.z;
       fx[j] -= cf.force.x; fy[j] -= cf.force.y; fz[j] -= cf.force.z;
@@ -668,16 +700,21 @@ void DemSystem::compute_forces(bool update_history) {
   constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
   thread_buffers_.resize(nt);
   pair_scratch_.resize(nt);
-  if constexpr (!Shortcut) {
+  // The shortcut variant runs the four-wide kernel too while no grain sleeps
+  // (the pour): then its only extra duties are the reference loads and the
+  // stiffest contact, which the kernel keeps.
+  const bool none_asleep = !sleeping || std::memchr(state, kAsleep, static_cast<std::size_t>(n)) == nullptr;
+  const bool four_wide = settings_.four_wide_contacts && (!Shortcut || none_asleep);
+  if (four_wide) {
     // A grain's x, y, z, r side by side (and vx, vy, vz, m and wx, wy, wz):
     // the contact loop reads them for a grain j anywhere in the bed, one
-    // 32-byte load each instead of four scattered ones.
+    // 32-byte load each instead of four scattered ones. (The w rows carry 1/m.)
     packed_xr_.resize(4 * static_cast<std::size_t>(n));
     packed_vm_.resize(4 * static_cast<std::size_t>(n));
     packed_w_.resize(4 * static_cast<std::size_t>(n));
     pack_rows(p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data(), packed_xr_.data(), n);
     pack_rows(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.mass.data(), packed_vm_.data(), n);
-    pack_rows(p_.wx.data(), p_.wy.data(), p_.wz.data(), nullptr, packed_w_.data(), n);
+    pack_rows(p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.inv_mass.data(), packed_w_.data(), n);
   }
   thread_max_overlap_.assign(nt, 0.0);
   thread_omega2_.assign(nt, 0.0);
@@ -717,7 +754,7 @@ void DemSystem::compute_forces(bool update_history) {
     const ContactForce cf = hertz_history<Law>(pc, s, dt, shear_hist[i], update_history && !frozen);
     if (adaptive) {
       const double sq = std::sqrt(s.r_eff * overlap);
-      omega2 = std::max(omega2, ((4.0 / 3.0) * pc.effective_youngs + 3.5 * 8.0 * pc.effective_shear) * sq / s.m_eff);
+      omega2 = std::max(omega2, pc.step_stiffness * sq / s.m_eff);
     }
     const Vec3 tq = cross(s.normal, cf.tangential);
     p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
@@ -758,16 +795,23 @@ void DemSystem::compute_forces(bool update_history) {
     double max_ratio = 0.0, omega2 = 0.0;
     int begin, end;
     thread_range(rows, tid, team, begin, end);
-    if constexpr (!Shortcut) {
+    if (four_wide) {
       if (end > begin) {
-        max_ratio = pair_contacts_block<Law>(
-            packed_xr_.data(), packed_vm_.data(), packed_w_.data(), p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(),
-            p_.wy.data(), p_.wz.data(), p_.radius.data(), p_.mass.data(), p_.material.data(), list_.offset.data(),
-            list_.row.data(), list_.neighbor.data(), list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(),
-            list_.shear_z.data(), materials_.pair_data(), materials_.pair_stride(), bfx, bfy, bfz, btx, bty, btz,
-            pair_scratch_[tid], begin, end, dt, update_history);
+        auto kernel = [&](auto track) {
+          return pair_contacts_block<Law, decltype(track)::value>(
+              packed_xr_.data(), packed_vm_.data(), packed_w_.data(), p_.x.data(), p_.y.data(), p_.z.data(),
+              p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.radius.data(),
+              p_.mass.data(), p_.material.data(), list_.offset.data(), list_.row.data(), list_.neighbor.data(),
+              list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(), list_.shear_z.data(),
+              materials_.pair_data(), materials_.pair_stride(), bfx, bfy, bfz, btx, bty, btz, pair_scratch_[tid],
+              begin, end, dt, update_history, sleeping ? list_.normal_ref.data() : nullptr, p_.inv_mass.data(),
+              omega2);
+        };
+        if constexpr (Shortcut) max_ratio = kernel(std::true_type{});
+        else max_ratio = kernel(std::false_type{});
+        if (!adaptive) omega2 = 0.0;
       }
-      end = begin;  // the loop below is the shortcut variant's
+      end = begin;  // the loop below is the shortcut variant's, with grains asleep
     }
     for (int i = begin; i < end; ++i) {
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
@@ -820,7 +864,7 @@ void DemSystem::compute_forces(bool update_history) {
           if (adaptive) {
             const double sq = std::sqrt(s.r_eff * overlap);
             // 1/m* = 1/m_i + 1/m_j (no division)
-            omega2 = std::max(omega2, ((4.0 / 3.0) * pc.effective_youngs + 3.5 * 8.0 * pc.effective_shear) * sq *
+            omega2 = std::max(omega2, pc.step_stiffness * sq *
                                           (p_.inv_mass[i] + p_.inv_mass[j]));
           }
           if (sleeping) {

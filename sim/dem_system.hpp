@@ -65,12 +65,16 @@ struct SimulationSettings {
   // last check plus what added grains brought; without a source it can only
   // fall (damping, friction), so a rise beyond energy_tolerance times the
   // kinetic + elastic energy stops the run (a blow-up, or a step too large).
+  int energy_check_interval = 1000;
+  double energy_tolerance = 0.05;
   // Every this many neighbour-list builds (0 = never), the grains are renumbered
   // in cell order (z, then y, then x) before the build, so that neighbours are
   // close in memory. Changes only the order of force sums; deterministic.
   int sort_every = 0;
-  int energy_check_interval = 1000;
-  double energy_tolerance = 0.05;
+  // Grain-grain contacts four at a time (AVX2 builds; while no grain sleeps).
+  // Same results bit for bit; false runs the one-pair-at-a-time loop, which
+  // the tests compare it with.
+  bool four_wide_contacts = true;
   Shortcuts shortcuts;
 };
 

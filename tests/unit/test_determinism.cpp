@@ -100,22 +100,27 @@ TEST(Determinism, FewerThreadsThanAskedGivesTheOneThreadResult) {
 
 }  // namespace
 
-// The brute-force pair kernel runs the contact law four contacts at a time;
-// the sleeping variant (with a sleep speed no grain can meet, so every grain
-// stays awake) runs the scalar hertz_history() one pair at a time. On a
-// polydisperse cluster of two grain materials (so lanes mix pair kinds, and
-// contact counts are rarely a multiple of four) both must integrate to the
-// same state, for both laws.
+// The pair kernel runs the contact law four contacts at a time; with
+// four_wide_contacts off, the one-pair-at-a-time loop runs hertz_history().
+// On a polydisperse cluster of two grain materials (so lanes mix pair kinds,
+// and contact counts are rarely a multiple of four) both must integrate to
+// the same state (bit for bit with the LIGGGHTS law, to rounding with the
+// corrected one), brute force and with the sleeping and
+// adaptive-step shortcuts (whose reference loads and step bound the kernel
+// keeps; the sleep speed is one no grain can meet, so all stay awake).
 namespace {
-std::vector<double> cluster(sim::ContactLaw law, bool scalar_loop, int steps) {
+std::vector<double> cluster(sim::ContactLaw law, bool four_wide, bool shortcuts, int steps) {
   Reference ref = reference_materials();
   sim::SimulationSettings set;
   set.timestep = 2e-7;
   set.law = law;
   set.threads = 1;
-  if (scalar_loop) {
+  set.four_wide_contacts = four_wide;
+  if (shortcuts) {
     set.shortcuts.sleeping = true;
     set.shortcuts.sleep_speed = 0.0;  // nothing ever sleeps
+    set.shortcuts.adaptive_timestep = true;
+    set.shortcuts.max_timestep = 4e-7;
   }
   sim::DemSystem sys(ref.table, set);
   sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
@@ -133,24 +138,36 @@ std::vector<double> cluster(sim::ContactLaw law, bool scalar_loop, int steps) {
   const auto& p = sys.particles();
   std::vector<double> state;
   for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) state.insert(state.end(), v->begin(), v->end());
+  state.push_back(sys.time());
   return state;
 }
 }  // namespace
 
 TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
-  for (auto law : {sim::ContactLaw::Liggghts, sim::ContactLaw::Corrected}) {
-    const auto a = cluster(law, false, 400), b = cluster(law, true, 400);
-    ASSERT_EQ(a.size(), b.size());
-    double worst = 0.0, moved = 0.0;
-    const std::size_t n = a.size() / 9;
-    for (std::size_t k = 0; k < a.size(); ++k) {
-      const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);  // m, m/s, rad/s
-      worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
+  for (bool shortcuts : {false, true}) {
+    for (auto law : {sim::ContactLaw::Liggghts, sim::ContactLaw::Corrected}) {
+      const auto a = cluster(law, true, shortcuts, 400), b = cluster(law, false, shortcuts, 400);
+      ASSERT_EQ(a.size(), b.size());
+      const std::size_t n = a.size() / 9;
+      if (law == sim::ContactLaw::Liggghts) {
+        // Bit for bit: the same operations in the same order.
+        EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << "shortcuts " << shortcuts;
+      } else {
+        // The corrected law's branches, made selects, let the compiler fuse
+        // other multiply-adds: rounding-level differences only (a few 1e-10
+        // rad/s after 400 steps, on spins of 100 rad/s).
+        double worst = 0.0;
+        for (std::size_t k = 0; k < a.size(); ++k) {
+          const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);  // m, m/s, rad/s
+          worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
+        }
+        EXPECT_LT(worst, 1e-10) << "shortcuts " << shortcuts;
+      }
+      // The grains did collide: velocities changed by far more than rounding.
+      const auto c = cluster(law, true, shortcuts, 0);
+      double moved = 0.0;
+      for (std::size_t k = 3 * n; k < 6 * n; ++k) moved = std::max(moved, std::fabs(a[k] - c[k]));
+      EXPECT_GT(moved, 0.01) << "the cluster did not collide";
     }
-    // The grains did interact: velocities changed well beyond the tolerance.
-    const auto c = cluster(law, false, 0);
-    for (std::size_t k = 3 * n; k < 6 * n; ++k) moved = std::max(moved, std::fabs(a[k] - c[k]));
-    EXPECT_GT(moved, 0.01) << "the cluster did not collide";
-    EXPECT_LT(worst, 1e-12) << "law " << static_cast<int>(law);
   }
 }
