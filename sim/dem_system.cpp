@@ -709,13 +709,17 @@ void DemSystem::compute_forces(bool update_history) {
     // A grain's x, y, z, r side by side (and vx, vy, vz, m and wx, wy, wz):
     // the contact loop reads them for a grain j anywhere in the bed, one
     // 32-byte load each instead of four scattered ones. (The w rows carry 1/m.)
+    // Each thread packs its share of the grains at the start of the team.
     packed_xr_.resize(4 * static_cast<std::size_t>(n));
     packed_vm_.resize(4 * static_cast<std::size_t>(n));
     packed_w_.resize(4 * static_cast<std::size_t>(n));
-    pack_rows(p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data(), packed_xr_.data(), n);
-    pack_rows(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.mass.data(), packed_vm_.data(), n);
-    pack_rows(p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.inv_mass.data(), packed_w_.data(), n);
   }
+  auto pack = [&](int b, int e) {
+    pack_rows(p_.x.data() + b, p_.y.data() + b, p_.z.data() + b, p_.radius.data() + b, packed_xr_.data() + 4 * b, e - b);
+    pack_rows(p_.vx.data() + b, p_.vy.data() + b, p_.vz.data() + b, p_.mass.data() + b, packed_vm_.data() + 4 * b, e - b);
+    pack_rows(p_.wx.data() + b, p_.wy.data() + b, p_.wz.data() + b, p_.inv_mass.data() + b, packed_w_.data() + 4 * b,
+              e - b);
+  };
   thread_max_overlap_.assign(nt, 0.0);
   thread_omega2_.assign(nt, 0.0);
   auto request_wake = [&](int i) { std::atomic_ref<char>(wake_[i]).store(1, std::memory_order_relaxed); };
@@ -771,8 +775,13 @@ void DemSystem::compute_forces(bool update_history) {
     // split the work over the team we really have.
     const int team = omp_get_num_threads();
     const int tid = omp_get_thread_num();
+    if (four_wide) {
+      int pb, pe;
+      thread_range(n, tid, team, pb, pe);
+      pack(pb, pe);
+    }
 #pragma omp single
-    team_size = team;
+    team_size = team;  // (its barrier also ends the packing)
     // A team of one accumulates straight into the particle arrays (no buffer
     // to clear, no reduction pass).
     const bool direct = team == 1;
@@ -786,8 +795,9 @@ void DemSystem::compute_forces(bool update_history) {
       bfx = p_.fx.data(); bfy = p_.fy.data(); bfz = p_.fz.data();
       btx = p_.tx.data(); bty = p_.ty.data(); btz = p_.tz.data();
     } else {
+      // Kept zero between steps: the reduction clears what it has read.
       std::vector<double>& buf = thread_buffers_[tid];
-      buf.assign(6 * static_cast<std::size_t>(n), 0.0);
+      if (buf.size() != 6 * static_cast<std::size_t>(n)) buf.assign(6 * static_cast<std::size_t>(n), 0.0);
       bfx = buf.data();
       bfy = bfx + n; bfz = bfy + n;
       btx = bfz + n; bty = btx + n; btz = bty + n;
@@ -898,9 +908,10 @@ void DemSystem::compute_forces(bool update_history) {
       double fx = p_.mass[i] * g.x, fy = p_.mass[i] * g.y, fz = p_.mass[i] * g.z;
       double tx = 0.0, ty = 0.0, tz = 0.0;
       for (int t = 0; t < team; ++t) {
-        const double* b = thread_buffers_[t].data();
+        double* b = thread_buffers_[t].data();
         fx += b[i]; fy += b[n + i]; fz += b[2 * n + i];
         tx += b[3 * n + i]; ty += b[4 * n + i]; tz += b[5 * n + i];
+        b[i] = b[n + i] = b[2 * n + i] = b[3 * n + i] = b[4 * n + i] = b[5 * n + i] = 0.0;
       }
       p_.fx[i] = fx; p_.fy[i] = fy; p_.fz[i] = fz;
       p_.tx[i] = tx; p_.ty[i] = ty; p_.tz[i] = tz;
