@@ -50,7 +50,7 @@ struct Wall {
   }
 };
 
-inline double Wall::surface_gap(const Vec3& c, double r, Vec3& n_out) const {
+[[gnu::always_inline]] inline double Wall::surface_gap(const Vec3& c, double r, Vec3& n_out) const {
   const Vec3 d = c - point;
   if (shape == WallShape::Plane) {
     n_out = direction;
