@@ -703,7 +703,7 @@ void DemSystem::compute_forces(bool update_history) {
   // The shortcut variant runs the four-wide kernel too while no grain sleeps
   // (the pour): then its only extra duties are the reference loads and the
   // stiffest contact, which the kernel keeps.
-  const bool none_asleep = !sleeping || std::memchr(state, kAsleep, static_cast<std::size_t>(n)) == nullptr;
+  const bool none_asleep = !sleeping || n == 0 || std::memchr(state, kAsleep, static_cast<std::size_t>(n)) == nullptr;
   const bool four_wide = settings_.four_wide_contacts && (!Shortcut || none_asleep);
   if (four_wide) {
     // A grain's x, y, z, r side by side (and vx, vy, vz, m and wx, wy, wz):
