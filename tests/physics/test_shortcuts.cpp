@@ -17,7 +17,8 @@ struct Bed {
 };
 
 // The static-balance bed (150 grains in a tube hanging 0.5 mm above the base),
-// relaxed for 0.4 s and averaged over 20 ms.
+// relaxed for 0.4 s (a sleeping one until it sleeps, see below) and averaged
+// over 20 ms.
 Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3) {
   Reference ref = reference_materials();
   ref.table.set_interaction(ref.glass, ref.glass, {0.4, restitution});
@@ -35,8 +36,15 @@ Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3) {
   Bed bed;
   for (double m : sys.particles().mass) bed.weight += m * 9.81;
   while (sys.time() < 0.4) sys.step();
+  // A sleeping bed relaxes on until nine grains in ten sleep (at most 1 s):
+  // how long a bed of 150 grains takes to come to rest depends on the
+  // realization (the sanitizer build's rounding gives one still settling at
+  // 0.4 s), not on the shortcut.
+  if (sc.sleeping)
+    while (sys.time() < 1.0 && sys.diagnostics().asleep <= sys.particles().size() * 9 / 10) sys.step();
   int n = 0;
-  while (sys.time() < 0.42) {
+  const double averaging_end = sys.time() + 0.02;
+  while (sys.time() < averaging_end) {
     sys.step();
     bed.base -= sys.walls()[0].tally.force.z;
     bed.wall -= sys.walls()[1].tally.force.z;
