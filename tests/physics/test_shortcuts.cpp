@@ -187,7 +187,12 @@ TEST(Shortcuts, DeepBedRestsDuringThePourAndCarriesTheLoadAfterIt) {
   set.shortcuts.sleeping = true;
   sim::DemSystem sys(ref.table, set);
   add_static_balance_bed(sys, ref);
+  // Relaxed for 0.4 s, and on until nine grains in ten sleep (at most 1 s: a
+  // realization's settling time varies, see settle_bed); times below are
+  // counted from then.
   while (sys.time() < 0.4) sys.step();
+  while (sys.time() < 1.0 && sys.diagnostics().asleep <= sys.particles().size() * 9 / 10) sys.step();
+  const double t0 = sys.time();
   const auto& p = sys.particles();
   double top = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.z[i] + p.radius[i]);
@@ -206,21 +211,21 @@ TEST(Shortcuts, DeepBedRestsDuringThePourAndCarriesTheLoadAfterIt) {
     while (sys.time() < until) sys.step();
     for (std::size_t i : deep) ASSERT_EQ(sys.state(i), sim::GrainState::Asleep) << "deep grain " << i << " woke during the pour";
   }
-  while (sys.time() < 0.65) sys.step();  // the last grain lands and rebounds
+  while (sys.time() < t0 + 0.25) sys.step();  // the last grain lands and rebounds
   for (std::size_t i : deep) ASSERT_EQ(sys.state(i), sim::GrainState::Asleep);
   sys.set_wake_floor(-1e300);  // the pour is over
   std::size_t woken = 0;
-  while (sys.time() < 0.7) {
+  while (sys.time() < t0 + 0.3) {
     sys.step();
     for (std::size_t i : deep) woken += sys.state(i) != sim::GrainState::Asleep;
   }
   EXPECT_GT(woken, 0u);  // the deep bed takes the new load
   EXPECT_GT(sys.diagnostics().wakes, wakes_before);
-  while (sys.time() < 1.0) sys.step();
+  while (sys.time() < t0 + 0.6) sys.step();
   double weight = 0.0, base = 0.0, wall = 0.0;
   for (double m : p.mass) weight += m * 9.81;
   int n = 0;
-  while (sys.time() < 1.02) {
+  while (sys.time() < t0 + 0.62) {
     sys.step();
     base -= sys.walls()[0].tally.force.z;
     wall -= sys.walls()[1].tally.force.z;
