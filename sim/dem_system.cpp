@@ -821,7 +821,7 @@ void DemSystem::compute_forces(bool update_history) {
         else max_ratio = kernel(std::false_type{});
         if (!adaptive) omega2 = 0.0;
       }
-      end = begin;  // the loop below is the shortcut variant's, with grains asleep
+      end = begin;  // the one-pair-at-a-time loop below: grains asleep, or four_wide_contacts off
     }
     for (int i = begin; i < end; ++i) {
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
