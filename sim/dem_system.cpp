@@ -95,9 +95,7 @@ struct TouchingTables {
 constexpr TouchingTables kTouchingTables;
 constexpr const std::uint32_t* kTouchingBytes = kTouchingTables.bytes;
 constexpr const std::int32_t (*kPackedLanes)[4] = kTouchingTables.lanes;
-#endif
 
-#ifdef __AVX2__
 using V4 = __m256d;  // four doubles; + - * / act lane by lane (GCC vector type)
 inline V4 v4(double a) { return _mm256_set1_pd(a); }
 inline V4 select(V4 mask, V4 a, V4 b) { return _mm256_blendv_pd(b, a, mask); }
@@ -235,21 +233,20 @@ template <ContactLaw Law, bool Track>
 }
 #endif
 
-// Four arrays a, b, c, d (d may be null: zeros) into rows a_i, b_i, c_i, d_i.
+// Four arrays a, b, c, d into rows a_i, b_i, c_i, d_i.
 void pack_rows(const double* __restrict a, const double* __restrict b, const double* __restrict c,
                const double* __restrict d, double* __restrict out, int n) {
   int i = 0;
 #ifdef __AVX2__
   for (; i + 4 <= n; i += 4) {
-    const V4 cols[4] = {_mm256_loadu_pd(a + i), _mm256_loadu_pd(b + i), _mm256_loadu_pd(c + i),
-                        d ? _mm256_loadu_pd(d + i) : v4(0.0)};
+    const V4 cols[4] = {_mm256_loadu_pd(a + i), _mm256_loadu_pd(b + i), _mm256_loadu_pd(c + i), _mm256_loadu_pd(d + i)};
     V4 rows[4];
     transpose(cols, rows);
     for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out + 4 * (i + l), rows[l]);
   }
 #endif
   for (; i < n; ++i) {
-    out[4 * i] = a[i]; out[4 * i + 1] = b[i]; out[4 * i + 2] = c[i]; out[4 * i + 3] = d ? d[i] : 0.0;
+    out[4 * i] = a[i]; out[4 * i + 1] = b[i]; out[4 * i + 2] = c[i]; out[4 * i + 3] = d[i];
   }
 }
 
@@ -291,18 +288,15 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
     // it decides exactly as the scalar loop below would. The touching entries
     // are packed to the front of ck without a branch (a table of positions).
     for (; k + 4 <= k1; k += 4) {
-      __m256d v[4];
+      V4 v[4], d[4];
       for (int m = 0; m < 4; ++m) {
-        const __m256d a = _mm256_loadu_pd(xr + 4 * row[k + m]);
-        const __m256d q = _mm256_loadu_pd(xr + 4 * nb[k + m]);
+        const V4 a = _mm256_loadu_pd(xr + 4 * row[k + m]);
+        const V4 q = _mm256_loadu_pd(xr + 4 * nb[k + m]);
         v[m] = _mm256_blend_pd(_mm256_sub_pd(a, q), _mm256_add_pd(a, q), 0x8);  // dx, dy, dz, r_i + r_j
       }
-      const __m256d t0 = _mm256_unpacklo_pd(v[0], v[1]), t1 = _mm256_unpackhi_pd(v[0], v[1]);
-      const __m256d t2 = _mm256_unpacklo_pd(v[2], v[3]), t3 = _mm256_unpackhi_pd(v[2], v[3]);
-      const __m256d dx = _mm256_permute2f128_pd(t0, t2, 0x20), dy = _mm256_permute2f128_pd(t1, t3, 0x20);
-      const __m256d dz = _mm256_permute2f128_pd(t0, t2, 0x31), rs = _mm256_permute2f128_pd(t1, t3, 0x31);
-      const __m256d d2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx)));
-      const __m256d in = _mm256_cmp_pd(d2, _mm256_mul_pd(rs, rs), _CMP_LT_OQ);
+      transpose(v, d);  // d: dx, dy, dz, r_i + r_j of the four pairs
+      const V4 d2 = _mm256_fmadd_pd(d[2], d[2], _mm256_fmadd_pd(d[1], d[1], _mm256_mul_pd(d[0], d[0])));
+      const V4 in = _mm256_cmp_pd(d2, _mm256_mul_pd(d[3], d[3]), _CMP_LT_OQ);
       const int mask = _mm256_movemask_pd(in);
       std::memcpy(touching + k, &kTouchingBytes[mask], 4);
       if constexpr (Law == ContactLaw::Corrected) {
@@ -393,10 +387,10 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
       s.r_eff = ri * rj * msum * inv;
       s.m_eff = mi * mj * rsum * inv;
       Vec3 shear{sx[k], sy[k], sz[k]};
-      const ContactForce cf = hertz_history<Law>(table[mat[i] * stride + mat[j]], s, dt, shear, update_history);
+      const PairCoefficients& pc = table[mat[i] * stride + mat[j]];
+      const ContactForce cf = hertz_history<Law>(pc, s, dt, shear, update_history);
       sx[k] = shear.x; sy[k] = shear.y; sz[k] = shear.z;
       if constexpr (Track) {
-        const PairCoefficients& pc = table[mat[i] * stride + mat[j]];
         omega2 = std::max(omega2, pc.step_stiffness *
                                       std::sqrt(s.r_eff * overlap) * (inv_mass[i] + inv_mass[j]));
         if (nref) nref[k] = dot(cf.force, s.normal);
