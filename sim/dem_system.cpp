@@ -24,6 +24,24 @@ struct KickDriftArrays {
   const double *fx, *fy, *fz, *tx, *ty, *tz, *im, *ii, *x0, *y0, *z0;
 };
 
+// The largest squared displacement of grains [b, e) since the list build
+// (1e300 on a NaN, which forces a rebuild that reports it).
+[[gnu::always_inline]] inline double largest_displacement(const double* __restrict x, const double* __restrict y,
+                                                          const double* __restrict z, const double* __restrict x0,
+                                                          const double* __restrict y0, const double* __restrict z0,
+                                                          int b, int e) {
+  double mv = 0.0;
+  int bad = 0;
+#pragma omp simd reduction(max : mv) reduction(| : bad)
+  for (int i = b; i < e; ++i) {
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    mv = mv > d2 ? mv : d2;
+    bad |= d2 != d2;
+  }
+  return bad ? 1e300 : mv;
+}
+
 // Half kick and drift of grains [b, e); returns the largest squared
 // displacement since the list build (1e300 on a NaN, which forces a rebuild
 // that reports it), or 0 without a reference.
@@ -43,16 +61,7 @@ double kick_drift_block(double* __restrict x, double* __restrict y, double* __re
     wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
   }
   if (!have_reference) return 0.0;
-  double mv = 0.0;
-  int bad = 0;
-#pragma omp simd reduction(max : mv) reduction(| : bad)
-  for (int i = b; i < e; ++i) {
-    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    mv = mv > d2 ? mv : d2;
-    bad |= d2 != d2;
-  }
-  return bad ? 1e300 : mv;
+  return largest_displacement(x, y, z, x0, y0, z0, b, e);
 }
 
 double kick_drift(const KickDriftArrays& a, int b, int e, double dt, bool have_reference) {
@@ -249,6 +258,84 @@ void pack_rows(const double* __restrict a, const double* __restrict b, const dou
     out[4 * i] = a[i]; out[4 * i + 1] = b[i]; out[4 * i + 2] = c[i]; out[4 * i + 3] = d[i];
   }
 }
+
+#ifdef __AVX2__
+// Where the fused half kick and drift puts what the contact pass reads next.
+struct DriftOutputs {
+  const double *radius, *mass;
+  double *xr, *vm, *w;           // packed rows (see pack_rows)
+  double *fx, *fy, *fz, *tx, *ty, *tz;  // started at the weight, zero torque (or null)
+  Vec3 gravity;
+};
+
+// kick_drift() that also writes the four-wide kernel's packed rows and (for a
+// team of one) starts the force arrays at the weight: the grain is in
+// registers here, so the contact pass need not read all of its arrays again.
+// The kick and drift are kick_drift_block's operations (one FMA each), so the
+// result is bit for bit the same.
+double kick_drift_pack(const KickDriftArrays& a, const DriftOutputs& o, int b, int e, double dt, bool have_reference) {
+  double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
+  double *__restrict vx = a.vx, *__restrict vy = a.vy, *__restrict vz = a.vz;
+  double *__restrict wx = a.wx, *__restrict wy = a.wy, *__restrict wz = a.wz;
+  // (f and t are read here and, for the weight, written through o: no restrict)
+  const double *fx = a.fx, *fy = a.fy, *fz = a.fz, *tx = a.tx, *ty = a.ty, *tz = a.tz;
+  const double *__restrict im = a.im, *__restrict ii = a.ii;
+  const double *__restrict r = o.radius, *__restrict m = o.mass;
+  double *__restrict xr = o.xr, *__restrict vm = o.vm, *__restrict w = o.w;
+  const bool weight = o.fx != nullptr;
+  const double half = 0.5 * dt;
+  const V4 half4 = v4(half), dt4 = v4(dt), gx = v4(o.gravity.x), gy = v4(o.gravity.y), gz = v4(o.gravity.z);
+  int i = b;
+  for (; i + 4 <= e; i += 4) {
+    const V4 hm = _mm256_mul_pd(half4, _mm256_loadu_pd(im + i)), hi = _mm256_mul_pd(half4, _mm256_loadu_pd(ii + i));
+    const V4 nvx = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fx + i), _mm256_loadu_pd(vx + i));
+    const V4 nvy = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fy + i), _mm256_loadu_pd(vy + i));
+    const V4 nvz = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fz + i), _mm256_loadu_pd(vz + i));
+    const V4 nx = _mm256_fmadd_pd(dt4, nvx, _mm256_loadu_pd(x + i));
+    const V4 ny = _mm256_fmadd_pd(dt4, nvy, _mm256_loadu_pd(y + i));
+    const V4 nz = _mm256_fmadd_pd(dt4, nvz, _mm256_loadu_pd(z + i));
+    const V4 nwx = _mm256_fmadd_pd(hi, _mm256_loadu_pd(tx + i), _mm256_loadu_pd(wx + i));
+    const V4 nwy = _mm256_fmadd_pd(hi, _mm256_loadu_pd(ty + i), _mm256_loadu_pd(wy + i));
+    const V4 nwz = _mm256_fmadd_pd(hi, _mm256_loadu_pd(tz + i), _mm256_loadu_pd(wz + i));
+    _mm256_storeu_pd(vx + i, nvx); _mm256_storeu_pd(vy + i, nvy); _mm256_storeu_pd(vz + i, nvz);
+    _mm256_storeu_pd(x + i, nx); _mm256_storeu_pd(y + i, ny); _mm256_storeu_pd(z + i, nz);
+    _mm256_storeu_pd(wx + i, nwx); _mm256_storeu_pd(wy + i, nwy); _mm256_storeu_pd(wz + i, nwz);
+    const V4 mass = _mm256_loadu_pd(m + i);
+    const V4 cols[3][4] = {{nx, ny, nz, _mm256_loadu_pd(r + i)},
+                           {nvx, nvy, nvz, mass},
+                           {nwx, nwy, nwz, _mm256_loadu_pd(im + i)}};
+    double* const out[3] = {xr, vm, w};
+    for (int q = 0; q < 3; ++q) {
+      V4 rows[4];
+      transpose(cols[q], rows);
+      for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out[q] + 4 * (i + l), rows[l]);
+    }
+    if (weight) {
+      _mm256_storeu_pd(o.fx + i, _mm256_mul_pd(mass, gx));
+      _mm256_storeu_pd(o.fy + i, _mm256_mul_pd(mass, gy));
+      _mm256_storeu_pd(o.fz + i, _mm256_mul_pd(mass, gz));
+      const V4 zero = _mm256_setzero_pd();
+      _mm256_storeu_pd(o.tx + i, zero); _mm256_storeu_pd(o.ty + i, zero); _mm256_storeu_pd(o.tz + i, zero);
+    }
+  }
+  for (; i < e; ++i) {
+    const double hm = half * im[i], hi = half * ii[i];
+    vx[i] = std::fma(hm, fx[i], vx[i]); vy[i] = std::fma(hm, fy[i], vy[i]); vz[i] = std::fma(hm, fz[i], vz[i]);
+    x[i] = std::fma(dt, vx[i], x[i]); y[i] = std::fma(dt, vy[i], y[i]); z[i] = std::fma(dt, vz[i], z[i]);
+    wx[i] = std::fma(hi, tx[i], wx[i]); wy[i] = std::fma(hi, ty[i], wy[i]); wz[i] = std::fma(hi, tz[i], wz[i]);
+    const double rows[3][4] = {{x[i], y[i], z[i], r[i]}, {vx[i], vy[i], vz[i], m[i]}, {wx[i], wy[i], wz[i], im[i]}};
+    std::memcpy(xr + 4 * i, rows[0], sizeof rows[0]);
+    std::memcpy(vm + 4 * i, rows[1], sizeof rows[1]);
+    std::memcpy(w + 4 * i, rows[2], sizeof rows[2]);
+    if (weight) {
+      o.fx[i] = m[i] * o.gravity.x; o.fy[i] = m[i] * o.gravity.y; o.fz[i] = m[i] * o.gravity.z;
+      o.tx[i] = o.ty[i] = o.tz[i] = 0.0;
+    }
+  }
+  if (!have_reference) return 0.0;
+  return largest_displacement(x, y, z, a.x0, a.y0, a.z0, b, e);
+}
+#endif
 
 // Brute-force particle-particle contacts of list rows [b, e), accumulated into
 // f and t. Per chunk of rows, a branch-free pass marks the touching entries and
@@ -627,6 +714,7 @@ void DemSystem::sort_grains_by_cell() {
   std::sort(ballistic_.begin(), ballistic_.end());
   list_.renumber(new_of_old);
   need_rebuild_ = true;
+  rows_packed_ = weight_started_ = false;  // packed in the old order
 }
 
 void DemSystem::rebuild_neighbors() {
@@ -699,6 +787,10 @@ void DemSystem::compute_forces(bool update_history) {
   // stiffest contact, which the kernel keeps.
   const bool none_asleep = !sleeping || n == 0 || std::memchr(state, kAsleep, static_cast<std::size_t>(n)) == nullptr;
   const bool four_wide = settings_.four_wide_contacts && (!Shortcut || none_asleep);
+  // The half kick and drift just before may have packed the rows and started
+  // f at the weight (kick_drift_pack); that holds for this evaluation only.
+  const bool rows_packed = four_wide && rows_packed_, weight_started = weight_started_;
+  rows_packed_ = weight_started_ = false;
   if (four_wide) {
     // A grain's x, y, z, r side by side (and vx, vy, vz, m and wx, wy, wz):
     // the contact loop reads them for a grain j anywhere in the bed, one
@@ -769,7 +861,7 @@ void DemSystem::compute_forces(bool update_history) {
     // split the work over the team we really have.
     const int team = omp_get_num_threads();
     const int tid = omp_get_thread_num();
-    if (four_wide) {
+    if (four_wide && !rows_packed) {
       int pb, pe;
       thread_range(n, tid, team, pb, pe);
       pack(pb, pe);
@@ -782,9 +874,11 @@ void DemSystem::compute_forces(bool update_history) {
     double *bfx, *bfy, *bfz, *btx, *bty, *btz;
     if (direct) {
       const Vec3 g = settings_.gravity;
-      for (int i = 0; i < n; ++i) {
-        p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
-        p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+      if (!weight_started) {
+        for (int i = 0; i < n; ++i) {
+          p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
+          p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+        }
       }
       bfx = p_.fx.data(); bfy = p_.fy.data(); bfz = p_.fz.data();
       btx = p_.tx.data(); bty = p_.ty.data(); btz = p_.tz.data();
@@ -1110,6 +1204,22 @@ void DemSystem::step() {
                       p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(),
                       p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(), p_.inv_inertia.data(),
                       x_at_build_.data(), y_at_build_.data(), z_at_build_.data()};
+#ifdef __AVX2__
+    if (settings_.four_wide_contacts) {
+      packed_xr_.resize(4 * static_cast<std::size_t>(n));
+      packed_vm_.resize(4 * static_cast<std::size_t>(n));
+      packed_w_.resize(4 * static_cast<std::size_t>(n));
+      // A team of one accumulates the contacts straight into f (see
+      // compute_forces); a larger one overwrites f in its reduction.
+      const bool weight = nt <= 1;
+      const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
+                           weight ? p_.fx.data() : nullptr, p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(),
+                           p_.tz.data(), settings_.gravity};
+      moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); });
+      rows_packed_ = true;
+      weight_started_ = weight;
+    } else
+#endif
     moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); });
   } else {
     moved = parallel_blocks_max(n, nt, [&](int b, int e) {

@@ -201,6 +201,9 @@ class DemSystem {
   std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N
   // x, y, z, r; vx, vy, vz, m; wx, wy, wz, 0 per grain (brute-force pair kernel)
   std::vector<double> packed_xr_, packed_vm_, packed_w_;
+  // Set by the fused half kick and drift for the next force evaluation: the
+  // rows above are packed, and (team of one) f starts at the weight.
+  bool rows_packed_ = false, weight_started_ = false;
   std::vector<detail::PairScratch> pair_scratch_;     // per thread, for the brute-force pair kernel
   std::vector<double> thread_max_overlap_;
   std::vector<char> state_;        // GrainState per grain
