@@ -142,7 +142,7 @@ struct FourContacts {
 template <ContactLaw Law, bool Track>
 [[gnu::always_inline]] inline FourContacts hertz_history_x4(const double* xr, const double* vm, const double* wq, const int ii[4],
                                      const int jj[4], V4 sx, V4 sy, V4 sz, const PairCoefficients* const pcs[4],
-                                     double dt, bool update_history) {
+                                     const PairCoefficients* one_kind, double dt, bool update_history) {
   V4 a[4], b[4], va[4], vb[4], wa[4], wb[4];
   load_columns(xr, ii, a); load_columns(xr, jj, b);
   load_columns(vm, ii, va); load_columns(vm, jj, vb);
@@ -164,7 +164,7 @@ template <ContactLaw Law, bool Track>
   const V4 r_eff = ri * rj * msum * inv;
   const V4 m_eff = mi * mj * rsum * inv;
   V4 youngs, shear_mod, friction, beta, s2e, s8g, stiffness;
-  if (pcs[0] == pcs[1] && pcs[0] == pcs[2] && pcs[0] == pcs[3]) {  // one pair kind (the usual bed)
+  if (one_kind || (pcs[0] == pcs[1] && pcs[0] == pcs[2] && pcs[0] == pcs[3])) {  // one pair kind (the usual bed)
     const PairCoefficients& pc = *pcs[0];
     youngs = v4(pc.effective_youngs); shear_mod = v4(pc.effective_shear); friction = v4(pc.friction);
     beta = v4(Law == ContactLaw::Liggghts ? pc.beta : pc.beta_clipped);
@@ -353,7 +353,8 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
                            const int* __restrict offset, const int* __restrict row, const int* __restrict nb,
                            char* __restrict touching,
                            double* __restrict sx, double* __restrict sy, double* __restrict sz,
-                           const PairCoefficients* __restrict table, int stride, double* __restrict fx,
+                           const PairCoefficients* __restrict table, int stride, const PairCoefficients* one_kind,
+                           double* __restrict fx,
                            double* __restrict fy, double* __restrict fz, double* __restrict tx, double* __restrict ty,
                            double* __restrict tz, detail::PairScratch& w, int b, int e, double dt, bool update_history,
                            double* __restrict nref, const double* __restrict inv_mass, double& omega2) {
@@ -420,22 +421,25 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
     }
     int c = 0;
 #ifdef __AVX2__
-    // Four contacts at a time; a last group of fewer repeats its first
-    // contact in the spare lanes and adds only the real ones.
+    // Four contacts at a time; the spare lanes of a last group of fewer
+    // repeat the chunk's last contact (so ck needs no lane test), and only the
+    // real ones are added.
+    if (nc > 0)
+      for (int l = 0; l < 3; ++l) ck[nc + l] = ck[nc - 1];
     for (; c < nc; c += 4) {
       const int lanes = std::min(4, nc - c);
       int kk[4], ii[4], jj[4];
       const PairCoefficients* pcs[4];
       for (int l = 0; l < 4; ++l) {
-        kk[l] = ck[c + (l < lanes ? l : 0)];
+        kk[l] = ck[c + l];
         ii[l] = row[kk[l]];
         jj[l] = nb[kk[l]];
-        pcs[l] = &table[mat[ii[l]] * stride + mat[jj[l]]];
+        pcs[l] = one_kind ? one_kind : &table[mat[ii[l]] * stride + mat[jj[l]]];
       }
       const FourContacts o = hertz_history_x4<Law, Track>(
           xr, vm, wq, ii, jj, _mm256_set_pd(sx[kk[3]], sx[kk[2]], sx[kk[1]], sx[kk[0]]),
           _mm256_set_pd(sy[kk[3]], sy[kk[2]], sy[kk[1]], sy[kk[0]]),
-          _mm256_set_pd(sz[kk[3]], sz[kk[2]], sz[kk[1]], sz[kk[0]]), pcs, dt, update_history);
+          _mm256_set_pd(sz[kk[3]], sz[kk[2]], sz[kk[1]], sz[kk[0]]), pcs, one_kind, dt, update_history);
       max_ratio = std::max(max_ratio, std::max(std::max(o.ratio[0], o.ratio[1]), std::max(o.ratio[2], o.ratio[3])));
       if constexpr (Track) {
         // Spare lanes repeat a real contact, so they change no maximum.
@@ -717,6 +721,15 @@ void DemSystem::sort_grains_by_cell() {
   rows_packed_ = weight_started_ = false;  // packed in the old order
 }
 
+// All listed pairs are of one kind when every grain has one material (the
+// usual bed): the contact kernel then skips the per-pair table lookup.
+void DemSystem::note_one_material() {
+  const std::size_t n = p_.size();
+  one_material_ = n > 0 ? p_.material[0] : -1;
+  for (std::size_t i = 1; i < n && one_material_ >= 0; ++i)
+    if (p_.material[i] != one_material_) one_material_ = -1;
+}
+
 void DemSystem::rebuild_neighbors() {
   if (settings_.skin <= 0.0) {
     double rmin = 1e300;
@@ -727,6 +740,7 @@ void DemSystem::rebuild_neighbors() {
   const bool mask = settings_.shortcuts.ballistic;
   try {
     list_.build(p_, settings_.skin, team_threads(), mask ? in_list_.data() : nullptr);
+    note_one_material();
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
   }
@@ -787,6 +801,7 @@ void DemSystem::compute_forces(bool update_history) {
   // stiffest contact, which the kernel keeps.
   const bool none_asleep = !sleeping || n == 0 || std::memchr(state, kAsleep, static_cast<std::size_t>(n)) == nullptr;
   const bool four_wide = settings_.four_wide_contacts && (!Shortcut || none_asleep);
+  const PairCoefficients* one_kind = one_material_ >= 0 ? &materials_.pair(one_material_, one_material_) : nullptr;
   // The half kick and drift just before may have packed the rows and started
   // f at the weight (kick_drift_pack); that holds for this evaluation only.
   const bool rows_packed = four_wide && rows_packed_, weight_started = weight_started_;
@@ -901,7 +916,7 @@ void DemSystem::compute_forces(bool update_history) {
               p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.radius.data(),
               p_.mass.data(), p_.material.data(), list_.offset.data(), list_.row.data(), list_.neighbor.data(),
               list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(), list_.shear_z.data(),
-              materials_.pair_data(), materials_.pair_stride(), bfx, bfy, bfz, btx, bty, btz, pair_scratch_[tid],
+              materials_.pair_data(), materials_.pair_stride(), one_kind, bfx, bfy, bfz, btx, bty, btz, pair_scratch_[tid],
               begin, end, dt, update_history, sleeping ? list_.normal_ref.data() : nullptr, p_.inv_mass.data(),
               omega2);
         };
@@ -1440,6 +1455,7 @@ void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
       throw std::runtime_error("checkpoint: wall contact history is inconsistent");
   }
   list_.load(a, pre + "neighbors/");
+  note_one_material();
   visit_state_arrays(*this, [&](const char* name, auto& v) { a.get(pre + name, v); });
   if (state_.size() != n || wake_.size() != n || quiet_time_.size() != n || in_list_.size() != n)
     throw std::runtime_error("checkpoint: grain states are inconsistent");

@@ -173,6 +173,7 @@ class DemSystem {
   template <ContactLaw Law, bool Shortcut> void compute_forces(bool update_history);
   void compute_forces(bool update_history);
   void rebuild_neighbors();
+  void note_one_material();
   void sort_grains_by_cell();
   double choose_timestep();
   std::string describe_overlap(double worst_ratio) const;
@@ -204,6 +205,7 @@ class DemSystem {
   // Set by the fused half kick and drift for the next force evaluation: the
   // rows above are packed, and (team of one) f starts at the weight.
   bool rows_packed_ = false, weight_started_ = false;
+  int one_material_ = -1;  // every grain's material at the last list build or load, -1 if mixed
   std::vector<detail::PairScratch> pair_scratch_;     // per thread, for the brute-force pair kernel
   std::vector<double> thread_max_overlap_;
   std::vector<char> state_;        // GrainState per grain
