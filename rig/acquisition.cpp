@@ -129,6 +129,7 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
     if (idx < 0) throw sim::InputError("acquisition: load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not have");
     wall_index_.push_back(idx);
     recorders_.emplace_back(ps.path, spec_.sample_rate, spec_.filter);
+    recorders_.back().reserve(planned_samples());
     recorders_.back().add_constant(0.0, spec_.pre_record);  // unloaded, while the lab tares
   }
   if (spec_.layers.count > 0) {
@@ -187,6 +188,10 @@ void Acquisition::hold(const sim::DemSystem& sys, double duration) {
   }
 }
 
+std::size_t Acquisition::planned_samples() const {
+  return spec_.steps.empty() ? 0 : static_cast<std::size_t>(std::llround((spec_.pre_record + spec_.steps.back().end) * spec_.sample_rate));
+}
+
 AcquisitionResult Acquisition::finish() const {
   AcquisitionResult result;
   result.start_time = start_time_;
@@ -195,8 +200,7 @@ AcquisitionResult Acquisition::finish() const {
   std::vector<PathRecord>& out = result.paths;
   // The whole planned record (pre-record and every step): a record of the
   // first steps is then the prefix of the complete one.
-  const std::size_t planned =
-      spec_.steps.empty() ? 0 : static_cast<std::size_t>(std::llround((spec_.pre_record + spec_.steps.back().end) * spec_.sample_rate));
+  const std::size_t planned = planned_samples();
   for (std::size_t k = 0; k < recorders_.size(); ++k) {
     const PathSensors& ps = spec_.paths[k];
     PathRecord rec;
@@ -253,11 +257,14 @@ AcquisitionResult Acquisition::finish() const {
 void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, const AcquisitionResult& result) {
   const std::vector<PathRecord>& records = result.paths;
   const std::size_t rows = records.empty() ? 0 : records[0].value_kg.size();
-  std::vector<std::string> comments(rows);
+  // The record's columns are written where they are (no copy); only the
+  // marked rows carry a comment.
+  std::map<std::size_t, std::string> comments;
   std::vector<double> step_channel(rows, 0.0);
   auto mark = [&](std::size_t i, const std::string& text) {
     if (i >= rows) return;
-    comments[i] = comments[i].empty() ? text : comments[i] + "; " + text;
+    std::string& c = comments[i];
+    c = c.empty() ? text : c + "; " + text;
   };
   char buf[160];
   std::snprintf(buf, sizeof buf, "record starts unloaded; channels tared over the first %g s", spec.tare);
@@ -271,22 +278,22 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
     mark(result.sample_of(s.window.average_from), buf);
     mark(b - 1, "step " + std::to_string(s.index) + ": ends");
   }
-  sensors::LvmTable t;
+  sensors::LvmColumns t;
   t.rate_hz = spec.sample_rate;
   for (const PathRecord& r : records) {
     for (int g = 0; g < 2; ++g) {
       t.names.push_back(r.gauge[g].value.empty() ? r.name : r.name + " gauge " + std::to_string(g + 1));
       t.units.push_back("kg");
-      t.columns.push_back(r.gauge[g].value);
+      t.columns.emplace_back(r.gauge[g].value);
     }
     t.names.push_back(r.name);
     t.units.push_back("kg");
-    t.columns.push_back(r.value_kg);
+    t.columns.emplace_back(r.value_kg);
   }
   if (!result.steps.empty()) {
     t.names.push_back("step");
     t.units.push_back("-");
-    t.columns.push_back(std::move(step_channel));
+    t.columns.emplace_back(step_channel);
   }
   t.comments = std::move(comments);
   sensors::LvmWriteOptions lo;
@@ -339,7 +346,10 @@ void Acquisition::load(const sim::StateArchive& a, const std::string& pre) {
   a.get(pre + "step_end_samples", step_end_samples_);
   if (step_end_samples_.size() != spec_.steps.size())
     throw std::runtime_error("checkpoint: the record has another number of steps (a different experiment?)");
-  for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].load(a, pre + spec_.paths[k].path.name + "/");
+  for (std::size_t k = 0; k < recorders_.size(); ++k) {
+    recorders_[k].load(a, pre + spec_.paths[k].path.name + "/");
+    recorders_[k].reserve(planned_samples());
+  }
   std::vector<double> lz, ln, lt;
   a.get(pre + "layer_z", lz);
   a.get(pre + "layer_normal", ln);

@@ -96,6 +96,8 @@ class Acquisition {
   // Runs the gauge chains over the whole record and summarises the steps.
   AcquisitionResult finish() const;
   const AcquisitionSpec& spec() const { return spec_; }
+  // Samples in the whole planned record (pre-record and every step).
+  std::size_t planned_samples() const;
   // The record so far and the layer integrals (for a restart).
   void save(sim::StateArchive& a, const std::string& prefix) const;
   void load(const sim::StateArchive& a, const std::string& prefix);

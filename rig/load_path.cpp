@@ -80,6 +80,12 @@ void LoadPathRecorder::add_constant(double force_z, double duration) {
   }
 }
 
+void LoadPathRecorder::reserve(std::size_t samples) {
+  truth_.reserve(samples);
+  mount_mean_.reserve(samples);
+  filtered_.reserve(samples);
+}
+
 void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const {
   a.put(pre + "truth", truth_);
   a.put(pre + "mount_mean", mount_mean_);

@@ -29,6 +29,9 @@ class LoadPathRecorder {
   void add_step(double force_z, double dt);
   // A quiet interval with a constant force (the mount still rings down).
   void add_constant(double force_z, double duration);
+  // Room for a record of `samples` sample periods (the planned length), so a
+  // long record does not grow by doubling.
+  void reserve(std::size_t samples);
 
   const LoadPathSpec& spec() const { return spec_; }
   double sample_rate() const { return rate_; }

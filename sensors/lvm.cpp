@@ -224,11 +224,47 @@ std::string lvm_number(double v, char dec) {
   return s;
 }
 
-std::string format_lvm(const LvmTable& t, const LvmWriteOptions& o) {
+LvmColumns columns_of(const LvmTable& t) {
+  LvmColumns v;
+  v.names = t.names;
+  v.units = t.units;
+  for (const auto& c : t.columns) v.columns.emplace_back(c);
+  for (std::size_t r = 0; r < t.comments.size(); ++r)
+    if (!t.comments[r].empty()) v.comments.emplace(r, t.comments[r]);
+  v.rate_hz = t.rate_hz;
+  return v;
+}
+
+namespace {
+
+// Text goes to `out` through a buffer of about a megabyte.
+class ChunkedWriter {
+ public:
+  explicit ChunkedWriter(std::ostream& out) : out_(out) { buf_.reserve(kChunk + 4096); }
+  ~ChunkedWriter() { flush(); }
+  std::string& text() { return buf_; }
+  void maybe_flush() {
+    if (buf_.size() >= kChunk) flush();
+  }
+  void flush() {
+    out_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+    buf_.clear();
+  }
+
+ private:
+  static constexpr std::size_t kChunk = 1 << 20;
+  std::ostream& out_;
+  std::string buf_;
+};
+
+std::size_t row_count(const LvmColumns& t) { return t.columns.empty() ? 0 : t.columns[0].size(); }
+
+void put_lvm(std::ostream& os, const LvmColumns& t, const LvmWriteOptions& o) {
   const std::size_t n = t.columns.size();
-  const std::size_t rows = n ? t.columns[0].size() : 0;
+  const std::size_t rows = row_count(t);
   const char d = o.decimal_separator;
-  std::string out;
+  ChunkedWriter w(os);
+  std::string& out = w.text();
   auto line = [&](const std::string& s) { out += s; out += "\r\n"; };  // LabVIEW on Windows writes CRLF
   line("LabVIEW Measurement\t");
   line("Writer_Version\t2");
@@ -276,45 +312,81 @@ std::string format_lvm(const LvmTable& t, const LvmWriteOptions& o) {
     for (std::size_t c = 0; c < n; ++c) s += "\t" + t.names[c];
     line(s + "\tComment");
   }
-  out.reserve(out.size() + rows * (n + 1) * 11);
+  auto comment = t.comments.begin();
   for (std::size_t r = 0; r < rows; ++r) {
-    std::string s = lvm_number(r / t.rate_hz, d);
-    for (std::size_t c = 0; c < n; ++c) s += "\t" + lvm_number(t.columns[c][r], d);
-    if (r < t.comments.size() && !t.comments[r].empty()) s += "\t" + t.comments[r];
-    line(s);
+    out += lvm_number(r / t.rate_hz, d);
+    for (std::size_t c = 0; c < n; ++c) {
+      out += '\t';
+      out += lvm_number(t.columns[c][r], d);
+    }
+    while (comment != t.comments.end() && comment->first < r) ++comment;
+    if (comment != t.comments.end() && comment->first == r && !comment->second.empty()) {
+      out += '\t';
+      out += comment->second;
+    }
+    out += "\r\n";
+    w.maybe_flush();
   }
-  return out;
 }
 
-void write_lvm(const std::string& path, const LvmTable& t, const LvmWriteOptions& o) {
+}  // namespace
+
+std::string format_lvm(const LvmTable& t, const LvmWriteOptions& o) {
+  std::ostringstream os;
+  put_lvm(os, columns_of(t), o);
+  return os.str();
+}
+
+void write_lvm(const std::string& path, const LvmColumns& t, const LvmWriteOptions& o) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw LvmError(path + ": cannot write the file");
-  out << format_lvm(t, o);
+  put_lvm(out, t, o);
+  out.flush();
   if (!out) throw LvmError(path + ": write failed");
 }
 
-void write_catman_csv(const std::string& path, const LvmTable& t, const CsvOptions& o) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw LvmError(path + ": cannot write the file");
-  const char s = o.separator;
-  out << "\"Time\"";
-  for (const auto& name : t.names) out << s << '"' << name << '"';
-  out << s << "\"Comment\"\r\n\"s\"";
-  for (std::size_t c = 0; c < t.columns.size(); ++c) out << s << '"' << (c < t.units.size() ? t.units[c] : "") << '"';
-  out << s << "\"\"\r\n";
-  const std::size_t rows = t.columns.empty() ? 0 : t.columns[0].size();
-  char buf[64];
-  auto num = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    std::string str(buf);
-    for (char& ch : str) if (ch == '.') ch = o.decimal_separator;
-    return str;
-  };
-  for (std::size_t r = 0; r < rows; ++r) {
-    out << num(r / t.rate_hz);
-    for (const auto& col : t.columns) out << s << num(col[r]);
-    out << s << (r < t.comments.size() ? t.comments[r] : "") << "\r\n";
+void write_lvm(const std::string& path, const LvmTable& t, const LvmWriteOptions& o) { write_lvm(path, columns_of(t), o); }
+
+void write_catman_csv(const std::string& path, const LvmColumns& t, const CsvOptions& o) {
+  std::ofstream os(path, std::ios::binary);
+  if (!os) throw LvmError(path + ": cannot write the file");
+  {
+    ChunkedWriter w(os);
+    std::string& out = w.text();
+    const char s = o.separator;
+    out += "\"Time\"";
+    for (const auto& name : t.names) { out += s; out += '"'; out += name; out += '"'; }
+    out += s;
+    out += "\"Comment\"\r\n\"s\"";
+    for (std::size_t c = 0; c < t.columns.size(); ++c) {
+      out += s; out += '"'; out += c < t.units.size() ? t.units[c] : std::string(); out += '"';
+    }
+    out += s;
+    out += "\"\"\r\n";
+    const std::size_t rows = row_count(t);
+    char buf[64];
+    auto num = [&](double v) {
+      std::snprintf(buf, sizeof buf, "%.9g", v);
+      for (char* c = buf; *c; ++c) if (*c == '.') *c = o.decimal_separator;
+      out += buf;
+    };
+    auto comment = t.comments.begin();
+    for (std::size_t r = 0; r < rows; ++r) {
+      num(r / t.rate_hz);
+      for (const auto& col : t.columns) { out += s; num(col[r]); }
+      out += s;
+      while (comment != t.comments.end() && comment->first < r) ++comment;
+      if (comment != t.comments.end() && comment->first == r) out += comment->second;
+      out += "\r\n";
+      w.maybe_flush();
+    }
   }
+  os.flush();
+  if (!os) throw LvmError(path + ": write failed");
+}
+
+void write_catman_csv(const std::string& path, const LvmTable& t, const CsvOptions& o) {
+  write_catman_csv(path, columns_of(t), o);
 }
 
 LvmTable read_catman_csv(const std::string& path, const CsvOptions& o) {

@@ -7,6 +7,7 @@
 // the first block of a continuously logged file, several segments.
 #pragma once
 #include <map>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -58,8 +59,21 @@ struct LvmTable {
   double rate_hz = 2000.0;
 };
 
+// What the writers read: borrowed columns of equal length (the record is not
+// copied) and comments only on the rows that have one. The writers stream row
+// by row, so writing a long record costs no memory beyond a small buffer.
+struct LvmColumns {
+  std::vector<std::string> names, units;
+  std::vector<std::span<const double>> columns;
+  std::map<std::size_t, std::string> comments;  // row -> comment
+  double rate_hz = 2000.0;
+};
+// A view of `table` (which must outlive it).
+LvmColumns columns_of(const LvmTable& table);
+
 std::string format_lvm(const LvmTable& table, const LvmWriteOptions& options);
 void write_lvm(const std::string& path, const LvmTable& table, const LvmWriteOptions& options);
+void write_lvm(const std::string& path, const LvmColumns& table, const LvmWriteOptions& options);
 // LabVIEW's formatting: 6 decimals, exponent form for magnitudes below 1e-4.
 std::string lvm_number(double v, char decimal_separator);
 
@@ -70,6 +84,7 @@ struct CsvOptions {
   char decimal_separator = ',';
 };
 void write_catman_csv(const std::string& path, const LvmTable& table, const CsvOptions& options);
+void write_catman_csv(const std::string& path, const LvmColumns& table, const CsvOptions& options);
 LvmTable read_catman_csv(const std::string& path, const CsvOptions& options);
 // The same from text; `name` is the file name used in messages.
 LvmTable parse_catman_csv(const std::string& text, const std::string& name, const CsvOptions& options);
