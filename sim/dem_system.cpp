@@ -478,7 +478,7 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
       s.r_eff = ri * rj * msum * inv;
       s.m_eff = mi * mj * rsum * inv;
       Vec3 shear{sx[k], sy[k], sz[k]};
-      const PairCoefficients& pc = table[mat[i] * stride + mat[j]];
+      const PairCoefficients& pc = one_kind ? *one_kind : table[mat[i] * stride + mat[j]];
       const ContactForce cf = hertz_history<Law>(pc, s, dt, shear, update_history);
       sx[k] = shear.x; sy[k] = shear.y; sz[k] = shear.z;
       if constexpr (Track) {
