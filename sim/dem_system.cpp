@@ -1246,9 +1246,17 @@ void DemSystem::step() {
     });
   }
   if (sc.ballistic) check_ballistic_joins();
-  const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
-  if (need_rebuild_ || moved_too_far || !have_reference) rebuild_neighbors();
-  compute_forces(true);
+  {
+    // What the kick packed is for this step's force evaluation only, also
+    // when the list build throws before it.
+    struct ForgetPacked {
+      DemSystem& s;
+      ~ForgetPacked() { s.rows_packed_ = s.weight_started_ = false; }
+    } forget{*this};
+    const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
+    if (need_rebuild_ || moved_too_far || !have_reference) rebuild_neighbors();
+    compute_forces(true);
+  }
   if (!sc.sleeping && !sc.adaptive_timestep) {
     auto kick = [&](int b, int e) {
       kick_block(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(),
