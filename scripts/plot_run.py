@@ -25,6 +25,24 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
+def envelope(t, y, bins=3000):
+    """The trace as drawn: per bin of samples its lowest and highest value, in
+    turn, so a long record plots as it looks at full resolution (the figure
+    is about a thousand pixels wide) without a million-point line."""
+    n = len(y)
+    k = n // bins
+    if k < 2:
+        return t, y
+    m = (n // k) * k
+    lo = y[:m].reshape(-1, k).min(axis=1)
+    hi = y[:m].reshape(-1, k).max(axis=1)
+    tt = np.repeat(t[:m:k], 2)
+    yy = np.empty(2 * len(lo))
+    yy[0::2] = lo
+    yy[1::2] = hi
+    return np.concatenate([tt, t[m:]]), np.concatenate([yy, y[m:]])
+
+
 def main(out):
     summary = read_csv(os.path.join(out, "summary.csv"))
     steps = read_csv(os.path.join(out, "steps.csv"))
@@ -37,8 +55,8 @@ def main(out):
     truth = run["observables/wall/truth/value"][:] / 9.81
     t = np.arange(len(lab)) / rate - pre
     fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(t, lab * 1000, lw=0.5, color="0.4", label="gauges (wall path)")
-    ax.plot(t, truth * 1000, lw=0.8, color="tab:orange", label="DEM truth")
+    ax.plot(*envelope(t, lab * 1000), lw=0.5, color="0.4", label="gauges (wall path)")
+    ax.plot(*envelope(t, truth * 1000), lw=0.8, color="tab:orange", label="DEM truth")
     st = run["observables/steps"]
     means = st["wall_lab_mean"][:]
     for a, b, m in zip(st["average_from"][:], st["end"][:], means):
