@@ -75,7 +75,7 @@ void write_checkpoint(const std::string& path, const sim::StateArchive& state,
         props.setDeflate(1);
       }
       H5::DataSet d = g.createDataSet(leaf, h5_type(e.type), space, props);
-      if (n > 0) d.write(e.bytes.data(), h5_type(e.type));
+      if (n > 0) d.write(e.data(), h5_type(e.type));
       text_attr(d, "type", e.type);
       text_attr(d, "element_size", std::to_string(e.element_size));
       manifest += name + "\n";

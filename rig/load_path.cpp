@@ -87,9 +87,11 @@ void LoadPathRecorder::reserve(std::size_t samples) {
 }
 
 void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const {
-  a.put(pre + "truth", truth_);
-  a.put(pre + "mount_mean", mount_mean_);
-  a.put(pre + "mount_filtered", filtered_);
+  // The record is the bulk of a checkpoint: viewed, not copied (the archive
+  // is written before the recorder runs on).
+  a.put_view(pre + "truth", truth_);
+  a.put_view(pre + "mount_mean", mount_mean_);
+  a.put_view(pre + "mount_filtered", filtered_);
   a.put(pre + "mount_history", history_);
   a.put_value(pre + "mount_history_base", static_cast<std::int64_t>(history_base_));
   a.put(pre + "mount_state", mount_.state());

@@ -21,6 +21,8 @@ class StateArchive {
     std::string type;
     std::size_t count = 0, element_size = 0;
     std::vector<unsigned char> bytes;
+    const unsigned char* view = nullptr;  // put_view(): the caller's array (bytes then empty)
+    const unsigned char* data() const { return view ? view : bytes.data(); }
   };
 
   template <class T>
@@ -30,8 +32,21 @@ class StateArchive {
     e.type = type_of<T>();
     e.count = v.size();
     e.element_size = sizeof(T);
+    e.view = nullptr;
     e.bytes.resize(v.size() * sizeof(T));
     if (!v.empty()) std::memcpy(e.bytes.data(), v.data(), e.bytes.size());
+  }
+  // put() without the copy, for a long record written to a checkpoint at once:
+  // `v` must stay alive and unchanged while the archive is used.
+  template <class T>
+  void put_view(const std::string& name, const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Entry& e = entries_[name];
+    e.type = type_of<T>();
+    e.count = v.size();
+    e.element_size = sizeof(T);
+    e.bytes.clear();
+    e.view = reinterpret_cast<const unsigned char*>(v.data());
   }
   template <class T>
   void put_value(const std::string& name, const T& x) {
@@ -40,6 +55,7 @@ class StateArchive {
     e.type = type_of<T>();
     e.count = 1;
     e.element_size = sizeof(T);
+    e.view = nullptr;
     e.bytes.resize(sizeof(T));
     std::memcpy(e.bytes.data(), static_cast<const void*>(&x), sizeof(T));
   }
@@ -51,7 +67,7 @@ class StateArchive {
     if (e.element_size != sizeof(T) || e.type != type_of<T>())
       throw std::runtime_error("checkpoint: '" + name + "' has the wrong type (" + e.type + ")");
     v.resize(e.count);
-    if (e.count) std::memcpy(v.data(), e.bytes.data(), e.count * sizeof(T));
+    if (e.count) std::memcpy(v.data(), e.data(), e.count * sizeof(T));
   }
   template <class T>
   void get_value(const std::string& name, T& x) const {
@@ -59,7 +75,7 @@ class StateArchive {
     const Entry& e = entry(name);
     if (e.element_size != sizeof(T) || e.type != type_of<T>() || e.count != 1)
       throw std::runtime_error("checkpoint: '" + name + "' is not a single value of the expected type");
-    std::memcpy(static_cast<void*>(&x), e.bytes.data(), sizeof(T));
+    std::memcpy(static_cast<void*>(&x), e.data(), sizeof(T));
   }
   template <class T>
   T get_value(const std::string& name) const {
