@@ -107,9 +107,11 @@ TEST(Determinism, FewerThreadsThanAskedGivesTheOneThreadResult) {
 // the same state (bit for bit with the LIGGGHTS law, to rounding with the
 // corrected one), brute force and with the sleeping and
 // adaptive-step shortcuts (whose reference loads and step bound the kernel
-// keeps; the sleep speed is one no grain can meet, so all stay awake).
+// keeps; the sleep speed is one no grain can meet, so all stay awake). With
+// one grain material the kernel takes the one pair kind's coefficients
+// without a per-contact lookup; that case is run too.
 namespace {
-std::vector<double> cluster(sim::ContactLaw law, bool four_wide, bool shortcuts, int steps) {
+std::vector<double> cluster(sim::ContactLaw law, bool four_wide, bool shortcuts, int steps, bool one_material = false) {
   Reference ref = reference_materials();
   sim::SimulationSettings set;
   set.timestep = 2e-7;
@@ -132,7 +134,8 @@ std::vector<double> cluster(sim::ContactLaw law, bool four_wide, bool shortcuts,
         const double r = 0.0019 + 0.0002 * (uni() + 0.5);
         // Spacing 4.05 mm: about a third of the neighbours overlap, by up to 8%.
         sys.add_particle({ix * 0.00405, iy * 0.00405, 0.0022 + iz * 0.00405}, {uni(), uni(), uni()},
-                         {200 * uni(), 200 * uni(), 200 * uni()}, r, (ix + iy + iz) % 3 == 0 ? ref.steel : ref.glass);
+                         {200 * uni(), 200 * uni(), 200 * uni()}, r,
+                         (ix + iy + iz) % 3 == 0 && !one_material ? ref.steel : ref.glass);
       }
   sys.run(steps);
   const auto& p = sys.particles();
@@ -144,9 +147,10 @@ std::vector<double> cluster(sim::ContactLaw law, bool four_wide, bool shortcuts,
 }  // namespace
 
 TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
+  for (bool one_material : {false, true})
   for (bool shortcuts : {false, true}) {
     for (auto law : {sim::ContactLaw::Liggghts, sim::ContactLaw::Corrected}) {
-      const auto a = cluster(law, true, shortcuts, 400), b = cluster(law, false, shortcuts, 400);
+      const auto a = cluster(law, true, shortcuts, 400, one_material), b = cluster(law, false, shortcuts, 400, one_material);
       ASSERT_EQ(a.size(), b.size());
       const std::size_t n = a.size() / 9;
       // The same operations in the same order: bit for bit with the LIGGGHTS
@@ -159,12 +163,13 @@ TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
         const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);  // m, m/s, rad/s
         worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
       }
-      std::printf("law %d, shortcuts %d: largest difference %.3g (bit for bit: %s)\n", static_cast<int>(law),
-                  static_cast<int>(shortcuts), worst,
+      std::printf("law %d, shortcuts %d, one material %d: largest difference %.3g (bit for bit: %s)\n",
+                  static_cast<int>(law), static_cast<int>(shortcuts), static_cast<int>(one_material), worst,
                   std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0 ? "yes" : "no");
-      EXPECT_LT(worst, 1e-10) << "law " << static_cast<int>(law) << ", shortcuts " << shortcuts;
+      EXPECT_LT(worst, 1e-10) << "law " << static_cast<int>(law) << ", shortcuts " << shortcuts << ", one material "
+                              << one_material;
       // The grains did collide: velocities changed by far more than rounding.
-      const auto c = cluster(law, true, shortcuts, 0);
+      const auto c = cluster(law, true, shortcuts, 0, one_material);
       double moved = 0.0;
       for (std::size_t k = 3 * n; k < 6 * n; ++k) moved = std::max(moved, std::fabs(a[k] - c[k]));
       EXPECT_GT(moved, 0.01) << "the cluster did not collide";
