@@ -721,6 +721,13 @@ void DemSystem::sort_grains_by_cell() {
   rows_packed_ = weight_started_ = false;  // packed in the old order
 }
 
+void DemSystem::size_packed_rows() {
+  const std::size_t n = p_.size();
+  packed_xr_.resize(4 * n);
+  packed_vm_.resize(4 * n);
+  packed_w_.resize(4 * n);
+}
+
 // All listed pairs are of one kind when every grain has one material (the
 // usual bed): the contact kernel then skips the per-pair table lookup.
 void DemSystem::note_one_material() {
@@ -811,9 +818,7 @@ void DemSystem::compute_forces(bool update_history) {
     // the contact loop reads them for a grain j anywhere in the bed, one
     // 32-byte load each instead of four scattered ones. (The w rows carry 1/m.)
     // Each thread packs its share of the grains at the start of the team.
-    packed_xr_.resize(4 * static_cast<std::size_t>(n));
-    packed_vm_.resize(4 * static_cast<std::size_t>(n));
-    packed_w_.resize(4 * static_cast<std::size_t>(n));
+    size_packed_rows();
   }
   auto pack = [&](int b, int e) {
     pack_rows(p_.x.data() + b, p_.y.data() + b, p_.z.data() + b, p_.radius.data() + b, packed_xr_.data() + 4 * b, e - b);
@@ -1221,9 +1226,7 @@ void DemSystem::step() {
                       x_at_build_.data(), y_at_build_.data(), z_at_build_.data()};
 #ifdef __AVX2__
     if (settings_.four_wide_contacts) {
-      packed_xr_.resize(4 * static_cast<std::size_t>(n));
-      packed_vm_.resize(4 * static_cast<std::size_t>(n));
-      packed_w_.resize(4 * static_cast<std::size_t>(n));
+      size_packed_rows();
       // A team of one accumulates the contacts straight into f (see
       // compute_forces); a larger one overwrites f in its reduction.
       const bool weight = nt <= 1;

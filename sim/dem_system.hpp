@@ -174,6 +174,7 @@ class DemSystem {
   void compute_forces(bool update_history);
   void rebuild_neighbors();
   void note_one_material();
+  void size_packed_rows();  // packed_xr_, packed_vm_, packed_w_ for every grain
   void sort_grains_by_cell();
   double choose_timestep();
   std::string describe_overlap(double worst_ratio) const;

@@ -27,12 +27,7 @@ class StateArchive {
 
   template <class T>
   void put(const std::string& name, const std::vector<T>& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    Entry& e = entries_[name];
-    e.type = type_of<T>();
-    e.count = v.size();
-    e.element_size = sizeof(T);
-    e.view = nullptr;
+    Entry& e = describe<T>(name, v.size());
     e.bytes.resize(v.size() * sizeof(T));
     if (!v.empty()) std::memcpy(e.bytes.data(), v.data(), e.bytes.size());
   }
@@ -40,22 +35,13 @@ class StateArchive {
   // `v` must stay alive and unchanged while the archive is used.
   template <class T>
   void put_view(const std::string& name, const std::vector<T>& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    Entry& e = entries_[name];
-    e.type = type_of<T>();
-    e.count = v.size();
-    e.element_size = sizeof(T);
+    Entry& e = describe<T>(name, v.size());
     e.bytes.clear();
     e.view = reinterpret_cast<const unsigned char*>(v.data());
   }
   template <class T>
   void put_value(const std::string& name, const T& x) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    Entry& e = entries_[name];
-    e.type = type_of<T>();
-    e.count = 1;
-    e.element_size = sizeof(T);
-    e.view = nullptr;
+    Entry& e = describe<T>(name, 1);
     e.bytes.resize(sizeof(T));
     std::memcpy(e.bytes.data(), static_cast<const void*>(&x), sizeof(T));
   }
@@ -94,6 +80,17 @@ class StateArchive {
   std::map<std::string, Entry>& entries() { return entries_; }
 
  private:
+  // The entry `name`, typed for `count` elements of T, holding no data yet.
+  template <class T>
+  Entry& describe(const std::string& name, std::size_t count) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    Entry& e = entries_[name];
+    e.type = type_of<T>();
+    e.count = count;
+    e.element_size = sizeof(T);
+    e.view = nullptr;
+    return e;
+  }
   template <class T>
   static std::string type_of() {
     if constexpr (std::is_same_v<T, double>) return "f8";
