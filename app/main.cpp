@@ -242,18 +242,25 @@ int main(int argc, char** argv) {
       if (acq) {
         const rig::AcquisitionResult result = acq->finish();
         const auto& records = result.paths;
-        const auto n = records.empty() ? 0 : records[0].value_kg.size();
+        const std::size_t n = result.rows;
         rig::Acquisition::write(out_dir, *acq_spec, result);
         rig::write_run_archive(out_dir + "/run.h5", *acq_spec, result, scene_text(run_file), r.timestep);
         std::printf("acquisition at %g Hz (%zu samples per channel), last 0.1 s mean as the lab reads it:\n",
                     acq_spec->sample_rate, n);
-        for (const auto& rec : records) {
-          const std::size_t k0 = n > 200 ? n - 200 : 0;
-          double lab = 0.0, truth = 0.0;
-          for (std::size_t k = k0; k < n; ++k) { lab += rec.value_kg[k]; truth += rec.truth_n[k] / sensors::kStandardGravity; }
-          std::printf("  %-6s gauges %+.5f kg, DEM truth %+.5f kg, clipped samples %zu\n", rec.name.c_str(),
-                      lab / (n - k0), truth / (n - k0), rec.gauge[0].clipped + rec.gauge[1].clipped);
-        }
+        const std::size_t k0 = n > 200 ? n - 200 : 0;
+        std::vector<double> lab(records.size(), 0.0), truth(records.size(), 0.0);
+        rig::RecordReader reader(result);
+        std::vector<rig::PathRecord> block;
+        while (reader.next(block))
+          for (std::size_t q = 0; q < block.size(); ++q)
+            for (std::size_t i = 0; i < block[q].value_kg.size(); ++i)
+              if (reader.first_row() + i >= k0) {
+                lab[q] += block[q].value_kg[i];
+                truth[q] += block[q].truth_n[i] / sensors::kStandardGravity;
+              }
+        for (std::size_t q = 0; q < records.size(); ++q)
+          std::printf("  %-6s gauges %+.5f kg, DEM truth %+.5f kg, clipped samples %zu\n", records[q].name.c_str(),
+                      lab[q] / (n - k0), truth[q] / (n - k0), records[q].clipped[0] + records[q].clipped[1]);
         for (const auto& st : result.steps) {
           std::printf("  step %d, mean over [%g, %g) s:", st.index, st.window.average_from, st.window.end);
           for (std::size_t k = 0; k < records.size(); ++k)

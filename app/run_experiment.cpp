@@ -193,6 +193,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     if (e.snapshot_interval > 0) fs::create_directories(dir + "/snapshots");
     protocols::RealizationControl control;
     control.progress = progress;
+    control.record_dir = dir;  // the load paths' record on disk: memory does not grow with the record
     if (e.snapshot_interval > 0) control.snapshot_dir = dir + "/snapshots";
     sim::StateArchive state;
     int realization_threads = threads;
@@ -271,6 +272,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     const protocols::RealizationResult r = protocols::run_realization(e, k, realization_threads, control);
     if (tty) std::fprintf(stderr, "\n");
     interrupted = r.interrupted;
+    if (!interrupted && static_cast<int>(r.steps.size()) >= e.step_count())
+      for (const auto& ps : r.acquisition_spec.paths) fs::remove(rig::Acquisition::record_file(dir, ps.path.name));
     if (!r.steps.empty()) std::printf("  time step used: %.3g to %.3g s\n", r.min_timestep_used, r.max_timestep_used);
   }
   write_file_atomically(out_dir + "/steps.csv", steps_csv(all));

@@ -158,6 +158,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   for (int k = 0; k < steps; ++k)
     acq_spec.steps.push_back({k * step_time, (k + 1) * step_time - e.protocol.averaging_window, (k + 1) * step_time});
   rig::Acquisition acq(acq_spec, sys);
+  if (!control.record_dir.empty()) acq.record_to(control.record_dir, control.resume != nullptr);
   out.acquisition_spec = acq_spec;
 
   sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(e.seed, static_cast<std::uint64_t>(realization), 1u << 20);

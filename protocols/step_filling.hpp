@@ -51,6 +51,10 @@ struct RealizationControl {
   std::function<void(const ProgressInfo&)> progress;
   // ParaView snapshots every e.snapshot_interval go here (none when empty).
   std::string snapshot_dir;
+  // The load paths' record is kept in files in this directory (see
+  // rig::Acquisition::record_to), in memory when empty. A resumed run needs
+  // the files of the run that wrote its checkpoint.
+  std::string record_dir;
   // Called after every completed step with the complete state (to write as a
   // checkpoint) and the result so far, acquisition included.
   std::function<void(const sim::StateArchive& state, const RealizationResult& so_far)> on_step;

@@ -4,9 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <map>
+#include <span>
 #include <stdexcept>
 
 #include "sensors/random.hpp"
+#include "sensors/signal.hpp"
 
 namespace rig {
 
@@ -146,8 +149,8 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
 
 void Acquisition::end_step(int index) {
   if (index < 0 || index >= static_cast<int>(step_end_samples_.size())) return;
-  std::size_t n = recorders_.empty() ? 0 : recorders_[0].truth().size();
-  for (const auto& r : recorders_) n = std::min(n, r.truth().size());
+  std::size_t n = recorders_.empty() ? 0 : recorders_[0].samples();
+  for (const auto& r : recorders_) n = std::min(n, r.samples());
   step_end_samples_[index] = static_cast<std::int64_t>(n);
 }
 
@@ -192,56 +195,157 @@ std::size_t Acquisition::planned_samples() const {
   return spec_.steps.empty() ? 0 : static_cast<std::size_t>(std::llround((spec_.pre_record + spec_.steps.back().end) * spec_.sample_rate));
 }
 
+std::string Acquisition::record_file(const std::string& dir, const std::string& path_name) {
+  return dir + "/.record_" + path_name + ".f8";
+}
+
+void Acquisition::record_to(const std::string& dir, bool resume) {
+  for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].record_to(record_file(dir, spec_.paths[k].path.name), resume);
+}
+
+RecordReader::RecordReader(const AcquisitionResult& r, std::size_t block_rows)
+    : result_(r), block_(std::max<std::size_t>(1, block_rows)), rows_(r.rows) {
+  const std::size_t planned = std::max(r.rows, r.planned);
+  for (const PathChannels& pc : r.paths)
+    for (int g = 0; g < 2; ++g) chains_.emplace_back(pc.gauge[g], r.sample_rate, pc.dc_gain, pc.rng[g], planned);
+  // Taring, as the lab zeroes its channels: the mean of each gauge's first
+  // tare_samples values, from a copy of its chain.
+  tare_.assign(chains_.size(), 0.0);
+  const std::size_t nt = std::min(r.tare_samples, rows_);
+  if (nt == 0) return;
+  std::vector<double> half(nt), value(nt);
+  std::vector<std::int32_t> code(nt);
+  for (std::size_t q = 0; q < r.paths.size(); ++q) {
+    raw_.resize(nt * LoadPathRecorder::kColumns);
+    r.paths[q].record->read(0, nt, raw_.data());
+    for (std::size_t i = 0; i < nt; ++i) half[i] = 0.5 * raw_[i * LoadPathRecorder::kColumns + LoadPathRecorder::kFiltered];
+    for (int g = 0; g < 2; ++g) {
+      sensors::GaugeChain copy = chains_[2 * q + g];
+      copy.process(half, code, value);
+      tare_[2 * q + g] = sensors::mean(value, 0, nt);
+    }
+  }
+}
+
+bool RecordReader::next(std::vector<PathRecord>& out) {
+  if (next_ >= rows_) return false;
+  const std::size_t m = std::min(block_, rows_ - next_);
+  constexpr int w = LoadPathRecorder::kColumns;
+  out.resize(result_.paths.size());
+  std::vector<double> half(m);
+  raw_.resize(m * w);
+  for (std::size_t q = 0; q < result_.paths.size(); ++q) {
+    const PathChannels& pc = result_.paths[q];
+    PathRecord& rec = out[q];
+    rec.name = pc.name;
+    pc.record->read(next_, m, raw_.data());
+    rec.truth_n.resize(m);
+    rec.mount_n.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      rec.truth_n[i] = raw_[i * w + LoadPathRecorder::kTruth];
+      rec.mount_n[i] = raw_[i * w + LoadPathRecorder::kMount];
+      // Symmetric mount: each gauge carries half the load and is calibrated for it.
+      half[i] = 0.5 * raw_[i * w + LoadPathRecorder::kFiltered];
+    }
+    for (int g = 0; g < 2; ++g) {
+      sensors::GaugeChain& chain = chains_[2 * q + g];
+      sensors::GaugeRecord& gr = rec.gauge[g];
+      gr.code.resize(m);
+      gr.value.resize(m);
+      const std::size_t clipped_before = chain.clipped();
+      chain.process(half, gr.code, gr.value);
+      gr.clipped = chain.clipped() - clipped_before;
+      gr.tare = tare_[2 * q + g];
+      for (double& v : gr.value) v -= gr.tare;
+    }
+    rec.value_kg.resize(m);
+    for (std::size_t i = 0; i < m; ++i) rec.value_kg[i] = rec.gauge[0].value[i] + rec.gauge[1].value[i];
+  }
+  first_ = next_;
+  next_ += m;
+  return true;
+}
+
 AcquisitionResult Acquisition::finish() const {
   AcquisitionResult result;
   result.start_time = start_time_;
   result.pre_record = spec_.pre_record;
   result.sample_rate = spec_.sample_rate;
-  std::vector<PathRecord>& out = result.paths;
-  // The whole planned record (pre-record and every step): a record of the
-  // first steps is then the prefix of the complete one.
-  const std::size_t planned = planned_samples();
+  // The noise is drawn for the whole planned record (pre-record and every
+  // step): a record of the first steps is then the prefix of the complete one.
+  result.planned = planned_samples();
+  result.tare_samples = static_cast<std::size_t>(std::llround(spec_.tare * spec_.sample_rate));
+  result.rows = recorders_.empty() ? 0 : recorders_[0].samples();
+  for (const auto& r : recorders_) result.rows = std::min(result.rows, r.samples());
   for (std::size_t k = 0; k < recorders_.size(); ++k) {
     const PathSensors& ps = spec_.paths[k];
-    PathRecord rec;
-    rec.name = ps.path.name;
-    rec.truth_n = recorders_[k].truth();
-    rec.mount_n = recorders_[k].mount_mean();
-    // Symmetric mount: each gauge carries half the load and is calibrated for it.
-    std::vector<double> half(recorders_[k].mount_filtered());
-    for (double& v : half) v *= 0.5;
+    PathChannels pc;
+    pc.name = ps.path.name;
+    pc.record = recorders_[k].record();
+    pc.dc_gain = recorders_[k].anti_aliasing().dc_gain;
     for (int g = 0; g < 2; ++g) {
-      sensors::GaugeSpec gs;
+      sensors::GaugeSpec& gs = pc.gauge[g];
       gs.name = ps.path.name + " gauge " + std::to_string(g + 1);
       gs.bridge = ps.bridge;
       gs.adc = ps.adc;
       gs.noise = ps.noise;
       // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
       gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
-      sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
-      rec.gauge[g] = sensors::acquire_filtered_gauge(gs, spec_.sample_rate, half, recorders_[k].anti_aliasing().dc_gain,
-                                                     rng, spec_.tare, planned);
+      pc.rng[g] = sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
     }
-    rec.value_kg.resize(rec.gauge[0].value.size());
-    for (std::size_t i = 0; i < rec.value_kg.size(); ++i) rec.value_kg[i] = rec.gauge[0].value[i] + rec.gauge[1].value[i];
-    out.push_back(std::move(rec));
+    result.paths.push_back(std::move(pc));
   }
-  for (std::size_t s = 0; s < spec_.steps.size(); ++s) {
+  // Each step's window [a, e) in samples: its averaging window, cut at the
+  // samples complete when the step ended.
+  const std::size_t steps = spec_.steps.size(), paths = recorders_.size();
+  std::vector<std::size_t> from(steps), to(steps);
+  for (std::size_t s = 0; s < steps; ++s) {
+    from[s] = result.sample_of(spec_.steps[s].average_from);
+    to[s] = std::min(result.sample_of(spec_.steps[s].end), result.rows);
+    if (step_end_samples_[s] >= 0) to[s] = std::min(to[s], static_cast<std::size_t>(step_end_samples_[s]));
+  }
+  // One pass over the record: per step and path the sums of the lab value
+  // (shifted by its first value, for an exact spread) and of the DEM load.
+  struct Sums { double shift = 0.0, sum = 0.0, sum2 = 0.0, truth = 0.0; bool started = false; };
+  std::vector<Sums> sums(steps * paths);
+  RecordReader reader(result);
+  std::vector<PathRecord> block;
+  while (reader.next(block)) {
+    const std::size_t b0 = reader.first_row(), b1 = b0 + block[0].truth_n.size();
+    for (std::size_t q = 0; q < paths; ++q)
+      for (int g = 0; g < 2; ++g) result.paths[q].clipped[g] += block[q].gauge[g].clipped;
+    for (std::size_t s = 0; s < steps; ++s) {
+      const std::size_t i0 = std::max(from[s], b0), i1 = std::min(to[s], b1);
+      for (std::size_t q = 0; q < paths && i0 < i1; ++q) {
+        Sums& u = sums[s * paths + q];
+        const PathRecord& rec = block[q];
+        if (!u.started) { u.shift = rec.value_kg[i0 - b0]; u.started = true; }
+        for (std::size_t i = i0; i < i1; ++i) {
+          const double d = rec.value_kg[i - b0] - u.shift;
+          u.sum += d;
+          u.sum2 += d * d;
+          u.truth += rec.truth_n[i - b0];
+        }
+      }
+    }
+  }
+  for (std::size_t q = 0; q < paths; ++q)
+    for (int g = 0; g < 2; ++g) {
+      // The tare as the reader found it (the same for any reader of this record).
+      result.paths[q].tare_kg[g] = block.empty() ? 0.0 : block[q].gauge[g].tare;
+    }
+  for (std::size_t s = 0; s < steps; ++s) {
     StepSummary sum;
     sum.index = static_cast<int>(s) + 1;
     sum.window = spec_.steps[s];
-    const std::size_t a = result.sample_of(sum.window.average_from), b = result.sample_of(sum.window.end);
-    for (const PathRecord& rec : out) {
-      std::size_t e = std::min({b, rec.value_kg.size(), rec.truth_n.size()});
-      if (step_end_samples_[s] >= 0) e = std::min(e, static_cast<std::size_t>(step_end_samples_[s]));
-      double m = 0.0, m2 = 0.0, tr = 0.0;
-      for (std::size_t i = a; i < e; ++i) { m += rec.value_kg[i]; tr += rec.truth_n[i]; }
+    const std::size_t a = from[s], e = to[s];
+    for (std::size_t q = 0; q < paths; ++q) {
+      const Sums& u = sums[s * paths + q];
       const double n = e > a ? static_cast<double>(e - a) : 1.0;
-      m /= n;
-      for (std::size_t i = a; i < e; ++i) m2 += (rec.value_kg[i] - m) * (rec.value_kg[i] - m);
-      sum.lab_mean_kg.push_back(m);
-      sum.lab_sd_kg.push_back(e > a + 1 ? std::sqrt(m2 / (n - 1)) : 0.0);
-      sum.truth_mean_kg.push_back(tr / n / sensors::kStandardGravity);
+      const double m = u.sum / n;
+      sum.lab_mean_kg.push_back(e > a ? u.shift + m : 0.0);
+      sum.lab_sd_kg.push_back(e > a + 1 ? std::sqrt(std::max(0.0, u.sum2 - n * m * m) / (n - 1)) : 0.0);
+      sum.truth_mean_kg.push_back(u.truth / n / sensors::kStandardGravity);
     }
     if (layer_wall_ >= 0 && layer_time_[s] > 0.0) {
       for (int q = 0; q < spec_.layers.count; ++q) {
@@ -255,12 +359,9 @@ AcquisitionResult Acquisition::finish() const {
 }
 
 void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, const AcquisitionResult& result) {
-  const std::vector<PathRecord>& records = result.paths;
-  const std::size_t rows = records.empty() ? 0 : records[0].value_kg.size();
-  // The record's columns are written where they are (no copy); only the
-  // marked rows carry a comment.
+  const std::size_t rows = result.rows;
+  // Only the marked rows carry a comment.
   std::map<std::size_t, std::string> comments;
-  std::vector<double> step_channel(rows, 0.0);
   auto mark = [&](std::size_t i, const std::string& text) {
     if (i >= rows) return;
     std::string& c = comments[i];
@@ -270,9 +371,11 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   std::snprintf(buf, sizeof buf, "record starts unloaded; channels tared over the first %g s", spec.tare);
   mark(0, buf);
   mark(result.sample_of(0.0), "DEM starts");
+  // The step channel: the step index inside [start, end) of each step.
+  std::vector<std::pair<std::size_t, std::size_t>> step_rows;
   for (const StepSummary& s : result.steps) {
     const std::size_t a = result.sample_of(s.window.start), b = result.sample_of(s.window.end);
-    for (std::size_t i = a; i < std::min(b, rows); ++i) step_channel[i] = s.index;
+    step_rows.emplace_back(a, b);
     mark(a, "step " + std::to_string(s.index) + ": pour starts");
     std::snprintf(buf, sizeof buf, "step %d: averaging window (%g s) starts", s.index, s.window.end - s.window.average_from);
     mark(result.sample_of(s.window.average_from), buf);
@@ -280,20 +383,17 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   }
   sensors::LvmColumns t;
   t.rate_hz = spec.sample_rate;
-  for (const PathRecord& r : records) {
+  for (const PathChannels& r : result.paths) {
     for (int g = 0; g < 2; ++g) {
-      t.names.push_back(r.gauge[g].value.empty() ? r.name : r.name + " gauge " + std::to_string(g + 1));
+      t.names.push_back(rows == 0 ? r.name : r.name + " gauge " + std::to_string(g + 1));
       t.units.push_back("kg");
-      t.columns.emplace_back(r.gauge[g].value);
     }
     t.names.push_back(r.name);
     t.units.push_back("kg");
-    t.columns.emplace_back(r.value_kg);
   }
   if (!result.steps.empty()) {
     t.names.push_back("step");
     t.units.push_back("-");
-    t.columns.emplace_back(step_channel);
   }
   t.comments = std::move(comments);
   sensors::LvmWriteOptions lo;
@@ -303,30 +403,53 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
     const std::time_t now = result.start_time > 0 ? static_cast<std::time_t>(result.start_time) : std::time(nullptr);
     std::tm tm{};
     localtime_r(&now, &tm);
-    char buf[64];
-    std::strftime(buf, sizeof buf, "%Y/%m/%d", &tm);
-    lo.date = buf;
-    std::strftime(buf, sizeof buf, "%H:%M:%S", &tm);
-    lo.time = std::string(buf) + spec.decimal_separator + "000000";
+    char tb[64];
+    std::strftime(tb, sizeof tb, "%Y/%m/%d", &tm);
+    lo.date = tb;
+    std::strftime(tb, sizeof tb, "%H:%M:%S", &tm);
+    lo.time = std::string(tb) + spec.decimal_separator + "000000";
   }
-  sensors::write_lvm(dir + "/acquisition.lvm", t, lo);
   sensors::CsvOptions co;
   co.separator = spec.csv_separator;
   co.decimal_separator = spec.decimal_separator;
-  sensors::write_catman_csv(dir + "/acquisition.csv", t, co);
+  sensors::RecordWriter lvm(sensors::RecordWriter::Format::Lvm, dir + "/acquisition.lvm", nullptr, t, rows, lo, co);
+  sensors::RecordWriter csv(sensors::RecordWriter::Format::CatmanCsv, dir + "/acquisition.csv", nullptr, t, rows, lo, co);
   std::FILE* f = std::fopen((dir + "/truth.csv").c_str(), "w");
   if (!f) throw std::runtime_error("cannot write " + dir + "/truth.csv");
   std::fprintf(f, "time");
-  for (const PathRecord& r : records) std::fprintf(f, ",%s_N,%s_kg", r.name.c_str(), r.name.c_str());
+  for (const PathChannels& r : result.paths) std::fprintf(f, ",%s_N,%s_kg", r.name.c_str(), r.name.c_str());
   std::fprintf(f, "\n");
-  const std::size_t n = records.empty() ? 0 : records[0].truth_n.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    std::fprintf(f, "%.6f", i / spec.sample_rate);
-    for (const PathRecord& r : records)
-      std::fprintf(f, ",%.9e,%.9e", r.truth_n[i], r.truth_n[i] / sensors::kStandardGravity);
-    std::fprintf(f, "\n");
+  // One pass over the record feeds all three files.
+  RecordReader reader(result);
+  std::vector<PathRecord> block;
+  std::vector<double> step_channel;
+  std::vector<std::span<const double>> columns;
+  while (reader.next(block)) {
+    const std::size_t b0 = reader.first_row(), m = block[0].truth_n.size();
+    columns.clear();
+    for (const PathRecord& r : block) {
+      for (int g = 0; g < 2; ++g) columns.emplace_back(r.gauge[g].value);
+      columns.emplace_back(r.value_kg);
+    }
+    if (!result.steps.empty()) {
+      step_channel.assign(m, 0.0);
+      for (std::size_t s = 0; s < step_rows.size(); ++s)
+        for (std::size_t i = std::max(step_rows[s].first, b0); i < std::min(step_rows[s].second, b0 + m); ++i)
+          step_channel[i - b0] = result.steps[s].index;
+      columns.emplace_back(step_channel);
+    }
+    lvm.append(columns);
+    csv.append(columns);
+    for (std::size_t i = 0; i < m; ++i) {
+      std::fprintf(f, "%.6f", (b0 + i) / spec.sample_rate);
+      for (const PathRecord& r : block)
+        std::fprintf(f, ",%.9e,%.9e", r.truth_n[i], r.truth_n[i] / sensors::kStandardGravity);
+      std::fprintf(f, "\n");
+    }
   }
-  std::fclose(f);
+  lvm.close();
+  csv.close();
+  if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + dir + "/truth.csv");
 }
 
 void Acquisition::save(sim::StateArchive& a, const std::string& pre) const {
@@ -347,8 +470,8 @@ void Acquisition::load(const sim::StateArchive& a, const std::string& pre) {
   if (step_end_samples_.size() != spec_.steps.size())
     throw std::runtime_error("checkpoint: the record has another number of steps (a different experiment?)");
   for (std::size_t k = 0; k < recorders_.size(); ++k) {
-    recorders_[k].load(a, pre + spec_.paths[k].path.name + "/");
     recorders_[k].reserve(planned_samples());
+    recorders_[k].load(a, pre + spec_.paths[k].path.name + "/");
   }
   std::vector<double> lz, ln, lt;
   a.get(pre + "layer_z", lz);

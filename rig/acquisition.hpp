@@ -6,6 +6,7 @@
 // CSV) and what only a simulation has (the DEM truth per sample period).
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,11 +59,12 @@ AcquisitionSpec default_acquisition();
 // Reads an `acquisition:` section (missing keys keep the defaults).
 AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& node);
 
+// A stretch of one load path's record as the files show it.
 struct PathRecord {
   std::string name;
   std::vector<double> truth_n;                 // DEM load per sample period, N
   std::vector<double> mount_n;                 // mount reading per sample period, N
-  sensors::GaugeRecord gauge[2];
+  sensors::GaugeRecord gauge[2];               // tared values, ADC codes (clipped: in this stretch)
   std::vector<double> value_kg;                // the lab's path value: gauge 1 + gauge 2, kg
 };
 
@@ -73,13 +75,48 @@ struct StepSummary {
   std::vector<double> layer_z_force, layer_normal_force;      // N per layer (empty without layers)
 };
 
+// What a load path's gauge chains need to turn its record into readings.
+struct PathChannels {
+  std::string name;
+  std::shared_ptr<const SampleStore> record;  // LoadPathRecorder's columns
+  sensors::GaugeSpec gauge[2];
+  sensors::Xoshiro256 rng[2]{sensors::Xoshiro256(0), sensors::Xoshiro256(0)};
+  double dc_gain = 1.0;
+  double tare_kg[2] = {0, 0};       // set by finish()
+  std::size_t clipped[2] = {0, 0};  // over the whole record, set by finish()
+};
+
+// The acquisition's result: the step values, and the record (rows samples per
+// path), which RecordReader turns into gauge readings block by block.
 struct AcquisitionResult {
-  std::vector<PathRecord> paths;
+  std::vector<PathChannels> paths;
   std::vector<StepSummary> steps;
+  std::size_t rows = 0;
+  std::size_t planned = 0;       // samples in the whole planned record (the noise is drawn for it)
+  std::size_t tare_samples = 0;
   // Record sample index of a DEM time.
   double pre_record = 0.0, sample_rate = 0.0;
   std::int64_t start_time = 0;  // wall-clock start of the record (Unix time), for the files' headers
   std::size_t sample_of(double dem_time) const;
+};
+
+// The record through the gauge chains, from its start, `block_rows` at a
+// time: the same readings whatever the block size (each gauge's chain runs
+// on from one block to the next).
+class RecordReader {
+ public:
+  explicit RecordReader(const AcquisitionResult& result, std::size_t block_rows = 8192);
+  // The next block into `paths` (one PathRecord per load path); false at the end.
+  bool next(std::vector<PathRecord>& paths);
+  std::size_t first_row() const { return first_; }  // of the block last read
+  std::size_t rows() const { return rows_; }
+
+ private:
+  const AcquisitionResult& result_;
+  std::size_t block_, rows_, first_ = 0, next_ = 0;
+  std::vector<sensors::GaugeChain> chains_;  // 2 per path
+  std::vector<double> tare_;
+  std::vector<double> raw_;
 };
 
 class Acquisition {
@@ -93,8 +130,14 @@ class Acquisition {
   // Marks the end of filling step `index` (0-based): its window means use
   // only samples completed by now, so a step's values are final when it ends.
   void end_step(int index);
-  // Runs the gauge chains over the whole record and summarises the steps.
+  // Summarises the steps: runs the gauge chains over the whole record (its
+  // tares and clipped counts go into the result).
   AcquisitionResult finish() const;
+  // Keeps each load path's record in `dir`/.record_<path>.f8 (see
+  // SampleStore); with `resume`, the files are those of the checkpoint that
+  // load() reads next.
+  void record_to(const std::string& dir, bool resume);
+  static std::string record_file(const std::string& dir, const std::string& path_name);
   const AcquisitionSpec& spec() const { return spec_; }
   // Samples in the whole planned record (pre-record and every step).
   std::size_t planned_samples() const;
@@ -102,7 +145,8 @@ class Acquisition {
   void save(sim::StateArchive& a, const std::string& prefix) const;
   void load(const sim::StateArchive& a, const std::string& prefix);
 
-  // acquisition.lvm, acquisition.csv (catman) and truth.csv in `dir`; the
+  // acquisition.lvm, acquisition.csv (catman) and truth.csv in `dir`,
+  // streamed from the record; the
   // Comment column marks the tare, the DEM start and every step's pour,
   // averaging window and end, and a `step` channel carries the step index.
   static void write(const std::string& dir, const AcquisitionSpec& spec, const AcquisitionResult& result);

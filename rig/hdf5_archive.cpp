@@ -18,11 +18,11 @@ void number_attribute(H5::H5Object& obj, const std::string& name, double value) 
   a.write(H5::PredType::NATIVE_DOUBLE, &value);
 }
 
-// One H5MD-style time series: value[n] with a unit, fixed step and time.
-void series(H5::Group& parent, const std::string& name, const std::vector<double>& v, const char* unit,
-            double sample_period) {
+// One H5MD-style time series: value[n] with a unit, fixed step and time; the
+// values are written afterwards, block by block.
+H5::DataSet series(H5::Group& parent, const std::string& name, hsize_t n, const H5::PredType& type, const char* unit,
+                   double sample_period) {
   H5::Group g = parent.createGroup(name);
-  const hsize_t n = v.size();
   H5::DataSpace space(1, &n);
   H5::DSetCreatPropList props;
   if (n > 0) {
@@ -30,8 +30,7 @@ void series(H5::Group& parent, const std::string& name, const std::vector<double
     props.setChunk(1, &chunk);
     props.setDeflate(4);
   }
-  H5::DataSet d = g.createDataSet("value", H5::PredType::NATIVE_DOUBLE, space, props);
-  if (n > 0) d.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  H5::DataSet d = g.createDataSet("value", type, space, props);
   text_attribute(d, "unit", unit);
   const int one = 1;
   H5::DataSet step = g.createDataSet("step", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
@@ -39,6 +38,16 @@ void series(H5::Group& parent, const std::string& name, const std::vector<double
   H5::DataSet time = g.createDataSet("time", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR));
   time.write(&sample_period, H5::PredType::NATIVE_DOUBLE);
   text_attribute(time, "unit", "s");
+  return d;
+}
+
+// Rows [first, first + count) of a 1-d dataset.
+void write_rows(H5::DataSet& d, const void* data, const H5::PredType& type, hsize_t first, hsize_t count) {
+  if (count == 0) return;
+  H5::DataSpace file = d.getSpace();
+  file.selectHyperslab(H5S_SELECT_SET, &count, &first);
+  H5::DataSpace mem(1, &count);
+  d.write(data, type, mem, file);
 }
 
 }  // namespace
@@ -52,7 +61,7 @@ void vector_dataset(H5::Group& g, const std::string& name, const std::vector<dou
 
 void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const AcquisitionResult& result,
                        const std::string& scene_text, double dem_timestep) {
-  const std::vector<PathRecord>& records = result.paths;
+  const std::vector<PathChannels>& records = result.paths;
   H5::Exception::dontPrint();
   H5::H5File file(path, H5F_ACC_TRUNC);
   {
@@ -96,21 +105,48 @@ void write_run_archive(const std::string& path, const AcquisitionSpec& spec, con
   }
   H5::Group obs = file.createGroup("observables");
   const double period = 1.0 / spec.sample_rate;
-  for (const PathRecord& r : records) {
+  const hsize_t n = result.rows;
+  // Per path: truth, mount, gauge 1 value and code, gauge 2 value and code, lab.
+  std::vector<std::vector<H5::DataSet>> sets;
+  for (const PathChannels& r : result.paths) {
     H5::Group g = obs.createGroup(r.name);
-    series(g, "truth", r.truth_n, "N", period);
-    series(g, "mount", r.mount_n, "N", period);
+    std::vector<H5::DataSet> d;
+    d.push_back(series(g, "truth", n, H5::PredType::NATIVE_DOUBLE, "N", period));
+    d.push_back(series(g, "mount", n, H5::PredType::NATIVE_DOUBLE, "N", period));
     for (int k = 0; k < 2; ++k) {
       const std::string name = "gauge_" + std::to_string(k + 1);
-      series(g, name, r.gauge[k].value, "kg", period);
+      d.push_back(series(g, name, n, H5::PredType::NATIVE_DOUBLE, "kg", period));
       H5::Group gg = g.openGroup(name);
-      const hsize_t n = r.gauge[k].code.size();
-      H5::DataSet c = gg.createDataSet("adc_code", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &n));
-      if (n > 0) c.write(r.gauge[k].code.data(), H5::PredType::NATIVE_INT32);
-      number_attribute(gg, "clipped", static_cast<double>(r.gauge[k].clipped));
-      number_attribute(gg, "tare_kg", r.gauge[k].tare);
+      H5::DSetCreatPropList props;
+      if (n > 0) {
+        const hsize_t chunk = std::min<hsize_t>(n, 65536);
+        props.setChunk(1, &chunk);
+        props.setDeflate(4);
+      }
+      d.push_back(gg.createDataSet("adc_code", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &n), props));
+      number_attribute(gg, "clipped", static_cast<double>(r.clipped[k]));
+      number_attribute(gg, "tare_kg", r.tare_kg[k]);
     }
-    series(g, "lab", r.value_kg, "kg", period);
+    d.push_back(series(g, "lab", n, H5::PredType::NATIVE_DOUBLE, "kg", period));
+    sets.push_back(std::move(d));
+  }
+  {
+    RecordReader reader(result, 65536);
+    std::vector<PathRecord> block;
+    while (reader.next(block)) {
+      const hsize_t first = reader.first_row(), m = block[0].truth_n.size();
+      for (std::size_t q = 0; q < block.size(); ++q) {
+        const PathRecord& r = block[q];
+        std::vector<H5::DataSet>& d = sets[q];
+        write_rows(d[0], r.truth_n.data(), H5::PredType::NATIVE_DOUBLE, first, m);
+        write_rows(d[1], r.mount_n.data(), H5::PredType::NATIVE_DOUBLE, first, m);
+        for (int k = 0; k < 2; ++k) {
+          write_rows(d[2 + 2 * k], r.gauge[k].value.data(), H5::PredType::NATIVE_DOUBLE, first, m);
+          write_rows(d[3 + 2 * k], r.gauge[k].code.data(), H5::PredType::NATIVE_INT32, first, m);
+        }
+        write_rows(d[6], r.value_kg.data(), H5::PredType::NATIVE_DOUBLE, first, m);
+      }
+    }
   }
   if (!result.steps.empty()) {
     H5::Group st = obs.createGroup("steps");

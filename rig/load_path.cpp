@@ -20,7 +20,7 @@ void LoadPathRecorder::complete_sub_period(double mount) {
   history_.push_back(mount);
   mount_sum_ += mount;
   if (++subs_in_sample_ < oversampling_) return;
-  const long m = static_cast<long>(filtered_.size());
+  const long m = static_cast<long>(record_->rows());
   const long newest = m * oversampling_ - aa_.delay;
   const long taps = static_cast<long>(aa_.taps.size());
   double acc = 0.0;
@@ -28,9 +28,11 @@ void LoadPathRecorder::complete_sub_period(double mount) {
     const long idx = newest - k;
     acc += aa_.taps[k] * (idx < 0 ? first_sub_ : history_[idx - history_base_]);
   }
-  filtered_.push_back(acc);
-  truth_.push_back(truth_sum_ * rate_);
-  mount_mean_.push_back(mount_sum_ / oversampling_);
+  double row[kColumns];
+  row[kTruth] = truth_sum_ * rate_;
+  row[kMount] = mount_sum_ / oversampling_;
+  row[kFiltered] = acc;
+  record_->append(row);
   truth_sum_ = 0.0;
   mount_sum_ = 0.0;
   subs_in_sample_ = 0;
@@ -80,18 +82,17 @@ void LoadPathRecorder::add_constant(double force_z, double duration) {
   }
 }
 
-void LoadPathRecorder::reserve(std::size_t samples) {
-  truth_.reserve(samples);
-  mount_mean_.reserve(samples);
-  filtered_.reserve(samples);
+void LoadPathRecorder::reserve(std::size_t samples) { record_->reserve(samples); }
+
+std::vector<double> LoadPathRecorder::column(int c) const {
+  std::vector<double> rows(record_->rows() * kColumns), out(record_->rows());
+  record_->read(0, record_->rows(), rows.data());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = rows[i * kColumns + c];
+  return out;
 }
 
 void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const {
-  // The record is the bulk of a checkpoint: viewed, not copied (the archive
-  // is written before the recorder runs on).
-  a.put_view(pre + "truth", truth_);
-  a.put_view(pre + "mount_mean", mount_mean_);
-  a.put_view(pre + "mount_filtered", filtered_);
+  record_->save(a, pre);
   a.put(pre + "mount_history", history_);
   a.put_value(pre + "mount_history_base", static_cast<std::int64_t>(history_base_));
   a.put(pre + "mount_state", mount_.state());
@@ -100,13 +101,9 @@ void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const 
 }
 
 void LoadPathRecorder::load(const sim::StateArchive& a, const std::string& pre) {
-  a.get(pre + "truth", truth_);
-  a.get(pre + "mount_mean", mount_mean_);
-  a.get(pre + "mount_filtered", filtered_);
+  record_->load(a, pre);
   a.get(pre + "mount_history", history_);
   history_base_ = static_cast<long>(a.get_value<std::int64_t>(pre + "mount_history_base"));
-  if (mount_mean_.size() != truth_.size() || filtered_.size() != truth_.size())
-    throw std::runtime_error("checkpoint: load-path record has the wrong shape");
   std::vector<double> m, c;
   a.get(pre + "mount_state", m);
   mount_.set_state(m);

@@ -3,13 +3,16 @@
 // drives the path's mount. The mount reading, averaged per sub-period of the
 // oversampled acquisition clock, goes through the acquisition module's
 // anti-aliasing filter as the record grows: only the filter's reach of the
-// oversampled signal is kept, the rest is stored at the sample rate. The sample
+// oversampled signal is kept, the rest is stored at the sample rate (in
+// memory, or on a file for a long record). The sample
 // clock is independent of the DEM step: a step that straddles a boundary is split.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "rig/mount.hpp"
+#include "rig/sample_store.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/state_archive.hpp"
 
@@ -35,12 +38,20 @@ class LoadPathRecorder {
 
   const LoadPathSpec& spec() const { return spec_; }
   double sample_rate() const { return rate_; }
-  // Per completed sample period: the mean load (N), the mean mount reading
-  // (N), and the mount reading through the anti-aliasing stage (N; what the
-  // converter of a gauge carrying the whole load sees, before offset and noise).
-  const std::vector<double>& truth() const { return truth_; }
-  const std::vector<double>& mount_mean() const { return mount_mean_; }
-  const std::vector<double>& mount_filtered() const { return filtered_; }
+  // The record, per completed sample period: the mean load (N), the mean
+  // mount reading (N), and the mount reading through the anti-aliasing stage
+  // (N; what the converter of a gauge carrying the whole load sees, before
+  // offset and noise): columns kTruth, kMount, kFiltered of record().
+  static constexpr int kTruth = 0, kMount = 1, kFiltered = 2, kColumns = 3;
+  std::size_t samples() const { return record_->rows(); }
+  std::shared_ptr<const SampleStore> record() const { return record_; }
+  // Keeps the record in a file from now on (see SampleStore::use_file).
+  void record_to(const std::string& path, bool resume) { record_->use_file(path, resume); }
+  // One column of the whole record, copied (for checks on short records).
+  std::vector<double> column(int c) const;
+  std::vector<double> truth() const { return column(kTruth); }
+  std::vector<double> mount_mean() const { return column(kMount); }
+  std::vector<double> mount_filtered() const { return column(kFiltered); }
   const sensors::AntiAliasing& anti_aliasing() const { return aa_; }
   double elapsed() const { return time_; }
   // Everything recorded so far and the partial sample period (for a restart).
@@ -59,7 +70,7 @@ class LoadPathRecorder {
   double sub_period_, sub_filled_ = 0.0, sub_sum_ = 0.0;  // current sub-period
   double truth_sum_ = 0.0, mount_sum_ = 0.0;              // current sample period
   int subs_in_sample_ = 0;
-  std::vector<double> truth_, mount_mean_, filtered_;
+  std::shared_ptr<SampleStore> record_ = std::make_shared<SampleStore>(kColumns);
   // The oversampled mount readings the filter still reaches: history_[k] is
   // sub-period history_base_ + k; before the record it reads the first one.
   std::vector<double> history_;

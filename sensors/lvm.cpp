@@ -237,34 +237,11 @@ LvmColumns columns_of(const LvmTable& t) {
 
 namespace {
 
-// Text goes to `out` through a buffer of about a megabyte.
-class ChunkedWriter {
- public:
-  explicit ChunkedWriter(std::ostream& out) : out_(out) { buf_.reserve(kChunk + 4096); }
-  ~ChunkedWriter() { flush(); }
-  std::string& text() { return buf_; }
-  void maybe_flush() {
-    if (buf_.size() >= kChunk) flush();
-  }
-  void flush() {
-    out_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
-    buf_.clear();
-  }
-
- private:
-  static constexpr std::size_t kChunk = 1 << 20;
-  std::ostream& out_;
-  std::string buf_;
-};
-
 std::size_t row_count(const LvmColumns& t) { return t.columns.empty() ? 0 : t.columns[0].size(); }
 
-void put_lvm(std::ostream& os, const LvmColumns& t, const LvmWriteOptions& o) {
-  const std::size_t n = t.columns.size();
-  const std::size_t rows = row_count(t);
+void lvm_header(std::string& out, const LvmColumns& t, std::size_t rows, const LvmWriteOptions& o) {
+  const std::size_t n = t.names.size();
   const char d = o.decimal_separator;
-  ChunkedWriter w(os);
-  std::string& out = w.text();
   auto line = [&](const std::string& s) { out += s; out += "\r\n"; };  // LabVIEW on Windows writes CRLF
   line("LabVIEW Measurement\t");
   line("Writer_Version\t2");
@@ -312,77 +289,126 @@ void put_lvm(std::ostream& os, const LvmColumns& t, const LvmWriteOptions& o) {
     for (std::size_t c = 0; c < n; ++c) s += "\t" + t.names[c];
     line(s + "\tComment");
   }
-  auto comment = t.comments.begin();
-  for (std::size_t r = 0; r < rows; ++r) {
-    out += lvm_number(r / t.rate_hz, d);
-    for (std::size_t c = 0; c < n; ++c) {
-      out += '\t';
-      out += lvm_number(t.columns[c][r], d);
-    }
-    while (comment != t.comments.end() && comment->first < r) ++comment;
-    if (comment != t.comments.end() && comment->first == r && !comment->second.empty()) {
-      out += '\t';
-      out += comment->second;
-    }
-    out += "\r\n";
-    w.maybe_flush();
+}
+
+void catman_header(std::string& out, const LvmColumns& t, const CsvOptions& o) {
+  const char s = o.separator;
+  out += "\"Time\"";
+  for (const auto& name : t.names) { out += s; out += '"'; out += name; out += '"'; }
+  out += s;
+  out += "\"Comment\"\r\n\"s\"";
+  for (std::size_t c = 0; c < t.names.size(); ++c) {
+    out += s; out += '"'; out += c < t.units.size() ? t.units[c] : std::string(); out += '"';
   }
+  out += s;
+  out += "\"\"\r\n";
 }
 
 }  // namespace
 
+// Text goes to the stream through a buffer of about a megabyte.
+struct RecordWriter::Impl {
+  std::ofstream file;
+  std::ostream* out = nullptr;
+  std::string path, buf;
+  void maybe_flush() {
+    if (buf.size() >= (1u << 20)) flush();
+  }
+  void flush() {
+    out->write(buf.data(), static_cast<std::streamsize>(buf.size()));
+    buf.clear();
+  }
+};
+
+RecordWriter::RecordWriter(Format format, const std::string& path, std::ostream* stream, const LvmColumns& layout,
+                           std::size_t rows, const LvmWriteOptions& lvm, const CsvOptions& csv)
+    : format_(format), layout_(layout), rows_(rows), lvm_(lvm), csv_(csv), impl_(std::make_unique<Impl>()) {
+  layout_.columns.clear();
+  impl_->path = path;
+  if (stream) {
+    impl_->out = stream;
+  } else {
+    impl_->file.open(path, std::ios::binary);
+    if (!impl_->file) throw LvmError(path + ": cannot write the file");
+    impl_->out = &impl_->file;
+  }
+  impl_->buf.reserve((1u << 20) + 4096);
+  if (format_ == Format::Lvm) lvm_header(impl_->buf, layout_, rows_, lvm_);
+  else catman_header(impl_->buf, layout_, csv_);
+  comment_ = layout_.comments.begin();
+}
+
+RecordWriter::~RecordWriter() = default;
+
+void RecordWriter::append(std::span<const std::span<const double>> columns) {
+  const std::size_t n = columns.size();
+  const std::size_t block = n ? columns[0].size() : 0;
+  if (n != layout_.names.size()) throw LvmError(impl_->path + ": a block with the wrong number of columns");
+  if (written_ + block > rows_) throw LvmError(impl_->path + ": more rows than the header announces");
+  std::string& out = impl_->buf;
+  char buf[64];
+  const char s = csv_.separator;
+  auto num = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    for (char* c = buf; *c; ++c) if (*c == '.') *c = csv_.decimal_separator;
+    out += buf;
+  };
+  for (std::size_t j = 0; j < block; ++j) {
+    const std::size_t r = written_ + j;
+    while (comment_ != layout_.comments.end() && comment_->first < r) ++comment_;
+    const bool has_comment = comment_ != layout_.comments.end() && comment_->first == r && !comment_->second.empty();
+    if (format_ == Format::Lvm) {
+      const char d = lvm_.decimal_separator;
+      out += lvm_number(r / layout_.rate_hz, d);
+      for (std::size_t c = 0; c < n; ++c) {
+        out += '\t';
+        out += lvm_number(columns[c][j], d);
+      }
+      if (has_comment) {
+        out += '\t';
+        out += comment_->second;
+      }
+    } else {
+      num(r / layout_.rate_hz);
+      for (std::size_t c = 0; c < n; ++c) { out += s; num(columns[c][j]); }
+      out += s;
+      if (has_comment) out += comment_->second;
+    }
+    out += "\r\n";
+    impl_->maybe_flush();
+  }
+  written_ += block;
+}
+
+void RecordWriter::close() {
+  if (written_ != rows_) throw LvmError(impl_->path + ": " + std::to_string(written_) + " rows written, the header announces " + std::to_string(rows_));
+  impl_->flush();
+  impl_->out->flush();
+  if (!*impl_->out) throw LvmError(impl_->path + ": write failed");
+  if (impl_->file.is_open()) impl_->file.close();
+}
+
 std::string format_lvm(const LvmTable& t, const LvmWriteOptions& o) {
   std::ostringstream os;
-  put_lvm(os, columns_of(t), o);
+  const LvmColumns c = columns_of(t);
+  RecordWriter w(RecordWriter::Format::Lvm, "(memory)", &os, c, row_count(c), o, CsvOptions{});
+  w.append(c.columns);
+  w.close();
   return os.str();
 }
 
 void write_lvm(const std::string& path, const LvmColumns& t, const LvmWriteOptions& o) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw LvmError(path + ": cannot write the file");
-  put_lvm(out, t, o);
-  out.flush();
-  if (!out) throw LvmError(path + ": write failed");
+  RecordWriter w(RecordWriter::Format::Lvm, path, nullptr, t, row_count(t), o, CsvOptions{});
+  w.append(t.columns);
+  w.close();
 }
 
 void write_lvm(const std::string& path, const LvmTable& t, const LvmWriteOptions& o) { write_lvm(path, columns_of(t), o); }
 
 void write_catman_csv(const std::string& path, const LvmColumns& t, const CsvOptions& o) {
-  std::ofstream os(path, std::ios::binary);
-  if (!os) throw LvmError(path + ": cannot write the file");
-  {
-    ChunkedWriter w(os);
-    std::string& out = w.text();
-    const char s = o.separator;
-    out += "\"Time\"";
-    for (const auto& name : t.names) { out += s; out += '"'; out += name; out += '"'; }
-    out += s;
-    out += "\"Comment\"\r\n\"s\"";
-    for (std::size_t c = 0; c < t.columns.size(); ++c) {
-      out += s; out += '"'; out += c < t.units.size() ? t.units[c] : std::string(); out += '"';
-    }
-    out += s;
-    out += "\"\"\r\n";
-    const std::size_t rows = row_count(t);
-    char buf[64];
-    auto num = [&](double v) {
-      std::snprintf(buf, sizeof buf, "%.9g", v);
-      for (char* c = buf; *c; ++c) if (*c == '.') *c = o.decimal_separator;
-      out += buf;
-    };
-    auto comment = t.comments.begin();
-    for (std::size_t r = 0; r < rows; ++r) {
-      num(r / t.rate_hz);
-      for (const auto& col : t.columns) { out += s; num(col[r]); }
-      out += s;
-      while (comment != t.comments.end() && comment->first < r) ++comment;
-      if (comment != t.comments.end() && comment->first == r) out += comment->second;
-      out += "\r\n";
-      w.maybe_flush();
-    }
-  }
-  os.flush();
-  if (!os) throw LvmError(path + ": write failed");
+  RecordWriter w(RecordWriter::Format::CatmanCsv, path, nullptr, t, row_count(t), LvmWriteOptions{}, o);
+  w.append(t.columns);
+  w.close();
 }
 
 void write_catman_csv(const std::string& path, const LvmTable& t, const CsvOptions& o) {

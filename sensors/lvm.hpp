@@ -6,7 +6,9 @@
 // 0.92, one or several X columns, empty fields, a `Samples` count covering only
 // the first block of a continuously logged file, several segments.
 #pragma once
+#include <iosfwd>
 #include <map>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -85,6 +87,32 @@ struct CsvOptions {
 };
 void write_catman_csv(const std::string& path, const LvmTable& table, const CsvOptions& options);
 void write_catman_csv(const std::string& path, const LvmColumns& table, const CsvOptions& options);
+
+// A long record written block by block, as .lvm or catman CSV: the header
+// (with the row count, known up front) at construction, then the rows in
+// order; `layout` gives the names, units, rate and comments (its columns are
+// not used). close() checks that every announced row came.
+class RecordWriter {
+ public:
+  enum class Format { Lvm, CatmanCsv };
+  // To `path`, or to `stream` if given (then `path` names it in messages).
+  RecordWriter(Format format, const std::string& path, std::ostream* stream, const LvmColumns& layout, std::size_t rows,
+               const LvmWriteOptions& lvm, const CsvOptions& csv);
+  ~RecordWriter();
+  // The next rows: one span per channel, all of the same length.
+  void append(std::span<const std::span<const double>> columns);
+  void close();
+
+ private:
+  struct Impl;
+  Format format_;
+  LvmColumns layout_;
+  std::size_t rows_, written_ = 0;
+  LvmWriteOptions lvm_;
+  CsvOptions csv_;
+  std::map<std::size_t, std::string>::const_iterator comment_;
+  std::unique_ptr<Impl> impl_;
+};
 LvmTable read_catman_csv(const std::string& path, const CsvOptions& options);
 // The same from text; `name` is the file name used in messages.
 LvmTable parse_catman_csv(const std::string& text, const std::string& name, const CsvOptions& options);

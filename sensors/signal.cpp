@@ -76,6 +76,42 @@ std::vector<double> coloured_noise(Xoshiro256& rng, std::size_t n, double rate, 
   return out;
 }
 
+PinkNoise::PinkNoise(Xoshiro256& rng, double rate, double f_low, double sigma) {
+  const double nyquist = 0.5 * rate;
+  if (!(sigma > 0.0) || !(f_low > 0.0) || !(f_low < nyquist)) return;
+  // Corners f_low * r^(k + 1/2), r = 10^(1/3): each section's Lorentzian
+  // (variance v, corner fc) has density 2 v / (pi fc) / (1 + (f / fc)^2); a
+  // log-uniform set of them sums to v / (f ln r), so v = sigma^2 ln r / ln(nyquist / f_low).
+  const double ratio = std::pow(10.0, 1.0 / 3.0);
+  const double span = std::log(nyquist / f_low);
+  const int sections = std::max(1, static_cast<int>(std::ceil(span / std::log(ratio))));
+  std::vector<double> corner(sections), v(sections, sigma * sigma * std::log(ratio) / span);
+  for (int k = 0; k < sections; ++k) {
+    corner[k] = std::min(nyquist, f_low * std::pow(ratio, k + 0.5));
+    decay_.push_back(std::exp(-2.0 * M_PI * f_low * std::pow(ratio, k + 0.5) / rate));
+  }
+  // Sampled sections miss 1/f at the band's ends (aliasing near Nyquist, the
+  // missing sections below f_low): the variances are corrected, a few
+  // multiplicative sweeps, until the sampled density is sigma^2 / (f ln(nyquist / f_low))
+  // at every corner; then it is within about 1 dB of it from 2 f_low to Nyquist.
+  auto density = [&](double f) {
+    const double c = std::cos(2.0 * M_PI * f / rate);
+    double d = 0.0;
+    for (int k = 0; k < sections; ++k) {
+      const double a = decay_[k];
+      d += v[k] * (1.0 - a * a) / (1.0 - 2.0 * a * c + a * a) * 2.0 / rate;
+    }
+    return d;
+  };
+  for (int sweep = 0; sweep < 30; ++sweep)
+    for (int k = 0; k < sections; ++k) v[k] = std::max(0.0, v[k] * sigma * sigma / (corner[k] * span) / density(corner[k]));
+  for (int k = 0; k < sections; ++k) {
+    const double a = decay_[k];
+    drive_.push_back(std::sqrt(v[k] * (1.0 - a * a)));
+    state_.push_back(std::sqrt(v[k]) * rng.normal());  // the stationary distribution
+  }
+}
+
 Spectrum welch_psd(const std::vector<double>& x, double rate, std::size_t seg) {
   Spectrum s;
   if (seg < 8 || x.size() < seg) return s;

@@ -22,6 +22,31 @@ double fir_gain(const std::vector<double>& taps, double rate_hz, double f_hz);
 std::vector<double> coloured_noise(Xoshiro256& rng, std::size_t n, double rate_hz, double alpha, double f_low,
                                    double sigma);
 
+// 1/f noise made sample by sample, for a record of any length: a sum of
+// first-order (Ornstein-Uhlenbeck) processes with corners three per decade
+// from f_low to rate/2, whose variances are set so that the sum has a 1/f
+// density within about 1 dB over that band (flat below f_low). Each section starts
+// in its stationary state, so the record has no start-up transient, and a
+// record made in pieces is the same as one made whole. The level is set so
+// that the 1/f density integrates to sigma^2 over [f_low, rate/2].
+class PinkNoise {
+ public:
+  PinkNoise() = default;
+  PinkNoise(Xoshiro256& rng, double rate_hz, double f_low, double sigma);
+  double next(Xoshiro256& rng) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < state_.size(); ++k) {
+      state_[k] = decay_[k] * state_[k] + drive_[k] * rng.normal();
+      sum += state_[k];
+    }
+    return sum;
+  }
+  std::size_t sections() const { return state_.size(); }
+
+ private:
+  std::vector<double> decay_, drive_, state_;
+};
+
 // One-sided PSD estimate (units^2/Hz), Hann window, 50% overlap.
 struct Spectrum {
   std::vector<double> frequency, density;

@@ -49,52 +49,58 @@ GaugeRecord acquire_gauge(const GaugeSpec& g, const FilterSpec& f, double rate, 
   return acquire_filtered_gauge(g, rate, anti_alias(aa, load), aa.dc_gain, rng, tare_seconds, planned_samples);
 }
 
-GaugeRecord acquire_filtered_gauge(const GaugeSpec& g, double rate, const std::vector<double>& filtered_load,
-                                   double dc_gain, Xoshiro256& rng, double tare_seconds,
-                                   std::size_t planned_samples) {
-  const double vpn = g.bridge.volts_per_newton();
+GaugeChain::GaugeChain(const GaugeSpec& g, double rate, double dc_gain, Xoshiro256 rng, std::size_t planned)
+    : g_(g), rate_(rate), vpn_(g.bridge.volts_per_newton()), lsb_(g.adc.lsb()),
+      max_code_(std::ldexp(1.0, g.adc.bits - 1) - 1.0), min_code_(-std::ldexp(1.0, g.adc.bits - 1)), rng_(rng) {
   // The bridge's imbalance passes the filter as a constant.
-  const double offset = g.noise.offset_sigma * rng.normal();
-  const std::size_t n = filtered_load.size();
-  std::vector<double> out(n);
-  for (std::size_t i = 0; i < n; ++i) out[i] = (filtered_load[i] + offset * dc_gain) * vpn;
-
+  offset_load_ = g.noise.offset_sigma * rng_.normal() * dc_gain;
   // Noise at the output rate (the converter's own noise sits after its filter).
   const double s2 = g.noise.sigma * g.noise.sigma;
   const double shares = g.noise.white_share + g.noise.pink_share + g.noise.hum_share;
-  if (n > 0 && s2 > 0.0 && shares > 0.0) {
-    const double w = std::sqrt(s2 * g.noise.white_share / shares), p = std::sqrt(s2 * g.noise.pink_share / shares),
-                 h = std::sqrt(s2 * g.noise.hum_share / shares);
-    const std::size_t planned = std::max(n, planned_samples);
-    std::vector<double> pink = coloured_noise(rng, planned, rate, 1.0, rate / static_cast<double>(planned), p);
-    double norm = 0.0;
-    for (int k = 1; k <= g.noise.harmonics; ++k) norm += 0.5 / (k * k);
-    const double hum_scale = g.noise.harmonics > 0 ? h / std::sqrt(norm) : 0.0;
-    std::vector<double> phase(g.noise.harmonics);
-    for (double& ph : phase) ph = 2.0 * M_PI * rng.uniform();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double t = i / rate;
-      double hum = 0.0;
-      for (int k = 1; k <= g.noise.harmonics; ++k)
-        if (k * g.noise.mains_hz < 0.5 * rate) hum += std::sin(2.0 * M_PI * k * g.noise.mains_hz * t + phase[k - 1]) / k;
-      const double noise = w * rng.normal() + pink[i] + hum_scale * hum + g.noise.drift_per_second * t;
-      out[i] += noise * vpn;
-    }
-  }
+  noisy_ = s2 > 0.0 && shares > 0.0;
+  if (!noisy_) return;
+  white_ = std::sqrt(s2 * g.noise.white_share / shares);
+  const double p = std::sqrt(s2 * g.noise.pink_share / shares), h = std::sqrt(s2 * g.noise.hum_share / shares);
+  double norm = 0.0;
+  for (int k = 1; k <= g.noise.harmonics; ++k) norm += 0.5 / (k * k);
+  hum_scale_ = g.noise.harmonics > 0 ? h / std::sqrt(norm) : 0.0;
+  phase_.resize(std::max(0, g.noise.harmonics));
+  for (double& ph : phase_) ph = 2.0 * M_PI * rng_.uniform();
+  const std::size_t n = std::max<std::size_t>(planned, 2);
+  pink_ = PinkNoise(rng_, rate, rate / static_cast<double>(n), p);
+}
 
-  // ADC: round to the nearest code, clip at the rails.
+void GaugeChain::process(std::span<const double> load, std::span<std::int32_t> code, std::span<double> value) {
+  for (std::size_t j = 0; j < load.size(); ++j, ++index_) {
+    double volts = (load[j] + offset_load_) * vpn_;
+    if (noisy_) {
+      const double t = static_cast<double>(index_) / rate_;
+      double hum = 0.0;
+      for (int k = 1; k <= g_.noise.harmonics; ++k)
+        if (k * g_.noise.mains_hz < 0.5 * rate_) hum += std::sin(2.0 * M_PI * k * g_.noise.mains_hz * t + phase_[k - 1]) / k;
+      const double noise = white_ * rng_.normal() + pink_.next(rng_) + hum_scale_ * hum + g_.noise.drift_per_second * t;
+      volts += noise * vpn_;
+    }
+    // ADC: round to the nearest code, clip at the rails.
+    double c = std::nearbyint(volts / lsb_);
+    if (c >= max_code_) { c = max_code_; ++clipped_; }
+    if (c <= min_code_) { c = min_code_; ++clipped_; }
+    code[j] = static_cast<std::int32_t>(c);
+    value[j] = c * lsb_ / vpn_ / kStandardGravity;  // calibrated: kg mass-force
+  }
+}
+
+GaugeRecord acquire_filtered_gauge(const GaugeSpec& g, double rate, const std::vector<double>& filtered_load,
+                                   double dc_gain, Xoshiro256& rng, double tare_seconds,
+                                   std::size_t planned_samples) {
+  const std::size_t n = filtered_load.size();
+  GaugeChain chain(g, rate, dc_gain, rng, std::max(n, planned_samples));
   GaugeRecord rec;
   rec.code.resize(n);
   rec.value.resize(n);
-  const double lsb = g.adc.lsb();
-  const double max_code = std::ldexp(1.0, g.adc.bits - 1) - 1.0, min_code = -std::ldexp(1.0, g.adc.bits - 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    double c = std::nearbyint(out[i] / lsb);
-    if (c >= max_code) { c = max_code; ++rec.clipped; }
-    if (c <= min_code) { c = min_code; ++rec.clipped; }
-    rec.code[i] = static_cast<std::int32_t>(c);
-    rec.value[i] = c * lsb / vpn / kStandardGravity;  // calibrated: kg mass-force
-  }
+  chain.process(filtered_load, rec.code, rec.value);
+  rec.clipped = chain.clipped();
+  rng = chain.rng();
   const std::size_t nt = std::min(n, static_cast<std::size_t>(std::llround(tare_seconds * rate)));
   rec.tare = nt > 0 ? mean(rec.value, 0, nt) : 0.0;
   for (double& v : rec.value) v -= rec.tare;

@@ -5,10 +5,12 @@
 // start of the record. Knows loads and samples, not grains.
 #pragma once
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "sensors/random.hpp"
+#include "sensors/signal.hpp"
 
 namespace sensors {
 
@@ -93,6 +95,30 @@ struct AntiAliasing {
 AntiAliasing anti_aliasing(const FilterSpec& filter, double rate_hz);
 // The filtered, delayed and decimated signal of an oversampled record.
 std::vector<double> anti_alias(const AntiAliasing& aa, const std::vector<double>& oversampled);
+
+// The chain after the anti-aliasing stage, sample by sample, so a record of
+// any length streams through it in pieces: `filtered_load` is the gauge's
+// load (N) through anti_aliasing(filter, rate_hz). Gives the ADC code and the
+// calibrated value (kg mass-force) before taring. The noise is drawn for
+// `planned_samples` output samples (its 1/f band reaches down to
+// rate / planned): pieces of a record are the prefix of the whole.
+class GaugeChain {
+ public:
+  GaugeChain(const GaugeSpec& gauge, double rate_hz, double dc_gain, Xoshiro256 rng, std::size_t planned_samples);
+  void process(std::span<const double> filtered_load, std::span<std::int32_t> code, std::span<double> value);
+  std::size_t clipped() const { return clipped_; }
+  std::size_t samples() const { return index_; }
+  const Xoshiro256& rng() const { return rng_; }
+
+ private:
+  GaugeSpec g_;
+  double rate_, vpn_, offset_load_ = 0.0, white_ = 0.0, hum_scale_ = 0.0, lsb_, max_code_, min_code_;
+  bool noisy_ = false;
+  Xoshiro256 rng_;
+  PinkNoise pink_;
+  std::vector<double> phase_;
+  std::size_t index_ = 0, clipped_ = 0;
+};
 
 // The rest of the chain after the anti-aliasing stage: `filtered_load` is the
 // gauge's load (N) through anti_aliasing(filter, rate_hz), one value per

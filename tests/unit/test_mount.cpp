@@ -59,13 +59,14 @@ TEST(LoadPath, TruthIsTheSamplePeriodAverageOfTheForce) {
     rec.add_step(f, dt);
     t += dt;
   }
-  ASSERT_EQ(rec.truth().size(), static_cast<std::size_t>(std::floor(t * 2000.0)));
-  EXPECT_EQ(rec.mount_mean().size(), rec.truth().size());
-  EXPECT_EQ(rec.mount_filtered().size(), rec.truth().size());
-  for (std::size_t k = 0; k < rec.truth().size(); ++k) {
+  const std::vector<double> truth = rec.truth();
+  ASSERT_EQ(truth.size(), static_cast<std::size_t>(std::floor(t * 2000.0)));
+  EXPECT_EQ(rec.mount_mean().size(), truth.size());
+  EXPECT_EQ(rec.mount_filtered().size(), truth.size());
+  for (std::size_t k = 0; k < truth.size(); ++k) {
     const double a = k / 2000.0, b = (k + 1) / 2000.0;
     const double exact = 1.0 + (std::cos(2 * M_PI * 30 * a) - std::cos(2 * M_PI * 30 * b)) / (2 * M_PI * 30 * (b - a));
-    EXPECT_NEAR(rec.truth()[k], exact, 2e-3) << k;  // midpoint rule per DEM step
+    EXPECT_NEAR(truth[k], exact, 2e-3) << k;  // midpoint rule per DEM step
   }
 }
 
@@ -90,12 +91,13 @@ TEST(LoadPath, StreamingAntiAliasingEqualsTheWholeRecordFilter) {
   }
   const std::vector<double> whole = sensors::anti_alias(rec.anti_aliasing(), oversampled);
   ASSERT_GT(oversampled.size(), 20 * rec.anti_aliasing().taps.size());
-  ASSERT_EQ(rec.mount_filtered().size(), whole.size());
+  const std::vector<double> filtered = rec.mount_filtered();
+  ASSERT_EQ(filtered.size(), whole.size());
   // (to rounding: the recorder averages each sub-period as sum / duration)
-  for (std::size_t m = 0; m < whole.size(); ++m) ASSERT_NEAR(rec.mount_filtered()[m], whole[m], 1e-12) << m;
+  for (std::size_t m = 0; m < whole.size(); ++m) ASSERT_NEAR(filtered[m], whole[m], 1e-12) << m;
   // Unity gain at DC: long after the step the filtered load is the load.
   double mean = 0.0;
-  for (std::size_t m = whole.size() - 2000; m < whole.size(); ++m) mean += rec.mount_filtered()[m] / 2000.0;
+  for (std::size_t m = whole.size() - 2000; m < whole.size(); ++m) mean += filtered[m] / 2000.0;
   EXPECT_NEAR(mean, 3.0, 3e-3);
 }
 
