@@ -226,7 +226,11 @@ int main(int argc, char** argv) {
       std::optional<rig::Acquisition> acq;
       if (acq_spec)
         opt.after_step = [&](const sim::DemSystem& sys) {
-          if (!acq) acq.emplace(*acq_spec, sys);
+          if (!acq) {
+            acq.emplace(*acq_spec, sys);
+            std::filesystem::create_directories(out_dir);
+            acq->record_to(out_dir, false);  // the record on disk while the scene runs
+          }
           acq->after_step(sys);
         };
       const sim::RunSummary r = sim::run_scene(s, out_dir, opt);
@@ -268,6 +272,7 @@ int main(int argc, char** argv) {
                         st.truth_mean_kg[k]);
           std::printf("\n");
         }
+        for (const auto& ps : acq_spec->paths) std::filesystem::remove(rig::Acquisition::record_file(out_dir, ps.path.name));
         std::printf("wrote %s/acquisition.lvm, %s/acquisition.csv, %s/truth.csv and %s/run.h5\n", out_dir.c_str(),
                     out_dir.c_str(), out_dir.c_str(), out_dir.c_str());
       }

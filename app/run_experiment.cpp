@@ -32,7 +32,9 @@ void check_output_directory(const std::string& out_dir, bool force) {
 }
 
 double estimated_output_bytes(const protocols::Experiment& e) {
-  constexpr double kBytesPerRow = 300.0;  // measured: 298 for the default two paths
+  // Measured: 298 for the default two paths, plus the record files the run
+  // keeps while a realization runs (3 numbers per path and sample).
+  constexpr double kBytesPerRow = 300.0 + 2 * 24.0;
   const double record = e.sensors.pre_record + e.step_count() * (e.pour_duration() + e.protocol.waiting_time);
   return e.realizations * record * e.sensors.sample_rate * kBytesPerRow * (e.sensors.paths.size() / 2.0);
 }
