@@ -26,7 +26,7 @@ H5::DataSet series(H5::Group& parent, const std::string& name, hsize_t n, const 
   H5::DataSpace space(1, &n);
   H5::DSetCreatPropList props;
   if (n > 0) {
-    const hsize_t chunk = std::min<hsize_t>(n, 65536);
+    const hsize_t chunk = std::min<hsize_t>(n, 16384);
     props.setChunk(1, &chunk);
     props.setDeflate(4);
   }
@@ -119,7 +119,7 @@ void write_run_archive(const std::string& path, const AcquisitionSpec& spec, con
       H5::Group gg = g.openGroup(name);
       H5::DSetCreatPropList props;
       if (n > 0) {
-        const hsize_t chunk = std::min<hsize_t>(n, 65536);
+        const hsize_t chunk = std::min<hsize_t>(n, 16384);
         props.setChunk(1, &chunk);
         props.setDeflate(4);
       }
@@ -131,7 +131,7 @@ void write_run_archive(const std::string& path, const AcquisitionSpec& spec, con
     sets.push_back(std::move(d));
   }
   {
-    RecordReader reader(result, 65536);
+    RecordReader reader(result, 16384);
     std::vector<PathRecord> block;
     while (reader.next(block)) {
       const hsize_t first = reader.first_row(), m = block[0].truth_n.size();
