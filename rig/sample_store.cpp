@@ -117,7 +117,8 @@ void SampleStore::load(const sim::StateArchive& a, const std::string& pre) {
   const std::size_t need = rows * width_ * sizeof(double);
   if (static_cast<std::size_t>(st.st_size) < need)
     throw std::runtime_error(path_ + ": the record file holds " + std::to_string(st.st_size / (width_ * sizeof(double))) +
-                             " samples, the checkpoint " + std::to_string(rows) + " (the file was cut or replaced)");
+                             " samples, the checkpoint " + std::to_string(rows) +
+                             " (the file was cut or replaced; without it the run cannot continue from the checkpoint)");
   if (::ftruncate(fd_, static_cast<off_t>(need)) != 0) throw io_error(path_, "cannot truncate the record file");
   held_.clear();
   file_rows_ = rows;
