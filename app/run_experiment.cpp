@@ -214,6 +214,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       all[k] = protocols::checkpoint_steps(state);
       if (static_cast<int>(all[k].size()) >= e.step_count()) {
         std::printf("  realization %d: complete in the checkpoint (%zu steps)\n", k + 1, all[k].size());
+        for (const auto& ps : e.sensors.paths) fs::remove(rig::Acquisition::record_file(dir, ps.path.name));
         continue;
       }
       std::printf("  realization %d: resuming %s step %zu\n", k + 1, state.has("protocol/cursor") ? "inside" : "after",

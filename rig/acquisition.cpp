@@ -91,6 +91,10 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
         ns.drift_per_second =
             sensors::kStandardGravity * r.number(z, "drift_per_second", qn, any, ns.drift_per_second / sensors::kStandardGravity);
       }
+      for (const PathSensors& other : paths)
+        if (other.path.name == ps.path.name) r.fail(n["name"], q + ".name", "'" + name + "' names another load path too; each needs its own name");
+      if (name.empty() || name.find_first_of("/\\") != std::string::npos)
+        r.fail(n["name"], q + ".name", "a load path's name must be non-empty and without '/' or '\\' (it names files and HDF5 groups)");
       paths.push_back(ps);
     }
     a.paths = paths;
@@ -414,7 +418,8 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   co.decimal_separator = spec.decimal_separator;
   sensors::RecordWriter lvm(sensors::RecordWriter::Format::Lvm, dir + "/acquisition.lvm", nullptr, t, rows, lo, co);
   sensors::RecordWriter csv(sensors::RecordWriter::Format::CatmanCsv, dir + "/acquisition.csv", nullptr, t, rows, lo, co);
-  std::FILE* f = std::fopen((dir + "/truth.csv").c_str(), "w");
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> truth_file(std::fopen((dir + "/truth.csv").c_str(), "w"), std::fclose);
+  std::FILE* f = truth_file.get();
   if (!f) throw std::runtime_error("cannot write " + dir + "/truth.csv");
   std::fprintf(f, "time");
   for (const PathChannels& r : result.paths) std::fprintf(f, ",%s_N,%s_kg", r.name.c_str(), r.name.c_str());
@@ -449,7 +454,7 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   }
   lvm.close();
   csv.close();
-  if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + dir + "/truth.csv");
+  if (std::fclose(truth_file.release()) != 0) throw std::runtime_error("cannot write " + dir + "/truth.csv");
 }
 
 void Acquisition::save(sim::StateArchive& a, const std::string& pre) const {

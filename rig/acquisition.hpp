@@ -106,6 +106,7 @@ struct AcquisitionResult {
 class RecordReader {
  public:
   explicit RecordReader(const AcquisitionResult& result, std::size_t block_rows = 8192);
+  RecordReader(const AcquisitionResult&& result, std::size_t block_rows = 8192) = delete;  // it keeps a reference
   // The next block into `paths` (one PathRecord per load path); false at the end.
   bool next(std::vector<PathRecord>& paths);
   std::size_t first_row() const { return first_; }  // of the block last read

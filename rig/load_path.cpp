@@ -101,7 +101,24 @@ void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const 
 }
 
 void LoadPathRecorder::load(const sim::StateArchive& a, const std::string& pre) {
-  record_->load(a, pre);
+  if (a.has(pre + "record_width")) {
+    record_->load(a, pre);
+  } else {
+    // A checkpoint of an earlier build, with the record as three arrays.
+    std::vector<double> truth, mount, filtered;
+    a.get(pre + "truth", truth);
+    a.get(pre + "mount_mean", mount);
+    a.get(pre + "mount_filtered", filtered);
+    if (mount.size() != truth.size() || filtered.size() != truth.size())
+      throw std::runtime_error("checkpoint: load-path record has the wrong shape");
+    std::vector<double> rows(truth.size() * kColumns);
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      rows[i * kColumns + kTruth] = truth[i];
+      rows[i * kColumns + kMount] = mount[i];
+      rows[i * kColumns + kFiltered] = filtered[i];
+    }
+    record_->replace(std::move(rows));
+  }
   a.get(pre + "mount_history", history_);
   history_base_ = static_cast<long>(a.get_value<std::int64_t>(pre + "mount_history_base"));
   std::vector<double> m, c;

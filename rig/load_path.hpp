@@ -28,6 +28,11 @@ struct LoadPathSpec {
 class LoadPathRecorder {
  public:
   LoadPathRecorder(LoadPathSpec spec, double sample_rate_hz, const sensors::FilterSpec& filter);
+  // Not copyable: a copy would append to the same record.
+  LoadPathRecorder(const LoadPathRecorder&) = delete;
+  LoadPathRecorder& operator=(const LoadPathRecorder&) = delete;
+  LoadPathRecorder(LoadPathRecorder&&) = default;
+  LoadPathRecorder& operator=(LoadPathRecorder&&) = default;
   // One DEM step of length dt during which the wall's F_z was `force_z`.
   void add_step(double force_z, double dt);
   // A quiet interval with a constant force (the mount still rings down).

@@ -28,13 +28,13 @@ SampleStore::~SampleStore() {
 }
 
 void SampleStore::use_file(const std::string& path, bool resume) {
-  if (fd_ >= 0) ::close(fd_);
+  if (fd_ >= 0) throw std::logic_error("sample store: the record is already on " + path_);
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw io_error(path, "cannot open the record file");
   path_ = path;
   file_rows_ = 0;
   if (resume) {
-    held_.clear();
+    std::vector<double>().swap(held_);  // the checkpoint's load() sets the record
     return;
   }
   if (::ftruncate(fd_, 0) != 0) throw io_error(path, "cannot truncate the record file");
@@ -91,9 +91,22 @@ void SampleStore::save(sim::StateArchive& a, const std::string& pre) const {
   a.put_value(pre + "record_width", static_cast<std::int32_t>(width_));
   if (fd_ >= 0) {
     flush();
+    // On the disk before the checkpoint that counts the rows (a power loss
+    // must not leave a checkpoint counting rows the file never got).
+    if (::fdatasync(fd_) != 0) throw io_error(path_, "cannot sync the record file");
     a.put_value(pre + "record_rows_on_file", static_cast<std::int64_t>(file_rows_));
   } else {
     a.put_view(pre + "record", held_);
+  }
+}
+
+void SampleStore::replace(std::vector<double> rows) {
+  if (rows.size() % width_ != 0) throw std::runtime_error("checkpoint: load-path record has the wrong shape");
+  held_ = std::move(rows);
+  file_rows_ = 0;
+  if (fd_ >= 0) {
+    if (::ftruncate(fd_, 0) != 0) throw io_error(path_, "cannot truncate the record file");
+    flush();
   }
 }
 
@@ -101,13 +114,9 @@ void SampleStore::load(const sim::StateArchive& a, const std::string& pre) {
   if (a.get_value<std::int32_t>(pre + "record_width") != width_)
     throw std::runtime_error("checkpoint: load-path record has the wrong shape");
   if (a.has(pre + "record")) {
-    a.get(pre + "record", held_);
-    if (held_.size() % width_ != 0) throw std::runtime_error("checkpoint: load-path record has the wrong shape");
-    if (fd_ >= 0) {
-      file_rows_ = 0;
-      if (::ftruncate(fd_, 0) != 0) throw io_error(path_, "cannot truncate the record file");
-      flush();
-    }
+    std::vector<double> rows;
+    a.get(pre + "record", rows);
+    replace(std::move(rows));
     return;
   }
   const auto rows = static_cast<std::size_t>(a.get_value<std::int64_t>(pre + "record_rows_on_file"));

@@ -32,6 +32,8 @@ class SampleStore {
   // Writes the held rows to the file (nothing in memory).
   void flush() const;
   void reserve(std::size_t rows);  // in memory: room for the planned record
+  // The record becomes `rows` (row after row; on a file, written to it).
+  void replace(std::vector<double> rows);
 
   // A checkpoint: in memory the rows themselves (viewed, not copied); on a
   // file the row count, after a flush. Loading a file's count cuts the file

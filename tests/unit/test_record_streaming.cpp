@@ -144,6 +144,33 @@ TEST(LoadPath, RecordOnFileEqualsTheRecordInMemoryAndRestarts) {
   fs::remove_all(dir);
 }
 
+// A checkpoint of the earlier layout (the record as three arrays inside the
+// checkpoint) still resumes, into a record on file.
+TEST(LoadPath, CheckpointWithTheRecordInsideStillLoads) {
+  const fs::path dir = scratch("legacy");
+  rig::LoadPathSpec spec;
+  spec.name = "wall";
+  const sensors::FilterSpec filter;
+  rig::LoadPathRecorder original(spec, kRate, filter);
+  for (double s = 0.0; s < 3.0; s += 1e-4) original.add_step(2.0 + std::cos(5.0 * s), 1e-4);
+  sim::StateArchive now;
+  original.save(now, "wall/");
+  sim::StateArchive legacy;
+  for (const auto& [name, entry] : now.entries())
+    if (name != "wall/record" && name != "wall/record_width") legacy.entries()[name] = entry;
+  legacy.put("wall/truth", original.truth());
+  legacy.put("wall/mount_mean", original.mount_mean());
+  legacy.put("wall/mount_filtered", original.mount_filtered());
+  rig::LoadPathRecorder resumed(spec, kRate, filter);
+  resumed.record_to((dir / "wall.f8").string(), true);
+  resumed.load(legacy, "wall/");
+  EXPECT_EQ(resumed.samples(), original.samples());
+  EXPECT_EQ(resumed.mount_filtered(), original.mount_filtered());
+  EXPECT_EQ(resumed.truth(), original.truth());
+  EXPECT_EQ(fs::file_size(dir / "wall.f8"), original.samples() * rig::LoadPathRecorder::kColumns * sizeof(double));
+  fs::remove_all(dir);
+}
+
 // A record built by hand: two load paths with a load step.
 rig::AcquisitionResult synthetic_record(std::shared_ptr<rig::SampleStore> wall, std::shared_ptr<rig::SampleStore> base,
                                         std::size_t rows) {
