@@ -1,6 +1,7 @@
 #include "rig/acquisition.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -429,6 +430,7 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   std::vector<PathRecord> block;
   std::vector<double> step_channel;
   std::vector<std::span<const double>> columns;
+  std::string text;
   while (reader.next(block)) {
     const std::size_t b0 = reader.first_row(), m = block[0].truth_n.size();
     columns.clear();
@@ -445,12 +447,20 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
     }
     lvm.append(columns);
     csv.append(columns);
+    // printf's "%.6f" and ",%.9e" through std::to_chars (the same characters).
+    text.clear();
     for (std::size_t i = 0; i < m; ++i) {
-      std::fprintf(f, "%.6f", (b0 + i) / spec.sample_rate);
-      for (const PathRecord& r : block)
-        std::fprintf(f, ",%.9e,%.9e", r.truth_n[i], r.truth_n[i] / sensors::kStandardGravity);
-      std::fprintf(f, "\n");
+      char num[64];
+      text.append(num, std::to_chars(num, num + sizeof num, (b0 + i) / spec.sample_rate, std::chars_format::fixed, 6).ptr);
+      for (const PathRecord& r : block) {
+        for (double v : {r.truth_n[i], r.truth_n[i] / sensors::kStandardGravity}) {
+          text += ',';
+          text.append(num, std::to_chars(num, num + sizeof num, v, std::chars_format::scientific, 9).ptr);
+        }
+      }
+      text += '\n';
     }
+    if (std::fwrite(text.data(), 1, text.size(), f) != text.size()) throw std::runtime_error("cannot write " + dir + "/truth.csv");
   }
   lvm.close();
   csv.close();

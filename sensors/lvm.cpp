@@ -5,6 +5,8 @@
 #include <algorithm>
 
 #include <cerrno>
+#include <charconv>
+#include <string_view>
 
 #include <cmath>
 #include <cstdio>
@@ -204,23 +206,47 @@ std::string read_log_text(const std::string& path, const char* kind) {
 
 LvmFile read_lvm(const std::string& path) { return parse_lvm(read_log_text(path, "a LabVIEW measurement file"), path); }
 
-std::string lvm_number(double v, char dec) {
+namespace {
+
+// The numbers go out through std::to_chars: the same characters as printf's
+// %.6f and %.9g (both correctly rounded), without printf's format parsing.
+void append_lvm_number(std::string& out, double v, char dec) {
+  if (std::isnan(v)) {
+    out += "NaN";
+    return;
+  }
   char buf[64];
-  if (std::isnan(v)) return "NaN";
+  const std::size_t at = out.size();
   if (v != 0.0 && std::fabs(v) < 1e-4) {
     // LabVIEW: mantissa with 6 decimals, exponent without '+' or leading zeros.
     int e = static_cast<int>(std::floor(std::log10(std::fabs(v))));
     double m = v / std::pow(10.0, e);
-    std::snprintf(buf, sizeof buf, "%.6f", m);
-    if (std::fabs(std::strtod(buf, nullptr)) >= 10.0) { ++e; m = v / std::pow(10.0, e); std::snprintf(buf, sizeof buf, "%.6f", m); }
-    std::string s = std::string(buf) + "E" + std::to_string(e);
-    for (char& c : s) if (c == '.') c = dec;
-    return s;
+    char* end = std::to_chars(buf, buf + sizeof buf - 1, m, std::chars_format::fixed, 6).ptr;
+    *end = '\0';
+    if (std::fabs(std::strtod(buf, nullptr)) >= 10.0) {
+      ++e;
+      m = v / std::pow(10.0, e);
+      end = std::to_chars(buf, buf + sizeof buf - 1, m, std::chars_format::fixed, 6).ptr;
+    }
+    out.append(buf, end);
+    out += 'E';
+    end = std::to_chars(buf, buf + sizeof buf, e).ptr;
+    out.append(buf, end);
+  } else {
+    const char* end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, 6).ptr;
+    const std::string_view text(buf, static_cast<std::size_t>(end - buf));
+    if (text == "-0.000000") out += "0.000000";
+    else out += text;
   }
-  std::snprintf(buf, sizeof buf, "%.6f", v);
-  std::string s(buf);
-  if (s == "-0.000000") s = "0.000000";
-  for (char& c : s) if (c == '.') c = dec;
+  for (std::size_t i = at; i < out.size(); ++i)
+    if (out[i] == '.') out[i] = dec;
+}
+
+}  // namespace
+
+std::string lvm_number(double v, char dec) {
+  std::string s;
+  append_lvm_number(s, v, dec);
   return s;
 }
 
@@ -348,10 +374,10 @@ void RecordWriter::append(std::span<const std::span<const double>> columns) {
   std::string& out = impl_->buf;
   char buf[64];
   const char s = csv_.separator;
-  auto num = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    for (char* c = buf; *c; ++c) if (*c == '.') *c = csv_.decimal_separator;
-    out += buf;
+  auto num = [&](double v) {  // printf's %.9g
+    const char* end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9).ptr;
+    for (char* c = buf; c != end; ++c) if (*c == '.') *c = csv_.decimal_separator;
+    out.append(buf, static_cast<std::size_t>(end - buf));
   };
   for (std::size_t j = 0; j < block; ++j) {
     const std::size_t r = written_ + j;
@@ -359,10 +385,10 @@ void RecordWriter::append(std::span<const std::span<const double>> columns) {
     const bool has_comment = comment_ != layout_.comments.end() && comment_->first == r && !comment_->second.empty();
     if (format_ == Format::Lvm) {
       const char d = lvm_.decimal_separator;
-      out += lvm_number(r / layout_.rate_hz, d);
+      append_lvm_number(out, r / layout_.rate_hz, d);
       for (std::size_t c = 0; c < n; ++c) {
         out += '\t';
-        out += lvm_number(columns[c][j], d);
+        append_lvm_number(out, columns[c][j], d);
       }
       if (has_comment) {
         out += '\t';

@@ -4,10 +4,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
 
 #include "sensors/lvm.hpp"
 
 using namespace sensors;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -85,6 +89,66 @@ LvmTable sample_table() {
     t.comments.push_back(k % 2000 == 0 ? "step " + std::to_string(k / 2000) + ": pour starts" : "");
   }
   return t;
+}
+
+// The writers format through std::to_chars; the characters must be printf's,
+// as the files were written before (LabVIEW's %.6f with its own exponent
+// form below 1e-4, catman's %.9g), over magnitudes from 1e-12 to 1e6.
+TEST(Lvm, FastFormattingGivesPrintfsCharacters) {
+  auto reference = [](double v, char dec) {  // the printf formatting used before
+    char buf[64];
+    if (std::isnan(v)) return std::string("NaN");
+    std::string s;
+    if (v != 0.0 && std::fabs(v) < 1e-4) {
+      int e = static_cast<int>(std::floor(std::log10(std::fabs(v))));
+      double m = v / std::pow(10.0, e);
+      std::snprintf(buf, sizeof buf, "%.6f", m);
+      if (std::fabs(std::strtod(buf, nullptr)) >= 10.0) { ++e; m = v / std::pow(10.0, e); std::snprintf(buf, sizeof buf, "%.6f", m); }
+      s = std::string(buf) + "E" + std::to_string(e);
+    } else {
+      std::snprintf(buf, sizeof buf, "%.6f", v);
+      s = buf;
+      if (s == "-0.000000") s = "0.000000";
+    }
+    for (char& c : s) if (c == '.') c = dec;
+    return s;
+  };
+  std::uint64_t state = 12345;
+  auto next = [&]() {  // SplitMix64, uniform in [0, 1)
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  std::vector<double> values = {0.0, -0.0, 1e-4, -1e-4, 9.9999995e-5, 0.0000005, -0.0000004999, 0.5e-6, 1.0, 2.5e-7};
+  for (int k = 0; k < 20000; ++k) values.push_back((next() < 0.5 ? -1.0 : 1.0) * std::pow(10.0, -12.0 + 18.0 * next()));
+  LvmTable t;
+  t.names = {"x"};
+  t.units = {"kg"};
+  t.columns = {values};
+  t.rate_hz = 2000.0;
+  const fs::path csv = fs::temp_directory_path() / ("rig_fmt_" + std::to_string(::getpid()) + ".csv");
+  write_catman_csv(csv.string(), t, CsvOptions{});
+  std::ifstream in(csv, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  std::getline(in, line);
+  int mismatches = 0;
+  for (std::size_t r = 0; r < values.size(); ++r) {
+    for (char dec : {',', '.'})
+      if (lvm_number(values[r], dec) != reference(values[r], dec) && ++mismatches < 5)
+        ADD_FAILURE() << values[r] << ": " << lvm_number(values[r], dec) << " against printf's " << reference(values[r], dec);
+    char expect[160], a[64], b[64];
+    std::snprintf(a, sizeof a, "%.9g", r / 2000.0);
+    std::snprintf(b, sizeof b, "%.9g", values[r]);
+    std::snprintf(expect, sizeof expect, "%s;%s;\r", a, b);
+    std::string e = expect;
+    for (char& c : e) if (c == '.') c = ',';
+    ASSERT_TRUE(std::getline(in, line));
+    if (line != e && ++mismatches < 5) ADD_FAILURE() << "row " << r << ": " << line << " against printf's " << e;
+  }
+  EXPECT_EQ(mismatches, 0);
+  fs::remove(csv);
 }
 
 TEST(Lvm, WriteThenReadIsLosslessToTheWrittenPrecision) {

@@ -245,6 +245,23 @@ TEST(Acquisition, StreamedReadingsEqualTheWholeRecordChain) {
   for (const char* f : {"acquisition.lvm", "acquisition.csv", "truth.csv"})
     EXPECT_TRUE(file_text(dir / "memory" / f) == file_text(dir / "file" / f)) << f;  // (too long to print)
   EXPECT_GT(fs::file_size(dir / "file" / "acquisition.lvm"), rows * 30);
+  {  // truth.csv as printf's "%.6f,%.9e,%.9e,..." writes it
+    std::ifstream in(dir / "file" / "truth.csv");
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "time,wall_N,wall_kg,base_N,base_kg");
+    for (std::size_t i = 0; i < rows; ++i) {
+      ASSERT_TRUE(std::getline(in, line));
+      if (i % 997 != 0 && i != rows - 1) continue;
+      double w[3], b[3];
+      wall->read(i, 1, w);
+      base->read(i, 1, b);
+      char expect[256];
+      std::snprintf(expect, sizeof expect, "%.6f,%.9e,%.9e,%.9e,%.9e", i / kRate, w[0], w[0] / sensors::kStandardGravity, b[0],
+                    b[0] / sensors::kStandardGravity);
+      ASSERT_EQ(line, expect) << i;
+    }
+  }
   fs::remove_all(dir);
 }
 
