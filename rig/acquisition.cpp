@@ -237,7 +237,7 @@ bool RecordReader::next(std::vector<PathRecord>& out) {
   const std::size_t m = std::min(block_, rows_ - next_);
   constexpr int w = LoadPathRecorder::kColumns;
   out.resize(result_.paths.size());
-  std::vector<double> half(m);
+  half_.resize(m);
   raw_.resize(m * w);
   for (std::size_t q = 0; q < result_.paths.size(); ++q) {
     const PathChannels& pc = result_.paths[q];
@@ -250,7 +250,7 @@ bool RecordReader::next(std::vector<PathRecord>& out) {
       rec.truth_n[i] = raw_[i * w + LoadPathRecorder::kTruth];
       rec.mount_n[i] = raw_[i * w + LoadPathRecorder::kMount];
       // Symmetric mount: each gauge carries half the load and is calibrated for it.
-      half[i] = 0.5 * raw_[i * w + LoadPathRecorder::kFiltered];
+      half_[i] = 0.5 * raw_[i * w + LoadPathRecorder::kFiltered];
     }
     for (int g = 0; g < 2; ++g) {
       sensors::GaugeChain& chain = chains_[2 * q + g];
@@ -258,7 +258,7 @@ bool RecordReader::next(std::vector<PathRecord>& out) {
       gr.code.resize(m);
       gr.value.resize(m);
       const std::size_t clipped_before = chain.clipped();
-      chain.process(half, gr.code, gr.value);
+      chain.process(half_, gr.code, gr.value);
       gr.clipped = chain.clipped() - clipped_before;
       gr.tare = tare_[2 * q + g];
       for (double& v : gr.value) v -= gr.tare;

@@ -117,7 +117,7 @@ class RecordReader {
   std::size_t block_, rows_, first_ = 0, next_ = 0;
   std::vector<sensors::GaugeChain> chains_;  // 2 per path
   std::vector<double> tare_;
-  std::vector<double> raw_;
+  std::vector<double> raw_, half_;  // the block's record rows; each gauge's load (half the path's)
 };
 
 class Acquisition {

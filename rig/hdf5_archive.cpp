@@ -18,19 +18,22 @@ void number_attribute(H5::H5Object& obj, const std::string& name, double value) 
   a.write(H5::PredType::NATIVE_DOUBLE, &value);
 }
 
-// One H5MD-style time series: value[n] with a unit, fixed step and time; the
-// values are written afterwards, block by block.
-H5::DataSet series(H5::Group& parent, const std::string& name, hsize_t n, const H5::PredType& type, const char* unit,
-                   double sample_period) {
-  H5::Group g = parent.createGroup(name);
-  H5::DataSpace space(1, &n);
+// A 1-d dataset of n values in compressed chunks, written afterwards block by block.
+H5::DataSet chunked_dataset(H5::Group& g, const std::string& name, hsize_t n, const H5::PredType& type) {
   H5::DSetCreatPropList props;
   if (n > 0) {
     const hsize_t chunk = std::min<hsize_t>(n, 16384);
     props.setChunk(1, &chunk);
     props.setDeflate(4);
   }
-  H5::DataSet d = g.createDataSet("value", type, space, props);
+  return g.createDataSet(name, type, H5::DataSpace(1, &n), props);
+}
+
+// One H5MD-style time series: value[n] with a unit, fixed step and time.
+H5::DataSet series(H5::Group& parent, const std::string& name, hsize_t n, const H5::PredType& type, const char* unit,
+                   double sample_period) {
+  H5::Group g = parent.createGroup(name);
+  H5::DataSet d = chunked_dataset(g, "value", n, type);
   text_attribute(d, "unit", unit);
   const int one = 1;
   H5::DataSet step = g.createDataSet("step", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
@@ -117,13 +120,7 @@ void write_run_archive(const std::string& path, const AcquisitionSpec& spec, con
       const std::string name = "gauge_" + std::to_string(k + 1);
       d.push_back(series(g, name, n, H5::PredType::NATIVE_DOUBLE, "kg", period));
       H5::Group gg = g.openGroup(name);
-      H5::DSetCreatPropList props;
-      if (n > 0) {
-        const hsize_t chunk = std::min<hsize_t>(n, 16384);
-        props.setChunk(1, &chunk);
-        props.setDeflate(4);
-      }
-      d.push_back(gg.createDataSet("adc_code", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &n), props));
+      d.push_back(chunked_dataset(gg, "adc_code", n, H5::PredType::NATIVE_INT32));
       number_attribute(gg, "clipped", static_cast<double>(r.clipped[k]));
       number_attribute(gg, "tare_kg", r.tare_kg[k]);
     }

@@ -50,32 +50,6 @@ double fir_gain(const std::vector<double>& h, double rate, double f) {
   return std::abs(s);
 }
 
-std::vector<double> coloured_noise(Xoshiro256& rng, std::size_t n, double rate, double alpha, double f_low,
-                                   double sigma) {
-  std::vector<double> out(n, 0.0);
-  if (n < 4 || sigma == 0.0) return out;
-  const std::size_t nf = n / 2 + 1;
-  fftw_complex* spec = fftw_alloc_complex(nf);
-  double* time = fftw_alloc_real(n);
-  const double df = rate / static_cast<double>(n);
-  for (std::size_t k = 0; k < nf; ++k) {
-    const double f = k * df;
-    double amp = 0.0;
-    if (k > 0 && f >= f_low) amp = std::pow(f, -0.5 * alpha);
-    spec[k][0] = amp * rng.normal();
-    spec[k][1] = (k == nf - 1 && n % 2 == 0) ? 0.0 : amp * rng.normal();
-  }
-  fftw_plan plan = fftw_plan_dft_c2r_1d(static_cast<int>(n), spec, time, FFTW_ESTIMATE);
-  fftw_execute(plan);
-  fftw_destroy_plan(plan);
-  for (std::size_t i = 0; i < n; ++i) out[i] = time[i];
-  fftw_free(spec);
-  fftw_free(time);
-  const double m = mean(out), s = standard_deviation(out);
-  for (double& v : out) v = (v - m) * (sigma / s);
-  return out;
-}
-
 PinkNoise::PinkNoise(Xoshiro256& rng, double rate, double f_low, double sigma) {
   const double nyquist = 0.5 * rate;
   if (!(sigma > 0.0) || !(f_low > 0.0) || !(f_low < nyquist)) return;

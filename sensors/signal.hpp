@@ -1,6 +1,6 @@
 // Signal processing for the acquisition chain: the anti-aliasing FIR filter
-// design, coloured-noise synthesis by spectral shaping (FFTW) and the
-// Welch power spectral density used to check and to calibrate noise.
+// design, 1/f noise made sample by sample, and the Welch power spectral
+// density (FFTW) used to check and to calibrate noise.
 #pragma once
 #include <cstddef>
 #include <vector>
@@ -15,12 +15,6 @@ namespace sensors {
 std::vector<double> kaiser_lowpass(double rate_hz, double passband_hz, double stopband_hz, double attenuation_db);
 // |H(f)| of an FIR filter.
 double fir_gain(const std::vector<double>& taps, double rate_hz, double f_hz);
-
-// Gaussian noise with a 1/f^alpha spectrum between f_low and rate/2, zero
-// mean and standard deviation `sigma` over the record (FFTW_ESTIMATE plans,
-// so the output depends only on the generator state).
-std::vector<double> coloured_noise(Xoshiro256& rng, std::size_t n, double rate_hz, double alpha, double f_low,
-                                   double sigma);
 
 // 1/f noise made sample by sample, for a record of any length: a sum of
 // first-order (Ornstein-Uhlenbeck) processes with corners three per decade
