@@ -272,7 +272,7 @@ int main(int argc, char** argv) {
                         st.truth_mean_kg[k]);
           std::printf("\n");
         }
-        for (const auto& ps : acq_spec->paths) std::filesystem::remove(rig::Acquisition::record_file(out_dir, ps.path.name));
+        rig::Acquisition::remove_record_files(out_dir, *acq_spec);
         std::printf("wrote %s/acquisition.lvm, %s/acquisition.csv, %s/truth.csv and %s/run.h5\n", out_dir.c_str(),
                     out_dir.c_str(), out_dir.c_str(), out_dir.c_str());
       }

@@ -214,7 +214,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       all[k] = protocols::checkpoint_steps(state);
       if (static_cast<int>(all[k].size()) >= e.step_count()) {
         std::printf("  realization %d: complete in the checkpoint (%zu steps)\n", k + 1, all[k].size());
-        for (const auto& ps : e.sensors.paths) fs::remove(rig::Acquisition::record_file(dir, ps.path.name));
+        rig::Acquisition::remove_record_files(dir, e.sensors);
         continue;
       }
       std::printf("  realization %d: resuming %s step %zu\n", k + 1, state.has("protocol/cursor") ? "inside" : "after",
@@ -276,7 +276,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     if (tty) std::fprintf(stderr, "\n");
     interrupted = r.interrupted;
     if (!interrupted && static_cast<int>(r.steps.size()) >= e.step_count())
-      for (const auto& ps : r.acquisition_spec.paths) fs::remove(rig::Acquisition::record_file(dir, ps.path.name));
+      rig::Acquisition::remove_record_files(dir, r.acquisition_spec);
     if (!r.steps.empty()) std::printf("  time step used: %.3g to %.3g s\n", r.min_timestep_used, r.max_timestep_used);
   }
   write_file_atomically(out_dir + "/steps.csv", steps_csv(all));

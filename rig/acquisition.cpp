@@ -204,6 +204,10 @@ std::string Acquisition::record_file(const std::string& dir, const std::string& 
   return dir + "/.record_" + path_name + ".f8";
 }
 
+void Acquisition::remove_record_files(const std::string& dir, const AcquisitionSpec& spec) {
+  for (const PathSensors& ps : spec.paths) std::remove(record_file(dir, ps.path.name).c_str());
+}
+
 void Acquisition::record_to(const std::string& dir, bool resume) {
   for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].record_to(record_file(dir, spec_.paths[k].path.name), resume);
 }
@@ -335,10 +339,7 @@ AcquisitionResult Acquisition::finish() const {
     }
   }
   for (std::size_t q = 0; q < paths; ++q)
-    for (int g = 0; g < 2; ++g) {
-      // The tare as the reader found it (the same for any reader of this record).
-      result.paths[q].tare_kg[g] = block.empty() ? 0.0 : block[q].gauge[g].tare;
-    }
+    for (int g = 0; g < 2; ++g) result.paths[q].tare_kg[g] = reader.tare(q, g);  // the same for any reader of this record
   for (std::size_t s = 0; s < steps; ++s) {
     StepSummary sum;
     sum.index = static_cast<int>(s) + 1;

@@ -111,6 +111,7 @@ class RecordReader {
   bool next(std::vector<PathRecord>& paths);
   std::size_t first_row() const { return first_; }  // of the block last read
   std::size_t rows() const { return rows_; }
+  double tare(std::size_t path, int gauge) const { return tare_[2 * path + gauge]; }  // kg
 
  private:
   const AcquisitionResult& result_;
@@ -139,6 +140,8 @@ class Acquisition {
   // load() reads next.
   void record_to(const std::string& dir, bool resume);
   static std::string record_file(const std::string& dir, const std::string& path_name);
+  // Removes the record files of `spec`'s load paths from `dir` (a finished realization).
+  static void remove_record_files(const std::string& dir, const AcquisitionSpec& spec);
   const AcquisitionSpec& spec() const { return spec_; }
   // Samples in the whole planned record (pre-record and every step).
   std::size_t planned_samples() const;
