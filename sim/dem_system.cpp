@@ -803,11 +803,12 @@ void DemSystem::compute_forces(bool update_history) {
   constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
   thread_buffers_.resize(nt);
   pair_scratch_.resize(nt);
-  // The shortcut variant runs the four-wide kernel too while no grain sleeps
-  // (the pour): then its only extra duties are the reference loads and the
-  // stiffest contact, which the kernel keeps.
+  // The shortcut variant runs the four-wide kernel too: its extra duties are
+  // the reference loads and the stiffest contact, which the kernel keeps, and
+  // the wake tests of pairs with a sleeping grain, which rows near a sleeping
+  // grain leave to the one-pair-at-a-time loop.
   const bool none_asleep = !sleeping || n == 0 || std::memchr(state, kAsleep, static_cast<std::size_t>(n)) == nullptr;
-  const bool four_wide = settings_.four_wide_contacts && (!Shortcut || none_asleep);
+  const bool four_wide = settings_.four_wide_contacts;
   const PairCoefficients* one_kind = one_material_ >= 0 ? &materials_.pair(one_material_, one_material_) : nullptr;
   // The half kick and drift just before may have packed the rows and started
   // f at the weight (kick_drift_pack); that holds for this evaluation only.
@@ -913,96 +914,124 @@ void DemSystem::compute_forces(bool update_history) {
     double max_ratio = 0.0, omega2 = 0.0;
     int begin, end;
     thread_range(rows, tid, team, begin, end);
+    // One pair at a time, with the wake tests (rows [rb, re)).
+    auto scalar_rows = [&](int rb, int re) {
+      for (int i = rb; i < re; ++i) {
+        const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+        const int mi = p_.material[i];
+        const bool i_asleep = sleeping && state[i] == kAsleep;
+        for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+          const int j = list_.neighbor[k];
+          const bool j_asleep = sleeping && state[j] == kAsleep;
+          // Two sleeping grains: the contact is frozen (force, history, flag).
+          if (i_asleep && j_asleep) continue;
+          const double dx = xi - p_.x[j], dy = yi - p_.y[j], dz = zi - p_.z[j];
+          const double rsum = ri + p_.radius[j];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          const bool was_touching = list_.touching[k];
+          list_.touching[k] = r2 < rsum * rsum;
+          if (r2 >= rsum * rsum) {
+            // LIGGGHTS 3.8 keeps a separated pair's spring until the next rebuild
+            // (a quick re-contact resumes it); the corrected law forgets it at once.
+            if constexpr (Law == ContactLaw::Corrected) list_.shear_x[k] = list_.shear_y[k] = list_.shear_z[k] = 0.0;
+            if (sleeping) {
+              // A contact that let go of a sleeping grain changes its load.
+              if (was_touching && (i_asleep || j_asleep)) {
+                const int q = i_asleep ? i : j;
+                if (list_.normal_ref[k] > sc.wake_force * p_.mass[q] * g_mag) request_wake(q);
+              }
+              list_.normal_ref[k] = 0.0;
+            }
+            continue;
+          }
+          const double r = std::sqrt(r2);
+          const double overlap = rsum - r;
+          const double rj = p_.radius[j];
+          max_ratio = std::max(max_ratio, overlap / std::min(ri, rj));
+          ContactState s;
+          s.normal = Vec3{dx, dy, dz} * (1.0 / r);
+          s.overlap = overlap;
+          s.v_rel = Vec3{p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j]};
+          const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+          s.w_lever = Vec3{ci * p_.wx[i] + cj * p_.wx[j], ci * p_.wy[i] + cj * p_.wy[j], ci * p_.wz[i] + cj * p_.wz[j]};
+          // R* and m* from one division.
+          const double mi_ = p_.mass[i], mj_ = p_.mass[j], msum = mi_ + mj_;
+          const double inv = 1.0 / (rsum * msum);
+          s.r_eff = ri * rj * msum * inv;
+          s.m_eff = mi_ * mj_ * rsum * inv;
+          Vec3 shear{list_.shear_x[k], list_.shear_y[k], list_.shear_z[k]};
+          const PairCoefficients& pc = materials_.pair(mi, p_.material[j]);
+          const ContactForce cf = hertz_history<Law>(pc, s, dt, shear, update_history);
+          list_.shear_x[k] = shear.x; list_.shear_y[k] = shear.y; list_.shear_z[k] = shear.z;
+          if constexpr (Shortcut) {
+            if (adaptive) {
+              const double sq = std::sqrt(s.r_eff * overlap);
+              // 1/m* = 1/m_i + 1/m_j (no division)
+              omega2 = std::max(omega2, pc.step_stiffness * sq *
+                                            (p_.inv_mass[i] + p_.inv_mass[j]));
+            }
+            if (sleeping) {
+              const double fn = dot(cf.force, s.normal);
+              if (i_asleep || j_asleep) {
+                // One side sleeps: wake it on a new contact (an impact) or a
+                // load change beyond the threshold; otherwise keep the reference.
+                const int q = i_asleep ? i : j;
+                if (!was_touching || std::fabs(fn - list_.normal_ref[k]) > sc.wake_force * p_.mass[q] * g_mag) request_wake(q);
+              } else {
+                list_.normal_ref[k] = fn;
+              }
+            }
+          }
+          const Vec3 tq = cross(s.normal, cf.tangential);
+          bfx[i] += cf.force.x; bfy[i] += cf.force.y; bfz[i] += cf.force.z;
+          bfx[j] -= cf.force.x; bfy[j] -= cf.force.y; bfz[j] -= cf.force.z;
+          btx[i] -= ci * tq.x; bty[i] -= ci * tq.y; btz[i] -= ci * tq.z;
+          btx[j] -= cj * tq.x; bty[j] -= cj * tq.y; btz[j] -= cj * tq.z;
+        }
+      }
+    };
     if (four_wide) {
-      if (end > begin) {
-        auto kernel = [&](auto track) {
+      auto kernel = [&](int rb, int re) {
+        if (re <= rb) return;
+        auto run = [&](auto track) {
           return pair_contacts_block<Law, decltype(track)::value>(
               packed_xr_.data(), packed_vm_.data(), packed_w_.data(), p_.x.data(), p_.y.data(), p_.z.data(),
               p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.radius.data(),
               p_.mass.data(), p_.material.data(), list_.offset.data(), list_.row.data(), list_.neighbor.data(),
               list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(), list_.shear_z.data(),
               materials_.pair_data(), materials_.pair_stride(), one_kind, bfx, bfy, bfz, btx, bty, btz, pair_scratch_[tid],
-              begin, end, dt, update_history, sleeping ? list_.normal_ref.data() : nullptr, p_.inv_mass.data(),
+              rb, re, dt, update_history, sleeping ? list_.normal_ref.data() : nullptr, p_.inv_mass.data(),
               omega2);
         };
-        if constexpr (Shortcut) max_ratio = kernel(std::true_type{});
-        else max_ratio = kernel(std::false_type{});
-        if (!adaptive) omega2 = 0.0;
-      }
-      end = begin;  // the one-pair-at-a-time loop below: grains asleep, or four_wide_contacts off
-    }
-    for (int i = begin; i < end; ++i) {
-      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
-      const int mi = p_.material[i];
-      const bool i_asleep = sleeping && state[i] == kAsleep;
-      for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
-        const int j = list_.neighbor[k];
-        const bool j_asleep = sleeping && state[j] == kAsleep;
-        // Two sleeping grains: the contact is frozen (force, history, flag).
-        if (i_asleep && j_asleep) continue;
-        const double dx = xi - p_.x[j], dy = yi - p_.y[j], dz = zi - p_.z[j];
-        const double rsum = ri + p_.radius[j];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        const bool was_touching = list_.touching[k];
-        list_.touching[k] = r2 < rsum * rsum;
-        if (r2 >= rsum * rsum) {
-          // LIGGGHTS 3.8 keeps a separated pair's spring until the next rebuild
-          // (a quick re-contact resumes it); the corrected law forgets it at once.
-          if constexpr (Law == ContactLaw::Corrected) list_.shear_x[k] = list_.shear_y[k] = list_.shear_z[k] = 0.0;
-          if (sleeping) {
-            // A contact that let go of a sleeping grain changes its load.
-            if (was_touching && (i_asleep || j_asleep)) {
-              const int q = i_asleep ? i : j;
-              if (list_.normal_ref[k] > sc.wake_force * p_.mass[q] * g_mag) request_wake(q);
-            }
-            list_.normal_ref[k] = 0.0;
-          }
-          continue;
+        double r;
+        if constexpr (Shortcut) r = run(std::true_type{});
+        else r = run(std::false_type{});
+        max_ratio = std::max(max_ratio, r);
+      };
+      if (none_asleep) {
+        kernel(begin, end);
+      } else {
+        // A few grains asleep (they fall asleep one by one while a pour goes
+        // on): groups of rows whose entries touch a sleeping grain take the
+        // one-pair-at-a-time loop with its wake tests, the others the kernel.
+        // Rows stay in list order, so the sums are those of the scalar loop.
+        constexpr int kGroupRows = 16;
+        int run_begin = begin;
+        for (int r0 = begin; r0 < end; r0 += kGroupRows) {
+          const int r1 = std::min(end, r0 + kGroupRows);
+          bool touches_sleeper = false;
+          for (int i = r0; i < r1; ++i) touches_sleeper |= state[i] == kAsleep;
+          for (int k = list_.offset[r0]; k < list_.offset[r1]; ++k) touches_sleeper |= state[list_.neighbor[k]] == kAsleep;
+          if (!touches_sleeper) continue;
+          kernel(run_begin, r0);
+          scalar_rows(r0, r1);
+          run_begin = r1;
         }
-        const double r = std::sqrt(r2);
-        const double overlap = rsum - r;
-        const double rj = p_.radius[j];
-        max_ratio = std::max(max_ratio, overlap / std::min(ri, rj));
-        ContactState s;
-        s.normal = Vec3{dx, dy, dz} * (1.0 / r);
-        s.overlap = overlap;
-        s.v_rel = Vec3{p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j]};
-        const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
-        s.w_lever = Vec3{ci * p_.wx[i] + cj * p_.wx[j], ci * p_.wy[i] + cj * p_.wy[j], ci * p_.wz[i] + cj * p_.wz[j]};
-        // R* and m* from one division.
-        const double mi_ = p_.mass[i], mj_ = p_.mass[j], msum = mi_ + mj_;
-        const double inv = 1.0 / (rsum * msum);
-        s.r_eff = ri * rj * msum * inv;
-        s.m_eff = mi_ * mj_ * rsum * inv;
-        Vec3 shear{list_.shear_x[k], list_.shear_y[k], list_.shear_z[k]};
-        const PairCoefficients& pc = materials_.pair(mi, p_.material[j]);
-        const ContactForce cf = hertz_history<Law>(pc, s, dt, shear, update_history);
-        list_.shear_x[k] = shear.x; list_.shear_y[k] = shear.y; list_.shear_z[k] = shear.z;
-        if constexpr (Shortcut) {
-          if (adaptive) {
-            const double sq = std::sqrt(s.r_eff * overlap);
-            // 1/m* = 1/m_i + 1/m_j (no division)
-            omega2 = std::max(omega2, pc.step_stiffness * sq *
-                                          (p_.inv_mass[i] + p_.inv_mass[j]));
-          }
-          if (sleeping) {
-            const double fn = dot(cf.force, s.normal);
-            if (i_asleep || j_asleep) {
-              // One side sleeps: wake it on a new contact (an impact) or a
-              // load change beyond the threshold; otherwise keep the reference.
-              const int q = i_asleep ? i : j;
-              if (!was_touching || std::fabs(fn - list_.normal_ref[k]) > sc.wake_force * p_.mass[q] * g_mag) request_wake(q);
-            } else {
-              list_.normal_ref[k] = fn;
-            }
-          }
-        }
-        const Vec3 tq = cross(s.normal, cf.tangential);
-        bfx[i] += cf.force.x; bfy[i] += cf.force.y; bfz[i] += cf.force.z;
-        bfx[j] -= cf.force.x; bfy[j] -= cf.force.y; bfz[j] -= cf.force.z;
-        btx[i] -= ci * tq.x; bty[i] -= ci * tq.y; btz[i] -= ci * tq.z;
-        btx[j] -= cj * tq.x; bty[j] -= cj * tq.y; btz[j] -= cj * tq.z;
+        kernel(run_begin, end);
       }
+      if (!adaptive) omega2 = 0.0;
+    } else {
+      scalar_rows(begin, end);
     }
     thread_max_overlap_[tid] = max_ratio;
     thread_omega2_[tid] = omega2;
