@@ -515,30 +515,64 @@ double kick_drift_states_block(double* __restrict x, double* __restrict y, doubl
                                const double* __restrict z0, char* __restrict state, int b, int e, double dt,
                                bool have_reference) {
   const double half = 0.5 * dt;
-  double mv = 0.0;
-  int bad = 0;
-  for (int i = b; i < e; ++i) {
+  // Three passes: the kick and drift (four grains at a time, the states read
+  // as lane masks), the displacement of the grains that were awake, then
+  // woken grains become awake.
+  int i = b;
+#ifdef __AVX2__
+  // The scalar loop's operations: hm = (half or 0) * 1/m, then one FMA each.
+  const V4 half4 = v4(half), dt4 = v4(dt);
+  const __m256i awake_code = _mm256_set1_epi64x(kAwakeState), flying_code = _mm256_set1_epi64x(kBallisticState);
+  for (; i + 4 <= e; i += 4) {
+    std::int32_t four;
+    std::memcpy(&four, state + i, 4);
+    const __m256i st = _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(four));
+    const V4 awake = _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, awake_code));
+    const V4 moves = _mm256_or_pd(awake, _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, flying_code)));
+    const V4 hm = _mm256_mul_pd(_mm256_and_pd(moves, half4), _mm256_loadu_pd(im + i));
+    const V4 hi = _mm256_mul_pd(_mm256_and_pd(awake, half4), _mm256_loadu_pd(ii + i));
+    const V4 nvx = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fx + i), _mm256_loadu_pd(vx + i));
+    const V4 nvy = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fy + i), _mm256_loadu_pd(vy + i));
+    const V4 nvz = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fz + i), _mm256_loadu_pd(vz + i));
+    _mm256_storeu_pd(vx + i, nvx); _mm256_storeu_pd(vy + i, nvy); _mm256_storeu_pd(vz + i, nvz);
+    _mm256_storeu_pd(x + i, _mm256_fmadd_pd(dt4, nvx, _mm256_loadu_pd(x + i)));
+    _mm256_storeu_pd(y + i, _mm256_fmadd_pd(dt4, nvy, _mm256_loadu_pd(y + i)));
+    _mm256_storeu_pd(z + i, _mm256_fmadd_pd(dt4, nvz, _mm256_loadu_pd(z + i)));
+    _mm256_storeu_pd(wx + i, _mm256_fmadd_pd(hi, _mm256_loadu_pd(tx + i), _mm256_loadu_pd(wx + i)));
+    _mm256_storeu_pd(wy + i, _mm256_fmadd_pd(hi, _mm256_loadu_pd(ty + i), _mm256_loadu_pd(wy + i)));
+    _mm256_storeu_pd(wz + i, _mm256_fmadd_pd(hi, _mm256_loadu_pd(tz + i), _mm256_loadu_pd(wz + i)));
+  }
+#endif
+  for (; i < e; ++i) {
     const char s = state[i];
     const bool awake = s == kAwakeState;
     const double hm = (awake || s == kBallisticState ? half : 0.0) * im[i], hi = (awake ? half : 0.0) * ii[i];
     vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
     x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
     wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
-    state[i] = s == kWokenState ? kAwakeState : s;
-    if (have_reference) {
+  }
+  double mv = 0.0;
+  int bad = 0;
+  if (have_reference) {
+#pragma omp simd reduction(max : mv) reduction(| : bad)
+    for (int i = b; i < e; ++i) {
       const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      const double d2 = awake ? dx * dx + dy * dy + dz * dz : 0.0;
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double d2 = static_cast<long>(state[i]) == kAwakeState ? r2 : 0.0;
       mv = mv > d2 ? mv : d2;
       bad |= d2 != d2;
     }
   }
+  for (int i = b; i < e; ++i) state[i] = state[i] == kWokenState ? kAwakeState : state[i];
   return bad ? 1e300 : mv;
 }
 
 // Second half kick of grains [b, e) with grain states, the sleep test (how
 // long each awake grain has been slow and nearly force-free) and the largest
 // squared speed. A sleeping grain is skipped; a ballistic one only falls.
-double kick_sleep_test_block(double* __restrict vx, double* __restrict vy, double* __restrict vz,
+// (Not inlined: inlined into step(), its restrict parameters are lost and
+// the loop stays scalar.)
+[[gnu::noinline]] double kick_sleep_test_block(double* __restrict vx, double* __restrict vy, double* __restrict vz,
                              double* __restrict wx, double* __restrict wy, double* __restrict wz,
                              const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                              const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
@@ -548,22 +582,78 @@ double kick_sleep_test_block(double* __restrict vx, double* __restrict vy, doubl
                              double speed2_limit, double acceleration_limit) {
   const double half = 0.5 * dt;
   double v2max = 0.0;
-  for (int i = b; i < e; ++i) {
+  // A sleeping grain keeps its (zero) velocities by a select, a ballistic one
+  // only falls. Four grains at a time, with the scalar loop's operations (the
+  // sums of squares contract to the same FMAs, as in the touching test).
+  int i = b;
+#ifdef __AVX2__
+  const V4 half4 = v4(half), dt4 = v4(dt), vlim = v4(speed2_limit), alim = v4(acceleration_limit), zero = v4(0.0);
+  const __m256i asleep_code = _mm256_set1_epi64x(kAsleepState), flying_code = _mm256_set1_epi64x(kBallisticState);
+  V4 vmax4 = zero;
+  auto sq3 = [](V4 a, V4 b, V4 c) { return _mm256_fmadd_pd(c, c, _mm256_fmadd_pd(b, b, _mm256_mul_pd(a, a))); };
+  for (; i + 4 <= e; i += 4) {
+    std::int32_t four;
+    std::memcpy(&four, state + i, 4);
+    const __m256i st = _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(four));
+    const V4 asleep = _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, asleep_code));
+    const V4 flying = _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, flying_code));
+    const V4 hm = _mm256_mul_pd(half4, _mm256_loadu_pd(im + i));
+    const V4 ovx = _mm256_loadu_pd(vx + i), ovy = _mm256_loadu_pd(vy + i), ovz = _mm256_loadu_pd(vz + i);
+    const V4 nvx = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fx + i), ovx);
+    const V4 nvy = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fy + i), ovy);
+    const V4 nvz = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fz + i), ovz);
+    _mm256_storeu_pd(vx + i, _mm256_blendv_pd(nvx, ovx, asleep));
+    _mm256_storeu_pd(vy + i, _mm256_blendv_pd(nvy, ovy, asleep));
+    _mm256_storeu_pd(vz + i, _mm256_blendv_pd(nvz, ovz, asleep));
+    const V4 v2 = _mm256_blendv_pd(sq3(nvx, nvy, nvz), zero, asleep);
+    vmax4 = _mm256_max_pd(vmax4, v2);
+    const V4 spins = _mm256_andnot_pd(_mm256_or_pd(asleep, flying), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+    const V4 hi = _mm256_mul_pd(half4, _mm256_loadu_pd(ii + i));
+    const V4 owx = _mm256_loadu_pd(wx + i), owy = _mm256_loadu_pd(wy + i), owz = _mm256_loadu_pd(wz + i);
+    const V4 nwx = _mm256_fmadd_pd(hi, _mm256_loadu_pd(tx + i), owx);
+    const V4 nwy = _mm256_fmadd_pd(hi, _mm256_loadu_pd(ty + i), owy);
+    const V4 nwz = _mm256_fmadd_pd(hi, _mm256_loadu_pd(tz + i), owz);
+    _mm256_storeu_pd(wx + i, _mm256_blendv_pd(owx, nwx, spins));
+    _mm256_storeu_pd(wy + i, _mm256_blendv_pd(owy, nwy, spins));
+    _mm256_storeu_pd(wz + i, _mm256_blendv_pd(owz, nwz, spins));
+    if (sleeping) {
+      const V4 r = _mm256_loadu_pd(radius + i);
+      const V4 w2 = _mm256_mul_pd(_mm256_mul_pd(sq3(nwx, nwy, nwz), r), r);
+      const V4 f2 = sq3(_mm256_loadu_pd(fx + i), _mm256_loadu_pd(fy + i), _mm256_loadu_pd(fz + i));
+      const V4 fa = _mm256_mul_pd(alim, _mm256_loadu_pd(mass + i));
+      const V4 slow = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(v2, vlim, _CMP_LT_OQ), _mm256_cmp_pd(w2, vlim, _CMP_LT_OQ)),
+                                    _mm256_cmp_pd(f2, _mm256_mul_pd(fa, fa), _CMP_LT_OQ));
+      const V4 oq = _mm256_loadu_pd(quiet_time + i);
+      const V4 q = _mm256_and_pd(slow, _mm256_add_pd(oq, dt4));
+      _mm256_storeu_pd(quiet_time + i, _mm256_blendv_pd(oq, q, spins));
+    }
+  }
+  {
+    alignas(32) double m4[4];
+    _mm256_store_pd(m4, vmax4);
+    for (double m : m4) v2max = v2max > m ? v2max : m;
+  }
+#endif
+  for (; i < e; ++i) {
     const char s = state[i];
-    if (s == kAsleepState) continue;
+    const bool asleep = s == kAsleepState, spins = (s != kAsleepState) & (s != kBallisticState);
     const double hm = half * im[i];
-    vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
-    const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+    const double nvx = vx[i] + hm * fx[i], nvy = vy[i] + hm * fy[i], nvz = vz[i] + hm * fz[i];
+    vx[i] = asleep ? vx[i] : nvx; vy[i] = asleep ? vy[i] : nvy; vz[i] = asleep ? vz[i] : nvz;
+    const double nv2 = nvx * nvx + nvy * nvy + nvz * nvz;
+    const double v2 = asleep ? 0.0 : nv2;
     v2max = v2max > v2 ? v2max : v2;
-    if (s == kBallisticState) continue;
     const double hi = half * ii[i];
-    wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
+    const double nwx = wx[i] + hi * tx[i], nwy = wy[i] + hi * ty[i], nwz = wz[i] + hi * tz[i];
+    wx[i] = spins ? nwx : wx[i]; wy[i] = spins ? nwy : wy[i]; wz[i] = spins ? nwz : wz[i];
     if (sleeping) {
       const double r = radius[i];
-      const double w2 = (wx[i] * wx[i] + wy[i] * wy[i] + wz[i] * wz[i]) * r * r;
+      const double w2 = (nwx * nwx + nwy * nwy + nwz * nwz) * r * r;
       const double f2 = fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i];
       const double fa = acceleration_limit * mass[i];
-      quiet_time[i] = v2 < speed2_limit && w2 < speed2_limit && f2 < fa * fa ? quiet_time[i] + dt : 0.0;
+      const bool slow = (v2 < speed2_limit) & (w2 < speed2_limit) & (f2 < fa * fa);
+      const double q = slow ? quiet_time[i] + dt : 0.0;
+      quiet_time[i] = spins ? q : quiet_time[i];
     }
   }
   return v2max;
