@@ -71,7 +71,8 @@ struct SimulationSettings {
   // in cell order (z, then y, then x) before the build, so that neighbours are
   // close in memory. Changes only the order of force sums; deterministic.
   int sort_every = 0;
-  // Grain-grain contacts four at a time (AVX2 builds; while no grain sleeps).
+  // Grain-grain contacts four at a time (AVX2 builds; rows near a sleeping
+  // grain take the one-pair loop with its wake tests).
   // Same results bit for bit; false runs the one-pair-at-a-time loop, which
   // the tests compare it with.
   bool four_wide_contacts = true;

@@ -2,6 +2,7 @@
 // rounding over a short run (granular dynamics amplifies rounding later on).
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstring>
 #include <omp.h>
 
@@ -107,22 +108,32 @@ TEST(Determinism, FewerThreadsThanAskedGivesTheOneThreadResult) {
 // the same state (bit for bit with the LIGGGHTS law, to rounding with the
 // corrected one), brute force and with the sleeping and
 // adaptive-step shortcuts (whose reference loads and step bound the kernel
-// keeps; the sleep speed is one no grain can meet, so all stay awake). With
+// keeps; the sleep speed is one no grain can meet, so all stay awake), and
+// once more with thresholds that put many grains to sleep and wake them. With
 // one grain material the kernel takes the one pair kind's coefficients
 // without a per-contact lookup; that case is run too.
 namespace {
-std::vector<double> cluster(sim::ContactLaw law, bool four_wide, bool shortcuts, int steps, bool one_material = false) {
+// shortcuts: 0 none, 1 sleeping (nothing sleeps) and adaptive step, 2 the same
+// with thresholds that put grains to sleep and wake them again within the run
+// (the kernel then leaves the rows near a sleeping grain to the one-pair loop).
+std::vector<double> cluster(sim::ContactLaw law, bool four_wide, int shortcuts, int steps, bool one_material = false,
+                            std::int64_t* sleeps = nullptr) {
   Reference ref = reference_materials();
   sim::SimulationSettings set;
   set.timestep = 2e-7;
   set.law = law;
   set.threads = 1;
   set.four_wide_contacts = four_wide;
-  if (shortcuts) {
+  if (shortcuts > 0) {
     set.shortcuts.sleeping = true;
     set.shortcuts.sleep_speed = 0.0;  // nothing ever sleeps
     set.shortcuts.adaptive_timestep = true;
     set.shortcuts.max_timestep = 4e-7;
+  }
+  if (shortcuts == 2) {
+    set.shortcuts.sleep_speed = 0.5;  // m/s: the slower grains of the cluster
+    set.shortcuts.sleep_acceleration = 1e4;
+    set.shortcuts.sleep_time = 4e-6;  // about 10 steps
   }
   sim::DemSystem sys(ref.table, set);
   sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
@@ -138,6 +149,7 @@ std::vector<double> cluster(sim::ContactLaw law, bool four_wide, bool shortcuts,
                          (ix + iy + iz) % 3 == 0 && !one_material ? ref.steel : ref.glass);
       }
   sys.run(steps);
+  if (sleeps) *sleeps = sys.diagnostics().sleeps;
   const auto& p = sys.particles();
   std::vector<double> state;
   for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) state.insert(state.end(), v->begin(), v->end());
@@ -148,9 +160,14 @@ std::vector<double> cluster(sim::ContactLaw law, bool four_wide, bool shortcuts,
 
 TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
   for (bool one_material : {false, true})
-  for (bool shortcuts : {false, true}) {
+  for (int shortcuts : {0, 1, 2}) {
     for (auto law : {sim::ContactLaw::Liggghts, sim::ContactLaw::Corrected}) {
-      const auto a = cluster(law, true, shortcuts, 400, one_material), b = cluster(law, false, shortcuts, 400, one_material);
+      std::int64_t sleeps = 0;
+      const auto a = cluster(law, true, shortcuts, 400, one_material, &sleeps),
+                 b = cluster(law, false, shortcuts, 400, one_material);
+      if (shortcuts == 2) {
+        EXPECT_GT(sleeps, 10) << "grains did not fall asleep";
+      }
       ASSERT_EQ(a.size(), b.size());
       const std::size_t n = a.size() / 9;
       // The same operations in the same order: bit for bit with the LIGGGHTS
@@ -163,9 +180,9 @@ TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
         const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);  // m, m/s, rad/s
         worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
       }
-      std::printf("law %d, shortcuts %d, one material %d: largest difference %.3g (bit for bit: %s)\n",
-                  static_cast<int>(law), static_cast<int>(shortcuts), static_cast<int>(one_material), worst,
-                  std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0 ? "yes" : "no");
+      std::printf("law %d, shortcuts %d, one material %d: largest difference %.3g (bit for bit: %s), %lld sleeps\n",
+                  static_cast<int>(law), shortcuts, static_cast<int>(one_material), worst,
+                  std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0 ? "yes" : "no", static_cast<long long>(sleeps));
       EXPECT_LT(worst, 1e-10) << "law " << static_cast<int>(law) << ", shortcuts " << shortcuts << ", one material "
                               << one_material;
       // The grains did collide: velocities changed by far more than rounding.
