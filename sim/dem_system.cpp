@@ -496,6 +496,30 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
   return max_ratio;
 }
 
+#ifdef __AVX2__
+// The states of grains i..i+3 as 64-bit lanes (for lane masks).
+inline __m256i four_states(const char* state) {
+  std::int32_t four;
+  std::memcpy(&four, state, 4);
+  return _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(four));
+}
+inline V4 lanes_equal(__m256i st, char code) { return _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, _mm256_set1_epi64x(code))); }
+
+struct Kicked { V4 x, y, z; };
+// v += h f for four grains (one FMA per component), stored where `take` is
+// set; returns the kicked values.
+inline Kicked kick_four(V4 h, const double* fx, const double* fy, const double* fz, double* vx, double* vy, double* vz,
+                        V4 take) {
+  const V4 ox = _mm256_loadu_pd(vx), oy = _mm256_loadu_pd(vy), oz = _mm256_loadu_pd(vz);
+  const Kicked n{_mm256_fmadd_pd(h, _mm256_loadu_pd(fx), ox), _mm256_fmadd_pd(h, _mm256_loadu_pd(fy), oy),
+                 _mm256_fmadd_pd(h, _mm256_loadu_pd(fz), oz)};
+  _mm256_storeu_pd(vx, _mm256_blendv_pd(ox, n.x, take));
+  _mm256_storeu_pd(vy, _mm256_blendv_pd(oy, n.y, take));
+  _mm256_storeu_pd(vz, _mm256_blendv_pd(oz, n.z, take));
+  return n;
+}
+#endif
+
 constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState = static_cast<char>(GrainState::Awake),
                kWokenState = static_cast<char>(GrainState::Woken), kBallisticState = static_cast<char>(GrainState::Ballistic);
 
@@ -522,25 +546,19 @@ double kick_drift_states_block(double* __restrict x, double* __restrict y, doubl
 #ifdef __AVX2__
   // The scalar loop's operations: hm = (half or 0) * 1/m, then one FMA each.
   const V4 half4 = v4(half), dt4 = v4(dt);
-  const __m256i awake_code = _mm256_set1_epi64x(kAwakeState), flying_code = _mm256_set1_epi64x(kBallisticState);
   for (; i + 4 <= e; i += 4) {
-    std::int32_t four;
-    std::memcpy(&four, state + i, 4);
-    const __m256i st = _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(four));
-    const V4 awake = _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, awake_code));
-    const V4 moves = _mm256_or_pd(awake, _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, flying_code)));
+    const __m256i st = four_states(state + i);
+    const V4 awake = lanes_equal(st, kAwakeState);
+    const V4 moves = _mm256_or_pd(awake, lanes_equal(st, kBallisticState));
+    // Masked to 0, the kick leaves a grain bit for bit where it was.
     const V4 hm = _mm256_mul_pd(_mm256_and_pd(moves, half4), _mm256_loadu_pd(im + i));
     const V4 hi = _mm256_mul_pd(_mm256_and_pd(awake, half4), _mm256_loadu_pd(ii + i));
-    const V4 nvx = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fx + i), _mm256_loadu_pd(vx + i));
-    const V4 nvy = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fy + i), _mm256_loadu_pd(vy + i));
-    const V4 nvz = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fz + i), _mm256_loadu_pd(vz + i));
-    _mm256_storeu_pd(vx + i, nvx); _mm256_storeu_pd(vy + i, nvy); _mm256_storeu_pd(vz + i, nvz);
-    _mm256_storeu_pd(x + i, _mm256_fmadd_pd(dt4, nvx, _mm256_loadu_pd(x + i)));
-    _mm256_storeu_pd(y + i, _mm256_fmadd_pd(dt4, nvy, _mm256_loadu_pd(y + i)));
-    _mm256_storeu_pd(z + i, _mm256_fmadd_pd(dt4, nvz, _mm256_loadu_pd(z + i)));
-    _mm256_storeu_pd(wx + i, _mm256_fmadd_pd(hi, _mm256_loadu_pd(tx + i), _mm256_loadu_pd(wx + i)));
-    _mm256_storeu_pd(wy + i, _mm256_fmadd_pd(hi, _mm256_loadu_pd(ty + i), _mm256_loadu_pd(wy + i)));
-    _mm256_storeu_pd(wz + i, _mm256_fmadd_pd(hi, _mm256_loadu_pd(tz + i), _mm256_loadu_pd(wz + i)));
+    const V4 all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    const Kicked v = kick_four(hm, fx + i, fy + i, fz + i, vx + i, vy + i, vz + i, all);
+    _mm256_storeu_pd(x + i, _mm256_fmadd_pd(dt4, v.x, _mm256_loadu_pd(x + i)));
+    _mm256_storeu_pd(y + i, _mm256_fmadd_pd(dt4, v.y, _mm256_loadu_pd(y + i)));
+    _mm256_storeu_pd(z + i, _mm256_fmadd_pd(dt4, v.z, _mm256_loadu_pd(z + i)));
+    kick_four(hi, tx + i, ty + i, tz + i, wx + i, wy + i, wz + i, all);
   }
 #endif
   for (; i < e; ++i) {
@@ -588,37 +606,22 @@ double kick_drift_states_block(double* __restrict x, double* __restrict y, doubl
   int i = b;
 #ifdef __AVX2__
   const V4 half4 = v4(half), dt4 = v4(dt), vlim = v4(speed2_limit), alim = v4(acceleration_limit), zero = v4(0.0);
-  const __m256i asleep_code = _mm256_set1_epi64x(kAsleepState), flying_code = _mm256_set1_epi64x(kBallisticState);
   V4 vmax4 = zero;
   auto sq3 = [](V4 a, V4 b, V4 c) { return _mm256_fmadd_pd(c, c, _mm256_fmadd_pd(b, b, _mm256_mul_pd(a, a))); };
+  const V4 all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (; i + 4 <= e; i += 4) {
-    std::int32_t four;
-    std::memcpy(&four, state + i, 4);
-    const __m256i st = _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(four));
-    const V4 asleep = _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, asleep_code));
-    const V4 flying = _mm256_castsi256_pd(_mm256_cmpeq_epi64(st, flying_code));
-    const V4 hm = _mm256_mul_pd(half4, _mm256_loadu_pd(im + i));
-    const V4 ovx = _mm256_loadu_pd(vx + i), ovy = _mm256_loadu_pd(vy + i), ovz = _mm256_loadu_pd(vz + i);
-    const V4 nvx = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fx + i), ovx);
-    const V4 nvy = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fy + i), ovy);
-    const V4 nvz = _mm256_fmadd_pd(hm, _mm256_loadu_pd(fz + i), ovz);
-    _mm256_storeu_pd(vx + i, _mm256_blendv_pd(nvx, ovx, asleep));
-    _mm256_storeu_pd(vy + i, _mm256_blendv_pd(nvy, ovy, asleep));
-    _mm256_storeu_pd(vz + i, _mm256_blendv_pd(nvz, ovz, asleep));
-    const V4 v2 = _mm256_blendv_pd(sq3(nvx, nvy, nvz), zero, asleep);
+    const __m256i st = four_states(state + i);
+    const V4 asleep = lanes_equal(st, kAsleepState);
+    const V4 spins = _mm256_andnot_pd(_mm256_or_pd(asleep, lanes_equal(st, kBallisticState)), all);
+    const Kicked v = kick_four(_mm256_mul_pd(half4, _mm256_loadu_pd(im + i)), fx + i, fy + i, fz + i, vx + i, vy + i,
+                               vz + i, _mm256_andnot_pd(asleep, all));
+    const V4 v2 = _mm256_blendv_pd(sq3(v.x, v.y, v.z), zero, asleep);
     vmax4 = _mm256_max_pd(vmax4, v2);
-    const V4 spins = _mm256_andnot_pd(_mm256_or_pd(asleep, flying), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
-    const V4 hi = _mm256_mul_pd(half4, _mm256_loadu_pd(ii + i));
-    const V4 owx = _mm256_loadu_pd(wx + i), owy = _mm256_loadu_pd(wy + i), owz = _mm256_loadu_pd(wz + i);
-    const V4 nwx = _mm256_fmadd_pd(hi, _mm256_loadu_pd(tx + i), owx);
-    const V4 nwy = _mm256_fmadd_pd(hi, _mm256_loadu_pd(ty + i), owy);
-    const V4 nwz = _mm256_fmadd_pd(hi, _mm256_loadu_pd(tz + i), owz);
-    _mm256_storeu_pd(wx + i, _mm256_blendv_pd(owx, nwx, spins));
-    _mm256_storeu_pd(wy + i, _mm256_blendv_pd(owy, nwy, spins));
-    _mm256_storeu_pd(wz + i, _mm256_blendv_pd(owz, nwz, spins));
+    const Kicked w = kick_four(_mm256_mul_pd(half4, _mm256_loadu_pd(ii + i)), tx + i, ty + i, tz + i, wx + i, wy + i,
+                               wz + i, spins);
     if (sleeping) {
       const V4 r = _mm256_loadu_pd(radius + i);
-      const V4 w2 = _mm256_mul_pd(_mm256_mul_pd(sq3(nwx, nwy, nwz), r), r);
+      const V4 w2 = _mm256_mul_pd(_mm256_mul_pd(sq3(w.x, w.y, w.z), r), r);
       const V4 f2 = sq3(_mm256_loadu_pd(fx + i), _mm256_loadu_pd(fy + i), _mm256_loadu_pd(fz + i));
       const V4 fa = _mm256_mul_pd(alim, _mm256_loadu_pd(mass + i));
       const V4 slow = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(v2, vlim, _CMP_LT_OQ), _mm256_cmp_pd(w2, vlim, _CMP_LT_OQ)),
