@@ -545,7 +545,7 @@ double kick_drift_states_block(double* __restrict x, double* __restrict y, doubl
   int i = b;
 #ifdef __AVX2__
   // The scalar loop's operations: hm = (half or 0) * 1/m, then one FMA each.
-  const V4 half4 = v4(half), dt4 = v4(dt);
+  const V4 half4 = v4(half), dt4 = v4(dt), all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (; i + 4 <= e; i += 4) {
     const __m256i st = four_states(state + i);
     const V4 awake = lanes_equal(st, kAwakeState);
@@ -553,7 +553,6 @@ double kick_drift_states_block(double* __restrict x, double* __restrict y, doubl
     // Masked to 0, the kick leaves a grain bit for bit where it was.
     const V4 hm = _mm256_mul_pd(_mm256_and_pd(moves, half4), _mm256_loadu_pd(im + i));
     const V4 hi = _mm256_mul_pd(_mm256_and_pd(awake, half4), _mm256_loadu_pd(ii + i));
-    const V4 all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
     const Kicked v = kick_four(hm, fx + i, fy + i, fz + i, vx + i, vy + i, vz + i, all);
     _mm256_storeu_pd(x + i, _mm256_fmadd_pd(dt4, v.x, _mm256_loadu_pd(x + i)));
     _mm256_storeu_pd(y + i, _mm256_fmadd_pd(dt4, v.y, _mm256_loadu_pd(y + i)));
@@ -587,7 +586,8 @@ double kick_drift_states_block(double* __restrict x, double* __restrict y, doubl
 
 // Second half kick of grains [b, e) with grain states, the sleep test (how
 // long each awake grain has been slow and nearly force-free) and the largest
-// squared speed. A sleeping grain is skipped; a ballistic one only falls.
+// squared speed. A sleeping grain keeps its velocities; a ballistic one only
+// falls.
 // (Not inlined: inlined into step(), its restrict parameters are lost and
 // the loop stays scalar.)
 [[gnu::noinline]] double kick_sleep_test_block(double* __restrict vx, double* __restrict vy, double* __restrict vz,
