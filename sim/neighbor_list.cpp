@@ -98,9 +98,15 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads, cons
             const int x = cx + dx;
             if (x < 0 || x >= dim[0]) continue;
             const int cell = (z * dim[1] + y) * dim[0] + x;
-            for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+            // A cell's items are in ascending order, so those above i are
+            // its tail: found from the end, a cell of lower indices only
+            // (most of the lower half of the stencil, once the grains are
+            // sorted by cell) costs one comparison.
+            const int cb = cell_start_[cell], ce = cell_start_[cell + 1];
+            int k0 = ce;
+            while (k0 > cb && cell_items_[k0 - 1] > i) --k0;
+            for (int k = k0; k < ce; ++k) {
               const int j = cell_items_[k];
-              if (j <= i) continue;
               const double ddx = xi - p.x[j], ddy = yi - p.y[j], ddz = zi - p.z[j];
               const double cut = ri + p.radius[j] + skin;
               if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) { out.push_back(j); ++count; }
