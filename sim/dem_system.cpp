@@ -1283,9 +1283,13 @@ double DemSystem::choose_timestep() {
 }
 
 // A ballistic grain joins the DEM (the list is rebuilt this step) when it comes
-// within one skin of a listed grain or a wall, or approaches another ballistic
-// grain within a skin (under gravity alone their relative motion is a straight
-// line, so receding pairs can never touch).
+// within one skin of a listed grain or a wall, or when another ballistic grain
+// within a skin is on course to touch it. Under gravity alone their relative
+// motion is a straight line: receding pairs can never touch, and an
+// approaching pair touches only if that line passes closer than the sum of the
+// radii. (Grains poured in a stream often close in on each other without
+// touching: joined high up, they would fall through the list and force a list
+// build every few tens of steps.)
 void DemSystem::check_ballistic_joins() {
   if (ballistic_.empty()) return;
   const double skin = settings_.skin > 0.0 ? settings_.skin : 0.2 * p_.radius[ballistic_[0]];
@@ -1303,8 +1307,16 @@ void DemSystem::check_ballistic_joins() {
       const int j = ballistic_[b];
       if (j == i) continue;
       const double dx = c.x - p_.x[j], dy = c.y - p_.y[j], dz = c.z - p_.z[j], cut = ri + p_.radius[j] + skin;
-      const double approach = dx * (p_.vx[i] - p_.vx[j]) + dy * (p_.vy[i] - p_.vy[j]) + dz * (p_.vz[i] - p_.vz[j]);
-      near = dx * dx + dy * dy + dz * dz < cut * cut && approach < 0.0;
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (!(d2 < cut * cut)) continue;
+      const double ux = p_.vx[i] - p_.vx[j], uy = p_.vy[i] - p_.vy[j], uz = p_.vz[i] - p_.vz[j];
+      const double approach = dx * ux + dy * uy + dz * uz;
+      if (!(approach < 0.0)) continue;
+      // Closest distance of the straight relative path, squared; the margin
+      // of a tenth of a skin covers the rounding of the two parabolas.
+      const double closest2 = d2 - approach * approach / (ux * ux + uy * uy + uz * uz);
+      const double touch = ri + p_.radius[j] + 0.1 * skin;
+      near = closest2 < touch * touch;
     }
     if (near) {
       state_[i] = static_cast<char>(GrainState::Awake);

@@ -105,7 +105,8 @@ TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
 }
 
 // Two ballistic grains on a collision course join the DEM and collide as
-// integrated; two receding ones stay ballistic.
+// integrated; a receding one stays ballistic, and so do two that close in
+// within a skin but pass 0.2 mm too far apart to touch.
 TEST(Shortcuts, BallisticGrainsJoinBeforeTheyCollide) {
   auto collide = [](bool ballistic) {
     Reference ref = reference_materials();
@@ -117,17 +118,35 @@ TEST(Shortcuts, BallisticGrainsJoinBeforeTheyCollide) {
     sys.add_particle({-0.005, 0, 0.1}, {0.5, 0, 0}, {}, 0.002, ref.glass);
     sys.add_particle({0.005, 0.0005, 0.1}, {-0.5, 0, 0}, {}, 0.002, ref.glass);
     sys.add_particle({0.02, 0, 0.1}, {0.5, 0, 0}, {}, 0.002, ref.glass);   // receding from the others
-    while (sys.time() < 0.02) sys.step();
-    return std::make_tuple(sys.particles().velocity(0), sys.particles().velocity(1), sys.diagnostics().ballistic);
+    // Centres 4.2 mm apart at the closest: inside one skin (4.4 mm), no touch.
+    sys.add_particle({-0.005, 0, 0.13}, {0.5, 0, 0}, {}, 0.002, ref.glass);
+    sys.add_particle({0.005, 0.0042, 0.13}, {-0.5, 0, 0}, {}, 0.002, ref.glass);
+    double closest = 1e300;
+    while (sys.time() < 0.02) {
+      sys.step();
+      const auto& p = sys.particles();
+      closest = std::min(closest, norm(p.position(3) - p.position(4)));
+    }
+    return std::make_tuple(sys.particles().velocity(0), sys.particles().velocity(1), sys.particles().velocity(3),
+                           sys.diagnostics().ballistic, closest);
   };
-  const auto [b0, b1, nb] = collide(false);
-  const auto [f0, f1, nf] = collide(true);
-  std::printf("after the collision: v0x %.9f vs %.9f, v1x %.9f vs %.9f m/s; still ballistic %zu\n", b0.x, f0.x, b1.x, f1.x, nf);
+  const auto [b0, b1, b3, nb, cb] = collide(false);
+  const auto [f0, f1, f3, nf, cf] = collide(true);
+  std::printf("after the collision: v0x %.9f vs %.9f, v1x %.9f vs %.9f m/s; still ballistic %zu; passing pair "
+              "%.6f mm apart at the closest, v3x %.12f vs %.12f m/s\n",
+              b0.x, f0.x, b1.x, f1.x, nf, 1e3 * cf, b3.x, f3.x);
   EXPECT_LT(b0.x, 0.0);  // they did collide and rebound
   EXPECT_NEAR(f0.x, b0.x, 1e-9);
   EXPECT_NEAR(f1.y, b1.y, 1e-9);
   EXPECT_EQ(nb, 0u);
-  EXPECT_EQ(nf, 1u);  // the receding grain never joined
+  // The receding grain and the passing pair never joined: they came within
+  // the skin (4.4 mm) but not within contact (4 mm), and fly as integrated.
+  EXPECT_EQ(nf, 3u);
+  EXPECT_LT(cf, 0.0044);
+  EXPECT_NEAR(cf, 0.0042, 1e-9);
+  EXPECT_NEAR(cf, cb, 1e-12);
+  EXPECT_EQ(f3.x, 0.5);
+  EXPECT_EQ(b3.x, 0.5);
 }
 
 // Adaptive step on head-on impacts up to 3 m/s: the restitution stays within
