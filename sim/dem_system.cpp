@@ -844,6 +844,7 @@ void DemSystem::rebuild_neighbors() {
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
   }
+  if (mask) return_isolated_to_flight();
   const std::size_t n = p_.size();
   top_at_build_ = -1e300;
   for (std::size_t i = 0; i < n; ++i)
@@ -1280,6 +1281,35 @@ double DemSystem::choose_timestep() {
   const double v = 2.0 * diag_.max_speed;  // closing speed of two grains at most
   if (v > 0.0 && hertz_coefficient_ < 1e300) dt = std::min(dt, sc.hertz_fraction * hertz_coefficient_ * std::pow(v, -0.2));
   return dt;
+}
+
+// At a list build, an awake grain with no other grain and no wall within a
+// skin flies on its parabola again: after a collision in the air or a bounce
+// off the bed it would otherwise fall through the list, and its displacement
+// would decide the list builds of the whole bed every few tens of steps. It
+// touched nothing at the last force evaluation (a partner would be within the
+// skin now), so its force was its weight and the flight goes on bit for bit.
+void DemSystem::return_isolated_to_flight() {
+  const int n = static_cast<int>(p_.size());
+  std::vector<int>& entries = entries_of_grain_;
+  entries.assign(n, 0);
+  const std::size_t m = list_.pairs();
+  for (std::size_t k = 0; k < m; ++k) { ++entries[list_.row[k]]; ++entries[list_.neighbor[k]]; }
+  constexpr char kAwake = static_cast<char>(GrainState::Awake);
+  bool any = false;
+  for (int i = 0; i < n; ++i) {
+    if (state_[i] != kAwake || !in_list_[i] || entries[i] != 0) continue;
+    bool near_wall = false;
+    for (std::size_t w = 0; w < walls_.size() && !near_wall; ++w)
+      near_wall = walls_[w].candidate_gap(p_.position(i), p_.radius[i], settings_.skin) < settings_.skin;
+    if (near_wall) continue;
+    state_[i] = static_cast<char>(GrainState::Ballistic);
+    in_list_[i] = 0;
+    quiet_time_[i] = 0.0;
+    ballistic_.push_back(i);
+    any = true;
+  }
+  if (any) std::sort(ballistic_.begin(), ballistic_.end());
 }
 
 // A ballistic grain joins the DEM (the list is rebuilt this step) when it comes

@@ -181,6 +181,7 @@ class DemSystem {
   std::string describe_overlap(double worst_ratio) const;
   template <class Self, class F> static void visit_state_arrays(Self& self, F&& f);
   void check_ballistic_joins();
+  void return_isolated_to_flight();
 
   MaterialTable materials_;
   SimulationSettings settings_;
@@ -215,6 +216,7 @@ class DemSystem {
   std::vector<double> quiet_time_; // how long each awake grain has met the sleep test
   std::vector<int> ballistic_;     // indices of ballistic grains
   std::vector<int> ballistic_keep_;  // scratch for check_ballistic_joins()
+  std::vector<int> entries_of_grain_;  // scratch for return_isolated_to_flight()
   std::vector<char> in_list_;      // mask for the neighbour list (not ballistic)
   double top_at_build_ = -1e300;   // highest grain top (z + r) in the list at the last rebuild
   std::vector<double> thread_omega2_;  // largest contact omega^2 per thread (adaptive dt)

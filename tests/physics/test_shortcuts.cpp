@@ -72,10 +72,12 @@ TEST(Shortcuts, SleepingBedKeepsStaticBalanceAndWallForce) {
 }
 
 // A grain dropped 5 cm onto the steel base: with ballistic flight it leaves
-// the neighbour list until it is within a skin of the base, and its flight and
-// rebound equal the integrated ones to rounding (Verlet is exact for gravity).
+// the neighbour list until it is within a skin of the base, flies ballistic
+// again once it has rebounded beyond a skin, and its flight and rebound equal
+// the integrated ones to rounding (Verlet is exact for gravity).
 TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
-  auto drop = [](bool ballistic, std::size_t& max_ballistic) {
+  std::size_t ballistic_at_end = 0;
+  auto drop = [&](bool ballistic, std::size_t& max_ballistic) {
     Reference ref = reference_materials();
     sim::SimulationSettings set;
     set.gravity = {0, 0, -9.81};
@@ -89,6 +91,7 @@ TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
       sys.step();
       max_ballistic = std::max(max_ballistic, sys.diagnostics().ballistic);
     }
+    ballistic_at_end = sys.diagnostics().ballistic;
     return std::make_pair(sys.particles().position(0), sys.particles().velocity(0));
   };
   std::size_t flying_brute = 0, flying = 0;
@@ -98,6 +101,7 @@ TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
               fast.second.z);
   EXPECT_EQ(flying_brute, 0u);
   EXPECT_EQ(flying, 1u);
+  EXPECT_EQ(ballistic_at_end, 1u);  // 2 cm up after the rebound: in flight again
   EXPECT_GT(brute.second.z, 0.5);  // it did rebound (0.8 of ~0.99 m/s)
   EXPECT_NEAR(fast.first.z, brute.first.z, 1e-12);
   EXPECT_NEAR(fast.first.x, brute.first.x, 1e-12);
@@ -122,26 +126,31 @@ TEST(Shortcuts, BallisticGrainsJoinBeforeTheyCollide) {
     sys.add_particle({-0.005, 0, 0.13}, {0.5, 0, 0}, {}, 0.002, ref.glass);
     sys.add_particle({0.005, 0.0042, 0.13}, {-0.5, 0, 0}, {}, 0.002, ref.glass);
     double closest = 1e300;
+    std::size_t flying_at_closest = 0;  // ballistic grains when the passing pair is closest (t = 0.01 s)
     while (sys.time() < 0.02) {
       sys.step();
       const auto& p = sys.particles();
       closest = std::min(closest, norm(p.position(3) - p.position(4)));
+      if (flying_at_closest == 0 && sys.time() >= 0.01) flying_at_closest = sys.diagnostics().ballistic;
     }
     return std::make_tuple(sys.particles().velocity(0), sys.particles().velocity(1), sys.particles().velocity(3),
-                           sys.diagnostics().ballistic, closest);
+                           sys.diagnostics().ballistic, closest, flying_at_closest);
   };
-  const auto [b0, b1, b3, nb, cb] = collide(false);
-  const auto [f0, f1, f3, nf, cf] = collide(true);
-  std::printf("after the collision: v0x %.9f vs %.9f, v1x %.9f vs %.9f m/s; still ballistic %zu; passing pair "
-              "%.6f mm apart at the closest, v3x %.12f vs %.12f m/s\n",
-              b0.x, f0.x, b1.x, f1.x, nf, 1e3 * cf, b3.x, f3.x);
+  const auto [b0, b1, b3, nb, cb, mb] = collide(false);
+  const auto [f0, f1, f3, nf, cf, mf] = collide(true);
+  std::printf("after the collision: v0x %.9f vs %.9f, v1x %.9f vs %.9f m/s; ballistic %zu at the end, %zu when the "
+              "passing pair is %.6f mm apart at the closest, v3x %.12f vs %.12f m/s\n",
+              b0.x, f0.x, b1.x, f1.x, nf, mf, 1e3 * cf, b3.x, f3.x);
   EXPECT_LT(b0.x, 0.0);  // they did collide and rebound
   EXPECT_NEAR(f0.x, b0.x, 1e-9);
   EXPECT_NEAR(f1.y, b1.y, 1e-9);
   EXPECT_EQ(nb, 0u);
-  // The receding grain and the passing pair never joined: they came within
-  // the skin (4.4 mm) but not within contact (4 mm), and fly as integrated.
-  EXPECT_EQ(nf, 3u);
+  EXPECT_EQ(mb, 0u);
+  // The colliding pair flies again once a skin apart (at t = 0.01 s, 3.5 mm
+  // of gap); the receding grain and the passing pair never joined: they came
+  // within the skin (4.4 mm) but not within contact (4 mm).
+  EXPECT_EQ(mf, 5u);
+  EXPECT_EQ(nf, 5u);
   EXPECT_LT(cf, 0.0044);
   EXPECT_NEAR(cf, 0.0042, 1e-9);
   EXPECT_NEAR(cf, cb, 1e-12);
