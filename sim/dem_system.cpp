@@ -1332,7 +1332,7 @@ void DemSystem::check_ballistic_joins() {
     const double ri = p_.radius[i];
     bool near = false;
     for (std::size_t w = 0; w < walls_.size() && !near; ++w) near = walls_[w].candidate_gap(c, ri, skin) < skin;
-    if (!near && c.z - ri < top_at_build_ + 1.5 * skin) near = list_.any_within(p_, c, ri, skin, 0.5 * skin);
+    if (!near && c.z - ri < top_at_build_ + 1.5 * skin) near = list_.any_within(p_, c, ri, skin, 0.5 * skin, in_list_.data());
     for (std::size_t b = 0; b < ballistic_.size() && !near; ++b) {
       const int j = ballistic_[b];
       if (j == i) continue;

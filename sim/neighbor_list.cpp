@@ -181,7 +181,8 @@ void NeighborList::renumber(const std::vector<int>& nw) {
   touching.assign(m, 1);
 }
 
-bool NeighborList::any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved) const {
+bool NeighborList::any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved,
+                              const char* listed) const {
   if (cell_start_.empty() || cell_items_.empty()) return false;
   const double reach = r + rmax_ + extra + moved;
   const double cc[3] = {c.x, c.y, c.z};
@@ -198,6 +199,7 @@ bool NeighborList::any_within(const ParticleArrays& p, const Vec3& c, double r, 
         const int cell = (z * dim_[1] + y) * dim_[0] + x;
         for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
           const int j = cell_items_[k];
+          if (listed && !listed[j]) continue;
           const double dx = c.x - p.x[j], dy = c.y - p.y[j], dz = c.z - p.z[j], cut = r + p.radius[j] + extra;
           if (dx * dx + dy * dy + dz * dz < cut * cut) return true;
         }

@@ -33,8 +33,10 @@ class NeighborList {
   void renumber(const std::vector<int>& new_of_old);
   // True if a grain of the list (at its current position, moved at most
   // `moved` since the build) lies within r + r_j + extra of the point c:
-  // a query of the build's cell grid, O(1) per call.
-  bool any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved) const;
+  // a query of the build's cell grid, O(1) per call. With a mask, only grains
+  // with listed[j] != 0 count (a grain may have left the list since).
+  bool any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved,
+                  const char* listed = nullptr) const;
   // The list, its contact history and the build's cell grid (for a restart).
   void save(StateArchive& a, const std::string& prefix) const;
   void load(const StateArchive& a, const std::string& prefix);

@@ -74,9 +74,13 @@ TEST(Shortcuts, SleepingBedKeepsStaticBalanceAndWallForce) {
 // A grain dropped 5 cm onto the steel base: with ballistic flight it leaves
 // the neighbour list until it is within a skin of the base, flies ballistic
 // again once it has rebounded beyond a skin, and its flight and rebound equal
-// the integrated ones to rounding (Verlet is exact for gravity).
+// the integrated ones to rounding (Verlet is exact for gravity). A second
+// grain rests on the base 2 cm away; while in flight the dropped grain does
+// not decide the list builds (a grain that left the list once counted as a
+// listed neighbour of itself and rejoined every step).
 TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
   std::size_t ballistic_at_end = 0;
+  std::int64_t rebuilds = 0;
   auto drop = [&](bool ballistic, std::size_t& max_ballistic) {
     Reference ref = reference_materials();
     sim::SimulationSettings set;
@@ -86,19 +90,25 @@ TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
     sim::DemSystem sys(ref.table, set);
     sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
     sys.add_particle({0.001, 0, 0.05}, {0.05, 0, 0}, {}, 0.002, ref.glass);
+    sys.add_particle({0.021, 0, 0.002}, {}, {}, 0.002, ref.glass);  // on the base
     max_ballistic = 0;
     while (sys.time() < 0.12) {
       sys.step();
       max_ballistic = std::max(max_ballistic, sys.diagnostics().ballistic);
     }
     ballistic_at_end = sys.diagnostics().ballistic;
+    rebuilds = sys.diagnostics().neighbor_rebuilds;
     return std::make_pair(sys.particles().position(0), sys.particles().velocity(0));
   };
   std::size_t flying_brute = 0, flying = 0;
   const auto brute = drop(false, flying_brute);
+  const std::int64_t brute_rebuilds = rebuilds;
   const auto fast = drop(true, flying);
-  std::printf("after the rebound: z %.9f vs %.9f m, vz %.9f vs %.9f m/s\n", brute.first.z, fast.first.z, brute.second.z,
-              fast.second.z);
+  std::printf("after the rebound: z %.9f vs %.9f m, vz %.9f vs %.9f m/s; list builds %lld vs %lld\n", brute.first.z,
+              fast.first.z, brute.second.z, fast.second.z, static_cast<long long>(brute_rebuilds),
+              static_cast<long long>(rebuilds));
+  EXPECT_GT(brute_rebuilds, 300);  // one per 0.2 mm of the 5 cm fall and the rebound
+  EXPECT_LT(rebuilds, 30);         // only while within a skin of the base
   EXPECT_EQ(flying_brute, 0u);
   EXPECT_EQ(flying, 1u);
   EXPECT_EQ(ballistic_at_end, 1u);  // 2 cm up after the rebound: in flight again
