@@ -710,6 +710,7 @@ std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3
     p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
     if (x_at_build_.size() + 1 == p_.size()) {
       x_at_build_.push_back(pos.x); y_at_build_.push_back(pos.y); z_at_build_.push_back(pos.z);
+      x_at_forget_.push_back(pos.x); y_at_forget_.push_back(pos.y); z_at_forget_.push_back(pos.z);
     } else {
       need_rebuild_ = true;
     }
@@ -756,6 +757,9 @@ void DemSystem::visit_state_arrays(Self& self, F&& f) {
   f("quiet_time", self.quiet_time_);
   f("ballistic", self.ballistic_);
   f("in_list", self.in_list_);
+  f("x_at_forget", self.x_at_forget_);
+  f("y_at_forget", self.y_at_forget_);
+  f("z_at_forget", self.z_at_forget_);
 }
 
 // Renumbers the grains in the order of their cells (a stable counting sort), so
@@ -863,6 +867,7 @@ void DemSystem::rebuild_neighbors() {
     wall_hits_[w].assign(cand.size(), WallHit{});
   }
   x_at_build_ = p_.x; y_at_build_ = p_.y; z_at_build_ = p_.z;
+  if (mask) { x_at_forget_ = p_.x; y_at_forget_ = p_.y; z_at_forget_ = p_.z; }
   need_rebuild_ = false;
   ++diag_.neighbor_rebuilds;
   diag_.neighbor_pairs = list_.pairs();
@@ -1283,6 +1288,39 @@ double DemSystem::choose_timestep() {
   return dt;
 }
 
+// With the LIGGGHTS law a separated pair keeps its spring until the next list
+// build. Brute force builds the list whenever any grain, falling ones too, has
+// moved half a skin; with the poured grains outside the list the builds are
+// rarer, and springs would live longer. So the same rule, over the awake and
+// the ballistic grains since the last build or forget, forgets the springs of
+// the pairs not touching, as that build would have, without building.
+double DemSystem::spring_clock_displacement() const {
+  const int n = static_cast<int>(p_.size());
+  if (x_at_forget_.size() != p_.size()) return 1e300;
+  const double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
+  const double *x0 = x_at_forget_.data(), *y0 = y_at_forget_.data(), *z0 = z_at_forget_.data();
+  const char* st = state_.data();
+  double mv = 0.0;
+#pragma omp simd reduction(max : mv)
+  for (int i = 0; i < n; ++i) {
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+    const double d2 = st[i] == kAsleepState ? 0.0 : dx * dx + dy * dy + dz * dz;
+    mv = mv > d2 ? mv : d2;
+  }
+  return mv;
+}
+
+void DemSystem::forget_separated_springs() {
+  const std::size_t m = list_.pairs();
+  for (std::size_t k = 0; k < m; ++k) {
+    if (list_.touching[k]) continue;
+    list_.shear_x[k] = list_.shear_y[k] = list_.shear_z[k] = 0.0;
+    list_.normal_ref[k] = 0.0;
+  }
+  x_at_forget_ = p_.x; y_at_forget_ = p_.y; z_at_forget_ = p_.z;
+  ++diag_.spring_forgets;
+}
+
 // At a list build, an awake grain with no other grain and no wall within a
 // skin flies on its parabola again: after a collision in the air or a bounce
 // off the bed it would otherwise fall through the list, and its displacement
@@ -1323,20 +1361,28 @@ void DemSystem::return_isolated_to_flight() {
 void DemSystem::check_ballistic_joins() {
   if (ballistic_.empty()) return;
   const double skin = settings_.skin > 0.0 ? settings_.skin : 0.2 * p_.radius[ballistic_[0]];
-  std::vector<int>& keep = ballistic_keep_;  // reused: no allocation in the step
-  keep.clear();
-  bool joined = false;
-  for (std::size_t a = 0; a < ballistic_.size(); ++a) {
-    const int i = ballistic_[a];
-    const Vec3 c = p_.position(i);
-    const double ri = p_.radius[i];
-    bool near = false;
-    for (std::size_t w = 0; w < walls_.size() && !near; ++w) near = walls_[w].candidate_gap(c, ri, skin) < skin;
-    if (!near && c.z - ri < top_at_build_ + 1.5 * skin) near = list_.any_within(p_, c, ri, skin, 0.5 * skin, in_list_.data());
-    for (std::size_t b = 0; b < ballistic_.size() && !near; ++b) {
-      const int j = ballistic_[b];
-      if (j == i) continue;
-      const double dx = c.x - p_.x[j], dy = c.y - p_.y[j], dz = c.z - p_.z[j], cut = ri + p_.radius[j] + skin;
+  const std::size_t nb = ballistic_.size();
+  // Pairs on course to touch, each pair tested once, in order of height: a
+  // pair further apart in z than the largest cutoff ends the inner loop, so
+  // the stream of poured grains costs about one test per grain, not nb^2.
+  std::vector<int>& order = ballistic_order_;  // reused: no allocation in the step
+  order.resize(nb);
+  double rmax = 0.0;
+  for (std::size_t a = 0; a < nb; ++a) { order[a] = static_cast<int>(a); rmax = std::max(rmax, p_.radius[ballistic_[a]]); }
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const double za = p_.z[ballistic_[a]], zb = p_.z[ballistic_[b]];
+    return za < zb || (za == zb && a < b);
+  });
+  std::vector<char>& on_course = ballistic_on_course_;
+  on_course.assign(nb, 0);
+  const double cut_max = 2.0 * rmax + skin;
+  for (std::size_t a = 0; a < nb; ++a) {
+    const int i = ballistic_[order[a]];
+    for (std::size_t b = a + 1; b < nb; ++b) {
+      const int j = ballistic_[order[b]];
+      const double dz = p_.z[i] - p_.z[j];
+      if (!(-dz < cut_max)) break;
+      const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], cut = p_.radius[i] + p_.radius[j] + skin;
       const double d2 = dx * dx + dy * dy + dz * dz;
       if (!(d2 < cut * cut)) continue;
       const double ux = p_.vx[i] - p_.vx[j], uy = p_.vy[i] - p_.vy[j], uz = p_.vz[i] - p_.vz[j];
@@ -1345,9 +1391,20 @@ void DemSystem::check_ballistic_joins() {
       // Closest distance of the straight relative path, squared; the margin
       // of a tenth of a skin covers the rounding of the two parabolas.
       const double closest2 = d2 - approach * approach / (ux * ux + uy * uy + uz * uz);
-      const double touch = ri + p_.radius[j] + 0.1 * skin;
-      near = closest2 < touch * touch;
+      const double touch = p_.radius[i] + p_.radius[j] + 0.1 * skin;
+      if (closest2 < touch * touch) on_course[order[a]] = on_course[order[b]] = 1;
     }
+  }
+  std::vector<int>& keep = ballistic_keep_;
+  keep.clear();
+  bool joined = false;
+  for (std::size_t a = 0; a < nb; ++a) {
+    const int i = ballistic_[a];
+    const Vec3 c = p_.position(i);
+    const double ri = p_.radius[i];
+    bool near = on_course[a] != 0;
+    for (std::size_t w = 0; w < walls_.size() && !near; ++w) near = walls_[w].candidate_gap(c, ri, skin) < skin;
+    if (!near && c.z - ri < top_at_build_ + 1.5 * skin) near = list_.any_within(p_, c, ri, skin, 0.5 * skin, in_list_.data());
     if (near) {
       state_[i] = static_cast<char>(GrainState::Awake);
       in_list_[i] = 1;
@@ -1421,7 +1478,9 @@ void DemSystem::step() {
       ~ForgetPacked() { s.rows_packed_ = s.weight_started_ = false; }
     } forget{*this};
     const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
-    if (need_rebuild_ || moved_too_far || !have_reference) rebuild_neighbors();
+    const bool rebuild = need_rebuild_ || moved_too_far || !have_reference;
+    if (sc.ballistic && !rebuild && !(spring_clock_displacement() <= limit)) forget_separated_springs();
+    if (rebuild) rebuild_neighbors();
     compute_forces(true);
   }
   if (!sc.sleeping && !sc.adaptive_timestep) {

@@ -90,6 +90,7 @@ struct SimulationError : std::runtime_error {
 struct StepDiagnostics {
   double max_overlap_ratio = 0.0;  // largest delta / min(R_i, R_j) of the last force evaluation
   std::int64_t neighbor_rebuilds = 0;
+  std::int64_t spring_forgets = 0;  // separated springs forgotten between builds (ballistic flight)
   std::size_t neighbor_pairs = 0;
   std::size_t asleep = 0, ballistic = 0;  // grains in those states after the last step
   std::int64_t wakes = 0, sleeps = 0;      // transitions so far
@@ -182,6 +183,8 @@ class DemSystem {
   template <class Self, class F> static void visit_state_arrays(Self& self, F&& f);
   void check_ballistic_joins();
   void return_isolated_to_flight();
+  double spring_clock_displacement() const;
+  void forget_separated_springs();
 
   MaterialTable materials_;
   SimulationSettings settings_;
@@ -215,8 +218,11 @@ class DemSystem {
   std::vector<char> wake_;         // wake requests raised by the contact loop
   std::vector<double> quiet_time_; // how long each awake grain has met the sleep test
   std::vector<int> ballistic_;     // indices of ballistic grains
-  std::vector<int> ballistic_keep_;  // scratch for check_ballistic_joins()
-  std::vector<int> entries_of_grain_;  // scratch for return_isolated_to_flight()
+  std::vector<int> ballistic_keep_, ballistic_order_;  // scratch for check_ballistic_joins()
+  std::vector<char> ballistic_on_course_;
+  std::vector<int> entries_of_grain_;
+  // Positions at the last list build or spring forget (ballistic flight).
+  std::vector<double> x_at_forget_, y_at_forget_, z_at_forget_;  // scratch for return_isolated_to_flight()
   std::vector<char> in_list_;      // mask for the neighbour list (not ballistic)
   double top_at_build_ = -1e300;   // highest grain top (z + r) in the list at the last rebuild
   std::vector<double> thread_omega2_;  // largest contact omega^2 per thread (adaptive dt)

@@ -77,10 +77,11 @@ TEST(Shortcuts, SleepingBedKeepsStaticBalanceAndWallForce) {
 // the integrated ones to rounding (Verlet is exact for gravity). A second
 // grain rests on the base 2 cm away; while in flight the dropped grain does
 // not decide the list builds (a grain that left the list once counted as a
-// listed neighbour of itself and rejoined every step).
+// listed neighbour of itself and rejoined every step), but the springs of
+// separated pairs are still forgotten at the integrated run's builds.
 TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
   std::size_t ballistic_at_end = 0;
-  std::int64_t rebuilds = 0;
+  std::int64_t rebuilds = 0, forgets = 0;
   auto drop = [&](bool ballistic, std::size_t& max_ballistic) {
     Reference ref = reference_materials();
     sim::SimulationSettings set;
@@ -98,17 +99,20 @@ TEST(Shortcuts, BallisticFlightEqualsTheIntegratedDropAndRebound) {
     }
     ballistic_at_end = sys.diagnostics().ballistic;
     rebuilds = sys.diagnostics().neighbor_rebuilds;
+    forgets = sys.diagnostics().spring_forgets;
     return std::make_pair(sys.particles().position(0), sys.particles().velocity(0));
   };
   std::size_t flying_brute = 0, flying = 0;
   const auto brute = drop(false, flying_brute);
   const std::int64_t brute_rebuilds = rebuilds;
   const auto fast = drop(true, flying);
-  std::printf("after the rebound: z %.9f vs %.9f m, vz %.9f vs %.9f m/s; list builds %lld vs %lld\n", brute.first.z,
-              fast.first.z, brute.second.z, fast.second.z, static_cast<long long>(brute_rebuilds),
-              static_cast<long long>(rebuilds));
+  std::printf("after the rebound: z %.9f vs %.9f m, vz %.9f vs %.9f m/s; list builds %lld vs %lld, and %lld "
+              "spring forgets\n", brute.first.z, fast.first.z, brute.second.z, fast.second.z,
+              static_cast<long long>(brute_rebuilds), static_cast<long long>(rebuilds), static_cast<long long>(forgets));
   EXPECT_GT(brute_rebuilds, 300);  // one per 0.2 mm of the 5 cm fall and the rebound
   EXPECT_LT(rebuilds, 30);         // only while within a skin of the base
+  // Builds and forgets together follow the integrated run's builds.
+  EXPECT_NEAR(static_cast<double>(rebuilds + forgets), static_cast<double>(brute_rebuilds), 10.0);
   EXPECT_EQ(flying_brute, 0u);
   EXPECT_EQ(flying, 1u);
   EXPECT_EQ(ballistic_at_end, 1u);  // 2 cm up after the rebound: in flight again
