@@ -220,9 +220,9 @@ class DemSystem {
   std::vector<int> ballistic_;     // indices of ballistic grains
   std::vector<int> ballistic_keep_, ballistic_order_;  // scratch for check_ballistic_joins()
   std::vector<char> ballistic_on_course_;
-  std::vector<int> entries_of_grain_;
+  std::vector<int> entries_of_grain_;  // scratch for return_isolated_to_flight()
   // Positions at the last list build or spring forget (ballistic flight).
-  std::vector<double> x_at_forget_, y_at_forget_, z_at_forget_;  // scratch for return_isolated_to_flight()
+  std::vector<double> x_at_forget_, y_at_forget_, z_at_forget_;
   std::vector<char> in_list_;      // mask for the neighbour list (not ballistic)
   double top_at_build_ = -1e300;   // highest grain top (z + r) in the list at the last rebuild
   std::vector<double> thread_omega2_;  // largest contact omega^2 per thread (adaptive dt)
