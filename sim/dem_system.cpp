@@ -529,15 +529,18 @@ constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState
 // a grain woken last step starts from rest with the full force of this step
 // (its last force missed its frozen pairs). Both of those are at rest (v = w =
 // 0), so masking their kick leaves them bit for bit where they were. Returns
-// the largest squared displacement of an awake grain since the list build.
-double kick_drift_states_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
+// the largest squared displacement of an awake grain since the list build and,
+// with x1 (the positions at the last spring forget), of a grain not asleep
+// since then (the springs' clock, see DemSystem::forget_separated_springs).
+std::pair<double, double> kick_drift_states_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
                                double* __restrict vy, double* __restrict vz, double* __restrict wx,
                                double* __restrict wy, double* __restrict wz, const double* __restrict fx,
                                const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
                                const double* __restrict ty, const double* __restrict tz, const double* __restrict im,
                                const double* __restrict ii, const double* __restrict x0, const double* __restrict y0,
-                               const double* __restrict z0, char* __restrict state, int b, int e, double dt,
-                               bool have_reference) {
+                               const double* __restrict z0, const double* __restrict x1,
+                               const double* __restrict y1, const double* __restrict z1, char* __restrict state, int b,
+                               int e, double dt, bool have_reference) {
   const double half = 0.5 * dt;
   // Three passes: the kick and drift (four grains at a time, the states read
   // as lane masks), the displacement of the grains that were awake, then
@@ -580,8 +583,18 @@ double kick_drift_states_block(double* __restrict x, double* __restrict y, doubl
       bad |= d2 != d2;
     }
   }
+  double clock = 1e300;  // no reference yet: forget now (which sets one)
+  if (x1) {
+    clock = 0.0;
+#pragma omp simd reduction(max : clock)
+    for (int i = b; i < e; ++i) {
+      const double dx = x[i] - x1[i], dy = y[i] - y1[i], dz = z[i] - z1[i];
+      const double d2 = state[i] == kAsleepState ? 0.0 : dx * dx + dy * dy + dz * dz;
+      clock = clock > d2 ? clock : d2;
+    }
+  }
   for (int i = b; i < e; ++i) state[i] = state[i] == kWokenState ? kAwakeState : state[i];
-  return bad ? 1e300 : mv;
+  return {bad ? 1e300 : mv, clock};
 }
 
 // Second half kick of grains [b, e) with grain states, the sleep test (how
@@ -1294,29 +1307,8 @@ double DemSystem::choose_timestep() {
 // rarer, and springs would live longer. So the same rule, over the awake and
 // the ballistic grains since the last build or forget, forgets the springs of
 // the pairs not touching, as that build would have, without building.
-double DemSystem::spring_clock_displacement() const {
-  const int n = static_cast<int>(p_.size());
-  if (x_at_forget_.size() != p_.size()) return 1e300;
-  const double *x = p_.x.data(), *y = p_.y.data(), *z = p_.z.data();
-  const double *x0 = x_at_forget_.data(), *y0 = y_at_forget_.data(), *z0 = z_at_forget_.data();
-  const char* st = state_.data();
-  double mv = 0.0;
-#pragma omp simd reduction(max : mv)
-  for (int i = 0; i < n; ++i) {
-    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-    const double d2 = st[i] == kAsleepState ? 0.0 : dx * dx + dy * dy + dz * dz;
-    mv = mv > d2 ? mv : d2;
-  }
-  return mv;
-}
-
 void DemSystem::forget_separated_springs() {
-  const std::size_t m = list_.pairs();
-  for (std::size_t k = 0; k < m; ++k) {
-    if (list_.touching[k]) continue;
-    list_.shear_x[k] = list_.shear_y[k] = list_.shear_z[k] = 0.0;
-    list_.normal_ref[k] = 0.0;
-  }
+  list_.forget_separated();
   x_at_forget_ = p_.x; y_at_forget_ = p_.y; z_at_forget_ = p_.z;
   ++diag_.spring_forgets;
 }
@@ -1436,7 +1428,7 @@ void DemSystem::step() {
   // is found in the same pass (it decides the rebuild).
   const double limit = 0.25 * settings_.skin * settings_.skin;
   const bool have_reference = !need_rebuild_ && x_at_build_.size() == p_.size();
-  double moved = 0.0;
+  double moved = 0.0, spring_clock = 1e300;
   if (!states) {
     // Brute force: every grain awake; contiguous SIMD loops per thread block
     // (a free function with restrict parameters: a lambda's captured pointers
@@ -1461,13 +1453,17 @@ void DemSystem::step() {
 #endif
     moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); });
   } else {
-    moved = parallel_blocks_max(n, nt, [&](int b, int e) {
+    const bool clock = sc.ballistic && x_at_forget_.size() == p_.size();
+    const auto m2 = parallel_blocks_max2(n, nt, [&](int b, int e) {
       return kick_drift_states_block(p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
                                      p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(),
                                      p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(),
                                      p_.inv_inertia.data(), x_at_build_.data(), y_at_build_.data(),
-                                     z_at_build_.data(), state, b, e, dt, have_reference);
+                                     z_at_build_.data(), clock ? x_at_forget_.data() : nullptr,
+                                     y_at_forget_.data(), z_at_forget_.data(), state, b, e, dt, have_reference);
     });
+    moved = m2.first;
+    spring_clock = m2.second;
   }
   if (sc.ballistic) check_ballistic_joins();
   {
@@ -1479,7 +1475,7 @@ void DemSystem::step() {
     } forget{*this};
     const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
     const bool rebuild = need_rebuild_ || moved_too_far || !have_reference;
-    if (sc.ballistic && !rebuild && !(spring_clock_displacement() <= limit)) forget_separated_springs();
+    if (sc.ballistic && !rebuild && !(spring_clock <= limit)) forget_separated_springs();
     if (rebuild) rebuild_neighbors();
     compute_forces(true);
   }

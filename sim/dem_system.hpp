@@ -183,7 +183,6 @@ class DemSystem {
   template <class Self, class F> static void visit_state_arrays(Self& self, F&& f);
   void check_ballistic_joins();
   void return_isolated_to_flight();
-  double spring_clock_displacement() const;
   void forget_separated_springs();
 
   MaterialTable materials_;

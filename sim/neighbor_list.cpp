@@ -135,11 +135,9 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads, cons
       if (ob == oe) continue;
       for (int k = offset[i]; k < offset[i + 1]; ++k) {
         const int j = neighbor[k];
-        // Only pairs in contact at the last force evaluation keep their
-        // history (LIGGGHTS: the contact flag, at x(n)).
         for (int q = ob; q < oe; ++q) {
           if (old_neighbor_[q] == j) {
-            if (!old_touching_[q]) break;
+            if (!keeps_history(old_touching_[q])) break;
             touching[k] = 1;
             shear_x[k] = old_sx_[q]; shear_y[k] = old_sy_[q]; shear_z[k] = old_sz_[q];
             normal_ref[k] = old_nref_[q];
@@ -164,7 +162,7 @@ void NeighborList::renumber(const std::vector<int>& nw) {
   std::vector<double> sx(m), sy(m), sz(m), nref(m);
   for (int i = 0; i < rows; ++i)
     for (int k = offset[i]; k < offset[i + 1]; ++k) {
-      if (!touching[k]) continue;  // a build keeps the history of touching pairs only
+      if (!keeps_history(touching[k])) continue;
       const int a = nw[i], b = nw[neighbor[k]];
       // The spring is i's displacement relative to j: swapping the pair's
       // order flips it; the normal force is the same either way.
@@ -179,6 +177,15 @@ void NeighborList::renumber(const std::vector<int>& nw) {
   shear_x.swap(sx); shear_y.swap(sy); shear_z.swap(sz);
   normal_ref.swap(nref);
   touching.assign(m, 1);
+}
+
+void NeighborList::forget_separated() {
+  const std::size_t m = pairs();
+  for (std::size_t k = 0; k < m; ++k) {
+    if (keeps_history(touching[k])) continue;
+    shear_x[k] = shear_y[k] = shear_z[k] = 0.0;
+    normal_ref[k] = 0.0;
+  }
 }
 
 bool NeighborList::any_within(const ParticleArrays& p, const Vec3& c, double r, double extra, double moved,

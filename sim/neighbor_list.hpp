@@ -31,6 +31,13 @@ class NeighborList {
   // pairs in contact, with their history, in the new numbering, so that the
   // next build() carries them over. Only build() may follow.
   void renumber(const std::vector<int>& new_of_old);
+  // Forgets the history (spring and reference force) of every pair not in
+  // contact at the last force evaluation, as a build does, without building.
+  void forget_separated();
+  // The one rule of build(), renumber() and forget_separated(): only pairs
+  // in contact at the last force evaluation keep their history (LIGGGHTS: the
+  // contact flag, at x(n)).
+  static bool keeps_history(char touching_flag) { return touching_flag != 0; }
   // True if a grain of the list (at its current position, moved at most
   // `moved` since the build) lies within r + r_j + extra of the point c:
   // a query of the build's cell grid, O(1) per call. With a mask, only grains

@@ -4,6 +4,7 @@
 #pragma once
 #include <algorithm>
 #include <omp.h>
+#include <utility>
 
 namespace sim {
 
@@ -43,6 +44,22 @@ double parallel_blocks_max(int n, int nt, F&& block) {
     m = std::max(m, block(b, e));
   }
   return m;
+}
+
+// The same for two maxima found in one pass (block returns both).
+template <class F>
+std::pair<double, double> parallel_blocks_max2(int n, int nt, F&& block) {
+  if (nt <= 1) return block(0, n);
+  double m0 = 0.0, m1 = 0.0;
+#pragma omp parallel num_threads(nt) reduction(max : m0, m1)
+  {
+    int b, e;
+    thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+    const std::pair<double, double> r = block(b, e);
+    m0 = std::max(m0, r.first);
+    m1 = std::max(m1, r.second);
+  }
+  return {m0, m1};
 }
 
 // body() run by each thread of a team of nt (once, serially, for one thread;

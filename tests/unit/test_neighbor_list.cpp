@@ -76,4 +76,45 @@ TEST(NeighborList, ContactHistorySurvivesRebuilds) {
   EXPECT_NEAR(v_small.y, v_big.y, 1e-12);
 }
 
+// Between builds, ballistic flight forgets the springs of separated pairs as
+// a build would (DemSystem::forget_separated_springs): the forget clears
+// exactly what a build drops, so a forget followed by a build is that build.
+TEST(NeighborList, ForgettingSeparatedPairsDropsWhatABuildDrops) {
+  auto p = random_cloud(3000, 5);
+  sim::NeighborList built;
+  const double skin = 0.0004;
+  built.build(p, skin, 1);
+  const std::size_t m = built.pairs();
+  ASSERT_GT(m, 100u);
+  std::size_t touching = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    built.shear_x[k] = 1e-6 * (k + 1); built.shear_y[k] = -2e-6 * (k + 1); built.shear_z[k] = 3e-7 * (k + 1);
+    built.normal_ref[k] = 0.01 * (k + 1);
+    built.touching[k] = (k * 7919) % 3 == 0;
+    touching += built.touching[k];
+  }
+  sim::NeighborList forgot = built;
+  forgot.forget_separated();
+  for (std::size_t k = 0; k < m; ++k) {
+    const bool keep = built.touching[k] != 0;
+    EXPECT_EQ(forgot.shear_x[k], keep ? built.shear_x[k] : 0.0) << k;
+    EXPECT_EQ(forgot.shear_y[k], keep ? built.shear_y[k] : 0.0) << k;
+    EXPECT_EQ(forgot.shear_z[k], keep ? built.shear_z[k] : 0.0) << k;
+    EXPECT_EQ(forgot.normal_ref[k], keep ? built.normal_ref[k] : 0.0) << k;
+  }
+  // The grains move a little (inside the skin): a build with and without the
+  // forget before it carries the same history.
+  for (std::size_t i = 0; i < p.size(); ++i) p.x[i] += 1e-5 * ((i % 5) - 2.0);
+  built.build(p, skin, 1);
+  forgot.build(p, skin, 1);
+  ASSERT_EQ(built.pairs(), forgot.pairs());
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < built.pairs(); ++k) {
+    EXPECT_EQ(built.shear_x[k], forgot.shear_x[k]) << k;
+    EXPECT_EQ(built.normal_ref[k], forgot.normal_ref[k]) << k;
+    kept += built.shear_x[k] != 0.0;
+  }
+  EXPECT_GT(kept, touching / 2);  // most touching pairs are still in the list, with their springs
+}
+
 }  // namespace
