@@ -133,39 +133,31 @@ struct FourContacts {
   V4 omega2;      // contact stiffness / m* (the adaptive step's bound), when tracked
 };
 
-// hertz_history() for four touching contacts at once, branch-free (both
-// outcomes computed, the right one selected per lane); the operations are
-// those of the scalar law, in the same order. Inputs: x, y, z, r and
-// vx, vy, vz, m and wx, wy, wz, 1/m of both grains as packed rows, the
-// springs, and the pair coefficients per lane. Track: also the reference load
-// and stiffness the sleeping and adaptive-step shortcuts keep.
-template <ContactLaw Law, bool Track>
-[[gnu::always_inline]] inline FourContacts hertz_history_x4(const double* xr, const double* vm, const double* wq, const int ii[4],
-                                     const int jj[4], V4 sx, V4 sy, V4 sz, const PairCoefficients* const pcs[4],
-                                     const PairCoefficients* one_kind, double dt, bool update_history) {
-  V4 a[4], b[4], va[4], vb[4], wa[4], wb[4];
-  load_columns(xr, ii, a); load_columns(xr, jj, b);
-  load_columns(vm, ii, va); load_columns(vm, jj, vb);
-  load_columns(wq, ii, wa); load_columns(wq, jj, wb);
-  const V4 ri = a[3], rj = b[3];
-  const V4 dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-  const V4 rsum = ri + rj;
-  const V4 r = _mm256_sqrt_pd(dx * dx + dy * dy + dz * dz);
-  const V4 overlap = rsum - r;
-  FourContacts out;
-  out.ratio = overlap / _mm256_min_pd(ri, rj);
-  const V4 ir = v4(1.0) / r;
-  const V4 nx = dx * ir, ny = dy * ir, nz = dz * ir;
-  const V4 vrx = va[0] - vb[0], vry = va[1] - vb[1], vrz = va[2] - vb[2];
-  const V4 li = ri - v4(0.5) * overlap, lj = rj - v4(0.5) * overlap;
-  const V4 lx = li * wa[0] + lj * wb[0], ly = li * wa[1] + lj * wb[1], lz = li * wa[2] + lj * wb[2];
-  const V4 mi = va[3], mj = vb[3], msum = mi + mj;
-  const V4 inv = v4(1.0) / (rsum * msum);
-  const V4 r_eff = ri * rj * msum * inv;
-  const V4 m_eff = mi * mj * rsum * inv;
+// The geometry and kinematics of four contacts, lane by lane (what
+// ContactState holds for one).
+struct FourStates {
+  V4 nx, ny, nz, overlap;
+  V4 vrx, vry, vrz;  // v_i - v_j
+  V4 lx, ly, lz;     // c_i w_i + c_j w_j
+  V4 r_eff, m_eff;
+};
+
+// The law of hertz_history() for four contacts whose states are given (both
+// outcomes of each branch computed, the right one selected per lane, with the
+// scalar law's operations in the same order):
+// writes the force, n x F_t and the springs (in and out) of `out`, and
+// returns sqrt(R* delta) and each lane's step stiffness.
+template <ContactLaw Law>
+[[gnu::always_inline]] inline void hertz_law_x4(const FourStates& st, const PairCoefficients* const pcs[4],
+                                                const PairCoefficients* one_kind, double dt, bool update_history,
+                                                FourContacts& out, V4& sqrt_rd_out, V4& stiffness_out) {
+  const V4 nx = st.nx, ny = st.ny, nz = st.nz, overlap = st.overlap;
+  const V4 vrx = st.vrx, vry = st.vry, vrz = st.vrz, lx = st.lx, ly = st.ly, lz = st.lz;
+  const V4 r_eff = st.r_eff, m_eff = st.m_eff;
+  V4 sx = out.sx, sy = out.sy, sz = out.sz;
   V4 youngs, shear_mod, friction, beta, s2e, s8g, stiffness;
   if (one_kind || (pcs[0] == pcs[1] && pcs[0] == pcs[2] && pcs[0] == pcs[3])) {  // one pair kind (the usual bed)
-    const PairCoefficients& pc = *pcs[0];
+    const PairCoefficients& pc = one_kind ? *one_kind : *pcs[0];
     youngs = v4(pc.effective_youngs); shear_mod = v4(pc.effective_shear); friction = v4(pc.friction);
     beta = v4(Law == ContactLaw::Liggghts ? pc.beta : pc.beta_clipped);
     s2e = v4(pc.sqrt_two_youngs); s8g = v4(pc.sqrt_eight_shear); stiffness = v4(pc.step_stiffness);
@@ -231,8 +223,46 @@ template <ContactLaw Law, bool Track>
   }
   out.fx = fn * nx + ftx; out.fy = fn * ny + fty; out.fz = fn * nz + ftz;
   out.qx = ny * ftz - nz * fty; out.qy = nz * ftx - nx * ftz; out.qz = nx * fty - ny * ftx;
-  out.li = li; out.lj = lj;
   out.sx = sx; out.sy = sy; out.sz = sz;
+  sqrt_rd_out = sqrt_rd;
+  stiffness_out = stiffness;
+}
+
+// hertz_history() for four touching contacts at once, branch-free (both
+// outcomes computed, the right one selected per lane); the operations are
+// those of the scalar law, in the same order. Inputs: x, y, z, r and
+// vx, vy, vz, m and wx, wy, wz, 1/m of both grains as packed rows, the
+// springs, and the pair coefficients per lane. Track: also the reference load
+// and stiffness the sleeping and adaptive-step shortcuts keep.
+template <ContactLaw Law, bool Track>
+[[gnu::always_inline]] inline FourContacts hertz_history_x4(const double* xr, const double* vm, const double* wq, const int ii[4],
+                                     const int jj[4], V4 sx, V4 sy, V4 sz, const PairCoefficients* const pcs[4],
+                                     const PairCoefficients* one_kind, double dt, bool update_history) {
+  V4 a[4], b[4], va[4], vb[4], wa[4], wb[4];
+  load_columns(xr, ii, a); load_columns(xr, jj, b);
+  load_columns(vm, ii, va); load_columns(vm, jj, vb);
+  load_columns(wq, ii, wa); load_columns(wq, jj, wb);
+  const V4 ri = a[3], rj = b[3];
+  const V4 dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  const V4 rsum = ri + rj;
+  const V4 r = _mm256_sqrt_pd(dx * dx + dy * dy + dz * dz);
+  const V4 overlap = rsum - r;
+  FourContacts out;
+  out.ratio = overlap / _mm256_min_pd(ri, rj);
+  const V4 ir = v4(1.0) / r;
+  const V4 nx = dx * ir, ny = dy * ir, nz = dz * ir;
+  const V4 vrx = va[0] - vb[0], vry = va[1] - vb[1], vrz = va[2] - vb[2];
+  const V4 li = ri - v4(0.5) * overlap, lj = rj - v4(0.5) * overlap;
+  const V4 lx = li * wa[0] + lj * wb[0], ly = li * wa[1] + lj * wb[1], lz = li * wa[2] + lj * wb[2];
+  const V4 mi = va[3], mj = vb[3], msum = mi + mj;
+  const V4 inv = v4(1.0) / (rsum * msum);
+  const V4 r_eff = ri * rj * msum * inv;
+  const V4 m_eff = mi * mj * rsum * inv;
+  FourStates st{nx, ny, nz, overlap, vrx, vry, vrz, lx, ly, lz, r_eff, m_eff};
+  out.sx = sx; out.sy = sy; out.sz = sz;
+  V4 sqrt_rd, stiffness;
+  hertz_law_x4<Law>(st, pcs, one_kind, dt, update_history, out, sqrt_rd, stiffness);
+  out.li = li; out.lj = lj;
   if constexpr (Track) {
     out.fn_ref = out.fx * nx + out.fy * ny + out.fz * nz;
     // 1/m* = 1/m_i + 1/m_j (the w rows carry 1/m in their fourth lane)
@@ -985,6 +1015,87 @@ void DemSystem::compute_forces(bool update_history) {
     hits[c] = {-cf.force, p_.position(i) - nrm * (ri - 0.5 * overlap), nrm, true, true};
     return overlap / ri;
   };
+  // Wall candidates [cb, ce) of wall w; returns the largest overlap ratio.
+  // Four-wide: a first pass finds each candidate's gap (a sleeping grain's
+  // contact goes to wall_contact as it is), and the touching ones go through
+  // hertz_law_x4 four at a time with R* = r_i and m* = m_i, the operations of
+  // wall_contact's hertz_history() lane by lane (so the results are its own).
+  wall_touch_.resize(nt);
+  auto wall_block = [&](std::size_t w, int cb, int ce, int tid, double& omega2) -> double {
+    double ratio = 0.0;
+#ifdef __AVX2__
+    if (four_wide) {
+      const Wall& wall = walls_[w];
+      const auto& cand = wall_candidates_[w];
+      auto& shear_hist = wall_shear_[w];
+      auto& hits = wall_hits_[w];
+      detail::WallTouchScratch& t = wall_touch_[tid];
+      t.clear();
+      for (int c = cb; c < ce; ++c) {
+        const int i = cand[c];
+        if (sleeping && state[i] == kAsleep) {
+          ratio = std::max(ratio, wall_contact(w, c, omega2));
+          continue;
+        }
+        Vec3 nrm;
+        const double gap = wall.surface_gap(p_.position(i), p_.radius[i], nrm);
+        if (gap >= 0.0) {
+          shear_hist[i] = Vec3{};
+          hits[c].touching = false;
+          hits[c].valid = true;
+          continue;
+        }
+        t.push(c, nrm, -gap);
+      }
+      const int nc = static_cast<int>(t.c.size());
+      if (nc == 0) return ratio;
+      t.pad();  // spare lanes repeat the last contact; only real ones are applied
+      const double *xr = packed_xr_.data(), *vm = packed_vm_.data(), *wq = packed_w_.data();
+      const PairCoefficients* wall_kind = one_material_ >= 0 ? &materials_.pair(one_material_, wall.material) : nullptr;
+      for (int q = 0; q < nc; q += 4) {
+        const int lanes = std::min(4, nc - q);
+        int ii[4];
+        const PairCoefficients* pcs[4];
+        for (int l = 0; l < 4; ++l) {
+          ii[l] = cand[t.c[q + l]];
+          pcs[l] = wall_kind ? wall_kind : &materials_.pair(p_.material[ii[l]], wall.material);
+        }
+        V4 a[4], va[4], wa[4];
+        load_columns(xr, ii, a); load_columns(vm, ii, va); load_columns(wq, ii, wa);
+        const V4 overlap = _mm256_loadu_pd(t.overlap.data() + q);
+        const V4 ci = a[3] - v4(0.5) * overlap;
+        const FourStates st{_mm256_loadu_pd(t.nx.data() + q), _mm256_loadu_pd(t.ny.data() + q),
+                            _mm256_loadu_pd(t.nz.data() + q), overlap, va[0], va[1], va[2], wa[0] * ci, wa[1] * ci,
+                            wa[2] * ci, a[3], va[3]};
+        FourContacts o;
+        const Vec3 &s0 = shear_hist[ii[0]], &s1 = shear_hist[ii[1]], &s2 = shear_hist[ii[2]], &s3 = shear_hist[ii[3]];
+        o.sx = _mm256_set_pd(s3.x, s2.x, s1.x, s0.x);
+        o.sy = _mm256_set_pd(s3.y, s2.y, s1.y, s0.y);
+        o.sz = _mm256_set_pd(s3.z, s2.z, s1.z, s0.z);
+        V4 sqrt_rd, stiffness;
+        hertz_law_x4<Law>(st, pcs, wall_kind, dt, update_history, o, sqrt_rd, stiffness);
+        if (adaptive) {
+          const V4 w2 = stiffness * sqrt_rd / va[3];  // spare lanes repeat a real contact
+          omega2 = std::max(omega2, std::max(std::max(w2[0], w2[1]), std::max(w2[2], w2[3])));
+        }
+        for (int l = 0; l < lanes; ++l) {
+          const int c = t.c[q + l], i = ii[l];
+          const double overlap_l = t.overlap[q + l], ri = p_.radius[i];
+          const double ci_l = ri - 0.5 * overlap_l;
+          shear_hist[i] = Vec3{o.sx[l], o.sy[l], o.sz[l]};
+          p_.fx[i] += o.fx[l]; p_.fy[i] += o.fy[l]; p_.fz[i] += o.fz[l];
+          p_.tx[i] -= ci_l * o.qx[l]; p_.ty[i] -= ci_l * o.qy[l]; p_.tz[i] -= ci_l * o.qz[l];
+          const Vec3 nrm{t.nx[q + l], t.ny[q + l], t.nz[q + l]};
+          hits[c] = {Vec3{-o.fx[l], -o.fy[l], -o.fz[l]}, p_.position(i) - nrm * (ri - 0.5 * overlap_l), nrm, true, true};
+          ratio = std::max(ratio, overlap_l / ri);
+        }
+      }
+      return ratio;
+    }
+#endif
+    for (int c = cb; c < ce; ++c) ratio = std::max(ratio, wall_contact(w, c, omega2));
+    return ratio;
+  };
   // Particle-particle contacts: each thread owns a contiguous block of rows and
   // accumulates into its own buffer; buffers are summed in thread order, so the
   // result is bit-identical for a given thread count.
@@ -1172,9 +1283,10 @@ void DemSystem::compute_forces(bool update_history) {
     // Per-thread maxima (order-independent, so deterministic), folded in below.
     double wall_ratio = 0.0, wall_w2 = 0.0;
     for (std::size_t w = 0; w < walls_.size(); ++w) {
-      const int nc = static_cast<int>(wall_candidates_[w].size());
-#pragma omp for schedule(static)
-      for (int c = 0; c < nc; ++c) wall_ratio = std::max(wall_ratio, wall_contact(w, c, wall_w2));
+      int cb, ce;
+      thread_range(static_cast<int>(wall_candidates_[w].size()), tid, team, cb, ce);
+      wall_ratio = std::max(wall_ratio, wall_block(w, cb, ce, tid, wall_w2));
+#pragma omp barrier
     }
     thread_max_overlap_[tid] = std::max(thread_max_overlap_[tid], wall_ratio);
     thread_omega2_[tid] = std::max(thread_omega2_[tid], wall_w2);

@@ -106,6 +106,19 @@ struct PairScratch {
     if (k.size() < n) k.resize(n);
   }
 };
+// The touching wall contacts of a thread's candidates (the four-wide wall
+// loop): candidate index, normal and overlap.
+struct WallTouchScratch {
+  std::vector<int> c;
+  std::vector<double> nx, ny, nz, overlap;
+  void clear() { c.clear(); nx.clear(); ny.clear(); nz.clear(); overlap.clear(); }
+  void push(int cand, const Vec3& n, double d) {
+    c.push_back(cand); nx.push_back(n.x); ny.push_back(n.y); nz.push_back(n.z); overlap.push_back(d);
+  }
+  void pad() {
+    for (int l = 0; l < 3; ++l) push(c.back(), Vec3{nx.back(), ny.back(), nz.back()}, overlap.back());
+  }
+};
 }  // namespace detail
 
 class DemSystem {
@@ -211,6 +224,7 @@ class DemSystem {
   // rows above are packed, and (team of one) f starts at the weight.
   bool rows_packed_ = false, weight_started_ = false;
   int one_material_ = -1;  // every grain's material at the last list build or load, -1 if mixed
+  std::vector<detail::WallTouchScratch> wall_touch_;  // per thread, for the four-wide wall loop
   std::vector<detail::PairScratch> pair_scratch_;     // per thread, for the brute-force pair kernel
   std::vector<double> thread_max_overlap_;
   std::vector<char> state_;        // GrainState per grain

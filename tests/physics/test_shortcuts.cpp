@@ -36,12 +36,21 @@ Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3) {
   Bed bed;
   for (double m : sys.particles().mass) bed.weight += m * 9.81;
   while (sys.time() < 0.4) sys.step();
-  // A sleeping bed relaxes on until nine grains in ten sleep (at most 1 s):
-  // how long a bed of 150 grains takes to come to rest depends on the
-  // realization (the sanitizer build's rounding gives one still settling at
-  // 0.4 s), not on the shortcut.
-  if (sc.sleeping)
-    while (sys.time() < 1.0 && sys.diagnostics().asleep <= sys.particles().size() * 9 / 10) sys.step();
+  // A sleeping bed relaxes on until nine grains in ten have slept for 50 ms
+  // on end (at most 3 s): how long a bed of 150 grains takes to come to rest
+  // depends on the realization (the rounding of another build or kernel),
+  // not on the shortcut. Some realizations reach nine in ten asleep while a
+  // few grains still creep, and wake half the bed again.
+  if (sc.sleeping) {
+    double calm_since = -1.0;
+    while (sys.time() < 3.0 && !(calm_since >= 0.0 && sys.time() - calm_since >= 0.05)) {
+      sys.step();
+      const bool calm = sys.diagnostics().asleep > sys.particles().size() * 9 / 10;
+      if (!calm) calm_since = -1.0;
+      else if (calm_since < 0.0) calm_since = sys.time();
+    }
+    std::printf("sleeping bed: nine in ten asleep from t = %.3f s to %.3f s\n", calm_since, sys.time());
+  }
   int n = 0;
   const double averaging_end = sys.time() + 0.02;
   while (sys.time() < averaging_end) {

@@ -117,7 +117,7 @@ namespace {
 // with thresholds that put grains to sleep and wake them again within the run
 // (the kernel then leaves the rows near a sleeping grain to the one-pair loop).
 std::vector<double> cluster(sim::ContactLaw law, bool four_wide, int shortcuts, int steps, bool one_material = false,
-                            std::int64_t* sleeps = nullptr) {
+                            std::int64_t* sleeps = nullptr, bool tube = false) {
   Reference ref = reference_materials();
   sim::SimulationSettings set;
   set.timestep = 2e-7;
@@ -137,6 +137,13 @@ std::vector<double> cluster(sim::ContactLaw law, bool four_wide, int shortcuts, 
   }
   sim::DemSystem sys(ref.table, set);
   sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+  if (tube) {
+    // Around the cluster's centre: the grains at the corners of its square
+    // press into the tube (normals in every direction of the plane).
+    sim::Wall t = cylinder("tube", 0.0192, ref.pmma);
+    t.point = {3 * 0.00405, 3 * 0.00405, 0.0};
+    sys.add_wall(t);
+  }
   std::uint64_t s = 11;
   auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
   for (int iz = 0; iz < 6; ++iz)
@@ -192,4 +199,34 @@ TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
       EXPECT_GT(moved, 0.01) << "the cluster did not collide";
     }
   }
+}
+
+// The wall loop runs the law four contacts at a time too (hertz_law_x4 with
+// R* = r_i, m* = m_i): the cluster in a tube that its corner grains press
+// into, four-wide against one contact at a time. Not bit for bit: the springs
+// of the two differ in their last bits after an update (the compiler fuses
+// other multiply-adds in the one-contact law called from the wall loop), so
+// to rounding, 400 steps of collisions later. And the tube did push.
+TEST(Determinism, FourWideWallLoopEqualsTheScalarLaw) {
+  for (int shortcuts : {0, 1, 2})
+    for (auto law : {sim::ContactLaw::Liggghts, sim::ContactLaw::Corrected}) {
+      const auto a = cluster(law, true, shortcuts, 400, false, nullptr, true),
+                 b = cluster(law, false, shortcuts, 400, false, nullptr, true);
+      ASSERT_EQ(a.size(), b.size());
+      const std::size_t n = a.size() / 9;
+      double worst = 0.0;
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);  // m, m/s, rad/s
+        worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
+      }
+      const bool same = std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+      std::printf("tube, law %d, shortcuts %d: largest difference %.3g (bit for bit: %s)\n", static_cast<int>(law),
+                  shortcuts, worst, same ? "yes" : "no");
+      EXPECT_LT(worst, 1e-10) << "law " << static_cast<int>(law) << ", shortcuts " << shortcuts;
+      // The tube changed the corner grains' motion by far more than rounding.
+      const auto c = cluster(law, true, shortcuts, 400);
+      double moved = 0.0;
+      for (std::size_t k = 3 * n; k < 6 * n; ++k) moved = std::max(moved, std::fabs(a[k] - c[k]));
+      EXPECT_GT(moved, 0.01) << "the tube did not push";
+    }
 }

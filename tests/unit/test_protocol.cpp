@@ -114,11 +114,14 @@ TEST(Experiment, ATooLargeTimeStepIsRefusedBeforeTheRun) {
 // The protocol end to end (one thread, noise off so the ADC step is the only
 // error of the chain): poured mass per step, step windows spaced by the pour
 // duration implied by the flux plus the waiting time, static balance through
-// the sensors (0.5% plus two ADC steps) and in the DEM (0.1%).
+// the sensors (0.5% plus two ADC steps) and in the DEM (0.1%), once the bed
+// is at rest (with 0.4 s of waiting some realizations still move in the
+// first step's averaging window).
 TEST(StepFilling, PoursTheStepMassAndBalancesTheWeight) {
   const Experiment e = load_experiment_text(
       tiny_text(), "tiny.yaml",
-      {"sensors.paths=[{name: wall, wall: tube, direction: up, resolution: 0}, {name: base, wall: base, direction: down, resolution: 0}]"});
+      {"sensors.paths=[{name: wall, wall: tube, direction: up, resolution: 0}, {name: base, wall: base, direction: down, resolution: 0}]",
+       "protocol.waiting_time=0.6"});  // long enough for every realization to come to rest
   const RealizationResult r = run_realization(e, 0, 1);
   ASSERT_EQ(r.steps.size(), 2u);
   const double m_p = e.particle_mass();
@@ -143,7 +146,7 @@ TEST(StepFilling, PoursTheStepMassAndBalancesTheWeight) {
 // carries the loaded weight again: DEM base - wall within 0.1% at every step.
 TEST(StepFilling, DeepBedRestStillBalancesTheWeight) {
   const Experiment e = load_experiment_text(
-      tiny_text(), "tiny.yaml", {"protocol.steps=3", "shortcuts.deep_bed_depth=0.002"});
+      tiny_text(), "tiny.yaml", {"protocol.steps=3", "shortcuts.deep_bed_depth=0.002", "protocol.waiting_time=0.6"});
   const RealizationResult r = run_realization(e, 0, 1);
   ASSERT_EQ(r.steps.size(), 3u);
   for (const auto& s : r.steps) {
