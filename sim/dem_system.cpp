@@ -289,7 +289,6 @@ void pack_rows(const double* __restrict a, const double* __restrict b, const dou
   }
 }
 
-#ifdef __AVX2__
 // Where the fused half kick and drift puts what the contact pass reads next.
 struct DriftOutputs {
   const double *radius, *mass;
@@ -297,6 +296,8 @@ struct DriftOutputs {
   double *fx, *fy, *fz, *tx, *ty, *tz;  // started at the weight, zero torque (or null)
   Vec3 gravity;
 };
+
+#ifdef __AVX2__
 
 // kick_drift() that also writes the four-wide kernel's packed rows and (for a
 // team of one) starts the force arrays at the weight: the grain is in
@@ -562,15 +563,18 @@ constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState
 // the largest squared displacement of an awake grain since the list build and,
 // with x1 (the positions at the last spring forget), of a grain not asleep
 // since then (the springs' clock, see DemSystem::forget_separated_springs).
+// With o (AVX2), it also writes the four-wide kernel's packed rows and, for a
+// team of one, starts f at the weight, as kick_drift_pack does (f and t are
+// read here and written through o: no restrict on them).
 std::pair<double, double> kick_drift_states_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
                                double* __restrict vy, double* __restrict vz, double* __restrict wx,
-                               double* __restrict wy, double* __restrict wz, const double* __restrict fx,
-                               const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
-                               const double* __restrict ty, const double* __restrict tz, const double* __restrict im,
+                               double* __restrict wy, double* __restrict wz, const double* fx,
+                               const double* fy, const double* fz, const double* tx,
+                               const double* ty, const double* tz, const double* __restrict im,
                                const double* __restrict ii, const double* __restrict x0, const double* __restrict y0,
                                const double* __restrict z0, const double* __restrict x1,
                                const double* __restrict y1, const double* __restrict z1, char* __restrict state, int b,
-                               int e, double dt, bool have_reference) {
+                               int e, double dt, bool have_reference, const DriftOutputs* o) {
   const double half = 0.5 * dt;
   // Three passes: the kick and drift (four grains at a time, the states read
   // as lane masks), the displacement of the grains that were awake, then
@@ -587,10 +591,30 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
     const V4 hm = _mm256_mul_pd(_mm256_and_pd(moves, half4), _mm256_loadu_pd(im + i));
     const V4 hi = _mm256_mul_pd(_mm256_and_pd(awake, half4), _mm256_loadu_pd(ii + i));
     const Kicked v = kick_four(hm, fx + i, fy + i, fz + i, vx + i, vy + i, vz + i, all);
-    _mm256_storeu_pd(x + i, _mm256_fmadd_pd(dt4, v.x, _mm256_loadu_pd(x + i)));
-    _mm256_storeu_pd(y + i, _mm256_fmadd_pd(dt4, v.y, _mm256_loadu_pd(y + i)));
-    _mm256_storeu_pd(z + i, _mm256_fmadd_pd(dt4, v.z, _mm256_loadu_pd(z + i)));
-    kick_four(hi, tx + i, ty + i, tz + i, wx + i, wy + i, wz + i, all);
+    const V4 nx = _mm256_fmadd_pd(dt4, v.x, _mm256_loadu_pd(x + i));
+    const V4 ny = _mm256_fmadd_pd(dt4, v.y, _mm256_loadu_pd(y + i));
+    const V4 nz = _mm256_fmadd_pd(dt4, v.z, _mm256_loadu_pd(z + i));
+    _mm256_storeu_pd(x + i, nx); _mm256_storeu_pd(y + i, ny); _mm256_storeu_pd(z + i, nz);
+    const Kicked w = kick_four(hi, tx + i, ty + i, tz + i, wx + i, wy + i, wz + i, all);
+    if (o) {
+      const V4 mass = _mm256_loadu_pd(o->mass + i);
+      const V4 cols[3][4] = {{nx, ny, nz, _mm256_loadu_pd(o->radius + i)},
+                             {v.x, v.y, v.z, mass},
+                             {w.x, w.y, w.z, _mm256_loadu_pd(im + i)}};
+      double* const out[3] = {o->xr, o->vm, o->w};
+      for (int q = 0; q < 3; ++q) {
+        V4 rows[4];
+        transpose(cols[q], rows);
+        for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out[q] + 4 * (i + l), rows[l]);
+      }
+      if (o->fx) {
+        _mm256_storeu_pd(o->fx + i, _mm256_mul_pd(mass, v4(o->gravity.x)));
+        _mm256_storeu_pd(o->fy + i, _mm256_mul_pd(mass, v4(o->gravity.y)));
+        _mm256_storeu_pd(o->fz + i, _mm256_mul_pd(mass, v4(o->gravity.z)));
+        const V4 zero = _mm256_setzero_pd();
+        _mm256_storeu_pd(o->tx + i, zero); _mm256_storeu_pd(o->ty + i, zero); _mm256_storeu_pd(o->tz + i, zero);
+      }
+    }
   }
 #endif
   for (; i < e; ++i) {
@@ -600,6 +624,19 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
     vx[i] += hm * fx[i]; vy[i] += hm * fy[i]; vz[i] += hm * fz[i];
     x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
     wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
+#ifdef __AVX2__
+    if (o) {
+      const double rows[3][4] = {{x[i], y[i], z[i], o->radius[i]}, {vx[i], vy[i], vz[i], o->mass[i]},
+                                 {wx[i], wy[i], wz[i], im[i]}};
+      std::memcpy(o->xr + 4 * i, rows[0], sizeof rows[0]);
+      std::memcpy(o->vm + 4 * i, rows[1], sizeof rows[1]);
+      std::memcpy(o->w + 4 * i, rows[2], sizeof rows[2]);
+      if (o->fx) {
+        o->fx[i] = o->mass[i] * o->gravity.x; o->fy[i] = o->mass[i] * o->gravity.y; o->fz[i] = o->mass[i] * o->gravity.z;
+        o->tx[i] = o->ty[i] = o->tz[i] = 0.0;
+      }
+    }
+#endif
   }
   double mv = 0.0;
   int bad = 0;
@@ -1566,16 +1603,35 @@ void DemSystem::step() {
     moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); });
   } else {
     const bool clock = sc.ballistic && x_at_forget_.size() == p_.size();
+    const DriftOutputs* pack = nullptr;
+#ifdef __AVX2__
+    // As brute force: the rows packed and f started at the weight here.
+    const bool weight = nt <= 1;
+    DriftOutputs o{};
+    if (settings_.four_wide_contacts) {
+      size_packed_rows();
+      o = DriftOutputs{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
+                       weight ? p_.fx.data() : nullptr, p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(),
+                       p_.tz.data(), settings_.gravity};
+      pack = &o;
+    }
+#endif
     const auto m2 = parallel_blocks_max2(n, nt, [&](int b, int e) {
       return kick_drift_states_block(p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
                                      p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(),
                                      p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(),
                                      p_.inv_inertia.data(), x_at_build_.data(), y_at_build_.data(),
                                      z_at_build_.data(), clock ? x_at_forget_.data() : nullptr,
-                                     y_at_forget_.data(), z_at_forget_.data(), state, b, e, dt, have_reference);
+                                     y_at_forget_.data(), z_at_forget_.data(), state, b, e, dt, have_reference, pack);
     });
     moved = m2.first;
     spring_clock = m2.second;
+#ifdef __AVX2__
+    if (pack) {
+      rows_packed_ = true;
+      weight_started_ = weight;
+    }
+#endif
   }
   if (sc.ballistic) check_ballistic_joins();
   {
