@@ -106,13 +106,15 @@ ImpactResult record_impact(sim::DemSystem& sys, OverlapFn overlap_fn, ForceFn fo
 // small random sideways velocities (fixed generator, so every caller gets the
 // same start).
 inline constexpr double kBedGrainRadius = 0.002, kBedTubeRadius = 0.011;
-inline void add_static_balance_bed(sim::DemSystem& sys, const Reference& ref) {
+// seed: the small random offsets and velocities of the grains (another seed is
+// another realization of the same bed).
+inline void add_static_balance_bed(sim::DemSystem& sys, const Reference& ref, std::uint64_t seed = 99) {
   const double R = kBedGrainRadius, tube_r = kBedTubeRadius;
   sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
   sim::Wall tube = cylinder("tube", tube_r, ref.pmma);
   tube.axial_min = 0.0005;
   sys.add_wall(tube);
-  std::uint64_t s = 99;
+  std::uint64_t s = seed;
   auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
   int count = 0;
   for (int layer = 0; count < 150; ++layer)

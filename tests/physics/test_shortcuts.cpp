@@ -14,12 +14,13 @@ struct Bed {
   double weight = 0.0, base = 0.0, wall = 0.0;
   std::size_t asleep = 0, grains = 0;
   long long steps = 0;
+  double calm_from = -1.0;  // nine grains in ten asleep from then on for 50 ms (sleeping only)
 };
 
 // The static-balance bed (150 grains in a tube hanging 0.5 mm above the base),
 // relaxed for 0.4 s (a sleeping one until it sleeps, see below) and averaged
 // over 20 ms.
-Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3) {
+Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3, std::uint64_t seed = 99) {
   Reference ref = reference_materials();
   ref.table.set_interaction(ref.glass, ref.glass, {0.4, restitution});
   ref.table.set_interaction(ref.glass, ref.steel, {0.45, restitution});
@@ -32,7 +33,7 @@ Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3) {
   set.shortcuts = sc;
   if (sc.adaptive_timestep) set.shortcuts.max_timestep = b.stable;
   sim::DemSystem sys(ref.table, set);
-  add_static_balance_bed(sys, ref);
+  add_static_balance_bed(sys, ref, seed);
   Bed bed;
   for (double m : sys.particles().mass) bed.weight += m * 9.81;
   while (sys.time() < 0.4) sys.step();
@@ -49,7 +50,7 @@ Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3) {
       if (!calm) calm_since = -1.0;
       else if (calm_since < 0.0) calm_since = sys.time();
     }
-    std::printf("sleeping bed: nine in ten asleep from t = %.3f s to %.3f s\n", calm_since, sys.time());
+    bed.calm_from = calm_since;
   }
   int n = 0;
   const double averaging_end = sys.time() + 0.02;
@@ -67,17 +68,36 @@ Bed settle_bed(const sim::Shortcuts& sc, double restitution = 0.3) {
   return bed;
 }
 
+// The wall's share of this bed differs from one realization to the next by
+// about 3% of the weight (seeds 95 to 101 of its initial offsets: -1.2% to
+// +8.4%). Once a few grains sleep, a sleeping run is another realization
+// whose wall share can differ from its brute-force twin by a percent (the
+// sanitizer build's rounding gave 1.5% for seed 99, the release build
+// 0.04%). So over three realizations: the static balance of each, the bed
+// really asleep, each wall share within 2% of the weight of its brute-force
+// twin, and no bias: the mean difference within 1% of the weight (looser
+// sleep thresholds, 2 mm/s and 1 g, froze one 2.3% of the weight off). (A bed
+// that sleeps may wake in part during the 20 ms average; seed 98 ends with
+// 125 of 150 asleep.)
 TEST(Shortcuts, SleepingBedKeepsStaticBalanceAndWallForce) {
-  const Bed brute = settle_bed({});
   sim::Shortcuts sc;
   sc.sleeping = true;
-  const Bed sleepy = settle_bed(sc);
-  std::printf("brute: base %.6g N, wall %.6g N; sleeping: base %.6g N, wall %.6g N, %zu of %zu asleep; weight %.6g N\n",
-              brute.base, brute.wall, sleepy.base, sleepy.wall, sleepy.asleep, sleepy.grains, brute.weight);
-  EXPECT_GT(sleepy.asleep, sleepy.grains * 9 / 10);  // the settled bed really sleeps
-  EXPECT_NEAR(sleepy.base + sleepy.wall, sleepy.weight, 2e-3 * sleepy.weight);
-  // The wall's share (about 3% of the weight) within 0.5% of the weight.
-  EXPECT_NEAR(sleepy.wall, brute.wall, 5e-3 * brute.weight);
+  double mean_difference = 0.0, weight = 0.0;
+  const std::uint64_t seeds[] = {97, 99, 101};
+  for (std::uint64_t seed : seeds) {
+    const Bed brute = settle_bed({}, 0.3, seed);
+    const Bed sleepy = settle_bed(sc, 0.3, seed);
+    std::printf("seed %d: brute: base %.6g N, wall %.6g N; sleeping: base %.6g N, wall %.6g N, nine in ten asleep from %.3f s, %zu of %zu at the end; weight %.6g N\n",
+                static_cast<int>(seed), brute.base, brute.wall, sleepy.base, sleepy.wall, sleepy.calm_from, sleepy.asleep,
+                sleepy.grains, brute.weight);
+    EXPECT_GE(sleepy.calm_from, 0.0) << seed;  // the settled bed really sleeps (nine in ten for 50 ms)
+    EXPECT_NEAR(sleepy.base + sleepy.wall, sleepy.weight, 2e-3 * sleepy.weight) << seed;
+    EXPECT_NEAR(sleepy.wall, brute.wall, 2e-2 * brute.weight) << seed;
+    mean_difference += (sleepy.wall - brute.wall) / 3.0;
+    weight = brute.weight;
+  }
+  std::printf("mean wall difference, sleeping - brute force: %.3g of the weight\n", mean_difference / weight);
+  EXPECT_LT(std::fabs(mean_difference), 1e-2 * weight);
 }
 
 // A grain dropped 5 cm onto the steel base: with ballistic flight it leaves
