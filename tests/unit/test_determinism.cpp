@@ -165,6 +165,20 @@ std::vector<double> cluster(sim::ContactLaw law, bool four_wide, int shortcuts, 
 }
 }  // namespace
 
+namespace {
+// The largest difference of two cluster states (x, y, z, v, w of every grain),
+// in mm, m/s and 100 rad/s.
+double largest_scaled_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::size_t n = a.size() / 9;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);
+    worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
+  }
+  return worst;
+}
+}  // namespace
+
 TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
   for (bool one_material : {false, true})
   for (int shortcuts : {0, 1, 2}) {
@@ -182,11 +196,7 @@ TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
       // another build (the sanitizer one), the compiler may fuse other
       // multiply-adds: rounding-level differences, which 400 steps of
       // collisions leave at a few 1e-10 rad/s on spins of 100 rad/s.
-      double worst = 0.0;
-      for (std::size_t k = 0; k < a.size(); ++k) {
-        const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);  // m, m/s, rad/s
-        worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
-      }
+      const double worst = largest_scaled_difference(a, b);
       std::printf("law %d, shortcuts %d, one material %d: largest difference %.3g (bit for bit: %s), %lld sleeps\n",
                   static_cast<int>(law), shortcuts, static_cast<int>(one_material), worst,
                   std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0 ? "yes" : "no", static_cast<long long>(sleeps));
@@ -214,11 +224,7 @@ TEST(Determinism, FourWideWallLoopEqualsTheScalarLaw) {
                  b = cluster(law, false, shortcuts, 400, false, nullptr, true);
       ASSERT_EQ(a.size(), b.size());
       const std::size_t n = a.size() / 9;
-      double worst = 0.0;
-      for (std::size_t k = 0; k < a.size(); ++k) {
-        const double scale = k < 3 * n ? 1e-3 : (k < 6 * n ? 1.0 : 100.0);  // m, m/s, rad/s
-        worst = std::max(worst, std::fabs(a[k] - b[k]) / scale);
-      }
+      const double worst = largest_scaled_difference(a, b);
       const bool same = std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
       std::printf("tube, law %d, shortcuts %d: largest difference %.3g (bit for bit: %s)\n", static_cast<int>(law),
                   shortcuts, worst, same ? "yes" : "no");
