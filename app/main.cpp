@@ -48,6 +48,11 @@ std::optional<rig::AcquisitionSpec> acquisition_of(const sim::Scene& s) {
   return a;
 }
 
+// Allowed settings a user should hear about before a run, on stderr.
+void print_warnings(const protocols::Experiment& e) {
+  for (const std::string& w : protocols::experiment_warnings(e)) std::fprintf(stderr, "warning: %s\n", w.c_str());
+}
+
 void describe(const sim::Scene& s) {
   const sim::TimestepBound b = s.bound();
   std::printf("scene        %s\n", s.source.c_str());
@@ -181,6 +186,7 @@ int main(int argc, char** argv) {
       const auto e = load_experiment(validate_file, overrides);
       std::fputs(protocols::resolved_yaml(e).c_str(), stdout);
       std::printf("# time step %g s\nok\n", protocols::experiment_timestep(e));
+      print_warnings(e);
       return 0;
     }
     if (*run && !resume_dir.empty()) {
@@ -199,6 +205,7 @@ int main(int argc, char** argv) {
       if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
       if (brute_force) e.shortcuts.all_off();
       protocols::experiment_timestep(e);
+      print_warnings(e);
       rig_app::check_output_directory(out_dir, force);  // refuse a too-large step before anything runs
       return rig_app::run_experiment(e, out_dir, threads, quiet, false, checkpoint_every);
     }

@@ -62,6 +62,22 @@ struct StepCursor {
 
 double experiment_stable_timestep(const Experiment& e) { return experiment_bound(e).stable; }
 
+std::vector<std::string> experiment_warnings(const Experiment& e) {
+  std::vector<std::string> out;
+  const sim::TimestepBound b = experiment_bound(e);
+  const double cap = e.shortcuts.dem.max_timestep;
+  if (e.shortcuts.dem.adaptive_timestep && cap > b.stable) {
+    // Allowed on purpose (the benchmark measures it), but then only the
+    // adaptive step's oscillation and Hertz bounds keep the run stable.
+    std::ostringstream os;
+    os << e.source << ": shortcuts.max_timestep: " << cap << " s is above the stable bound " << b.stable
+       << " s (set by the " << b.limiting << "); the adaptive step may then exceed the bound, kept stable only by "
+       << "shortcuts.oscillation_fraction and shortcuts.hertz_fraction; 0 means the stable bound";
+    out.push_back(os.str());
+  }
+  return out;
+}
+
 double experiment_timestep(const Experiment& e) {
   const sim::TimestepBound b = experiment_bound(e);
   if (e.timestep && *e.timestep > b.stable) {

@@ -90,5 +90,9 @@ double experiment_timestep(const Experiment& e);
 // The stable bound for the experiment's grains and release speed (the hard
 // bound of the adaptive step).
 double experiment_stable_timestep(const Experiment& e);
+// What an experiment allows but a user should hear about before a run (rig
+// validate and rig run print these on stderr): today an adaptive step whose
+// hard bound shortcuts.max_timestep is above the stable bound.
+std::vector<std::string> experiment_warnings(const Experiment& e);
 
 }  // namespace protocols

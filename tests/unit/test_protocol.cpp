@@ -111,6 +111,26 @@ TEST(Experiment, ATooLargeTimeStepIsRefusedBeforeTheRun) {
   EXPECT_THROW(experiment_timestep(e), sim::InputError);
 }
 
+// An adaptive step allowed above the stable bound runs (the benchmark measures
+// it), but it is named before the run; at or below the bound, or with the
+// adaptive step off, nothing is said.
+TEST(Experiment, AnAdaptiveStepCapAboveTheStableBoundIsNamed) {
+  const auto warnings = [](std::vector<std::string> sets) {
+    return experiment_warnings(load_experiment_text(reference_experiment_yaml(), "reference", sets));
+  };
+  const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference", {});
+  const double bound = experiment_stable_timestep(e);
+  ASSERT_GT(bound, 5e-7);
+  ASSERT_LT(bound, 2e-6);
+  const auto above = warnings({"shortcuts.max_timestep=2e-6"});
+  ASSERT_EQ(above.size(), 1u);
+  EXPECT_NE(above[0].find("reference: shortcuts.max_timestep: 2e-06 s is above the stable bound"), std::string::npos)
+      << above[0];
+  EXPECT_TRUE(warnings({}).empty());  // 0: the stable bound itself
+  EXPECT_TRUE(warnings({"shortcuts.max_timestep=5e-7"}).empty());
+  EXPECT_TRUE(warnings({"shortcuts.max_timestep=2e-6", "shortcuts.adaptive_timestep=false"}).empty());
+}
+
 // The protocol end to end (one thread, noise off so the ADC step is the only
 // error of the chain): poured mass per step, step windows spaced by the pour
 // duration implied by the flux plus the waiting time, static balance through
