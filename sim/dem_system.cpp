@@ -299,6 +299,42 @@ struct DriftOutputs {
 
 #ifdef __AVX2__
 
+// Writes grains i..i+3's packed rows (x, y, z, r; vx, vy, vz, m; wx, wy, wz,
+// 1/m) from their new values in registers and, when o.fx is set, starts their
+// forces at the weight m g (g4: the gravity vector's components, hoisted by
+// the caller) with zero torque. Shared by both kick-drift passes.
+[[gnu::always_inline]] inline void pack_four(const DriftOutputs& o, int i, V4 x, V4 y, V4 z, V4 vx, V4 vy, V4 vz,
+                                             V4 wx, V4 wy, V4 wz, V4 inv_mass, const V4 (&g4)[3]) {
+  const V4 mass = _mm256_loadu_pd(o.mass + i);
+  const V4 cols[3][4] = {{x, y, z, _mm256_loadu_pd(o.radius + i)}, {vx, vy, vz, mass}, {wx, wy, wz, inv_mass}};
+  double* const out[3] = {o.xr, o.vm, o.w};
+  for (int q = 0; q < 3; ++q) {
+    V4 rows[4];
+    transpose(cols[q], rows);
+    for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out[q] + 4 * (i + l), rows[l]);
+  }
+  if (o.fx) {
+    _mm256_storeu_pd(o.fx + i, _mm256_mul_pd(mass, g4[0]));
+    _mm256_storeu_pd(o.fy + i, _mm256_mul_pd(mass, g4[1]));
+    _mm256_storeu_pd(o.fz + i, _mm256_mul_pd(mass, g4[2]));
+    const V4 zero = _mm256_setzero_pd();
+    _mm256_storeu_pd(o.tx + i, zero); _mm256_storeu_pd(o.ty + i, zero); _mm256_storeu_pd(o.tz + i, zero);
+  }
+}
+
+// pack_four for one grain.
+[[gnu::always_inline]] inline void pack_one(const DriftOutputs& o, int i, double x, double y, double z, double vx,
+                                            double vy, double vz, double wx, double wy, double wz, double inv_mass) {
+  const double rows[3][4] = {{x, y, z, o.radius[i]}, {vx, vy, vz, o.mass[i]}, {wx, wy, wz, inv_mass}};
+  std::memcpy(o.xr + 4 * i, rows[0], sizeof rows[0]);
+  std::memcpy(o.vm + 4 * i, rows[1], sizeof rows[1]);
+  std::memcpy(o.w + 4 * i, rows[2], sizeof rows[2]);
+  if (o.fx) {
+    o.fx[i] = o.mass[i] * o.gravity.x; o.fy[i] = o.mass[i] * o.gravity.y; o.fz[i] = o.mass[i] * o.gravity.z;
+    o.tx[i] = o.ty[i] = o.tz[i] = 0.0;
+  }
+}
+
 // kick_drift() that also writes the four-wide kernel's packed rows and (for a
 // team of one) starts the force arrays at the weight: the grain is in
 // registers here, so the contact pass need not read all of its arrays again.
@@ -311,11 +347,9 @@ double kick_drift_pack(const KickDriftArrays& a, const DriftOutputs& o, int b, i
   // (f and t are read here and, for the weight, written through o: no restrict)
   const double *fx = a.fx, *fy = a.fy, *fz = a.fz, *tx = a.tx, *ty = a.ty, *tz = a.tz;
   const double *__restrict im = a.im, *__restrict ii = a.ii;
-  const double *__restrict r = o.radius, *__restrict m = o.mass;
-  double *__restrict xr = o.xr, *__restrict vm = o.vm, *__restrict w = o.w;
-  const bool weight = o.fx != nullptr;
   const double half = 0.5 * dt;
-  const V4 half4 = v4(half), dt4 = v4(dt), gx = v4(o.gravity.x), gy = v4(o.gravity.y), gz = v4(o.gravity.z);
+  const V4 half4 = v4(half), dt4 = v4(dt);
+  const V4 g4[3] = {v4(o.gravity.x), v4(o.gravity.y), v4(o.gravity.z)};
   int i = b;
   for (; i + 4 <= e; i += 4) {
     const V4 hm = _mm256_mul_pd(half4, _mm256_loadu_pd(im + i)), hi = _mm256_mul_pd(half4, _mm256_loadu_pd(ii + i));
@@ -331,37 +365,14 @@ double kick_drift_pack(const KickDriftArrays& a, const DriftOutputs& o, int b, i
     _mm256_storeu_pd(vx + i, nvx); _mm256_storeu_pd(vy + i, nvy); _mm256_storeu_pd(vz + i, nvz);
     _mm256_storeu_pd(x + i, nx); _mm256_storeu_pd(y + i, ny); _mm256_storeu_pd(z + i, nz);
     _mm256_storeu_pd(wx + i, nwx); _mm256_storeu_pd(wy + i, nwy); _mm256_storeu_pd(wz + i, nwz);
-    const V4 mass = _mm256_loadu_pd(m + i);
-    const V4 cols[3][4] = {{nx, ny, nz, _mm256_loadu_pd(r + i)},
-                           {nvx, nvy, nvz, mass},
-                           {nwx, nwy, nwz, _mm256_loadu_pd(im + i)}};
-    double* const out[3] = {xr, vm, w};
-    for (int q = 0; q < 3; ++q) {
-      V4 rows[4];
-      transpose(cols[q], rows);
-      for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out[q] + 4 * (i + l), rows[l]);
-    }
-    if (weight) {
-      _mm256_storeu_pd(o.fx + i, _mm256_mul_pd(mass, gx));
-      _mm256_storeu_pd(o.fy + i, _mm256_mul_pd(mass, gy));
-      _mm256_storeu_pd(o.fz + i, _mm256_mul_pd(mass, gz));
-      const V4 zero = _mm256_setzero_pd();
-      _mm256_storeu_pd(o.tx + i, zero); _mm256_storeu_pd(o.ty + i, zero); _mm256_storeu_pd(o.tz + i, zero);
-    }
+    pack_four(o, i, nx, ny, nz, nvx, nvy, nvz, nwx, nwy, nwz, _mm256_loadu_pd(im + i), g4);
   }
   for (; i < e; ++i) {
     const double hm = half * im[i], hi = half * ii[i];
     vx[i] = std::fma(hm, fx[i], vx[i]); vy[i] = std::fma(hm, fy[i], vy[i]); vz[i] = std::fma(hm, fz[i], vz[i]);
     x[i] = std::fma(dt, vx[i], x[i]); y[i] = std::fma(dt, vy[i], y[i]); z[i] = std::fma(dt, vz[i], z[i]);
     wx[i] = std::fma(hi, tx[i], wx[i]); wy[i] = std::fma(hi, ty[i], wy[i]); wz[i] = std::fma(hi, tz[i], wz[i]);
-    const double rows[3][4] = {{x[i], y[i], z[i], r[i]}, {vx[i], vy[i], vz[i], m[i]}, {wx[i], wy[i], wz[i], im[i]}};
-    std::memcpy(xr + 4 * i, rows[0], sizeof rows[0]);
-    std::memcpy(vm + 4 * i, rows[1], sizeof rows[1]);
-    std::memcpy(w + 4 * i, rows[2], sizeof rows[2]);
-    if (weight) {
-      o.fx[i] = m[i] * o.gravity.x; o.fy[i] = m[i] * o.gravity.y; o.fz[i] = m[i] * o.gravity.z;
-      o.tx[i] = o.ty[i] = o.tz[i] = 0.0;
-    }
+    pack_one(o, i, x[i], y[i], z[i], vx[i], vy[i], vz[i], wx[i], wy[i], wz[i], im[i]);
   }
   if (!have_reference) return 0.0;
   return largest_displacement(x, y, z, a.x0, a.y0, a.z0, b, e);
@@ -583,6 +594,8 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
 #ifdef __AVX2__
   // The scalar loop's operations: hm = (half or 0) * 1/m, then one FMA each.
   const V4 half4 = v4(half), dt4 = v4(dt), all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  const Vec3 g = o ? o->gravity : Vec3{};
+  const V4 g4[3] = {v4(g.x), v4(g.y), v4(g.z)};
   for (; i + 4 <= e; i += 4) {
     const __m256i st = four_states(state + i);
     const V4 awake = lanes_equal(st, kAwakeState);
@@ -596,25 +609,7 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
     const V4 nz = _mm256_fmadd_pd(dt4, v.z, _mm256_loadu_pd(z + i));
     _mm256_storeu_pd(x + i, nx); _mm256_storeu_pd(y + i, ny); _mm256_storeu_pd(z + i, nz);
     const Kicked w = kick_four(hi, tx + i, ty + i, tz + i, wx + i, wy + i, wz + i, all);
-    if (o) {
-      const V4 mass = _mm256_loadu_pd(o->mass + i);
-      const V4 cols[3][4] = {{nx, ny, nz, _mm256_loadu_pd(o->radius + i)},
-                             {v.x, v.y, v.z, mass},
-                             {w.x, w.y, w.z, _mm256_loadu_pd(im + i)}};
-      double* const out[3] = {o->xr, o->vm, o->w};
-      for (int q = 0; q < 3; ++q) {
-        V4 rows[4];
-        transpose(cols[q], rows);
-        for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out[q] + 4 * (i + l), rows[l]);
-      }
-      if (o->fx) {
-        _mm256_storeu_pd(o->fx + i, _mm256_mul_pd(mass, v4(o->gravity.x)));
-        _mm256_storeu_pd(o->fy + i, _mm256_mul_pd(mass, v4(o->gravity.y)));
-        _mm256_storeu_pd(o->fz + i, _mm256_mul_pd(mass, v4(o->gravity.z)));
-        const V4 zero = _mm256_setzero_pd();
-        _mm256_storeu_pd(o->tx + i, zero); _mm256_storeu_pd(o->ty + i, zero); _mm256_storeu_pd(o->tz + i, zero);
-      }
-    }
+    if (o) pack_four(*o, i, nx, ny, nz, v.x, v.y, v.z, w.x, w.y, w.z, _mm256_loadu_pd(im + i), g4);
   }
 #endif
   for (; i < e; ++i) {
@@ -625,17 +620,7 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
     x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
     wx[i] += hi * tx[i]; wy[i] += hi * ty[i]; wz[i] += hi * tz[i];
 #ifdef __AVX2__
-    if (o) {
-      const double rows[3][4] = {{x[i], y[i], z[i], o->radius[i]}, {vx[i], vy[i], vz[i], o->mass[i]},
-                                 {wx[i], wy[i], wz[i], im[i]}};
-      std::memcpy(o->xr + 4 * i, rows[0], sizeof rows[0]);
-      std::memcpy(o->vm + 4 * i, rows[1], sizeof rows[1]);
-      std::memcpy(o->w + 4 * i, rows[2], sizeof rows[2]);
-      if (o->fx) {
-        o->fx[i] = o->mass[i] * o->gravity.x; o->fy[i] = o->mass[i] * o->gravity.y; o->fz[i] = o->mass[i] * o->gravity.z;
-        o->tx[i] = o->ty[i] = o->tz[i] = 0.0;
-      }
-    }
+    if (o) pack_one(*o, i, x[i], y[i], z[i], vx[i], vy[i], vz[i], wx[i], wy[i], wz[i], im[i]);
 #endif
   }
   double mv = 0.0;
@@ -982,6 +967,7 @@ void DemSystem::compute_forces(bool update_history) {
   constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
   thread_buffers_.resize(nt);
   pair_scratch_.resize(nt);
+  wall_touch_.resize(nt);
   // The shortcut variant runs the four-wide kernel too: its extra duties are
   // the reference loads and the stiffest contact, which the kernel keeps, and
   // the wake tests of pairs with a sleeping grain, which rows near a sleeping
@@ -1057,7 +1043,6 @@ void DemSystem::compute_forces(bool update_history) {
   // contact goes to wall_contact as it is), and the touching ones go through
   // hertz_law_x4 four at a time with R* = r_i and m* = m_i, the operations of
   // wall_contact's hertz_history() lane by lane (so the results are its own).
-  wall_touch_.resize(nt);
   auto wall_block = [&](std::size_t w, int cb, int ce, int tid, double& omega2) -> double {
     double ratio = 0.0;
 #ifdef __AVX2__
