@@ -913,11 +913,7 @@ void DemSystem::rebuild_neighbors() {
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
   }
-  if (mask) return_isolated_to_flight();
   const std::size_t n = p_.size();
-  top_at_build_ = -1e300;
-  for (std::size_t i = 0; i < n; ++i)
-    if (!mask || in_list_[i]) top_at_build_ = std::max(top_at_build_, p_.z[i] + p_.radius[i]);
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     auto& cand = wall_candidates_[w];
     cand.clear();
@@ -931,6 +927,12 @@ void DemSystem::rebuild_neighbors() {
     }
     wall_hits_[w].assign(cand.size(), WallHit{});
   }
+  // After the wall candidates: a grain on none of their lists is far from
+  // every wall, and a grain it returns to flight is on none of them.
+  if (mask) return_isolated_to_flight();
+  top_at_build_ = -1e300;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!mask || in_list_[i]) top_at_build_ = std::max(top_at_build_, p_.z[i] + p_.radius[i]);
   x_at_build_ = p_.x; y_at_build_ = p_.y; z_at_build_ = p_.z;
   if (mask) { x_at_forget_ = p_.x; y_at_forget_ = p_.y; z_at_forget_ = p_.z; }
   need_rebuild_ = false;
@@ -1459,14 +1461,12 @@ void DemSystem::return_isolated_to_flight() {
   entries.assign(n, 0);
   const std::size_t m = list_.pairs();
   for (std::size_t k = 0; k < m; ++k) { ++entries[list_.row[k]]; ++entries[list_.neighbor[k]]; }
+  for (const std::vector<int>& cand : wall_candidates_)  // within a skin of a wall (this build's lists)
+    for (int i : cand) ++entries[i];
   constexpr char kAwake = static_cast<char>(GrainState::Awake);
   bool any = false;
   for (int i = 0; i < n; ++i) {
     if (state_[i] != kAwake || !in_list_[i] || entries[i] != 0) continue;
-    bool near_wall = false;
-    for (std::size_t w = 0; w < walls_.size() && !near_wall; ++w)
-      near_wall = walls_[w].candidate_gap(p_.position(i), p_.radius[i], settings_.skin) < settings_.skin;
-    if (near_wall) continue;
     state_[i] = static_cast<char>(GrainState::Ballistic);
     in_list_[i] = 0;
     quiet_time_[i] = 0.0;
