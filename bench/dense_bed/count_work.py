@@ -14,8 +14,13 @@ classifies them:
   into loads and stores. This is traffic between the core and its L1 cache,
   not DRAM traffic.
 
-The count is the difference of two runs of the dense bed (STEPS_LONG and
-STEPS_SHORT steps), so the set-up cancels and what remains is the step loop.
+The count is the difference of two runs of the dense bed (--long and --short
+steps; by default the benchmark's 20000 steps after the first), so the set-up
+cancels and what remains is the step loop, over the same steps that
+run_bench.sh times. With `liggghts` installed, LIGGGHTS 3.8 runs the same
+scene and steps under callgrind too, and its instructions per particle-step
+(all of them: it is not ours to classify) are set beside ours: a ratio that
+the machine's noise does not touch.
 A short dependent-add loop estimates the core's clock, so that the rates can
 be set against the machine's peak (Zen 3: 16 double flops, 64 bytes loaded
 and 32 stored per cycle). Usage:
@@ -24,7 +29,8 @@ and 32 stored per cycle). Usage:
 
 The rates use CPU time (user time of the runs and of the clock probe), so
 another job on the machine shares the core without changing the result much;
---seconds gives the 20000-step time instead.
+--seconds gives the time of the counted steps instead (run_bench.sh's loop
+time of 20000 steps, on a quiet machine).
 """
 import argparse
 import collections
@@ -222,10 +228,13 @@ def clock_hz(work):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rig", default=os.path.join(ROOT, "build", "app", "rig"))
-    ap.add_argument("--short", type=int, default=200, help="steps of the short run (default 200)")
-    ap.add_argument("--long", type=int, default=1200, help="steps of the long run (default 1200)")
+    ap.add_argument("--short", type=int, default=1, help="steps of the short run (default 1)")
+    ap.add_argument("--long", type=int, default=BENCH_STEPS + 1,
+                    help="steps of the long run (default %d: the benchmark's steps)" % (BENCH_STEPS + 1))
+    ap.add_argument("--no-liggghts", action="store_true", help="do not count LIGGGHTS' instructions")
     ap.add_argument("--seconds", type=float,
-                    help="CPU time of 20000 dense-bed steps on 1 thread, s (default: measured here)")
+                    help="time of the counted steps (--long minus --short) on 1 thread, s; run_bench.sh's "
+                         "loop time of its 20000 steps fits the defaults (default: CPU time measured here)")
     args = ap.parse_args()
     for tool in ("valgrind", "objdump", "cc"):
         if not shutil.which(tool):
@@ -245,12 +254,12 @@ def main():
                 continue
             s = os.path.join(work, "scene_%s.yaml" % tag)
             scene_with_steps(scene, s, steps)
-            if tag == "bench":  # CPU time of BENCH_STEPS steps: two runs' difference, median of 3
+            if tag == "bench":  # CPU time of the counted steps: two runs' difference, median of 3
                 runs = []
                 for _ in range(3):
                     t = []
-                    for extra in (0, BENCH_STEPS):
-                        scene_with_steps(scene, s, args.short + extra)
+                    for steps in (args.short, args.long):
+                        scene_with_steps(scene, s, steps)
                         t.append(child_cpu_seconds([args.rig, "run", s, "--out", os.path.join(work, "ob"),
                                                     "--force", "-q", "-j", "1"]))
                     runs.append(t[1] - t[0])
@@ -258,6 +267,18 @@ def main():
                 continue
             counts, other = self_counts(callgrind(args.rig, s, work, tag), os.path.abspath(args.rig))
             totals[tag] = (counts, other)
+        peer = None
+        if not args.no_liggghts and shutil.which("liggghts"):
+            # The same scene and steps in LIGGGHTS 3.8: all its instructions, libraries included.
+            ir = []
+            for steps in (args.short, args.long):
+                out = os.path.join(work, "lig.%d" % steps)
+                subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=" + out, "liggghts", "-log", "none",
+                                "-echo", "none", "-in", os.path.join(HERE, "liggghts.in"), "-var", "data",
+                                os.path.join(work, "bed.data"), "-var", "nsteps", str(steps)],
+                               check=True, cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                ir.append(int(re.search(r"^summary: (\d+)", open(out).read(), re.M).group(1)))
+            peer = (ir[1] - ir[0]) / (grains * (args.long - args.short))
         insn = decode(args.rig)
         ca, oa = totals["short"]
         cb, ob = totals["long"]
@@ -268,19 +289,22 @@ def main():
         ps = grains * (args.long - args.short)
         per = {k: v / ps for k, v in t.items()}
         outside = (ob - oa) / ps
-        rate = grains * BENCH_STEPS / args.seconds
+        rate = ps / args.seconds
         hz = clock_hz(work)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
-    print("dense bed: %d grains, steps %d..%d counted (callgrind), %d steps in %.3f s CPU on 1 thread"
-          % (grains, args.short, args.long, BENCH_STEPS, args.seconds))
+    print("dense bed: %d grains, steps %d..%d counted (callgrind) and timed: %.3f s on 1 thread"
+          % (grains, args.short, args.long, args.seconds))
     print("per particle-step, step loop (rig executable):")
     print("  instructions         %8.1f   (+ %.1f in libraries)" % (per["instructions"], outside))
     print("  double flops         %8.1f   (%.1f fused multiply-add instructions)"
           % (per["flops"], per["fma_instructions"]))
     print("  bytes loaded (L1)    %8.1f" % per["load_bytes"])
     print("  bytes stored (L1)    %8.1f" % per["store_bytes"])
+    if peer:
+        print("  LIGGGHTS 3.8, same scene and steps: %.1f instructions (all of them), %.2fx ours"
+              % (peer, peer / (per["instructions"] + outside)))
     if per["unknown"] > 0.01 * per["instructions"]:
         print("  (%.1f executed instructions not found in objdump)" % per["unknown"])
     print("by function (per particle-step; the largest by instructions):")
