@@ -1455,6 +1455,8 @@ void DemSystem::forget_separated_springs() {
 // would decide the list builds of the whole bed every few tens of steps. It
 // touched nothing at the last force evaluation (a partner would be within the
 // skin now), so its force was its weight and the flight goes on bit for bit.
+// Called after the build's wall candidate lists: a grain on none of them has
+// no wall within a skin.
 void DemSystem::return_isolated_to_flight() {
   const int n = static_cast<int>(p_.size());
   std::vector<int>& entries = entries_of_grain_;
