@@ -248,25 +248,19 @@ def main():
                        check=True, stdout=subprocess.DEVNULL)
         scene = os.path.join(work, "bed_scene.yaml")
         grains = sum(1 for line in open(scene) if line.startswith("  - {position"))
-        totals = {}
-        for tag, steps in (("short", args.short), ("long", args.long), ("bench", BENCH_STEPS)):
-            if tag == "bench" and args.seconds:
-                continue
+        counted = {}
+        for tag, steps in (("short", args.short), ("long", args.long)):
             s = os.path.join(work, "scene_%s.yaml" % tag)
             scene_with_steps(scene, s, steps)
-            if tag == "bench":  # CPU time of the counted steps: two runs' difference, median of 3
-                runs = []
-                for _ in range(3):
-                    t = []
-                    for steps in (args.short, args.long):
-                        scene_with_steps(scene, s, steps)
-                        t.append(child_cpu_seconds([args.rig, "run", s, "--out", os.path.join(work, "ob"),
-                                                    "--force", "-q", "-j", "1"]))
-                    runs.append(t[1] - t[0])
-                args.seconds = sorted(runs)[1]
-                continue
-            counts, other = self_counts(callgrind(args.rig, s, work, tag), os.path.abspath(args.rig))
-            totals[tag] = (counts, other)
+            counted[tag] = self_counts(callgrind(args.rig, s, work, tag), os.path.abspath(args.rig))
+        if not args.seconds:  # CPU time of the counted steps: the two runs' difference, median of 3
+            runs = []
+            for _ in range(3):
+                t = [child_cpu_seconds([args.rig, "run", os.path.join(work, "scene_%s.yaml" % tag), "--out",
+                                        os.path.join(work, "ob"), "--force", "-q", "-j", "1"])
+                     for tag in ("short", "long")]
+                runs.append(t[1] - t[0])
+            args.seconds = sorted(runs)[1]
         peer = None
         if not args.no_liggghts and shutil.which("liggghts"):
             # The same scene and steps in LIGGGHTS 3.8: all its instructions, libraries included.
@@ -280,8 +274,8 @@ def main():
                 ir.append(int(re.search(r"^summary: (\d+)", open(out).read(), re.M).group(1)))
             peer = (ir[1] - ir[0]) / (grains * (args.long - args.short))
         insn = decode(args.rig)
-        ca, oa = totals["short"]
-        cb, ob = totals["long"]
+        ca, oa = counted["short"]
+        cb, ob = counted["long"]
         diff = collections.Counter(cb)
         diff.subtract(ca)
         by_function = {}
