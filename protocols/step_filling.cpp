@@ -58,6 +58,16 @@ struct StepCursor {
   sensors::Xoshiro256 rng{0};
 };
 
+// "SOURCE: KEY: VALUE s VERB the stable bound B s (set by the ...)": one
+// wording for the refusal of a fixed step and the warning on an adaptive cap.
+std::string beyond_bound(const Experiment& e, const char* key, double value, const char* verb,
+                         const sim::TimestepBound& b) {
+  std::ostringstream os;
+  os << e.source << ": " << key << ": " << value << " s " << verb << " the stable bound " << b.stable
+     << " s (set by the " << b.limiting << ")";
+  return os.str();
+}
+
 }  // namespace
 
 double experiment_stable_timestep(const Experiment& e) { return experiment_bound(e).stable; }
@@ -69,11 +79,9 @@ std::vector<std::string> experiment_warnings(const Experiment& e) {
   if (e.shortcuts.dem.adaptive_timestep && cap > b.stable) {
     // Allowed on purpose (the benchmark measures it), but then only the
     // adaptive step's oscillation and Hertz bounds keep the run stable.
-    std::ostringstream os;
-    os << e.source << ": shortcuts.max_timestep: " << cap << " s is above the stable bound " << b.stable
-       << " s (set by the " << b.limiting << "); the adaptive step may then exceed the bound, kept stable only by "
-       << "shortcuts.oscillation_fraction and shortcuts.hertz_fraction; 0 means the stable bound";
-    out.push_back(os.str());
+    out.push_back(beyond_bound(e, "shortcuts.max_timestep", cap, "is above", b) +
+                  "; the adaptive step may then exceed the bound, kept stable only by "
+                  "shortcuts.oscillation_fraction and shortcuts.hertz_fraction; 0 means the stable bound");
   }
   return out;
 }
@@ -81,10 +89,7 @@ std::vector<std::string> experiment_warnings(const Experiment& e) {
 double experiment_timestep(const Experiment& e) {
   const sim::TimestepBound b = experiment_bound(e);
   if (e.timestep && *e.timestep > b.stable) {
-    std::ostringstream os;
-    os << e.source << ": numerics.timestep: " << *e.timestep << " s exceeds the stable bound " << b.stable << " s (set by the "
-       << b.limiting << ")";
-    throw sim::InputError(os.str());
+    throw sim::InputError(beyond_bound(e, "numerics.timestep", *e.timestep, "exceeds", b));
   }
   return e.timestep ? *e.timestep : b.recommended;
 }

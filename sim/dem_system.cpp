@@ -1054,7 +1054,7 @@ void DemSystem::compute_forces(bool update_history) {
       auto& shear_hist = wall_shear_[w];
       auto& hits = wall_hits_[w];
       detail::WallTouchScratch& t = wall_touch_[tid];
-      t.clear();
+      t.start(ce - cb);
       for (int c = cb; c < ce; ++c) {
         const int i = cand[c];
         if (sleeping && state[i] == kAsleep) {
@@ -1071,7 +1071,7 @@ void DemSystem::compute_forces(bool update_history) {
         }
         t.push(c, nrm, -gap);
       }
-      const int nc = static_cast<int>(t.c.size());
+      const int nc = t.size;
       if (nc == 0) return ratio;
       t.pad();  // spare lanes repeat the last contact; only real ones are applied
       const double *xr = packed_xr_.data(), *vm = packed_vm_.data(), *wq = packed_w_.data();

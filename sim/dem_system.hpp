@@ -107,16 +107,27 @@ struct PairScratch {
   }
 };
 // The touching wall contacts of a thread's candidates (the four-wide wall
-// loop): candidate index, normal and overlap.
+// loop): candidate index, normal and overlap. Sized once per wall block and
+// written by index, so a contact costs five stores and no capacity tests.
 struct WallTouchScratch {
   std::vector<int> c;
   std::vector<double> nx, ny, nz, overlap;
-  void clear() { c.clear(); nx.clear(); ny.clear(); nz.clear(); overlap.clear(); }
+  int size = 0;
+  // Room for `candidates` contacts and the three spare lanes of pad().
+  void start(int candidates) {
+    const std::size_t need = static_cast<std::size_t>(candidates) + 3;
+    if (c.size() < need) {
+      c.resize(need); nx.resize(need); ny.resize(need); nz.resize(need); overlap.resize(need);
+    }
+    size = 0;
+  }
   void push(int cand, const Vec3& n, double d) {
-    c.push_back(cand); nx.push_back(n.x); ny.push_back(n.y); nz.push_back(n.z); overlap.push_back(d);
+    c[size] = cand; nx[size] = n.x; ny[size] = n.y; nz[size] = n.z; overlap[size] = d;
+    ++size;
   }
   void pad() {
-    for (int l = 0; l < 3; ++l) push(c.back(), Vec3{nx.back(), ny.back(), nz.back()}, overlap.back());
+    const int last = size - 1;
+    for (int l = 0; l < 3; ++l) push(c[last], Vec3{nx[last], ny[last], nz[last]}, overlap[last]);
   }
 };
 }  // namespace detail
