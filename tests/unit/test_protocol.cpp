@@ -109,6 +109,14 @@ TEST(Experiment, RestitutionOutsideItsRangeIsRefusedWithTheLine) {
 TEST(Experiment, ATooLargeTimeStepIsRefusedBeforeTheRun) {
   const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference", {"numerics.timestep=1e-5"});
   EXPECT_THROW(experiment_timestep(e), sim::InputError);
+  // The message names the source, the key, the value and the bound it exceeds.
+  try {
+    experiment_timestep(e);
+  } catch (const sim::InputError& err) {
+    const std::string msg = err.what();
+    EXPECT_NE(msg.find("reference: numerics.timestep: 1e-05 s exceeds the stable bound "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("(set by the Rayleigh time"), std::string::npos) << msg;
+  }
 }
 
 // An adaptive step allowed above the stable bound runs (the benchmark measures
