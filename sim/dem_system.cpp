@@ -890,6 +890,45 @@ void DemSystem::size_packed_rows() {
   packed_w_.resize(4 * n);
 }
 
+// The team's split (see TeamSplit): rows cut where the running count of list
+// entries and wall candidates (a candidate weighs as much as kWallWeight
+// entries: a gap and, mostly, a contact) reaches t / team of the total.
+void DemSystem::split_team(int team) {
+  constexpr int kWallWeight = 4;
+  const int rows = static_cast<int>(list_.offset.size()) - 1;
+  TeamSplit& s = split_;
+  s.team = team;
+  s.build = diag_.neighbor_rebuilds;
+  s.own.assign(team + 1, 0);
+  s.band.assign(team, 0);
+  s.reach.assign(team, 0);
+  std::vector<std::int64_t> cost(rows + 1, 0);
+  for (int i = 0; i < rows; ++i) cost[i + 1] = list_.offset[i + 1] - list_.offset[i];
+  for (const std::vector<int>& cand : wall_candidates_)
+    for (int i : cand)
+      if (i < rows) cost[i + 1] += kWallWeight;
+  for (int i = 0; i < rows; ++i) cost[i + 1] += cost[i];
+  for (int t = 1; t < team; ++t) {
+    const std::int64_t target = cost[rows] * t / team;
+    const int at = static_cast<int>(std::lower_bound(cost.begin(), cost.end(), target) - cost.begin());
+    s.own[t] = std::max(s.own[t - 1], std::min(rows, at));
+  }
+  s.own[team] = rows;
+  for (int t = 0; t < team; ++t) {
+    const int e = s.own[t + 1];
+    s.band[t] = s.reach[t] = e;
+    if (t + 1 == team) break;  // the last thread's rows reach no later grain
+    for (int i = s.own[t]; i < e; ++i) {
+      for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+        const int j = list_.neighbor[k];
+        if (j < e) continue;
+        s.band[t] = std::min(s.band[t], i);
+        s.reach[t] = std::max(s.reach[t], j + 1);
+      }
+    }
+  }
+}
+
 // All listed pairs are of one kind when every grain has one material (the
 // usual bed): the contact kernel then skips the per-pair table lookup.
 void DemSystem::note_one_material() {
@@ -1120,9 +1159,10 @@ void DemSystem::compute_forces(bool update_history) {
     for (int c = cb; c < ce; ++c) ratio = std::max(ratio, wall_contact(w, c, omega2));
     return ratio;
   };
-  // Particle-particle contacts: each thread owns a contiguous block of rows and
-  // accumulates into its own buffer; buffers are summed in thread order, so the
-  // result is bit-identical for a given thread count.
+  // Particle-particle contacts: each thread owns a contiguous block of rows
+  // (and their grains, see TeamSplit); what reaches other threads' grains is
+  // summed in thread order, so the result is bit-identical for a given thread
+  // count.
   int team_size = nt;
   parallel_region(nt, [&] {
     // The runtime may give fewer threads than asked (OMP_THREAD_LIMIT, nesting):
@@ -1135,11 +1175,18 @@ void DemSystem::compute_forces(bool update_history) {
       pack(pb, pe);
     }
 #pragma omp single
-    team_size = team;  // (its barrier also ends the packing)
+    {
+      team_size = team;  // (its barrier also ends the packing)
+      if (team > 1 && (split_.team != team || split_.build != diag_.neighbor_rebuilds)) split_team(team);
+    }
     // A team of one accumulates straight into the particle arrays (no buffer
-    // to clear, no reduction pass).
+    // to clear, no reduction pass); a larger team into its own grains and,
+    // for the rows that reach later threads' grains, into its buffer.
     const bool direct = team == 1;
-    double *bfx, *bfy, *bfz, *btx, *bty, *btz;
+    struct Sums { double *fx, *fy, *fz, *tx, *ty, *tz; };
+    const Sums grains{p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+    Sums buffer = grains;
+    int begin = 0, end = rows, band = rows, own_end = n;
     if (direct) {
       const Vec3 g = settings_.gravity;
       if (!weight_started) {
@@ -1148,21 +1195,27 @@ void DemSystem::compute_forces(bool update_history) {
           p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
         }
       }
-      bfx = p_.fx.data(); bfy = p_.fy.data(); bfz = p_.fz.data();
-      btx = p_.tx.data(); bty = p_.ty.data(); btz = p_.tz.data();
     } else {
-      // Kept zero between steps: the reduction clears what it has read.
+      begin = split_.own[tid];
+      end = split_.own[tid + 1];
+      band = split_.band[tid];
+      own_end = tid + 1 == team ? n : end;  // grains without a row (in flight) go to the last thread
+      const Vec3 g = settings_.gravity;
+      for (int i = begin; i < own_end; ++i) {
+        p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
+        p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+      }
+      // Kept zero between steps: the owners clear what they have added.
       std::vector<double>& buf = thread_buffers_[tid];
       if (buf.size() != 6 * static_cast<std::size_t>(n)) buf.assign(6 * static_cast<std::size_t>(n), 0.0);
-      bfx = buf.data();
-      bfy = bfx + n; bfz = bfy + n;
-      btx = bfz + n; bty = btx + n; btz = bty + n;
+      buffer.fx = buf.data();
+      buffer.fy = buffer.fx + n; buffer.fz = buffer.fy + n;
+      buffer.tx = buffer.fz + n; buffer.ty = buffer.tx + n; buffer.tz = buffer.ty + n;
     }
     double max_ratio = 0.0, omega2 = 0.0;
-    int begin, end;
-    thread_range(rows, tid, team, begin, end);
     // One pair at a time, with the wake tests (rows [rb, re)).
-    auto scalar_rows = [&](int rb, int re) {
+    auto scalar_rows = [&](int rb, int re, const Sums& out) {
+      double *bfx = out.fx, *bfy = out.fy, *bfz = out.fz, *btx = out.tx, *bty = out.ty, *btz = out.tz;
       for (int i = rb; i < re; ++i) {
         const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
         const int mi = p_.material[i];
@@ -1238,7 +1291,7 @@ void DemSystem::compute_forces(bool update_history) {
       }
     };
     if (four_wide) {
-      auto kernel = [&](int rb, int re) {
+      auto kernel = [&](int rb, int re, const Sums& out) {
         if (re <= rb) return;
         auto run = [&](auto track) {
           return pair_contacts_block<Law, decltype(track)::value>(
@@ -1246,7 +1299,8 @@ void DemSystem::compute_forces(bool update_history) {
               p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.radius.data(),
               p_.mass.data(), p_.material.data(), list_.offset.data(), list_.row.data(), list_.neighbor.data(),
               list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(), list_.shear_z.data(),
-              materials_.pair_data(), materials_.pair_stride(), one_kind, bfx, bfy, bfz, btx, bty, btz, pair_scratch_[tid],
+              materials_.pair_data(), materials_.pair_stride(), one_kind, out.fx, out.fy, out.fz, out.tx, out.ty, out.tz,
+              pair_scratch_[tid],
               rb, re, dt, update_history, sleeping ? list_.normal_ref.data() : nullptr, p_.inv_mass.data(),
               omega2);
         };
@@ -1255,62 +1309,67 @@ void DemSystem::compute_forces(bool update_history) {
         else r = run(std::false_type{});
         max_ratio = std::max(max_ratio, r);
       };
-      if (none_asleep) {
-        kernel(begin, end);
-      } else {
+      auto rows_into = [&](int rb, int re, const Sums& out) {
+        if (none_asleep) {
+          kernel(rb, re, out);
+          return;
+        }
         // A few grains asleep (they fall asleep one by one while a pour goes
         // on): groups of rows whose entries touch a sleeping grain take the
         // one-pair-at-a-time loop with its wake tests, the others the kernel.
         // Rows stay in list order, so the sums are those of the scalar loop.
         constexpr int kGroupRows = 16;
-        int run_begin = begin;
-        for (int r0 = begin; r0 < end; r0 += kGroupRows) {
-          const int r1 = std::min(end, r0 + kGroupRows);
+        int run_begin = rb;
+        for (int r0 = rb; r0 < re; r0 += kGroupRows) {
+          const int r1 = std::min(re, r0 + kGroupRows);
           bool touches_sleeper = false;
           for (int i = r0; i < r1; ++i) touches_sleeper |= state[i] == kAsleep;
           for (int k = list_.offset[r0]; k < list_.offset[r1]; ++k) touches_sleeper |= state[list_.neighbor[k]] == kAsleep;
           if (!touches_sleeper) continue;
-          kernel(run_begin, r0);
-          scalar_rows(r0, r1);
+          kernel(run_begin, r0, out);
+          scalar_rows(r0, r1, out);
           run_begin = r1;
         }
-        kernel(run_begin, end);
-      }
+        kernel(run_begin, re, out);
+      };
+      rows_into(begin, band, grains);
+      rows_into(band, end, buffer);
       if (!adaptive) omega2 = 0.0;
     } else {
-      scalar_rows(begin, end);
+      scalar_rows(begin, band, grains);
+      scalar_rows(band, end, buffer);
     }
     thread_max_overlap_[tid] = max_ratio;
     thread_omega2_[tid] = omega2;
-    if (!direct) {
-#pragma omp barrier
-    // Fixed-order reduction, split over particles.
-    const Vec3 g = settings_.gravity;
-    int pbegin, pend;
-    thread_range(n, tid, team, pbegin, pend);
-    for (int i = pbegin; i < pend; ++i) {
-      double fx = p_.mass[i] * g.x, fy = p_.mass[i] * g.y, fz = p_.mass[i] * g.z;
-      double tx = 0.0, ty = 0.0, tz = 0.0;
-      for (int t = 0; t < team; ++t) {
-        double* b = thread_buffers_[t].data();
-        fx += b[i]; fy += b[n + i]; fz += b[2 * n + i];
-        tx += b[3 * n + i]; ty += b[4 * n + i]; tz += b[5 * n + i];
-        b[i] = b[n + i] = b[2 * n + i] = b[3 * n + i] = b[4 * n + i] = b[5 * n + i] = 0.0;
-      }
-      p_.fx[i] = fx; p_.fy[i] = fy; p_.fz[i] = fz;
-      p_.tx[i] = tx; p_.ty[i] = ty; p_.tz[i] = tz;
-    }
-    }
-    // Walls in the same team (no extra fork/join): after every thread's rows
-    // are reduced, one wall at a time (a grain may touch two).
-#pragma omp barrier
-    // Per-thread maxima (order-independent, so deterministic), folded in below.
+    // The walls of the thread's own grains (the candidates are in grain
+    // order), so no two threads add to one grain and no wall waits for another.
     double wall_ratio = 0.0, wall_w2 = 0.0;
     for (std::size_t w = 0; w < walls_.size(); ++w) {
-      int cb, ce;
-      thread_range(static_cast<int>(wall_candidates_[w].size()), tid, team, cb, ce);
+      const std::vector<int>& cand = wall_candidates_[w];
+      int cb = 0, ce = static_cast<int>(cand.size());
+      if (!direct) {
+        cb = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), begin) - cand.begin());
+        ce = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), own_end) - cand.begin());
+      }
       wall_ratio = std::max(wall_ratio, wall_block(w, cb, ce, tid, wall_w2));
+    }
+    if (!direct) {
 #pragma omp barrier
+      // Each owner adds the buffered pairs of its grains, in thread order
+      // (deterministic for a given team), and clears them.
+      for (int t = 0; t < team; ++t) {
+        const int lo = std::max(begin, split_.band[t]), hi = std::min(own_end, split_.reach[t]);
+        double* b = thread_buffers_[t].data();
+        double* f[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+        for (int c = 0; c < 6; ++c) {
+          double* __restrict bc = b + static_cast<std::size_t>(c) * n;
+          double* __restrict fc = f[c];
+          for (int i = lo; i < hi; ++i) {
+            fc[i] += bc[i];
+            bc[i] = 0.0;
+          }
+        }
+      }
     }
     thread_max_overlap_[tid] = std::max(thread_max_overlap_[tid], wall_ratio);
     thread_omega2_[tid] = std::max(thread_omega2_[tid], wall_w2);
@@ -1840,6 +1899,7 @@ void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
       throw std::runtime_error("checkpoint: wall contact history is inconsistent");
   }
   list_.load(a, pre + "neighbors/");
+  split_.build = -1;  // made again from the loaded list
   note_one_material();
   visit_state_arrays(*this, [&](const char* name, auto& v) { a.get(pre + name, v); });
   if (state_.size() != n || wake_.size() != n || quiet_time_.size() != n || in_list_.size() != n)

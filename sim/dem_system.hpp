@@ -228,7 +228,25 @@ class DemSystem {
   };
   std::vector<std::vector<WallHit>> wall_hits_;
   std::vector<double> x_at_build_, y_at_build_, z_at_build_;
-  std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N
+  std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N (zero outside a step)
+  // How a team of two or more splits a force evaluation. Thread t owns the
+  // grains [own[t], own[t+1]) (the last one up to the grain count): it starts
+  // their forces at the weight and adds its rows' pairs and its grains' wall
+  // contacts straight into them. The list is a half list (j > i), so only the
+  // rows from band[t] on reach grains of later threads: those go to its
+  // buffer (grains [band[t], reach[t])), which the owners add after the
+  // team's one barrier. The split balances list entries and wall candidates,
+  // and is made from the list and the candidates alone (so a restart makes
+  // the same one). Without it each thread's buffer took all its pairs, and
+  // summing and clearing the 6N buffers across the cores cost as much as the
+  // contacts saved.
+  struct TeamSplit {
+    int team = 0;
+    std::int64_t build = -1;  // diag_.neighbor_rebuilds it was made for
+    std::vector<int> own, band, reach;
+  };
+  TeamSplit split_;
+  void split_team(int team);
   // x, y, z, r; vx, vy, vz, m; wx, wy, wz, 0 per grain (brute-force pair kernel)
   std::vector<double> packed_xr_, packed_vm_, packed_w_;
   // Set by the fused half kick and drift for the next force evaluation: the

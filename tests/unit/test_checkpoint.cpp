@@ -18,9 +18,10 @@ namespace {
 
 // The settling bed with every shortcut on (so grain states, frozen contacts and
 // ballistic grains are all part of the state), plus two grains in flight.
-std::unique_ptr<sim::DemSystem> make_bed(const Reference& ref) {
+std::unique_ptr<sim::DemSystem> make_bed(const Reference& ref, int threads = 1) {
   sim::SimulationSettings set;
   set.timestep = 5e-7;
+  set.threads = threads;
   set.shortcuts.sleeping = true;
   // Loose sleep thresholds, so grains sleep within this short run.
   set.shortcuts.sleep_time = 5e-4;
@@ -49,9 +50,10 @@ std::vector<double> snapshot(const sim::DemSystem& sys) {
   return s;
 }
 
-TEST(Checkpoint, DemStateRoundTripContinuesBitForBit) {
+namespace {
+void round_trip_continues_bit_for_bit(int threads) {
   const Reference ref = reference_materials();
-  auto a = make_bed(ref);
+  auto a = make_bed(ref, threads);
   a->run(200000);  // 0.1 s: the bed settles and grains fall asleep
   add_droppers(*a, ref);
   a->run(5000);
@@ -67,7 +69,7 @@ TEST(Checkpoint, DemStateRoundTripContinuesBitForBit) {
   a->run(30000);  // through the landing of both droppers
 
   // A second system built the same way (same walls, same grain count), loaded.
-  auto b = make_bed(ref);
+  auto b = make_bed(ref, threads);
   add_droppers(*b, ref);
   b->load_state(read, "dem/");
   b->run(30000);
@@ -78,6 +80,14 @@ TEST(Checkpoint, DemStateRoundTripContinuesBitForBit) {
   EXPECT_GT(sleeping_at_save, 0u);  // the state really held sleeping grains
   EXPECT_GT(a->diagnostics().wakes, 0);   // and the droppers woke some
 }
+}  // namespace
+
+TEST(Checkpoint, DemStateRoundTripContinuesBitForBit) { round_trip_continues_bit_for_bit(1); }
+
+// Two threads split the grains from the list and the wall candidates, which
+// the checkpoint holds: the loaded system makes the same split and continues
+// bit for bit too.
+TEST(Checkpoint, DemStateRoundTripContinuesBitForBitOnTwoThreads) { round_trip_continues_bit_for_bit(2); }
 
 TEST(Checkpoint, CorruptFilesAreRefusedNamingTheFile) {
   namespace fs = std::filesystem;

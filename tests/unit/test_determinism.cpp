@@ -13,12 +13,16 @@ using namespace rigtest;
 namespace {
 
 std::vector<double> pour(int threads, int steps, int sort_every = 0, bool scrambled = false,
-                         std::size_t* first_moved = nullptr) {
+                         std::size_t* first_moved = nullptr, bool shortcuts = false) {
   Reference ref = reference_materials();
   sim::SimulationSettings set;
   set.timestep = 5e-7;
   set.threads = threads;
   set.sort_every = sort_every;
+  if (shortcuts) {  // the grain-state variant of the step (nothing is slow enough to sleep here)
+    set.shortcuts.sleeping = set.shortcuts.ballistic = set.shortcuts.adaptive_timestep = true;
+    set.shortcuts.max_timestep = 5e-7;
+  }
   sim::DemSystem sys(ref.table, set);
   sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
   sys.add_wall(cylinder("tube", 0.026, ref.pmma));
@@ -62,6 +66,26 @@ TEST(Determinism, TwoThreadRunsAreBitIdenticalAndMatchOneThread) {
   const std::size_t n = (a.size() - 2) / 9;
   for (std::size_t k = 0; k < 3 * n; ++k) worst = std::max(worst, std::fabs(a[k] - c[k]));  // positions, m
   EXPECT_LT(worst, 1e-12);
+  EXPECT_NEAR(a.back(), c.back(), 1e-9 * std::fabs(c[a.size() - 2]) + 1e-9);
+}
+
+// The same with the grain-state variant of the step (sleeping, ballistic
+// flight and the adaptive step on). A team of two splits the grains: each
+// thread adds its rows' pairs into its own grains and buffers only the rows
+// that reach the other's. A pair lost or counted twice at the seam would move
+// the grains there by far more than rounding.
+TEST(Determinism, TwoThreadsWithGrainStatesMatchOneThread) {
+  const int steps = 3000;
+  const auto a = pour(2, steps, 0, false, nullptr, true), b = pour(2, steps, 0, false, nullptr, true),
+             c = pour(1, steps, 0, false, nullptr, true);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  const std::size_t n = (a.size() - 2) / 9;
+  double dx = 0.0, dv = 0.0;
+  for (std::size_t k = 0; k < 3 * n; ++k) dx = std::max(dx, std::fabs(a[k] - c[k]));          // m
+  for (std::size_t k = 3 * n; k < 6 * n; ++k) dv = std::max(dv, std::fabs(a[k] - c[k]));      // m/s
+  EXPECT_LT(dx, 1e-12);
+  EXPECT_LT(dv, 1e-8);
   EXPECT_NEAR(a.back(), c.back(), 1e-9 * std::fabs(c[a.size() - 2]) + 1e-9);
 }
 
