@@ -591,11 +591,18 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
   // as lane masks), the displacement of the grains that were awake, then
   // woken grains become awake.
   int i = b;
+  double mv = 0.0, clock = x1 ? 0.0 : 1e300;  // no forget reference yet: forget now (which sets one)
+  int bad = 0;
 #ifdef __AVX2__
   // The scalar loop's operations: hm = (half or 0) * 1/m, then one FMA each.
   const V4 half4 = v4(half), dt4 = v4(dt), all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   const Vec3 g = o ? o->gravity : Vec3{};
   const V4 g4[3] = {v4(g.x), v4(g.y), v4(g.z)};
+  // The displacements since the build and the forget, in the same pass (the
+  // sums of squares contract to the scalar loops' FMAs; a maximum does not
+  // depend on the order).
+  auto sq3 = [](V4 a, V4 b, V4 c) { return _mm256_fmadd_pd(c, c, _mm256_fmadd_pd(b, b, _mm256_mul_pd(a, a))); };
+  V4 mv4 = v4(0.0), bad4 = v4(0.0), clock4 = v4(0.0);
   for (; i + 4 <= e; i += 4) {
     const __m256i st = four_states(state + i);
     const V4 awake = lanes_equal(st, kAwakeState);
@@ -610,7 +617,32 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
     _mm256_storeu_pd(x + i, nx); _mm256_storeu_pd(y + i, ny); _mm256_storeu_pd(z + i, nz);
     const Kicked w = kick_four(hi, tx + i, ty + i, tz + i, wx + i, wy + i, wz + i, all);
     if (o) pack_four(*o, i, nx, ny, nz, v.x, v.y, v.z, w.x, w.y, w.z, _mm256_loadu_pd(im + i), g4);
+    if (have_reference) {
+      const V4 d2 = _mm256_and_pd(awake, sq3(_mm256_sub_pd(nx, _mm256_loadu_pd(x0 + i)), _mm256_sub_pd(ny, _mm256_loadu_pd(y0 + i)),
+                                             _mm256_sub_pd(nz, _mm256_loadu_pd(z0 + i))));
+      mv4 = _mm256_max_pd(mv4, d2);
+      bad4 = _mm256_or_pd(bad4, _mm256_cmp_pd(d2, d2, _CMP_UNORD_Q));
+    }
+    if (x1) {
+      const V4 not_asleep = _mm256_andnot_pd(lanes_equal(st, kAsleepState), all);
+      const V4 d2 = _mm256_and_pd(not_asleep, sq3(_mm256_sub_pd(nx, _mm256_loadu_pd(x1 + i)), _mm256_sub_pd(ny, _mm256_loadu_pd(y1 + i)),
+                                                  _mm256_sub_pd(nz, _mm256_loadu_pd(z1 + i))));
+      clock4 = _mm256_max_pd(clock4, d2);
+    }
   }
+  {
+    alignas(32) double m4[4], c4[4];
+    _mm256_store_pd(m4, mv4);
+    _mm256_store_pd(c4, clock4);
+    for (int l = 0; l < 4; ++l) {
+      mv = mv > m4[l] ? mv : m4[l];
+      if (x1) clock = clock > c4[l] ? clock : c4[l];
+    }
+    bad = _mm256_movemask_pd(bad4) != 0;
+  }
+  const int vector_end = i;
+#else
+  const int vector_end = b;
 #endif
   for (; i < e; ++i) {
     const char s = state[i];
@@ -623,11 +655,8 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
     if (o) pack_one(*o, i, x[i], y[i], z[i], vx[i], vy[i], vz[i], wx[i], wy[i], wz[i], im[i]);
 #endif
   }
-  double mv = 0.0;
-  int bad = 0;
   if (have_reference) {
-#pragma omp simd reduction(max : mv) reduction(| : bad)
-    for (int i = b; i < e; ++i) {
+    for (int i = vector_end; i < e; ++i) {
       const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
       const double r2 = dx * dx + dy * dy + dz * dz;
       const double d2 = static_cast<long>(state[i]) == kAwakeState ? r2 : 0.0;
@@ -635,11 +664,8 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
       bad |= d2 != d2;
     }
   }
-  double clock = 1e300;  // no reference yet: forget now (which sets one)
   if (x1) {
-    clock = 0.0;
-#pragma omp simd reduction(max : clock)
-    for (int i = b; i < e; ++i) {
+    for (int i = vector_end; i < e; ++i) {
       const double dx = x[i] - x1[i], dy = y[i] - y1[i], dz = z[i] - z1[i];
       const double d2 = state[i] == kAsleepState ? 0.0 : dx * dx + dy * dy + dz * dz;
       clock = clock > d2 ? clock : d2;
