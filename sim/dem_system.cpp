@@ -924,7 +924,6 @@ void DemSystem::split_team(int team) {
   const int rows = static_cast<int>(list_.offset.size()) - 1;
   TeamSplit& s = split_;
   s.team = team;
-  s.build = diag_.neighbor_rebuilds;
   s.own.assign(team + 1, 0);
   s.band.assign(team, 0);
   s.reach.assign(team, 0);
@@ -1001,6 +1000,7 @@ void DemSystem::rebuild_neighbors() {
   x_at_build_ = p_.x; y_at_build_ = p_.y; z_at_build_ = p_.z;
   if (mask) { x_at_forget_ = p_.x; y_at_forget_ = p_.y; z_at_forget_ = p_.z; }
   need_rebuild_ = false;
+  split_.team = 0;  // made again from this list at the next force evaluation
   ++diag_.neighbor_rebuilds;
   diag_.neighbor_pairs = list_.pairs();
 }
@@ -1203,7 +1203,7 @@ void DemSystem::compute_forces(bool update_history) {
 #pragma omp single
     {
       team_size = team;  // (its barrier also ends the packing)
-      if (team > 1 && (split_.team != team || split_.build != diag_.neighbor_rebuilds)) split_team(team);
+      if (team > 1 && split_.team != team) split_team(team);
     }
     // A team of one accumulates straight into the particle arrays (no buffer
     // to clear, no reduction pass); a larger team into its own grains and,
@@ -1925,7 +1925,7 @@ void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
       throw std::runtime_error("checkpoint: wall contact history is inconsistent");
   }
   list_.load(a, pre + "neighbors/");
-  split_.build = -1;  // made again from the loaded list
+  split_.team = 0;  // made again from the loaded list
   note_one_material();
   visit_state_arrays(*this, [&](const char* name, auto& v) { a.get(pre + name, v); });
   if (state_.size() != n || wake_.size() != n || quiet_time_.size() != n || in_list_.size() != n)

@@ -241,8 +241,7 @@ class DemSystem {
   // summing and clearing the 6N buffers across the cores cost as much as the
   // contacts saved.
   struct TeamSplit {
-    int team = 0;
-    std::int64_t build = -1;  // diag_.neighbor_rebuilds it was made for
+    int team = 0;  // 0: none made since the last list build or load
     std::vector<int> own, band, reach;
   };
   TeamSplit split_;
