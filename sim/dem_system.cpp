@@ -927,7 +927,8 @@ void DemSystem::split_team(int team) {
   s.own.assign(team + 1, 0);
   s.band.assign(team, 0);
   s.reach.assign(team, 0);
-  std::vector<std::int64_t> cost(rows + 1, 0);
+  std::vector<std::int64_t>& cost = s.cost;  // kept: no allocation at each list build
+  cost.assign(rows + 1, 0);
   for (int i = 0; i < rows; ++i) cost[i + 1] = list_.offset[i + 1] - list_.offset[i];
   for (const std::vector<int>& cand : wall_candidates_)
     for (int i : cand)

@@ -243,6 +243,7 @@ class DemSystem {
   struct TeamSplit {
     int team = 0;  // 0: none made since the last list build or load
     std::vector<int> own, band, reach;
+    std::vector<std::int64_t> cost;  // scratch: running cost of the rows
   };
   TeamSplit split_;
   void split_team(int team);
