@@ -1214,30 +1214,26 @@ void DemSystem::compute_forces(bool update_history) {
     const Sums grains{p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
     Sums buffer = grains;
     int begin = 0, end = rows, band = rows, own_end = n;
-    if (direct) {
-      const Vec3 g = settings_.gravity;
-      if (!weight_started) {
-        for (int i = 0; i < n; ++i) {
-          p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
-          p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
-        }
-      }
-    } else {
+    if (!direct) {
       begin = split_.own[tid];
       end = split_.own[tid + 1];
       band = split_.band[tid];
       own_end = tid + 1 == team ? n : end;  // grains without a row (in flight) go to the last thread
-      const Vec3 g = settings_.gravity;
-      for (int i = begin; i < own_end; ++i) {
-        p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
-        p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
-      }
       // Kept zero between steps: the owners clear what they have added.
       std::vector<double>& buf = thread_buffers_[tid];
       if (buf.size() != 6 * static_cast<std::size_t>(n)) buf.assign(6 * static_cast<std::size_t>(n), 0.0);
       buffer.fx = buf.data();
       buffer.fy = buffer.fx + n; buffer.fz = buffer.fy + n;
       buffer.tx = buffer.fz + n; buffer.ty = buffer.tx + n; buffer.tz = buffer.ty + n;
+    }
+    // The thread's own grains start at their weight (a team of one may have
+    // had that done by the kick-drift pass).
+    if (!(direct && weight_started)) {
+      const Vec3 g = settings_.gravity;
+      for (int i = begin; i < own_end; ++i) {
+        p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
+        p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+      }
     }
     double max_ratio = 0.0, omega2 = 0.0;
     // One pair at a time, with the wake tests (rows [rb, re)).
@@ -1387,7 +1383,7 @@ void DemSystem::compute_forces(bool update_history) {
       for (int t = 0; t < team; ++t) {
         const int lo = std::max(begin, split_.band[t]), hi = std::min(own_end, split_.reach[t]);
         double* b = thread_buffers_[t].data();
-        double* f[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+        double* const f[6] = {grains.fx, grains.fy, grains.fz, grains.tx, grains.ty, grains.tz};
         for (int c = 0; c < 6; ++c) {
           double* __restrict bc = b + static_cast<std::size_t>(c) * n;
           double* __restrict fc = f[c];
