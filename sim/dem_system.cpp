@@ -289,18 +289,36 @@ void pack_rows(const double* __restrict a, const double* __restrict b, const dou
   }
 }
 
+// Rows (a_i, b_i, c_i, pad) of grains [b, e) back into the arrays a, b, c.
+void unpack_rows(const double* __restrict rows, double* __restrict a, double* __restrict bb, double* __restrict c,
+                 int b, int e) {
+  int i = b;
+#ifdef __AVX2__
+  for (; i + 4 <= e; i += 4) {
+    const V4 r[4] = {_mm256_loadu_pd(rows + 4 * i), _mm256_loadu_pd(rows + 4 * (i + 1)),
+                     _mm256_loadu_pd(rows + 4 * (i + 2)), _mm256_loadu_pd(rows + 4 * (i + 3))};
+    V4 cols[4];
+    transpose(r, cols);
+    _mm256_storeu_pd(a + i, cols[0]); _mm256_storeu_pd(bb + i, cols[1]); _mm256_storeu_pd(c + i, cols[2]);
+  }
+#endif
+  for (; i < e; ++i) {
+    a[i] = rows[4 * i]; bb[i] = rows[4 * i + 1]; c[i] = rows[4 * i + 2];
+  }
+}
+
 // Where the fused half kick and drift puts what the contact pass reads next.
 struct DriftOutputs {
   const double *radius, *mass;
   double *xr, *vm, *w;           // packed rows (see pack_rows)
-  double *fx, *fy, *fz, *tx, *ty, *tz;  // started at the weight, zero torque (or null)
+  double *f4, *t4;               // the packed sums: started at the weight, zero torque (or null)
   Vec3 gravity;
 };
 
 #ifdef __AVX2__
 
 // Writes grains i..i+3's packed rows (x, y, z, r; vx, vy, vz, m; wx, wy, wz,
-// 1/m) from their new values in registers and, when o.fx is set, starts their
+// 1/m) from their new values in registers and, when o.f4 is set, starts their
 // forces at the weight m g (g4: the gravity vector's components, hoisted by
 // the caller) with zero torque. Shared by both kick-drift passes.
 [[gnu::always_inline]] inline void pack_four(const DriftOutputs& o, int i, V4 x, V4 y, V4 z, V4 vx, V4 vy, V4 vz,
@@ -313,12 +331,15 @@ struct DriftOutputs {
     transpose(cols[q], rows);
     for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out[q] + 4 * (i + l), rows[l]);
   }
-  if (o.fx) {
-    _mm256_storeu_pd(o.fx + i, _mm256_mul_pd(mass, g4[0]));
-    _mm256_storeu_pd(o.fy + i, _mm256_mul_pd(mass, g4[1]));
-    _mm256_storeu_pd(o.fz + i, _mm256_mul_pd(mass, g4[2]));
+  if (o.f4) {
     const V4 zero = _mm256_setzero_pd();
-    _mm256_storeu_pd(o.tx + i, zero); _mm256_storeu_pd(o.ty + i, zero); _mm256_storeu_pd(o.tz + i, zero);
+    const V4 weight[4] = {_mm256_mul_pd(mass, g4[0]), _mm256_mul_pd(mass, g4[1]), _mm256_mul_pd(mass, g4[2]), zero};
+    V4 rows[4];
+    transpose(weight, rows);
+    for (int l = 0; l < 4; ++l) {
+      _mm256_storeu_pd(o.f4 + 4 * (i + l), rows[l]);
+      _mm256_storeu_pd(o.t4 + 4 * (i + l), zero);
+    }
   }
 }
 
@@ -329,9 +350,10 @@ struct DriftOutputs {
   std::memcpy(o.xr + 4 * i, rows[0], sizeof rows[0]);
   std::memcpy(o.vm + 4 * i, rows[1], sizeof rows[1]);
   std::memcpy(o.w + 4 * i, rows[2], sizeof rows[2]);
-  if (o.fx) {
-    o.fx[i] = o.mass[i] * o.gravity.x; o.fy[i] = o.mass[i] * o.gravity.y; o.fz[i] = o.mass[i] * o.gravity.z;
-    o.tx[i] = o.ty[i] = o.tz[i] = 0.0;
+  if (o.f4) {
+    const double weight[4] = {o.mass[i] * o.gravity.x, o.mass[i] * o.gravity.y, o.mass[i] * o.gravity.z, 0.0};
+    std::memcpy(o.f4 + 4 * i, weight, sizeof weight);
+    for (int c = 0; c < 4; ++c) o.t4[4 * i + c] = 0.0;
   }
 }
 
@@ -344,8 +366,9 @@ double kick_drift_pack(const KickDriftArrays& a, const DriftOutputs& o, int b, i
   double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
   double *__restrict vx = a.vx, *__restrict vy = a.vy, *__restrict vz = a.vz;
   double *__restrict wx = a.wx, *__restrict wy = a.wy, *__restrict wz = a.wz;
-  // (f and t are read here and, for the weight, written through o: no restrict)
-  const double *fx = a.fx, *fy = a.fy, *fz = a.fz, *tx = a.tx, *ty = a.ty, *tz = a.tz;
+  // (the weight goes to the packed sums, not to f: f and t are only read)
+  const double *fx = a.fx, *fy = a.fy, *fz = a.fz;
+  const double *tx = a.tx, *ty = a.ty, *tz = a.tz;
   const double *__restrict im = a.im, *__restrict ii = a.ii;
   const double half = 0.5 * dt;
   const V4 half4 = v4(half), dt4 = v4(dt);
@@ -398,7 +421,8 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
                            const PairCoefficients* __restrict table, int stride, const PairCoefficients* one_kind,
                            double* __restrict fx,
                            double* __restrict fy, double* __restrict fz, double* __restrict tx, double* __restrict ty,
-                           double* __restrict tz, detail::PairScratch& w, int b, int e, double dt, bool update_history,
+                           double* __restrict tz, double* __restrict f4, double* __restrict t4,
+                           detail::PairScratch& w, int b, int e, double dt, bool update_history,
                            double* __restrict nref, const double* __restrict inv_mass, double& omega2) {
   constexpr int kChunkRows = 64;  // keeps a chunk's grains in L1 between the passes
 #ifndef __AVX2__
@@ -489,6 +513,26 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
         if (nref)
           for (int l = 0; l < lanes; ++l) nref[kk[l]] = o.fn_ref[l];
       }
+      if (f4) {
+        // Into the packed sums: a lane's force and n x F_t as rows (x, y, z,
+        // 0), one add per grain; the products and sums of the scalar
+        // updates below, component by component.
+        const V4 zero = _mm256_setzero_pd();
+        const V4 fc[4] = {o.fx, o.fy, o.fz, zero}, qc[4] = {o.qx, o.qy, o.qz, zero};
+        V4 fr[4], qr[4];
+        transpose(fc, fr);
+        transpose(qc, qr);
+        for (int l = 0; l < lanes; ++l) {
+          const int k = kk[l];
+          double *fi = f4 + 4 * ii[l], *fj = f4 + 4 * jj[l], *ti = t4 + 4 * ii[l], *tj = t4 + 4 * jj[l];
+          sx[k] = o.sx[l]; sy[k] = o.sy[l]; sz[k] = o.sz[l];
+          _mm256_storeu_pd(fi, _mm256_add_pd(_mm256_loadu_pd(fi), fr[l]));
+          _mm256_storeu_pd(fj, _mm256_sub_pd(_mm256_loadu_pd(fj), fr[l]));
+          _mm256_storeu_pd(ti, _mm256_fnmadd_pd(_mm256_set1_pd(o.li[l]), qr[l], _mm256_loadu_pd(ti)));
+          _mm256_storeu_pd(tj, _mm256_fnmadd_pd(_mm256_set1_pd(o.lj[l]), qr[l], _mm256_loadu_pd(tj)));
+        }
+        continue;
+      }
       for (int l = 0; l < lanes; ++l) {
         const int k = kk[l], i = ii[l], j = jj[l];
         sx[k] = o.sx[l]; sy[k] = o.sy[l]; sz[k] = o.sz[l];
@@ -575,13 +619,12 @@ constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState
 // with x1 (the positions at the last spring forget), of a grain not asleep
 // since then (the springs' clock, see DemSystem::forget_separated_springs).
 // With o (AVX2), it also writes the four-wide kernel's packed rows and, for a
-// team of one, starts f at the weight, as kick_drift_pack does (f and t are
-// read here and written through o: no restrict on them).
+// team of one, starts the packed sums at the weight, as kick_drift_pack does.
 std::pair<double, double> kick_drift_states_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
                                double* __restrict vy, double* __restrict vz, double* __restrict wx,
-                               double* __restrict wy, double* __restrict wz, const double* fx,
-                               const double* fy, const double* fz, const double* tx,
-                               const double* ty, const double* tz, const double* __restrict im,
+                               double* __restrict wy, double* __restrict wz, const double* __restrict fx,
+                               const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
+                               const double* __restrict ty, const double* __restrict tz, const double* __restrict im,
                                const double* __restrict ii, const double* __restrict x0, const double* __restrict y0,
                                const double* __restrict z0, const double* __restrict x1,
                                const double* __restrict y1, const double* __restrict z1, char* __restrict state, int b,
@@ -677,11 +720,12 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
 
 // Second half kick of grains [b, e) with grain states, the sleep test (how
 // long each awake grain has been slow and nearly force-free) and the largest
-// squared speed. A sleeping grain keeps its velocities; a ballistic one only
-// falls.
+// squared speed, and the longest quiet time of an awake grain (none above
+// the sleep time: no grain falls asleep this step). A sleeping grain keeps its
+// velocities; a ballistic one only falls.
 // (Not inlined: inlined into step(), its restrict parameters are lost and
 // the loop stays scalar.)
-[[gnu::noinline]] double kick_sleep_test_block(double* __restrict vx, double* __restrict vy, double* __restrict vz,
+[[gnu::noinline]] std::pair<double, double> kick_sleep_test_block(double* __restrict vx, double* __restrict vy, double* __restrict vz,
                              double* __restrict wx, double* __restrict wy, double* __restrict wz,
                              const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                              const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
@@ -690,14 +734,14 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
                              const char* __restrict state, int b, int e, double dt, bool sleeping,
                              double speed2_limit, double acceleration_limit) {
   const double half = 0.5 * dt;
-  double v2max = 0.0;
+  double v2max = 0.0, qmax = 0.0;
   // A sleeping grain keeps its (zero) velocities by a select, a ballistic one
   // only falls. Four grains at a time, with the scalar loop's operations (the
   // sums of squares contract to the same FMAs, as in the touching test).
   int i = b;
 #ifdef __AVX2__
   const V4 half4 = v4(half), dt4 = v4(dt), vlim = v4(speed2_limit), alim = v4(acceleration_limit), zero = v4(0.0);
-  V4 vmax4 = zero;
+  V4 vmax4 = zero, qmax4 = zero;
   auto sq3 = [](V4 a, V4 b, V4 c) { return _mm256_fmadd_pd(c, c, _mm256_fmadd_pd(b, b, _mm256_mul_pd(a, a))); };
   const V4 all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (; i + 4 <= e; i += 4) {
@@ -720,12 +764,17 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
       const V4 oq = _mm256_loadu_pd(quiet_time + i);
       const V4 q = _mm256_and_pd(slow, _mm256_add_pd(oq, dt4));
       _mm256_storeu_pd(quiet_time + i, _mm256_blendv_pd(oq, q, spins));
+      qmax4 = _mm256_max_pd(qmax4, _mm256_and_pd(lanes_equal(st, kAwakeState), q));
     }
   }
   {
-    alignas(32) double m4[4];
+    alignas(32) double m4[4], q4[4];
     _mm256_store_pd(m4, vmax4);
-    for (double m : m4) v2max = v2max > m ? v2max : m;
+    _mm256_store_pd(q4, qmax4);
+    for (int l = 0; l < 4; ++l) {
+      v2max = v2max > m4[l] ? v2max : m4[l];
+      qmax = qmax > q4[l] ? qmax : q4[l];
+    }
   }
 #endif
   for (; i < e; ++i) {
@@ -748,9 +797,10 @@ std::pair<double, double> kick_drift_states_block(double* __restrict x, double* 
       const bool slow = (v2 < speed2_limit) & (w2 < speed2_limit) & (f2 < fa * fa);
       const double q = slow ? quiet_time[i] + dt : 0.0;
       quiet_time[i] = spins ? q : quiet_time[i];
+      if (s == kAwakeState) qmax = qmax > q ? qmax : q;
     }
   }
-  return v2max;
+  return {v2max, qmax};
 }
 
 }  // namespace
@@ -765,6 +815,7 @@ DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
 }
 
 void DemSystem::wake_all() {
+  ++sleep_epoch_;
   for (std::size_t i = 0; i < state_.size(); ++i)
     if (state_[i] == static_cast<char>(GrainState::Asleep)) { state_[i] = static_cast<char>(GrainState::Woken); quiet_time_[i] = 0.0; }
 }
@@ -782,6 +833,7 @@ std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3
   const std::size_t i = p_.add(id, pos, vel, omega, radius, materials_.material(material).density, material);
   for (auto& s : wall_shear_) s.emplace_back();
   state_.push_back(static_cast<char>(settings_.shortcuts.ballistic ? GrainState::Ballistic : GrainState::Awake));
+  ++sleep_epoch_;
   if (settings_.shortcuts.ballistic) ballistic_.push_back(static_cast<int>(i));
   wake_.push_back(0);
   quiet_time_.push_back(0.0);
@@ -914,6 +966,8 @@ void DemSystem::size_packed_rows() {
   packed_xr_.resize(4 * n);
   packed_vm_.resize(4 * n);
   packed_w_.resize(4 * n);
+  packed_f_.resize(4 * n);
+  packed_t_.resize(4 * n);
 }
 
 // The team's split (see TeamSplit): rows cut where the running count of list
@@ -965,6 +1019,7 @@ void DemSystem::note_one_material() {
 }
 
 void DemSystem::rebuild_neighbors() {
+  ++sleep_epoch_;  // new rows (and the grains may be renumbered)
   if (settings_.skin <= 0.0) {
     double rmin = 1e300;
     for (double r : p_.radius) rmin = std::min(rmin, r);
@@ -1042,6 +1097,16 @@ void DemSystem::compute_forces(bool update_history) {
   // grain leave to the one-pair-at-a-time loop.
   const bool none_asleep = !sleeping || n == 0 || std::memchr(state, kAsleep, static_cast<std::size_t>(n)) == nullptr;
   const bool four_wide = settings_.four_wide_contacts;
+  if (four_wide && !none_asleep && row_near_sleeper_epoch_ != sleep_epoch_) {
+    row_near_sleeper_.assign(static_cast<std::size_t>(std::max(rows, 0)), 0);
+    for (int i = 0; i < rows; ++i) {
+      bool t = state[i] == kAsleep;
+      for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) t |= state[list_.neighbor[k]] == kAsleep;
+      row_near_sleeper_[i] = t;
+    }
+    row_near_sleeper_epoch_ = sleep_epoch_;
+  }
+  const char* near_sleeper = row_near_sleeper_.data();
   const PairCoefficients* one_kind = one_material_ >= 0 ? &materials_.pair(one_material_, one_material_) : nullptr;
   // The half kick and drift just before may have packed the rows and started
   // f at the weight (kick_drift_pack); that holds for this evaluation only.
@@ -1190,6 +1255,17 @@ void DemSystem::compute_forces(bool update_history) {
   // (and their grains, see TeamSplit); what reaches other threads' grains is
   // summed in thread order, so the result is bit-identical for a given thread
   // count.
+  // The four-wide kernel adds into the packed sums; its grains' f and t are
+  // copied out of them before the walls add theirs.
+#ifdef __AVX2__
+  const bool packed_sums = four_wide;
+#else
+  const bool packed_sums = false;
+#endif
+  auto packed_to_arrays = [&](int b, int e) {
+    unpack_rows(packed_f_.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(), b, e);
+    unpack_rows(packed_t_.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), b, e);
+  };
   int team_size = nt;
   parallel_region(nt, [&] {
     // The runtime may give fewer threads than asked (OMP_THREAD_LIMIT, nesting):
@@ -1210,9 +1286,12 @@ void DemSystem::compute_forces(bool update_history) {
     // to clear, no reduction pass); a larger team into its own grains and,
     // for the rows that reach later threads' grains, into its buffer.
     const bool direct = team == 1;
-    struct Sums { double *fx, *fy, *fz, *tx, *ty, *tz; };
-    const Sums grains{p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+    // f4, t4: the packed sums (see packed_f_), for the kernel's own grains.
+    struct Sums { double *fx, *fy, *fz, *tx, *ty, *tz, *f4 = nullptr, *t4 = nullptr; };
+    const Sums grains{p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(),
+                      packed_sums ? packed_f_.data() : nullptr, packed_sums ? packed_t_.data() : nullptr};
     Sums buffer = grains;
+    buffer.f4 = buffer.t4 = nullptr;
     int begin = 0, end = rows, band = rows, own_end = n;
     if (!direct) {
       begin = split_.own[tid];
@@ -1230,9 +1309,18 @@ void DemSystem::compute_forces(bool update_history) {
     // had that done by the kick-drift pass).
     if (!(direct && weight_started)) {
       const Vec3 g = settings_.gravity;
-      for (int i = begin; i < own_end; ++i) {
-        p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
-        p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+      if (packed_sums) {
+        for (int i = begin; i < own_end; ++i) {
+          double* f = packed_f_.data() + 4 * static_cast<std::size_t>(i);
+          double* t = packed_t_.data() + 4 * static_cast<std::size_t>(i);
+          f[0] = p_.mass[i] * g.x; f[1] = p_.mass[i] * g.y; f[2] = p_.mass[i] * g.z; f[3] = 0.0;
+          t[0] = t[1] = t[2] = t[3] = 0.0;
+        }
+      } else {
+        for (int i = begin; i < own_end; ++i) {
+          p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
+          p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+        }
       }
     }
     double max_ratio = 0.0, omega2 = 0.0;
@@ -1306,10 +1394,22 @@ void DemSystem::compute_forces(bool update_history) {
             }
           }
           const Vec3 tq = cross(s.normal, cf.tangential);
-          bfx[i] += cf.force.x; bfy[i] += cf.force.y; bfz[i] += cf.force.z;
-          bfx[j] -= cf.force.x; bfy[j] -= cf.force.y; bfz[j] -= cf.force.z;
-          btx[i] -= ci * tq.x; bty[i] -= ci * tq.y; btz[i] -= ci * tq.z;
-          btx[j] -= cj * tq.x; bty[j] -= cj * tq.y; btz[j] -= cj * tq.z;
+          // Into the packed sums or the arrays: one set of updates either way
+          // (two would let the compiler share the products and fuse none).
+          double *fi[3], *fj[3], *ti[3], *tj[3];
+          if (out.f4) {
+            for (int c = 0; c < 3; ++c) {
+              fi[c] = out.f4 + 4 * i + c; fj[c] = out.f4 + 4 * j + c;
+              ti[c] = out.t4 + 4 * i + c; tj[c] = out.t4 + 4 * j + c;
+            }
+          } else {
+            fi[0] = bfx + i; fi[1] = bfy + i; fi[2] = bfz + i; fj[0] = bfx + j; fj[1] = bfy + j; fj[2] = bfz + j;
+            ti[0] = btx + i; ti[1] = bty + i; ti[2] = btz + i; tj[0] = btx + j; tj[1] = bty + j; tj[2] = btz + j;
+          }
+          *fi[0] += cf.force.x; *fi[1] += cf.force.y; *fi[2] += cf.force.z;
+          *fj[0] -= cf.force.x; *fj[1] -= cf.force.y; *fj[2] -= cf.force.z;
+          *ti[0] -= ci * tq.x; *ti[1] -= ci * tq.y; *ti[2] -= ci * tq.z;
+          *tj[0] -= cj * tq.x; *tj[1] -= cj * tq.y; *tj[2] -= cj * tq.z;
         }
       }
     };
@@ -1323,7 +1423,7 @@ void DemSystem::compute_forces(bool update_history) {
               p_.mass.data(), p_.material.data(), list_.offset.data(), list_.row.data(), list_.neighbor.data(),
               list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(), list_.shear_z.data(),
               materials_.pair_data(), materials_.pair_stride(), one_kind, out.fx, out.fy, out.fz, out.tx, out.ty, out.tz,
-              pair_scratch_[tid],
+              out.f4, out.t4, pair_scratch_[tid],
               rb, re, dt, update_history, sleeping ? list_.normal_ref.data() : nullptr, p_.inv_mass.data(),
               omega2);
         };
@@ -1338,24 +1438,23 @@ void DemSystem::compute_forces(bool update_history) {
           return;
         }
         // A few grains asleep (they fall asleep one by one while a pour goes
-        // on): groups of rows whose entries touch a sleeping grain take the
-        // one-pair-at-a-time loop with its wake tests, the others the kernel.
-        // Rows stay in list order, so the sums are those of the scalar loop.
-        constexpr int kGroupRows = 16;
-        int run_begin = rb;
-        for (int r0 = rb; r0 < re; r0 += kGroupRows) {
-          const int r1 = std::min(re, r0 + kGroupRows);
-          bool touches_sleeper = false;
-          for (int i = r0; i < r1; ++i) touches_sleeper |= state[i] == kAsleep;
-          for (int k = list_.offset[r0]; k < list_.offset[r1]; ++k) touches_sleeper |= state[list_.neighbor[k]] == kAsleep;
-          if (!touches_sleeper) continue;
-          kernel(run_begin, r0, out);
-          scalar_rows(r0, r1, out);
-          run_begin = r1;
+        // on): the rows whose entries touch a sleeping grain take the
+        // one-pair-at-a-time loop with its wake tests, the runs of rows
+        // between them the kernel. Rows stay in list order, and the kernel is
+        // bit for bit the one-pair loop, so the sums are those of the scalar
+        // loop.
+        for (int r = rb; r < re;) {
+          int s = r;
+          while (s < re && !near_sleeper[s]) ++s;
+          kernel(r, s, out);
+          int t = s;
+          while (t < re && near_sleeper[t]) ++t;
+          scalar_rows(s, t, out);
+          r = t;
         }
-        kernel(run_begin, re, out);
       };
       rows_into(begin, band, grains);
+      if (packed_sums) packed_to_arrays(begin, own_end);
       rows_into(band, end, buffer);
       if (!adaptive) omega2 = 0.0;
     } else {
@@ -1662,8 +1761,7 @@ void DemSystem::step() {
       // compute_forces); a larger one overwrites f in its reduction.
       const bool weight = nt <= 1;
       const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
-                           weight ? p_.fx.data() : nullptr, p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(),
-                           p_.tz.data(), settings_.gravity};
+                           weight ? packed_f_.data() : nullptr, packed_t_.data(), settings_.gravity};
       moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); });
       rows_packed_ = true;
       weight_started_ = weight;
@@ -1680,8 +1778,7 @@ void DemSystem::step() {
     if (settings_.four_wide_contacts) {
       size_packed_rows();
       o = DriftOutputs{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
-                       weight ? p_.fx.data() : nullptr, p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(),
-                       p_.tz.data(), settings_.gravity};
+                       weight ? packed_f_.data() : nullptr, packed_t_.data(), settings_.gravity};
       pack = &o;
     }
 #endif
@@ -1736,28 +1833,36 @@ void DemSystem::step() {
     // Second half kick, the sleep test and the largest speed in one pass.
     const double g = norm(settings_.gravity);
     const double vs2 = sc.sleep_speed * sc.sleep_speed, as = sc.sleep_acceleration * g;
-    const double v2max = parallel_blocks_max(n, nt, [&](int b, int e) {
+    const auto [v2max, quiet_max] = parallel_blocks_max2(n, nt, [&](int b, int e) {
       return kick_sleep_test_block(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
                                    p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(),
                                    p_.inv_mass.data(), p_.inv_inertia.data(), p_.mass.data(), p_.radius.data(),
                                    quiet_time_.data(), state, b, e, dt, sc.sleeping, vs2, as);
     });
     diag_.max_speed = std::sqrt(v2max);
-    if (sc.sleeping) {
+    // Nothing to change when no wake was requested, no awake grain has been
+    // quiet for the sleep time and no state changed since the last count (the
+    // usual step while a pour goes on).
+    const bool no_transition = sc.sleeping && asleep_count_epoch_ == sleep_epoch_ && quiet_max < sc.sleep_time &&
+                               (n == 0 || std::memchr(wake_.data(), 1, static_cast<std::size_t>(n)) == nullptr);
+    if (sc.sleeping && !no_transition) {
       std::size_t asleep = 0;
       for (int i = 0; i < n; ++i) {
         if (wake_[i]) {
           wake_[i] = 0;
-          if (state[i] == kAsleep && p_.z[i] >= wake_floor_) { state[i] = kWoken; quiet_time_[i] = 0.0; ++diag_.wakes; }
+          if (state[i] == kAsleep && p_.z[i] >= wake_floor_) {
+            state[i] = kWoken; quiet_time_[i] = 0.0; ++diag_.wakes; ++sleep_epoch_;
+          }
         } else if (state[i] == kAwake && quiet_time_[i] >= sc.sleep_time) {
           state[i] = kAsleep;
           p_.vx[i] = p_.vy[i] = p_.vz[i] = 0.0;
           p_.wx[i] = p_.wy[i] = p_.wz[i] = 0.0;
-          ++diag_.sleeps;
+          ++diag_.sleeps; ++sleep_epoch_;
         }
         asleep += state[i] == kAsleep;
       }
       diag_.asleep = asleep;
+      asleep_count_epoch_ = sleep_epoch_;
     }
   }
   diag_.ballistic = ballistic_.size();
@@ -1897,6 +2002,7 @@ void DemSystem::save_state(StateArchive& a, const std::string& pre) const {
 }
 
 void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
+  ++sleep_epoch_;
   for_each_grain_array(p_, [&](const char* name, auto& v) { a.get(pre + "grains/" + name, v); });
   const std::size_t n = p_.x.size();
   for_each_grain_array(p_, [&](const char* name, const auto& v) {

@@ -200,7 +200,7 @@ class DemSystem {
   void compute_forces(bool update_history);
   void rebuild_neighbors();
   void note_one_material();
-  void size_packed_rows();  // packed_xr_, packed_vm_, packed_w_ for every grain
+  void size_packed_rows();  // packed_xr_, packed_vm_, packed_w_, packed_f_, packed_t_ for every grain
   void sort_grains_by_cell();
   double choose_timestep();
   std::string describe_overlap(double worst_ratio) const;
@@ -249,6 +249,10 @@ class DemSystem {
   void split_team(int team);
   // x, y, z, r; vx, vy, vz, m; wx, wy, wz, 0 per grain (brute-force pair kernel)
   std::vector<double> packed_xr_, packed_vm_, packed_w_;
+  // The four-wide pair kernel's sums, a grain's fx, fy, fz, 0 (and tx, ty, tz,
+  // 0) side by side: one 32-byte add per grain and contact instead of six
+  // scattered ones. They start at the weight and go to f after the pairs.
+  std::vector<double> packed_f_, packed_t_;
   // Set by the fused half kick and drift for the next force evaluation: the
   // rows above are packed, and (team of one) f starts at the weight.
   bool rows_packed_ = false, weight_started_ = false;
@@ -258,6 +262,13 @@ class DemSystem {
   std::vector<double> thread_max_overlap_;
   std::vector<char> state_;        // GrainState per grain
   std::vector<char> wake_;         // wake requests raised by the contact loop
+  // Which list rows touch a sleeping grain (the row's grain or a neighbour),
+  // for the contact pass's choice of loop. It changes only when a grain falls
+  // asleep or wakes, or the list or the grains change: each of those bumps
+  // sleep_epoch_, and the flags are made again when their epoch is older.
+  std::vector<char> row_near_sleeper_;
+  std::uint64_t sleep_epoch_ = 1, row_near_sleeper_epoch_ = 0;
+  std::uint64_t asleep_count_epoch_ = 0;  // epoch of diag_.asleep (the count is redone when older)
   std::vector<double> quiet_time_; // how long each awake grain has met the sleep test
   std::vector<int> ballistic_;     // indices of ballistic grains
   std::vector<int> ballistic_keep_, ballistic_order_;  // scratch for check_ballistic_joins()
