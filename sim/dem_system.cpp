@@ -366,9 +366,7 @@ double kick_drift_pack(const KickDriftArrays& a, const DriftOutputs& o, int b, i
   double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
   double *__restrict vx = a.vx, *__restrict vy = a.vy, *__restrict vz = a.vz;
   double *__restrict wx = a.wx, *__restrict wy = a.wy, *__restrict wz = a.wz;
-  // (the weight goes to the packed sums, not to f: f and t are only read)
-  const double *fx = a.fx, *fy = a.fy, *fz = a.fz;
-  const double *tx = a.tx, *ty = a.ty, *tz = a.tz;
+  const double *fx = a.fx, *fy = a.fy, *fz = a.fz, *tx = a.tx, *ty = a.ty, *tz = a.tz;
   const double *__restrict im = a.im, *__restrict ii = a.ii;
   const double half = 0.5 * dt;
   const V4 half4 = v4(half), dt4 = v4(dt);
@@ -1757,8 +1755,8 @@ void DemSystem::step() {
 #ifdef __AVX2__
     if (settings_.four_wide_contacts) {
       size_packed_rows();
-      // A team of one accumulates the contacts straight into f (see
-      // compute_forces); a larger one overwrites f in its reduction.
+      // A team of one has its packed sums started at the weight here (see
+      // compute_forces); in a larger one each thread starts its own grains.
       const bool weight = nt <= 1;
       const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
                            weight ? packed_f_.data() : nullptr, packed_t_.data(), settings_.gravity};
