@@ -307,6 +307,14 @@ void unpack_rows(const double* __restrict rows, double* __restrict a, double* __
   }
 }
 
+// Grain i's packed sums (see DemSystem::packed_f_) started at its weight m g,
+// with zero torque.
+inline void start_packed_sums(double* f4, double* t4, std::size_t i, double m, const Vec3& g) {
+  const double weight[4] = {m * g.x, m * g.y, m * g.z, 0.0};
+  std::memcpy(f4 + 4 * i, weight, sizeof weight);
+  for (int c = 0; c < 4; ++c) t4[4 * i + c] = 0.0;
+}
+
 // Where the fused half kick and drift puts what the contact pass reads next.
 struct DriftOutputs {
   const double *radius, *mass;
@@ -350,11 +358,7 @@ struct DriftOutputs {
   std::memcpy(o.xr + 4 * i, rows[0], sizeof rows[0]);
   std::memcpy(o.vm + 4 * i, rows[1], sizeof rows[1]);
   std::memcpy(o.w + 4 * i, rows[2], sizeof rows[2]);
-  if (o.f4) {
-    const double weight[4] = {o.mass[i] * o.gravity.x, o.mass[i] * o.gravity.y, o.mass[i] * o.gravity.z, 0.0};
-    std::memcpy(o.f4 + 4 * i, weight, sizeof weight);
-    for (int c = 0; c < 4; ++c) o.t4[4 * i + c] = 0.0;
-  }
+  if (o.f4) start_packed_sums(o.f4, o.t4, static_cast<std::size_t>(i), o.mass[i], o.gravity);
 }
 
 // kick_drift() that also writes the four-wide kernel's packed rows and (for a
@@ -1308,12 +1312,8 @@ void DemSystem::compute_forces(bool update_history) {
     if (!(direct && weight_started)) {
       const Vec3 g = settings_.gravity;
       if (packed_sums) {
-        for (int i = begin; i < own_end; ++i) {
-          double* f = packed_f_.data() + 4 * static_cast<std::size_t>(i);
-          double* t = packed_t_.data() + 4 * static_cast<std::size_t>(i);
-          f[0] = p_.mass[i] * g.x; f[1] = p_.mass[i] * g.y; f[2] = p_.mass[i] * g.z; f[3] = 0.0;
-          t[0] = t[1] = t[2] = t[3] = 0.0;
-        }
+        for (int i = begin; i < own_end; ++i)
+          start_packed_sums(packed_f_.data(), packed_t_.data(), static_cast<std::size_t>(i), p_.mass[i], g);
       } else {
         for (int i = begin; i < own_end; ++i) {
           p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
