@@ -1011,6 +1011,15 @@ void DemSystem::split_team(int team) {
   }
 }
 
+void DemSystem::owner_block(int n, int tid, int team, int& b, int& e) const {
+  if (team > 1 && split_.team == team && static_cast<int>(split_.own.size()) == team + 1) {
+    b = std::min(split_.own[tid], n);
+    e = tid + 1 == team ? n : std::min(split_.own[tid + 1], n);  // grains without a row go to the last thread
+  } else {
+    thread_range(n, tid, team, b, e);
+  }
+}
+
 // All listed pairs are of one kind when every grain has one material (the
 // usual bed): the contact kernel then skips the per-pair table lookup.
 void DemSystem::note_one_material() {
@@ -1075,6 +1084,38 @@ void DemSystem::compute_forces(bool update_history) {
   }
 }
 
+void DemSystem::clear_tally(WallTally& tally) {
+  tally.force = Vec3{};
+  tally.torque = Vec3{};
+  tally.contacts = 0;
+  for (auto& b : tally.bin_force) b = Vec3{};
+  for (auto& b : tally.bin_normal_force) b = 0.0;
+}
+
+// The touching contacts among wall w's candidates [cb, ce), summed into tally
+// in candidate order (cleared first; its bins as the wall's).
+void DemSystem::tally_hits(std::size_t w, int cb, int ce, WallTally& tally) const {
+  const Wall& wall = walls_[w];
+  const auto& cand = wall_candidates_[w];
+  const auto& hits = wall_hits_[w];
+  clear_tally(tally);
+  const int nbins = static_cast<int>(tally.bin_force.size());
+  for (int c = cb; c < ce; ++c) {
+    const WallHit& h = hits[c];
+    if (!h.touching) continue;
+    tally.force += h.force;
+    tally.torque += cross(h.point - wall.point, h.force);
+    ++tally.contacts;
+    if (nbins > 0) {
+      const int b = static_cast<int>(std::floor((p_.z[cand[c]] - tally.bin_z0) / tally.bin_dz));
+      if (b >= 0 && b < nbins) {
+        tally.bin_force[b] += h.force;
+        tally.bin_normal_force[b] -= dot(h.force, h.normal);
+      }
+    }
+  }
+}
+
 // Shortcut = sleeping or adaptive dt: the variant that skips frozen pairs,
 // raises wake requests and tracks the stiffest contact. The brute-force
 // variant carries none of that in its loop.
@@ -1091,6 +1132,8 @@ void DemSystem::compute_forces(bool update_history) {
   const char* state = state_.data();
   constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
   thread_buffers_.resize(nt);
+  thread_tallies_.resize(nt);
+  for (auto& t : thread_tallies_) t.resize(walls_.size());
   pair_scratch_.resize(nt);
   wall_touch_.resize(nt);
   // The shortcut variant runs the four-wide kernel too: its extra duties are
@@ -1275,6 +1318,9 @@ void DemSystem::compute_forces(bool update_history) {
     const int team = omp_get_num_threads();
     const int tid = omp_get_thread_num();
     if (four_wide && !rows_packed) {
+      // Equal shares: the split is made again just below, and a thread that
+      // read it while the single rewrote it would miss grains (this is rare:
+      // the first evaluation, and after the grains are sorted).
       int pb, pe;
       thread_range(n, tid, team, pb, pe);
       pack(pb, pe);
@@ -1472,6 +1518,15 @@ void DemSystem::compute_forces(bool update_history) {
         ce = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), own_end) - cand.begin());
       }
       wall_ratio = std::max(wall_ratio, wall_block(w, cb, ce, tid, wall_w2));
+      // While the contacts are in this core's cache: its share of the tally.
+      WallTally& tally = direct ? walls_[w].tally : thread_tallies_[tid][w];
+      if (!direct) {
+        tally.bin_z0 = walls_[w].tally.bin_z0;
+        tally.bin_dz = walls_[w].tally.bin_dz;
+        tally.bin_force.resize(walls_[w].tally.bin_force.size());
+        tally.bin_normal_force.resize(walls_[w].tally.bin_normal_force.size());
+      }
+      tally_hits(w, cb, ce, tally);
     }
     if (!direct) {
 #pragma omp barrier
@@ -1495,30 +1550,21 @@ void DemSystem::compute_forces(bool update_history) {
     thread_omega2_[tid] = std::max(thread_omega2_[tid], wall_w2);
   });
 
-  // Wall tallies, summed in particle order (deterministic for any thread count).
-  for (std::size_t w = 0; w < walls_.size(); ++w) {
-    const Wall& wall = walls_[w];
-    const auto& cand = wall_candidates_[w];
-    auto& hits = wall_hits_[w];
-    const int nc = static_cast<int>(cand.size());
-    WallTally& tally = walls_[w].tally;
-    tally.force = Vec3{};
-    tally.torque = Vec3{};
-    tally.contacts = 0;
-    for (auto& b : tally.bin_force) b = Vec3{};
-    for (auto& b : tally.bin_normal_force) b = 0.0;
-    const int nbins = static_cast<int>(tally.bin_force.size());
-    for (int c = 0; c < nc; ++c) {
-      const WallHit& h = hits[c];
-      if (!h.touching) continue;
-      tally.force += h.force;
-      tally.torque += cross(h.point - wall.point, h.force);
-      ++tally.contacts;
-      if (nbins > 0) {
-        const int b = static_cast<int>(std::floor((p_.z[cand[c]] - tally.bin_z0) / tally.bin_dz));
-        if (b >= 0 && b < nbins) {
-          tally.bin_force[b] += h.force;
-          tally.bin_normal_force[b] -= dot(h.force, h.normal);
+  // Wall tallies: a team of one summed them into the walls in candidate
+  // (grain) order; a larger team's threads summed their own grains' contacts,
+  // added here in thread order (deterministic for a given team).
+  if (team_size > 1) {
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      WallTally& tally = walls_[w].tally;
+      clear_tally(tally);
+      for (int t = 0; t < team_size; ++t) {
+        const WallTally& part = thread_tallies_[t][w];
+        tally.force += part.force;
+        tally.torque += part.torque;
+        tally.contacts += part.contacts;
+        for (std::size_t b = 0; b < tally.bin_force.size(); ++b) {
+          tally.bin_force[b] += part.bin_force[b];
+          tally.bin_normal_force[b] += part.bin_normal_force[b];
         }
       }
     }
@@ -1744,6 +1790,7 @@ void DemSystem::step() {
   const double limit = 0.25 * settings_.skin * settings_.skin;
   const bool have_reference = !need_rebuild_ && x_at_build_.size() == p_.size();
   double moved = 0.0, spring_clock = 1e300;
+  const auto owners = [&](int tid, int team, int& b, int& e) { owner_block(n, tid, team, b, e); };
   if (!states) {
     // Brute force: every grain awake; contiguous SIMD loops per thread block
     // (a free function with restrict parameters: a lambda's captured pointers
@@ -1760,12 +1807,12 @@ void DemSystem::step() {
       const bool weight = nt <= 1;
       const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
                            weight ? packed_f_.data() : nullptr, packed_t_.data(), settings_.gravity};
-      moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); });
+      moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
       rows_packed_ = true;
       weight_started_ = weight;
     } else
 #endif
-    moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); });
+    moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); }, owners);
   } else {
     const bool clock = sc.ballistic && x_at_forget_.size() == p_.size();
     const DriftOutputs* pack = nullptr;
@@ -1787,7 +1834,7 @@ void DemSystem::step() {
                                      p_.inv_inertia.data(), x_at_build_.data(), y_at_build_.data(),
                                      z_at_build_.data(), clock ? x_at_forget_.data() : nullptr,
                                      y_at_forget_.data(), z_at_forget_.data(), state, b, e, dt, have_reference, pack);
-    });
+    }, owners);
     moved = m2.first;
     spring_clock = m2.second;
 #ifdef __AVX2__
@@ -1823,7 +1870,7 @@ void DemSystem::step() {
 #pragma omp parallel num_threads(nt)
       {
         int b, e;
-        thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+        owner_block(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
         kick(b, e);
       }
     }
@@ -1836,7 +1883,7 @@ void DemSystem::step() {
                                    p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(),
                                    p_.inv_mass.data(), p_.inv_inertia.data(), p_.mass.data(), p_.radius.data(),
                                    quiet_time_.data(), state, b, e, dt, sc.sleeping, vs2, as);
-    });
+    }, owners);
     diag_.max_speed = std::sqrt(v2max);
     // Nothing to change when no wake was requested, no awake grain has been
     // quiet for the sleep time and no state changed since the last count (the

@@ -229,6 +229,9 @@ class DemSystem {
   std::vector<std::vector<WallHit>> wall_hits_;
   std::vector<double> x_at_build_, y_at_build_, z_at_build_;
   std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N (zero outside a step)
+  std::vector<std::vector<WallTally>> thread_tallies_;  // per thread and wall: its grains' share of the tally
+  static void clear_tally(WallTally& tally);
+  void tally_hits(std::size_t w, int cb, int ce, WallTally& tally) const;
   // How a team of two or more splits a force evaluation. Thread t owns the
   // grains [own[t], own[t+1]) (the last one up to the grain count): it starts
   // their forces at the weight and adds its rows' pairs and its grains' wall
@@ -247,6 +250,13 @@ class DemSystem {
   };
   TeamSplit split_;
   void split_team(int team);
+  // Thread tid's grains in the per-grain passes (kick, drift, packing): its
+  // block of the force split when one is made for this team, so that a core
+  // finds its grains' data in its own cache from pass to pass (with equal
+  // shares a sixth of the grains changed cores twice per step); else equal
+  // shares. The passes work grain by grain and take maxima, so any split
+  // gives the same results.
+  void owner_block(int n, int tid, int team, int& b, int& e) const;
   // x, y, z, r; vx, vy, vz, m; wx, wy, wz, 0 per grain (brute-force pair kernel)
   std::vector<double> packed_xr_, packed_vm_, packed_w_;
   // The four-wide pair kernel's sums, a grain's fx, fy, fz, 0 (and tx, ty, tz,

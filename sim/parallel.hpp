@@ -4,6 +4,7 @@
 #pragma once
 #include <algorithm>
 #include <omp.h>
+#include <type_traits>
 #include <utility>
 
 namespace sim {
@@ -30,31 +31,41 @@ void parallel_for(int n, int nt, F&& body) {
   for (int i = 0; i < n; ++i) body(i);
 }
 
+// How the blocks below are cut: equal shares (thread_range) by default, or
+// range(tid, team, b, e), for loops that should follow another loop's split
+// so that each core finds its grains' data in its own cache.
+struct EqualBlocks {};
+template <class Range>
+void block_of(const Range& range, int n, int tid, int team, int& b, int& e) {
+  if constexpr (std::is_same_v<std::decay_t<Range>, EqualBlocks>) thread_range(n, tid, team, b, e);
+  else range(tid, team, b, e);
+}
+
 // The largest of block(b, e) over the contiguous blocks [b, e) of [0, n) that
 // a team of nt threads takes (one block on one thread); the maximum does not
 // depend on the order, so the result is deterministic.
-template <class F>
-double parallel_blocks_max(int n, int nt, F&& block) {
+template <class F, class Range = EqualBlocks>
+double parallel_blocks_max(int n, int nt, F&& block, Range&& range = Range{}) {
   if (nt <= 1) return block(0, n);
   double m = 0.0;
 #pragma omp parallel num_threads(nt) reduction(max : m)
   {
     int b, e;
-    thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+    block_of(range, n, omp_get_thread_num(), omp_get_num_threads(), b, e);
     m = std::max(m, block(b, e));
   }
   return m;
 }
 
 // The same for two maxima found in one pass (block returns both).
-template <class F>
-std::pair<double, double> parallel_blocks_max2(int n, int nt, F&& block) {
+template <class F, class Range = EqualBlocks>
+std::pair<double, double> parallel_blocks_max2(int n, int nt, F&& block, Range&& range = Range{}) {
   if (nt <= 1) return block(0, n);
   double m0 = 0.0, m1 = 0.0;
 #pragma omp parallel num_threads(nt) reduction(max : m0, m1)
   {
     int b, e;
-    thread_range(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+    block_of(range, n, omp_get_thread_num(), omp_get_num_threads(), b, e);
     const std::pair<double, double> r = block(b, e);
     m0 = std::max(m0, r.first);
     m1 = std::max(m1, r.second);

@@ -89,6 +89,60 @@ TEST(Determinism, TwoThreadsWithGrainStatesMatchOneThread) {
   EXPECT_NEAR(a.back(), c.back(), 1e-9 * std::fabs(c[a.size() - 2]) + 1e-9);
 }
 
+// A team of two sums each thread's wall contacts (force, torque, contact
+// count, height bins) and adds the parts in thread order: the tube's tally
+// must be the one-thread tally to rounding, bin by bin. Ten layers of grains,
+// each with a ring pressed 20 um into the tube, evaluated at once (the
+// contacts last about 40 steps).
+sim::WallTally tube_tally_of_pressed_rings(int threads) {
+  const Reference ref = reference_materials();
+  sim::SimulationSettings set;
+  set.timestep = 5e-7;
+  set.threads = threads;
+  set.shortcuts.sleeping = set.shortcuts.ballistic = set.shortcuts.adaptive_timestep = true;
+  set.shortcuts.max_timestep = 5e-7;
+  sim::DemSystem sys(ref.table, set);
+  const double R = 0.002, tube_r = 0.026;
+  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+  sim::Wall tube = cylinder("tube", tube_r, ref.pmma);
+  tube.enable_height_bins(0.0, 0.0041, 10);
+  sys.add_wall(tube);
+  for (int iz = 0; iz < 10; ++iz) {
+    const double z = R + 0.0001 + iz * 0.0041;
+    for (int k = 0; k < 12; ++k) {  // the ring, 20 um into the tube
+      const double a = k * M_PI / 6 + 0.1 * iz, rho = tube_r - R + 2e-5;
+      sys.add_particle({rho * std::cos(a), rho * std::sin(a), z}, {}, {}, R, ref.glass);
+    }
+    for (int ix = -3; ix <= 3; ++ix)  // and the grains inside it, off the tube
+      for (int iy = -3; iy <= 3; ++iy)
+        if (std::hypot(ix, iy) * 0.0041 < 0.017) sys.add_particle({ix * 0.0041, iy * 0.0041, z}, {}, {}, R, ref.glass);
+  }
+  sys.run(3);
+  return sys.walls()[1].tally;
+}
+
+TEST(Determinism, TwoThreadWallTallyMatchesOneThread) {
+  const sim::WallTally two = tube_tally_of_pressed_rings(2), one = tube_tally_of_pressed_rings(1);
+  EXPECT_EQ(one.contacts, 120);
+  EXPECT_EQ(two.contacts, one.contacts);
+  // Rounding of sums whose terms (the radial forces) are far larger than the
+  // net force: relative to their total.
+  double radial = 0.0;
+  for (double f : one.bin_normal_force) radial += f;
+  const double scale = 1e-12 * radial;
+  EXPECT_NEAR(two.force.x, one.force.x, scale);
+  EXPECT_NEAR(two.force.y, one.force.y, scale);
+  EXPECT_NEAR(two.force.z, one.force.z, scale);
+  EXPECT_NEAR(two.torque.x, one.torque.x, 0.05 * scale);  // lever arms up to 0.05 m
+  EXPECT_NEAR(two.torque.y, one.torque.y, 0.05 * scale);
+  ASSERT_EQ(two.bin_force.size(), 10u);
+  for (std::size_t b = 0; b < one.bin_force.size(); ++b) {
+    EXPECT_GT(one.bin_normal_force[b], 0.0) << "bin " << b;  // each layer's ring presses on the tube
+    EXPECT_NEAR(two.bin_force[b].z, one.bin_force[b].z, scale) << "bin " << b;
+    EXPECT_NEAR(two.bin_normal_force[b], one.bin_normal_force[b], 1e-12 * one.bin_normal_force[b]) << "bin " << b;
+  }
+}
+
 // Renumbering the grains in cell order (for memory locality) moves every
 // grain's contact history with it: the run differs from the unsorted one only
 // by the order of its force sums, i.e. to rounding over a short run.
