@@ -1312,6 +1312,7 @@ void DemSystem::compute_forces(bool update_history) {
     unpack_rows(packed_t_.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), b, e);
   };
   int team_size = nt;
+  const int split_team_was = split_.team;
   parallel_region(nt, [&] {
     // The runtime may give fewer threads than asked (OMP_THREAD_LIMIT, nesting):
     // split the work over the team we really have.
@@ -1325,9 +1326,13 @@ void DemSystem::compute_forces(bool update_history) {
       thread_range(n, tid, team, pb, pe);
       pack(pb, pe);
     }
+    if (tid == 0) team_size = team;
+    // The split is made again after a list build; its barrier also ends the
+    // packing. Otherwise the threads go on: each reads the others' rows, which
+    // the kick-drift pass wrote before this team began. (split_team_was is
+    // read before the team, so every thread takes the same branch.)
+    if ((four_wide && !rows_packed) || (team > 1 && split_team_was != team)) {
 #pragma omp single
-    {
-      team_size = team;  // (its barrier also ends the packing)
       if (team > 1 && split_.team != team) split_team(team);
     }
     // A team of one accumulates straight into the particle arrays (no buffer
@@ -1353,9 +1358,9 @@ void DemSystem::compute_forces(bool update_history) {
       buffer.fy = buffer.fx + n; buffer.fz = buffer.fy + n;
       buffer.tx = buffer.fz + n; buffer.ty = buffer.tx + n; buffer.tz = buffer.ty + n;
     }
-    // The thread's own grains start at their weight (a team of one may have
-    // had that done by the kick-drift pass).
-    if (!(direct && weight_started)) {
+    // The thread's own grains start at their weight (unless the kick-drift
+    // pass did that, for every grain).
+    if (!weight_started) {
       const Vec3 g = settings_.gravity;
       if (packed_sums) {
         for (int i = begin; i < own_end; ++i)
@@ -1802,14 +1807,12 @@ void DemSystem::step() {
 #ifdef __AVX2__
     if (settings_.four_wide_contacts) {
       size_packed_rows();
-      // A team of one has its packed sums started at the weight here (see
-      // compute_forces); in a larger one each thread starts its own grains.
-      const bool weight = nt <= 1;
+      // The packed sums are started at the weight here (see compute_forces),
+      // each grain by the thread that owns it in the force split.
       const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
-                           weight ? packed_f_.data() : nullptr, packed_t_.data(), settings_.gravity};
+                           packed_f_.data(), packed_t_.data(), settings_.gravity};
       moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
-      rows_packed_ = true;
-      weight_started_ = weight;
+      rows_packed_ = weight_started_ = true;
     } else
 #endif
     moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); }, owners);
@@ -1818,12 +1821,11 @@ void DemSystem::step() {
     const DriftOutputs* pack = nullptr;
 #ifdef __AVX2__
     // As brute force: the rows packed and f started at the weight here.
-    const bool weight = nt <= 1;
     DriftOutputs o{};
     if (settings_.four_wide_contacts) {
       size_packed_rows();
       o = DriftOutputs{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
-                       weight ? packed_f_.data() : nullptr, packed_t_.data(), settings_.gravity};
+                       packed_f_.data(), packed_t_.data(), settings_.gravity};
       pack = &o;
     }
 #endif
@@ -1838,10 +1840,7 @@ void DemSystem::step() {
     moved = m2.first;
     spring_clock = m2.second;
 #ifdef __AVX2__
-    if (pack) {
-      rows_packed_ = true;
-      weight_started_ = weight;
-    }
+    if (pack) rows_packed_ = weight_started_ = true;
 #endif
   }
   if (sc.ballistic) check_ballistic_joins();
