@@ -238,9 +238,10 @@ class DemSystem {
   // contacts straight into them. The list is a half list (j > i), so only the
   // rows from band[t] on reach grains of later threads: those go to its
   // buffer (grains [band[t], reach[t])), which the owners add after the
-  // team's one barrier. The split balances list entries and wall candidates,
-  // and is made from the list and the candidates alone (so a restart makes
-  // the same one). Without it each thread's buffer took all its pairs, and
+  // team's one barrier. The split balances list entries and wall candidates
+  // (the seam rows' entries weighed more), and is made from the list and the
+  // candidates alone (so a restart makes the same one). Without it each
+  // thread's buffer took all its pairs, and
   // summing and clearing the 6N buffers across the cores cost as much as the
   // contacts saved.
   struct TeamSplit {
