@@ -233,17 +233,17 @@ class DemSystem {
   static void clear_tally(WallTally& tally);
   void tally_hits(std::size_t w, int cb, int ce, WallTally& tally) const;
   // How a team of two or more splits a force evaluation. Thread t owns the
-  // grains [own[t], own[t+1]) (the last one up to the grain count): it starts
-  // their forces at the weight and adds its rows' pairs and its grains' wall
-  // contacts straight into them. The list is a half list (j > i), so only the
+  // grains [own[t], own[t+1]) (the last one up to the grain count): their
+  // forces start at the weight (in the kick-drift pass, on the same blocks),
+  // and it adds its rows' pairs and its grains' wall contacts straight into
+  // them. The list is a half list (j > i), so only the
   // rows from band[t] on reach grains of later threads: those go to its
   // buffer (grains [band[t], reach[t])), which the owners add after the
   // team's one barrier. The split balances list entries and wall candidates
   // (the seam rows' entries weighed more), and is made from the list and the
   // candidates alone (so a restart makes the same one). Without it each
-  // thread's buffer took all its pairs, and
-  // summing and clearing the 6N buffers across the cores cost as much as the
-  // contacts saved.
+  // thread's buffer took all its pairs, and summing and clearing the 6N
+  // buffers across the cores cost as much as the contacts saved.
   struct TeamSplit {
     int team = 0;  // 0: none made since the last list build or load
     std::vector<int> own, band, reach;
@@ -254,8 +254,8 @@ class DemSystem {
   // Thread tid's grains in the per-grain passes (kick, drift, packing): its
   // block of the force split when one is made for this team, so that a core
   // finds its grains' data in its own cache from pass to pass (with equal
-  // shares a sixth of the grains changed cores twice per step); else equal
-  // shares. The passes work grain by grain and take maxima, so any split
+  // shares, 150 of the 2026 grains of a filling step changed cores twice per
+  // step); else equal shares. The passes work grain by grain and take maxima, so any split
   // gives the same results.
   void owner_block(int n, int tid, int team, int& b, int& e) const;
   // x, y, z, r; vx, vy, vz, m; wx, wy, wz, 0 per grain (brute-force pair kernel)
