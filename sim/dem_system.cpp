@@ -319,16 +319,16 @@ inline void start_packed_sums(double* f4, double* t4, std::size_t i, double m, c
 struct DriftOutputs {
   const double *radius, *mass;
   double *xr, *vm, *w;           // packed rows (see pack_rows)
-  double *f4, *t4;               // the packed sums: started at the weight, zero torque (or null)
+  double *f4, *t4;               // the packed sums: started at the weight, zero torque
   Vec3 gravity;
 };
 
 #ifdef __AVX2__
 
 // Writes grains i..i+3's packed rows (x, y, z, r; vx, vy, vz, m; wx, wy, wz,
-// 1/m) from their new values in registers and, when o.f4 is set, starts their
-// forces at the weight m g (g4: the gravity vector's components, hoisted by
-// the caller) with zero torque. Shared by both kick-drift passes.
+// 1/m) from their new values in registers and starts their packed sums
+// (o.f4, o.t4) at the weight m g (g4: the gravity vector's components,
+// hoisted by the caller) with zero torque. Shared by both kick-drift passes.
 [[gnu::always_inline]] inline void pack_four(const DriftOutputs& o, int i, V4 x, V4 y, V4 z, V4 vx, V4 vy, V4 vz,
                                              V4 wx, V4 wy, V4 wz, V4 inv_mass, const V4 (&g4)[3]) {
   const V4 mass = _mm256_loadu_pd(o.mass + i);
@@ -339,15 +339,13 @@ struct DriftOutputs {
     transpose(cols[q], rows);
     for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out[q] + 4 * (i + l), rows[l]);
   }
-  if (o.f4) {
-    const V4 zero = _mm256_setzero_pd();
-    const V4 weight[4] = {_mm256_mul_pd(mass, g4[0]), _mm256_mul_pd(mass, g4[1]), _mm256_mul_pd(mass, g4[2]), zero};
-    V4 rows[4];
-    transpose(weight, rows);
-    for (int l = 0; l < 4; ++l) {
-      _mm256_storeu_pd(o.f4 + 4 * (i + l), rows[l]);
-      _mm256_storeu_pd(o.t4 + 4 * (i + l), zero);
-    }
+  const V4 zero = _mm256_setzero_pd();
+  const V4 weight[4] = {_mm256_mul_pd(mass, g4[0]), _mm256_mul_pd(mass, g4[1]), _mm256_mul_pd(mass, g4[2]), zero};
+  V4 rows[4];
+  transpose(weight, rows);
+  for (int l = 0; l < 4; ++l) {
+    _mm256_storeu_pd(o.f4 + 4 * (i + l), rows[l]);
+    _mm256_storeu_pd(o.t4 + 4 * (i + l), zero);
   }
 }
 
@@ -358,11 +356,11 @@ struct DriftOutputs {
   std::memcpy(o.xr + 4 * i, rows[0], sizeof rows[0]);
   std::memcpy(o.vm + 4 * i, rows[1], sizeof rows[1]);
   std::memcpy(o.w + 4 * i, rows[2], sizeof rows[2]);
-  if (o.f4) start_packed_sums(o.f4, o.t4, static_cast<std::size_t>(i), o.mass[i], o.gravity);
+  start_packed_sums(o.f4, o.t4, static_cast<std::size_t>(i), o.mass[i], o.gravity);
 }
 
-// kick_drift() that also writes the four-wide kernel's packed rows and (for a
-// team of one) starts the force arrays at the weight: the grain is in
+// kick_drift() that also writes the four-wide kernel's packed rows and starts
+// the packed sums at the weight: the grain is in
 // registers here, so the contact pass need not read all of its arrays again.
 // The kick and drift are kick_drift_block's operations (one FMA each), so the
 // result is bit for bit the same.
@@ -621,7 +619,7 @@ constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState
 // with x1 (the positions at the last spring forget), of a grain not asleep
 // since then (the springs' clock, see DemSystem::forget_separated_springs).
 // With o (AVX2), it also writes the four-wide kernel's packed rows and, for a
-// team of one, starts the packed sums at the weight, as kick_drift_pack does.
+// starts the packed sums at the weight, as kick_drift_pack does.
 std::pair<double, double> kick_drift_states_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
                                double* __restrict vy, double* __restrict vz, double* __restrict wx,
                                double* __restrict wy, double* __restrict wz, const double* __restrict fx,
@@ -960,7 +958,7 @@ void DemSystem::sort_grains_by_cell() {
   std::sort(ballistic_.begin(), ballistic_.end());
   list_.renumber(new_of_old);
   need_rebuild_ = true;
-  rows_packed_ = weight_started_ = false;  // packed in the old order
+  rows_packed_ = false;  // packed in the old order
 }
 
 void DemSystem::size_packed_rows() {
@@ -1175,9 +1173,10 @@ void DemSystem::compute_forces(bool update_history) {
   const char* near_sleeper = row_near_sleeper_.data();
   const PairCoefficients* one_kind = one_material_ >= 0 ? &materials_.pair(one_material_, one_material_) : nullptr;
   // The half kick and drift just before may have packed the rows and started
-  // f at the weight (kick_drift_pack); that holds for this evaluation only.
-  const bool rows_packed = four_wide && rows_packed_, weight_started = weight_started_;
-  rows_packed_ = weight_started_ = false;
+  // the packed sums at the weight (kick_drift_pack); that holds for this
+  // evaluation only.
+  const bool rows_packed = four_wide && rows_packed_;
+  rows_packed_ = false;
   if (four_wide) {
     // A grain's x, y, z, r side by side (and vx, vy, vz, m and wx, wy, wz):
     // the contact loop reads them for a grain j anywhere in the bed, one
@@ -1381,7 +1380,7 @@ void DemSystem::compute_forces(bool update_history) {
     }
     // The thread's own grains start at their weight (unless the kick-drift
     // pass did that, for every grain).
-    if (!weight_started) {
+    if (!rows_packed) {
       const Vec3 g = settings_.gravity;
       if (packed_sums) {
         for (int i = begin; i < own_end; ++i)
@@ -1833,7 +1832,7 @@ void DemSystem::step() {
       const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
                            packed_f_.data(), packed_t_.data(), settings_.gravity};
       moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
-      rows_packed_ = weight_started_ = true;
+      rows_packed_ = true;
     } else
 #endif
     moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); }, owners);
@@ -1861,7 +1860,7 @@ void DemSystem::step() {
     moved = m2.first;
     spring_clock = m2.second;
 #ifdef __AVX2__
-    if (pack) rows_packed_ = weight_started_ = true;
+    if (pack) rows_packed_ = true;
 #endif
   }
   if (sc.ballistic) check_ballistic_joins();
@@ -1870,7 +1869,7 @@ void DemSystem::step() {
     // when the list build throws before it.
     struct ForgetPacked {
       DemSystem& s;
-      ~ForgetPacked() { s.rows_packed_ = s.weight_started_ = false; }
+      ~ForgetPacked() { s.rows_packed_ = false; }
     } forget{*this};
     const bool moved_too_far = !(moved <= limit);  // NaN counts as moved
     const bool rebuild = need_rebuild_ || moved_too_far || !have_reference;

@@ -265,8 +265,8 @@ class DemSystem {
   // scattered ones. They start at the weight and go to f after the pairs.
   std::vector<double> packed_f_, packed_t_;
   // Set by the fused half kick and drift for the next force evaluation: the
-  // rows above are packed, and (team of one) f starts at the weight.
-  bool rows_packed_ = false, weight_started_ = false;
+  // rows above are packed, and the packed sums start at the weight.
+  bool rows_packed_ = false;
   int one_material_ = -1;  // every grain's material at the last list build or load, -1 if mixed
   std::vector<detail::WallTouchScratch> wall_touch_;  // per thread, for the four-wide wall loop
   std::vector<detail::PairScratch> pair_scratch_;     // per thread, for the brute-force pair kernel
