@@ -77,6 +77,8 @@ def extend(rig, bed, mass, work):
     """The finished 1-step bed run becomes a 2-step run whose step 2 is a reference step."""
     period = mass / BUILD_FLUX + BUILD_WAIT
     wait = period - 0.05 / 0.01  # step 1 keeps its period
+    if wait < 0.5:  # the averaging window
+        sys.exit("deep_bed_rate: --mass %g is too small for this recipe (use 0.24 kg or more)" % mass)
     y = os.path.join(bed, "experiment.yaml")
     with open(y) as f:
         t = f.read()
