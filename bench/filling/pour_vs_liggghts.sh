@@ -28,7 +28,7 @@ t1=$(date +%s.%N)
 t2=$(date +%s.%N)
 wait $peer
 loop=$(sed -n 's/^Loop time of \([0-9.e+-]*\) on.*/\1/p' "$work/liggghts.log")
-atoms=$(awk '/^Step/ {on = 1; next} on && NF >= 2 && $1 ~ /^[0-9]+$/ {n = $2} /^Loop time/ {on = 0} END {print n}' "$work/liggghts.log")
+atoms=$(sed -n 's/^Loop time of .* with \([0-9]*\) atoms.*/\1/p' "$work/liggghts.log")
 grains() { awk -F, 'NR == 2 {print $12}' "$1/steps.csv"; }
 wall() { awk -F, 'NR == 2 {printf "%+.4f", $10 / $3}' "$1/steps.csv"; }  # DEM wall force / M g
 {
