@@ -618,8 +618,8 @@ constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState
 // the largest squared displacement of an awake grain since the list build and,
 // with x1 (the positions at the last spring forget), of a grain not asleep
 // since then (the springs' clock, see DemSystem::forget_separated_springs).
-// With o (AVX2), it also writes the four-wide kernel's packed rows and, for a
-// starts the packed sums at the weight, as kick_drift_pack does.
+// With o (AVX2), it also writes the four-wide kernel's packed rows and starts
+// the packed sums at the weight, as kick_drift_pack does.
 std::pair<double, double> kick_drift_states_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
                                double* __restrict vy, double* __restrict vz, double* __restrict wx,
                                double* __restrict wy, double* __restrict wz, const double* __restrict fx,
