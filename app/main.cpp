@@ -88,7 +88,9 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run an experiment or a scene (no file: the embedded default, the paper's reference experiment)");
   run->add_option("file", run_file, "experiment or scene YAML file");
   run->add_option("--out,-o", out_dir, "output directory")->capture_default_str();
-  run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)");
+  run->add_option("--threads,-j", threads,
+                  "threads, fixed (default: a team of all cores, run by one thread or all of them, whichever "
+                  "is measured faster; the results are the team's either way)");
   run->add_option("--law", law, "contact law: liggghts (default) or corrected")
       ->check(CLI::IsMember({"liggghts", "corrected"}));
   run->add_flag("--quiet,-q", quiet, "no progress lines");
@@ -229,6 +231,7 @@ int main(int argc, char** argv) {
       describe(s);
       sim::RunOptions opt;
       opt.threads = threads > 0 ? threads : omp_get_num_procs();
+      opt.choose_workers = threads <= 0;
       opt.progress = !quiet;
       std::optional<rig::Acquisition> acq;
       if (acq_spec)

@@ -184,9 +184,9 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       const double done = (k + p.sim_time / p.sim_end) / e.realizations;
       std::fprintf(stderr,
                    "\r  realization %d/%d, step %d/%d, t = %.3f s of %.3f s, %.0f grains (%.0f asleep, %.0f in flight), "
-                   "dt %.2g s, %.0f s elapsed, ETA %.0f s   ",
+                   "dt %.2g s, %d of %d threads, %.0f s elapsed, ETA %.0f s   ",
                    k + 1, e.realizations, p.step, p.steps, p.sim_time, p.sim_end, p.grains, p.asleep, p.ballistic, p.timestep,
-                   el, el * (1 - done) / done);
+                   p.workers, p.team, el, el * (1 - done) / done);
       if (std::getenv("RIG_PROGRESS_LOG")) std::fprintf(stderr, " sleeps %.0f wakes %.0f\n", p.sleeps, p.wakes);
     };
     const std::string dir = out_dir + "/realization_" + std::to_string(k + 1);
@@ -195,6 +195,10 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     if (e.snapshot_interval > 0) fs::create_directories(dir + "/snapshots");
     protocols::RealizationControl control;
     control.progress = progress;
+    // Without -j the threads that run the team are chosen by measurement
+    // (a busy machine never makes the run slower than one thread); the
+    // results are the team's either way.
+    control.choose_workers = requested_threads <= 0;
     control.record_dir = dir;  // the load paths' record on disk: memory does not grow with the record
     if (e.snapshot_interval > 0) control.snapshot_dir = dir + "/snapshots";
     sim::StateArchive state;

@@ -92,6 +92,8 @@ struct Experiment {
   double flux() const;                  // kg/s
   int step_count() const;
   double particle_mass() const;         // kg
+  // The largest diameter a pour can draw (the distribution is cut at +2 sd).
+  double largest_particle_diameter() const { return particle_diameter + 2.0 * particle_diameter_sd; }
   double pour_duration() const { return step_mass() / flux(); }
 };
 

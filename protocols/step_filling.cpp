@@ -147,6 +147,9 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   set.gravity = {0, 0, -9.81};
   set.law = e.law;
   set.threads = threads;
+  set.choose_workers = control.choose_workers;
+  // The rule of every run, from the grains to come (an empty system has none to measure).
+  set.skin = sim::automatic_skin(e.largest_particle_diameter());
   set.max_overlap_ratio = e.max_overlap;
   set.energy_tolerance = e.energy_tolerance;
   set.min_grains_per_thread = 1000;  // measured: 2 threads pay off from about 2000 grains
@@ -327,7 +330,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
         double ri = r;
         if (e.particle_diameter_sd > 0) {
           double z;
-          do z = rng.normal(); while (std::fabs(z) > 2.0);
+          do z = rng.normal(); while (std::fabs(z) > 2.0);  // as largest_particle_diameter()
           ri = 0.5 * (d + e.particle_diameter_sd * z);
         }
         // Random position in the release disk, not overlapping any grain.
@@ -411,7 +414,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
         progress({realization, k + 1, steps, sys.time(), steps * step_time, static_cast<double>(total + poured),
                   static_cast<double>(sys.diagnostics().asleep), static_cast<double>(sys.diagnostics().ballistic),
                   sys.last_timestep(), static_cast<double>(sys.diagnostics().sleeps),
-                  static_cast<double>(sys.diagnostics().wakes)});
+                  static_cast<double>(sys.diagnostics().wakes), sys.team_threads(), sys.workers()});
       if ((out.dem_steps & 1023) == 0) {
         sys.check_finite();
         if (stop_requested()) {

@@ -44,6 +44,7 @@ struct ProgressInfo {
   int realization, step, steps;
   double sim_time, sim_end, grains;
   double asleep = 0, ballistic = 0, timestep = 0, sleeps = 0, wakes = 0;
+  int team = 1, workers = 1;  // the DEM's split and the threads running it now
 };
 
 // How a realization reports and where it starts.
@@ -51,6 +52,9 @@ struct RealizationControl {
   std::function<void(const ProgressInfo&)> progress;
   // ParaView snapshots every e.snapshot_interval go here (none when empty).
   std::string snapshot_dir;
+  // Let the DEM choose by measurement whether one thread or all of them run
+  // its team (the results are the team's either way).
+  bool choose_workers = false;
   // The load paths' record is kept in files in this directory (see
   // rig::Acquisition::record_to), in memory when empty. A resumed run needs
   // the files of the run that wrote its checkpoint.

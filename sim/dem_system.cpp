@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -809,6 +810,7 @@ DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
     : materials_(std::move(materials)), settings_(settings) {
   if (!(settings_.timestep > 0.0)) throw std::invalid_argument("time step must be positive");
   settings_.threads = std::max(1, settings_.threads);
+  workers_ = settings_.threads;
   last_dt_ = settings_.timestep;
   Shortcuts& sc = settings_.shortcuts;
   if (sc.max_timestep <= 0.0) sc.max_timestep = settings_.timestep;
@@ -1050,15 +1052,17 @@ void DemSystem::note_one_material() {
 
 void DemSystem::rebuild_neighbors() {
   ++sleep_epoch_;  // new rows (and the grains may be renumbered)
-  if (settings_.skin <= 0.0) {
-    double rmin = 1e300;
-    for (double r : p_.radius) rmin = std::min(rmin, r);
-    settings_.skin = p_.size() ? 0.2 * rmin : 1e-4;
+  if (settings_.skin <= 0.0 && p_.size() > 0) {
+    // Fixed once, from the grains of the first build (an empty system has
+    // no pairs whatever the skin, so it waits for grains).
+    double rmax = 0.0;
+    for (double r : p_.radius) rmax = std::max(rmax, r);
+    settings_.skin = automatic_skin(2.0 * rmax);
   }
   if (settings_.sort_every > 0 && diag_.neighbor_rebuilds % settings_.sort_every == 0) sort_grains_by_cell();
   const bool mask = settings_.shortcuts.ballistic;
   try {
-    list_.build(p_, settings_.skin, team_threads(), mask ? in_list_.data() : nullptr);
+    list_.build(p_, settings_.skin, workers(), mask ? in_list_.data() : nullptr);
     note_one_material();
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
@@ -1331,30 +1335,25 @@ void DemSystem::compute_forces(bool update_history) {
     unpack_rows(packed_f_.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(), b, e);
     unpack_rows(packed_t_.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), b, e);
   };
-  int team_size = nt;
-  const int split_team_was = split_.team;
-  parallel_region(nt, [&] {
-    // The runtime may give fewer threads than asked (OMP_THREAD_LIMIT, nesting):
-    // split the work over the team we really have.
-    const int team = omp_get_num_threads();
-    const int tid = omp_get_thread_num();
-    if (four_wide && !rows_packed) {
-      // Equal shares: the split is made again just below, and a thread that
-      // read it while the single rewrote it would miss grains (this is rare:
-      // the first evaluation, and after the grains are sorted).
-      int pb, pe;
-      thread_range(n, tid, team, pb, pe);
-      pack(pb, pe);
-    }
-    if (tid == 0) team_size = team;
-    // The split is made again after a list build; its barrier also ends the
-    // packing. Otherwise the threads go on: each reads the others' rows, which
-    // the kick-drift pass wrote before this team began. (split_team_was is
-    // read before the team, so every thread takes the same branch.)
-    if ((four_wide && !rows_packed) || (team > 1 && split_team_was != team)) {
-#pragma omp single
-      if (team > 1 && split_.team != team) split_team(team);
-    }
+  // The work is cut into `team` blocks (the split, which fixes every sum's
+  // order) and run by up to that many threads (the workers); a worker runs
+  // blocks w, w + workers, ... So the results depend on the team alone.
+  const int team = nt;
+  const int team_size = team;
+  // Packing uses equal shares: the split may be made again just below, and a
+  // block that read it while it was rewritten would miss grains (this is
+  // rare: the first evaluation, and after the grains are sorted).
+  const bool repack = four_wide && !rows_packed;
+  auto pack_block = [&](int tid) {
+    int pb, pe;
+    thread_range(n, tid, team, pb, pe);
+    pack(pb, pe);
+  };
+  auto make_split = [&] {
+    if (team > 1 && split_.team != team) split_team(team);
+  };
+  // Block tid's pairs and wall contacts: everything up to the seam sums.
+  auto forces_block = [&](int tid) {
     // A team of one accumulates straight into the particle arrays (no buffer
     // to clear, no reduction pass); a larger team into its own grains and,
     // for the rows that reach later threads' grains, into its buffer.
@@ -1553,27 +1552,57 @@ void DemSystem::compute_forces(bool update_history) {
       }
       tally_hits(w, cb, ce, tally);
     }
-    if (!direct) {
-#pragma omp barrier
-      // Each owner adds the buffered pairs of its grains, in thread order
-      // (deterministic for a given team), and clears them.
-      for (int t = 0; t < team; ++t) {
-        const int lo = std::max(begin, split_.band[t]), hi = std::min(own_end, split_.reach[t]);
-        double* b = thread_buffers_[t].data();
-        double* const f[6] = {grains.fx, grains.fy, grains.fz, grains.tx, grains.ty, grains.tz};
-        for (int c = 0; c < 6; ++c) {
-          double* __restrict bc = b + static_cast<std::size_t>(c) * n;
-          double* __restrict fc = f[c];
-          for (int i = lo; i < hi; ++i) {
-            fc[i] += bc[i];
-            bc[i] = 0.0;
-          }
+    thread_max_overlap_[tid] = std::max(thread_max_overlap_[tid], wall_ratio);
+    thread_omega2_[tid] = std::max(thread_omega2_[tid], wall_w2);
+  };
+  // Once every block's pairs are in: each owner adds the buffered pairs of
+  // its grains, in block order (deterministic for a given team), and clears them.
+  auto seam_block = [&](int tid) {
+    double* const grains[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+    const int begin = split_.own[tid], own_end = tid + 1 == team ? n : split_.own[tid + 1];
+    for (int t = 0; t < team; ++t) {
+      const int lo = std::max(begin, split_.band[t]), hi = std::min(own_end, split_.reach[t]);
+      double* b = thread_buffers_[t].data();
+      for (int c = 0; c < 6; ++c) {
+        double* __restrict bc = b + static_cast<std::size_t>(c) * n;
+        double* __restrict fc = grains[c];
+        for (int i = lo; i < hi; ++i) {
+          fc[i] += bc[i];
+          bc[i] = 0.0;
         }
       }
     }
-    thread_max_overlap_[tid] = std::max(thread_max_overlap_[tid], wall_ratio);
-    thread_omega2_[tid] = std::max(thread_omega2_[tid], wall_w2);
-  });
+  };
+  const int workers = std::min(team, workers_);
+  if (workers <= 1) {
+    // One thread runs every block in order: the sums of a team of `team`.
+    if (repack) pack(0, n);
+    make_split();
+    for (int b = 0; b < team; ++b) forces_block(b);
+    if (team > 1)
+      for (int b = 0; b < team; ++b) seam_block(b);
+  } else {
+    // split_team_was is read before the team, so every thread takes the same branch.
+    const int split_team_was = split_.team;
+#pragma omp parallel num_threads(workers)
+    {
+      // The runtime may give fewer threads than asked (OMP_THREAD_LIMIT,
+      // nesting): the workers we really have share the blocks.
+      const int nw = omp_get_num_threads(), w = omp_get_thread_num();
+      if (repack)
+        for (int b = w; b < team; b += nw) pack_block(b);
+      // The split is made again after a list build; the single's barrier also
+      // ends the packing. Otherwise the threads go on: each reads the others'
+      // rows, which the kick-drift pass wrote before this team began.
+      if (repack || split_team_was != team) {
+#pragma omp single
+        make_split();
+      }
+      for (int b = w; b < team; b += nw) forces_block(b);
+#pragma omp barrier
+      for (int b = w; b < team; b += nw) seam_block(b);
+    }
+  }
 
   // Wall tallies: a team of one summed them into the walls in candidate
   // (grain) order; a larger team's threads summed their own grains' contacts,
@@ -1738,7 +1767,7 @@ void DemSystem::return_isolated_to_flight() {
 // build every few tens of steps.)
 void DemSystem::check_ballistic_joins() {
   if (ballistic_.empty()) return;
-  const double skin = settings_.skin > 0.0 ? settings_.skin : 0.2 * p_.radius[ballistic_[0]];
+  const double skin = settings_.skin > 0.0 ? settings_.skin : automatic_skin(2.0 * p_.radius[ballistic_[0]]);
   const std::size_t nb = ballistic_.size();
   // Pairs on course to touch, each pair tested once, in order of height: a
   // pair further apart in z than the largest cutoff ends the inner loop, so
@@ -1796,6 +1825,10 @@ void DemSystem::check_ballistic_joins() {
 }
 
 void DemSystem::step() {
+  if (settings_.choose_workers) {
+    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    workers_ = worker_choice_.at_step(now, team_threads());
+  }
   if (!forces_valid_) {
     // First evaluation (as LIGGGHTS' setup): forces without advancing history.
     if (need_rebuild_) rebuild_neighbors();
@@ -1806,7 +1839,7 @@ void DemSystem::step() {
   const double dt = choose_timestep();
   last_dt_ = dt;
   const double half = 0.5 * dt;
-  const int nt = team_threads();
+  const int nt = workers();  // the per-grain passes give the same results for any split
   const bool states = sc.sleeping || sc.ballistic;
   char* state = state_.data();
   constexpr char kAwake = kAwakeState, kWoken = kWokenState, kAsleep = kAsleepState;

@@ -12,6 +12,7 @@
 #include "sim/neighbor_list.hpp"
 #include "sim/particles.hpp"
 #include "sim/walls.hpp"
+#include "sim/worker_choice.hpp"
 
 namespace sim {
 
@@ -52,8 +53,13 @@ struct SimulationSettings {
   double timestep = 0.0;          // s
   Vec3 gravity{0.0, 0.0, -9.81};  // m/s^2
   ContactLaw law = ContactLaw::Liggghts;
-  double skin = 0.0;              // m; 0 = 10% of the smallest diameter
+  double skin = 0.0;              // m; 0 = automatic_skin() of the largest grain at the first list build
+  // The team: the force evaluation is cut into this many blocks, and the
+  // results are deterministic for it (bit for bit, whichever threads run it).
   int threads = 1;
+  // Choose by measurement, every few seconds, whether one thread or the whole
+  // team runs the blocks (WorkerChoice); off: the whole team runs them.
+  bool choose_workers = false;
   // Use the whole team only with at least this many grains per thread (a
   // fork/join costs several microseconds: a small bed runs faster on one
   // thread). 0 = always the whole team. Deterministic: it depends only on N.
@@ -167,7 +173,13 @@ class DemSystem {
   Wall& wall(std::size_t k) { invalidate_neighbors(); energy_ref_valid_ = false; return walls_[k]; }
   const StepDiagnostics& diagnostics() const { return diag_; }
 
-  // Threads used for the current grain count.
+  // Threads running the team's blocks (1 to team_threads()): the run time
+  // depends on it, the results do not.
+  int workers() const { return std::max(1, std::min(workers_, team_threads())); }
+  // Fixes the workers (until the next choice, when choose_workers is on).
+  void set_workers(int w) { workers_ = std::max(1, w); }
+  const WorkerChoice& worker_choice() const { return worker_choice_; }
+  // The team for the current grain count.
   int team_threads() const {
     const int nt = settings_.threads;
     if (settings_.min_grains_per_thread <= 0 || nt <= 1) return nt;
@@ -303,6 +315,8 @@ class DemSystem {
   StepDiagnostics diag_;
   double time_ = 0.0;
   std::int64_t steps_ = 0;
+  int workers_ = 1;
+  WorkerChoice worker_choice_;
   bool need_rebuild_ = true;
   bool forces_valid_ = false;
 };

@@ -12,6 +12,13 @@
 
 namespace sim {
 
+// The skin of every run that does not set its own: a fraction of the largest
+// grain diameter in the run (for a pour, the largest to come). Pairs within
+// ri + rj + skin are listed, and the list is rebuilt once a grain has moved
+// half a skin.
+constexpr double kSkinFraction = 0.1;
+inline double automatic_skin(double largest_diameter) { return kSkinFraction * largest_diameter; }
+
 class NeighborList {
  public:
   std::vector<int> offset;    // row i is [offset[i], offset[i+1])

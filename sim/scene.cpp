@@ -237,7 +237,7 @@ Scene load_scene_text(const std::string& text, const std::string& name) {
 
 Scene load_scene_file(const std::string& path) { return load_scene_text(read_text_file(path), path); }
 
-DemSystem build_system(const Scene& scene, int threads) {
+DemSystem build_system(const Scene& scene, int threads, bool choose_workers) {
   SimulationSettings set;
   set.timestep = scene.effective_timestep();
   set.gravity = scene.gravity;
@@ -245,6 +245,7 @@ DemSystem build_system(const Scene& scene, int threads) {
   set.skin = scene.skin;
   set.sort_every = scene.sort_every;
   set.threads = threads;
+  set.choose_workers = choose_workers;
   DemSystem sys(scene.materials, set);
   for (const Wall& w : scene.walls) sys.add_wall(w);
   for (const auto& p : scene.particles) sys.add_particle(p.position, p.velocity, p.angular_velocity, p.radius, p.material);
@@ -300,7 +301,7 @@ void write_scene_state(const Scene& scene, const DemSystem& sys, double duration
 }
 
 RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOptions& options) {
-  DemSystem sys = build_system(scene, options.threads);
+  DemSystem sys = build_system(scene, options.threads, options.choose_workers);
   const double dt = sys.settings().timestep;
   const auto steps = static_cast<std::int64_t>(std::llround(scene.duration / dt));
   std::filesystem::create_directories(out_dir);

@@ -52,10 +52,11 @@ Scene load_scene_file(const std::string& path);
 Scene load_scene_text(const std::string& text, const std::string& name);
 
 // Creates the system for the scene (validated time step, walls, particles).
-DemSystem build_system(const Scene& scene, int threads);
+DemSystem build_system(const Scene& scene, int threads, bool choose_workers = false);
 
 struct RunOptions {
   int threads = 1;
+  bool choose_workers = false;  // see SimulationSettings::choose_workers
   bool progress = true;  // progress lines on stderr
   // Called after every step (e.g. the rig's load paths reading the wall tallies).
   std::function<void(const DemSystem&)> after_step;

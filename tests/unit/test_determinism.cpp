@@ -162,9 +162,9 @@ TEST(Determinism, SortingGrainsByCellChangesOnlyTheOrderOfSums) {
 }
 
 // If the runtime gives fewer threads than asked (here: a nested region with
-// nesting off gives a team of one), the work is split over the real team and
-// the result is that of a 1-thread run.
-TEST(Determinism, FewerThreadsThanAskedGivesTheOneThreadResult) {
+// nesting off gives one thread), that thread runs every block of the team and
+// the result is the team's: that of a 2-thread run, bit for bit.
+TEST(Determinism, FewerThreadsThanAskedGiveTheTeamsResult) {
   omp_set_max_active_levels(1);
   std::vector<double> nested;
 #pragma omp parallel num_threads(2)
@@ -172,9 +172,9 @@ TEST(Determinism, FewerThreadsThanAskedGivesTheOneThreadResult) {
 #pragma omp single
     nested = pour(2, 300);
   }
-  const auto one = pour(1, 300);
-  ASSERT_EQ(nested.size(), one.size());
-  EXPECT_EQ(std::memcmp(nested.data(), one.data(), one.size() * sizeof(double)), 0);
+  const auto two = pour(2, 300);
+  ASSERT_EQ(nested.size(), two.size());
+  EXPECT_EQ(std::memcmp(nested.data(), two.data(), two.size() * sizeof(double)), 0);
 }
 
 }  // namespace

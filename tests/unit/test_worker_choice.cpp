@@ -1,0 +1,164 @@
+// The threads that run the DEM team: chosen from measured step times (a fake
+// clock here, so every case is exact), and with no effect on the results.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "../support.hpp"
+#include "sim/neighbor_list.hpp"
+#include "sim/worker_choice.hpp"
+
+using namespace rigtest;
+
+namespace {
+
+// Steps `count` steps whose length is step_seconds(workers), from `now`.
+template <class F>
+double advance(sim::WorkerChoice& c, double now, int team, int count, F&& step_seconds) {
+  for (int s = 0; s < count; ++s) now += step_seconds(c.at_step(now, team));
+  return now;
+}
+
+}  // namespace
+
+// A loaded machine: the team's steps take 17x those of one thread (as with
+// other jobs on the 2-core machine). After one trial of each, one thread is
+// held; the trials cost at most their 0.4 s.
+TEST(WorkerChoice, ASlowTeamIsDroppedForOneThread) {
+  sim::WorkerChoice c;
+  const auto cost = [](int w) { return w == 1 ? 1e-3 : 17e-3; };
+  double now = advance(c, 0.0, 2, 2, cost);
+  EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::Team);
+  now = advance(c, now, 2, 400, cost);
+  EXPECT_EQ(c.trials(), 1);
+  EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::Hold);
+  EXPECT_EQ(c.workers(), 1);
+  EXPECT_NEAR(c.team_step_seconds(), 17e-3, 1e-12);
+  EXPECT_NEAR(c.one_step_seconds(), 1e-3, 1e-12);
+  // The whole run of 10 s held: within 5% of one thread throughout.
+  const double start = now;
+  const int steps = 9000;
+  now = advance(c, now, 2, steps, cost);
+  EXPECT_LT(now - start, 1.05 * steps * 1e-3);
+}
+
+TEST(WorkerChoice, AFasterTeamIsKept) {
+  sim::WorkerChoice c;
+  const auto cost = [](int w) { return w == 1 ? 1e-3 : 0.6e-3; };
+  advance(c, 0.0, 2, 1000, cost);
+  EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::Hold);
+  EXPECT_EQ(c.workers(), 2);
+}
+
+// Held choices are measured again: after hold_seconds, and at once when the
+// held choice's step rate falls below its trial's by the slowdown factor (the
+// machine became busy).
+TEST(WorkerChoice, TrialsAgainAfterTheHoldAndWhenTheLoadChanges) {
+  sim::WorkerChoice::Settings s;
+  sim::WorkerChoice c(s);
+  bool busy = false;
+  const auto cost = [&](int w) { return w == 1 ? 1e-3 : (busy ? 10e-3 : 0.6e-3); };
+  double now = advance(c, 0.0, 2, 1000, cost);
+  ASSERT_EQ(c.workers(), 2);
+  ASSERT_EQ(c.trials(), 1);
+  // Quiet machine: the next trials come after the hold, not before.
+  const double held_from = now;
+  while (c.trials() == 1) now = advance(c, now, 2, 1, cost);
+  EXPECT_GT(now - held_from, s.hold_seconds);
+  EXPECT_EQ(c.workers(), 2);
+  // The machine becomes busy during a hold: one thread within a second.
+  busy = true;
+  const double busy_from = now;
+  while (c.workers() != 1 || c.phase() != sim::WorkerChoice::Phase::Hold) now = advance(c, now, 2, 1, cost);
+  EXPECT_LT(now - busy_from, 1.0);
+  EXPECT_EQ(c.trials(), 3);
+}
+
+// A team of one needs no trial; a new team (more grains: more threads pay)
+// starts the trials again.
+TEST(WorkerChoice, ATeamOfOneRunsOnOneThreadAndANewTeamIsTried) {
+  sim::WorkerChoice c;
+  const auto cost = [](int) { return 1e-3; };
+  double now = advance(c, 0.0, 1, 500, cost);
+  EXPECT_EQ(c.workers(), 1);
+  EXPECT_EQ(c.trials(), 0);
+  EXPECT_EQ(c.at_step(now, 2), 2);
+  EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::Team);
+}
+
+namespace {
+
+// A dense, agitated pour in the tube (as the determinism tests'), with
+// `team` blocks run by `workers(step)` threads; grain-state shortcuts on or off.
+std::vector<double> agitated_bed(int team, int (*workers)(int), bool shortcuts, int steps) {
+  Reference ref = reference_materials();
+  sim::SimulationSettings set;
+  set.timestep = 5e-7;
+  set.threads = team;
+  if (shortcuts) {
+    set.shortcuts.sleeping = set.shortcuts.ballistic = set.shortcuts.adaptive_timestep = true;
+    set.shortcuts.max_timestep = 5e-7;
+  }
+  sim::DemSystem sys(ref.table, set);
+  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+  sys.add_wall(cylinder("tube", 0.026, ref.pmma));
+  std::uint64_t s = 5;
+  auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
+  for (int iz = 0; iz < 8; ++iz)
+    for (int ix = -5; ix <= 5; ++ix)
+      for (int iy = -5; iy <= 5; ++iy)
+        if (std::hypot(ix, iy) * 0.0041 < 0.0235)
+          sys.add_particle({ix * 0.0041, iy * 0.0041, 0.0021 + iz * 0.0041}, {uni(), uni(), uni()}, {}, 0.002, ref.glass);
+  for (int k = 0; k < steps; ++k) {
+    sys.set_workers(workers(k));
+    sys.step();
+  }
+  const auto& p = sys.particles();
+  std::vector<double> state;
+  for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fz}) state.insert(state.end(), v->begin(), v->end());
+  for (const auto& w : sys.walls()) {
+    state.push_back(w.tally.force.z);
+    state.push_back(w.tally.torque.z);
+  }
+  return state;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+}  // namespace
+
+// The team fixes the results: a team of two run by one thread, by two, or by
+// one and two alternating every 97 steps gives the same state bit for bit
+// (positions, velocities, spins, forces and the wall tallies), brute force and
+// with the grain-state shortcuts. (A team of one differs from a team of two
+// in rounding: the seam rows' sums are added in another order.)
+TEST(WorkerChoice, ResultsDependOnTheTeamNotOnTheThreadsThatRunIt) {
+  for (bool shortcuts : {false, true}) {
+    const auto two = agitated_bed(2, [](int) { return 2; }, shortcuts, 1500);
+    const auto one = agitated_bed(2, [](int) { return 1; }, shortcuts, 1500);
+    const auto mixed = agitated_bed(2, [](int k) { return (k / 97) % 2 ? 1 : 2; }, shortcuts, 1500);
+    EXPECT_TRUE(same_bits(two, one)) << "shortcuts " << shortcuts;
+    EXPECT_TRUE(same_bits(two, mixed)) << "shortcuts " << shortcuts;
+    const auto solo = agitated_bed(1, [](int) { return 1; }, shortcuts, 1500);
+    EXPECT_FALSE(same_bits(two, solo)) << "a team of one is a different sum order; the test would not see a lost split";
+  }
+}
+
+// The skin is fixed by the grains of the first list build (10% of the largest
+// diameter), not by an empty system: a system stepped empty and then given
+// grains lists pairs up to ri + rj + 0.4 mm for 4 mm grains.
+TEST(Skin, ChosenFromTheGrainsNotFromAnEmptySystem) {
+  Reference ref = reference_materials();
+  sim::SimulationSettings set;
+  set.timestep = 5e-7;
+  sim::DemSystem sys(ref.table, set);
+  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+  sys.run(10);  // no grains yet: nothing to choose from
+  sys.add_particle({0, 0, 0.01}, {}, {}, 0.002, ref.glass);
+  sys.add_particle({0.0043, 0, 0.01}, {}, {}, 0.0015, ref.glass);
+  sys.step();
+  EXPECT_DOUBLE_EQ(sys.settings().skin, sim::automatic_skin(0.004));
+  EXPECT_DOUBLE_EQ(sim::automatic_skin(0.004), 4e-4);
+}
