@@ -244,8 +244,9 @@ int main(int argc, char** argv) {
           acq->after_step(sys);
         };
       const sim::RunSummary r = sim::run_scene(s, out_dir, opt);
-      std::printf("ran %lld steps of %g s in %.2f s on %d thread(s): %.3g particle-steps/s\n",
+      std::printf("ran %lld steps of %g s in %.2f s on a team of %d thread(s)%s: %.3g particle-steps/s\n",
                   static_cast<long long>(r.steps), r.timestep, r.wall_seconds, opt.threads,
+                  opt.choose_workers && opt.threads > 1 ? " (run by one or all, as measured)" : "",
                   r.steps * double(s.particles.size()) / r.wall_seconds);
       std::printf("final forces by the particles on the walls, normalised by the weight M g = %.6g N:\n",
                   r.total_weight);

@@ -156,7 +156,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   std::printf("protocol     %d steps of %.4g kg (%d grains) at %.4g kg/s (%.3g s pour), %.4g s per step, mean of the last %.4g s\n",
               e.step_count(), e.step_mass(), static_cast<int>(std::llround(e.step_mass() / e.particle_mass())), e.flux(),
               e.pour_duration(), e.pour_duration() + e.protocol.waiting_time, e.protocol.averaging_window);
-  std::printf("time step    %g s; %d realization(s); %d thread(s)\n", protocols::experiment_timestep(e), e.realizations, threads);
+  std::printf("time step    %g s; %d realization(s); a team of %d thread(s)%s\n", protocols::experiment_timestep(e),
+              e.realizations, threads, requested_threads <= 0 && threads > 1 ? ", run by one or all, as measured" : "");
   std::printf("outputs      %s (acquisition files about %.0f MB)\n", out_dir.c_str(), bytes / 1e6);
   {
     const auto& sc = e.shortcuts;

@@ -22,6 +22,9 @@ std::unique_ptr<sim::DemSystem> make_bed(const Reference& ref, int threads = 1) 
   sim::SimulationSettings set;
   set.timestep = 5e-7;
   set.threads = threads;
+  // One thread or the team, as measured (the results are the team's either
+  // way): under a parallel ctest two threads on a shared core cost minutes.
+  set.choose_workers = threads > 1;
   set.shortcuts.sleeping = true;
   // Loose sleep thresholds, so grains sleep within this short run.
   set.shortcuts.sleep_time = 5e-4;

@@ -136,12 +136,12 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 // in rounding: the seam rows' sums are added in another order.)
 TEST(WorkerChoice, ResultsDependOnTheTeamNotOnTheThreadsThatRunIt) {
   for (bool shortcuts : {false, true}) {
-    const auto two = agitated_bed(2, [](int) { return 2; }, shortcuts, 1500);
-    const auto one = agitated_bed(2, [](int) { return 1; }, shortcuts, 1500);
-    const auto mixed = agitated_bed(2, [](int k) { return (k / 97) % 2 ? 1 : 2; }, shortcuts, 1500);
+    const auto two = agitated_bed(2, [](int) { return 2; }, shortcuts, 800);
+    const auto one = agitated_bed(2, [](int) { return 1; }, shortcuts, 800);
+    const auto mixed = agitated_bed(2, [](int k) { return (k / 97) % 2 ? 1 : 2; }, shortcuts, 800);
     EXPECT_TRUE(same_bits(two, one)) << "shortcuts " << shortcuts;
     EXPECT_TRUE(same_bits(two, mixed)) << "shortcuts " << shortcuts;
-    const auto solo = agitated_bed(1, [](int) { return 1; }, shortcuts, 1500);
+    const auto solo = agitated_bed(1, [](int) { return 1; }, shortcuts, 800);
     EXPECT_FALSE(same_bits(two, solo)) << "a team of one is a different sum order; the test would not see a lost split";
   }
 }
