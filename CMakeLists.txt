@@ -34,6 +34,8 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS CXX)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+# Google Highway: the pair law compiled per x86 level, the widest chosen at run time.
+pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)
 find_package(GTest REQUIRED)
 
 add_subdirectory(sim)

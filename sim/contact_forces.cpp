@@ -87,6 +87,7 @@ void DemSystem::compute_forces(bool update_history) {
   thread_tallies_.resize(nt);
   for (auto& t : thread_tallies_) t.resize(walls_.size());
   pair_scratch_.resize(nt);
+  for (auto& ps : pair_scratch_) ps.use_wide = settings_.wide_law;
   wall_touch_.resize(nt);
   // The shortcut variant runs the four-wide kernel too: its extra duties are
   // the reference loads and the stiffest contact, which the kernel keeps, and

@@ -12,6 +12,7 @@
 #include "sim/neighbor_list.hpp"
 #include "sim/particles.hpp"
 #include "sim/walls.hpp"
+#include "sim/wide_law.hpp"
 #include "sim/worker_choice.hpp"
 
 namespace sim {
@@ -82,6 +83,12 @@ struct SimulationSettings {
   // Same results bit for bit; false runs the one-pair-at-a-time loop, which
   // the tests compare it with.
   bool four_wide_contacts = true;
+  // With four_wide_contacts and one pair kind: the pair law as wide as the
+  // CPU allows, chosen at run time (wide_law.hpp: AVX-512 where the CPU has
+  // it), the four-wide law's operations lane by lane (equal to rounding).
+  // Off: on the Xeon measured it is slower than the four-wide law (its
+  // staged rows cost as much as the law; docs/threads.md).
+  bool wide_law = false;
   Shortcuts shortcuts;
 };
 
@@ -108,6 +115,8 @@ namespace detail {
 // chunk of rows.
 struct PairScratch {
   std::vector<int> k;
+  bool use_wide = false;  // the law through wide_law() (SimulationSettings::wide_law)
+  WideLawBatch wide;
   void reserve(std::size_t n) {
     if (k.size() < n) k.resize(n);
   }

@@ -9,6 +9,7 @@
 #include "sim/contact_law.hpp"
 #include "sim/contact_law_x4.hpp"
 #include "sim/dem_system.hpp"
+#include "sim/wide_law.hpp"
 
 namespace sim::detail {
 
@@ -120,10 +121,58 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
     }
     int c = 0;
 #ifdef __AVX2__
+    if (w.use_wide && one_kind && nc > 0) {
+      // One pair kind: the law as wide as the CPU allows (wide_law.hpp), on
+      // the chunk's contacts staged in order; then their sums as below, in
+      // the same order.
+      WideLawBatch& wb = w.wide;
+      wb.start(nc);
+      {
+        // Each grain's three rows are one 32-byte load and store each.
+        double *__restrict bxi = wb.xi.data(), *__restrict bxj = wb.xj.data(), *__restrict bvi = wb.vi.data(),
+               *__restrict bvj = wb.vj.data(), *__restrict bwi = wb.wi.data(), *__restrict bwj = wb.wj.data();
+        double *__restrict bsx = wb.sx.data(), *__restrict bsy = wb.sy.data(), *__restrict bsz = wb.sz.data();
+        for (int q = 0; q < nc; ++q) {
+          const int k = ck[q], i4 = 4 * row[k], j4 = 4 * nb[k], c4 = 4 * q;
+          _mm256_storeu_pd(bxi + c4, _mm256_loadu_pd(xr + i4)); _mm256_storeu_pd(bxj + c4, _mm256_loadu_pd(xr + j4));
+          _mm256_storeu_pd(bvi + c4, _mm256_loadu_pd(vm + i4)); _mm256_storeu_pd(bvj + c4, _mm256_loadu_pd(vm + j4));
+          _mm256_storeu_pd(bwi + c4, _mm256_loadu_pd(wq + i4)); _mm256_storeu_pd(bwj + c4, _mm256_loadu_pd(wq + j4));
+          bsx[q] = sx[k]; bsy[q] = sy[k]; bsz[q] = sz[k];
+        }
+        wb.size = nc;
+      }
+      wb.pad();
+      const WideLawMaxima m = wide_law(Law, Track, *one_kind, dt, update_history, wb);
+      max_ratio = std::max(max_ratio, m.ratio);
+      if constexpr (Track) omega2 = std::max(omega2, m.omega2);
+      for (int q = 0; q < nc; ++q) {
+        const int k = ck[q], i = row[k], j = nb[k];
+        sx[k] = wb.sx[q]; sy[k] = wb.sy[q]; sz[k] = wb.sz[q];
+        if constexpr (Track) {
+          if (nref) nref[k] = wb.fn_ref[q];
+        }
+        if (f4) {
+          const V4 fr = _mm256_set_pd(0.0, wb.fz[q], wb.fy[q], wb.fx[q]);
+          const V4 qr = _mm256_set_pd(0.0, wb.qz[q], wb.qy[q], wb.qx[q]);
+          double *fi = f4 + 4 * i, *fj = f4 + 4 * j, *ti = t4 + 4 * i, *tj = t4 + 4 * j;
+          _mm256_storeu_pd(fi, _mm256_add_pd(_mm256_loadu_pd(fi), fr));
+          _mm256_storeu_pd(fj, _mm256_sub_pd(_mm256_loadu_pd(fj), fr));
+          _mm256_storeu_pd(ti, _mm256_fnmadd_pd(_mm256_set1_pd(wb.li[q]), qr, _mm256_loadu_pd(ti)));
+          _mm256_storeu_pd(tj, _mm256_fnmadd_pd(_mm256_set1_pd(wb.lj[q]), qr, _mm256_loadu_pd(tj)));
+        } else {
+          fx[i] += wb.fx[q]; fy[i] += wb.fy[q]; fz[i] += wb.fz[q];
+          fx[j] -= wb.fx[q]; fy[j] -= wb.fy[q]; fz[j] -= wb.fz[q];
+          const double li = wb.li[q], lj = wb.lj[q];
+          tx[i] -= li * wb.qx[q]; ty[i] -= li * wb.qy[q]; tz[i] -= li * wb.qz[q];
+          tx[j] -= lj * wb.qx[q]; ty[j] -= lj * wb.qy[q]; tz[j] -= lj * wb.qz[q];
+        }
+      }
+      c = nc;
+    }
     // Four contacts at a time; the spare lanes of a last group of fewer
     // repeat the chunk's last contact (so ck needs no lane test), and only the
     // real ones are added.
-    if (nc > 0)
+    if (nc > c)
       for (int l = 0; l < 3; ++l) ck[nc + l] = ck[nc - 1];
     for (; c < nc; c += 4) {
       const int lanes = std::min(4, nc - c);

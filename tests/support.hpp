@@ -2,6 +2,7 @@
 // recorder for single impacts (contact duration, peak overlap and force, rebound).
 #pragma once
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -125,6 +126,42 @@ inline void add_static_balance_bed(sim::DemSystem& sys, const Reference& ref, st
         sys.add_particle({x, y, R + 0.0005 + layer * 0.0042}, {0.1 * uni(), 0.1 * uni(), 0}, {}, R, ref.glass);
         ++count;
       }
+}
+
+// A dense, agitated bed in the tube (8 layers of 4 mm glass beads, random
+// velocities up to 0.5 m/s), run `steps` steps with `workers(step)` threads
+// running the team of `set`; returns positions, velocities, spins, f_x and
+// f_z of every grain and each wall's z force and z torque, for bitwise
+// comparisons of variants.
+inline std::vector<double> agitated_tube_bed(sim::SimulationSettings set, int steps, int (*workers)(int) = nullptr) {
+  Reference ref = reference_materials();
+  set.timestep = 5e-7;
+  sim::DemSystem sys(ref.table, set);
+  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
+  sys.add_wall(cylinder("tube", 0.026, ref.pmma));
+  std::uint64_t s = 5;
+  auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
+  for (int iz = 0; iz < 8; ++iz)
+    for (int ix = -5; ix <= 5; ++ix)
+      for (int iy = -5; iy <= 5; ++iy)
+        if (std::hypot(ix, iy) * 0.0041 < 0.0235)
+          sys.add_particle({ix * 0.0041, iy * 0.0041, 0.0021 + iz * 0.0041}, {uni(), uni(), uni()}, {}, 0.002, ref.glass);
+  for (int k = 0; k < steps; ++k) {
+    if (workers) sys.set_workers(workers(k));
+    sys.step();
+  }
+  const auto& p = sys.particles();
+  std::vector<double> state;
+  for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fz}) state.insert(state.end(), v->begin(), v->end());
+  for (const auto& w : sys.walls()) {
+    state.push_back(w.tally.force.z);
+    state.push_back(w.tally.torque.z);
+  }
+  return state;
+}
+
+inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
 inline double relative_error(double got, double want) { return std::fabs(got - want) / std::fabs(want); }

@@ -5,12 +5,13 @@
 # Two scenes, each run as `rig run SCENE -j J`: the demo pour (300 grains) cut
 # to DEMO_S seconds, and the dense bed of bench/dense_bed (5000 grains) for
 # BED_STEPS steps. Runs are interleaved (default, -j1, -j2) RUNS times; prints
-# each variant's median wall time and default / best fixed.
-#   bench/threads/under_load.sh [RUNS] [DEMO_S] [BED_STEPS]   (default 3 0.3 20000)
+# each variant's median wall time and default / best fixed. A run is stopped
+# after LIMIT seconds (then its time reads as LIMIT, a lower bound, marked >).
+#   bench/threads/under_load.sh [RUNS] [DEMO_S] [BED_STEPS] [LIMIT]   (default 3 0.3 20000 300)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-runs=${1:-3}; demo_s=${2:-0.3}; bed_steps=${3:-20000}
+runs=${1:-3}; demo_s=${2:-0.3}; bed_steps=${3:-20000}; limit=${4:-300}
 rig=${RIG:-$root/build/app/rig}
 work=$(mktemp -d)
 busy=""
@@ -27,10 +28,10 @@ sed -i -e "s/^  duration: .*/  duration: $dur/" "$work/bed/bed_scene.yaml"
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 seconds() {  # scene, -j argument or "" -> wall seconds of the whole command
-  local t0 t1
+  local t0 t1 j=()
+  [ -n "$2" ] && j=(-j "$2")
   t0=$(date +%s.%N)
-  if [ -n "$2" ]; then "$rig" run "$1" --out "$work/out" --force -q -j "$2" >/dev/null
-  else "$rig" run "$1" --out "$work/out" --force -q >/dev/null; fi
+  timeout "$limit" "$rig" run "$1" --out "$work/out" --force -q "${j[@]}" >/dev/null || true
   t1=$(date +%s.%N)
   awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f", b - a}'
 }
@@ -47,13 +48,14 @@ measure() {  # label
     a=$(echo ${t[${scene}auto]} | tr ' ' '\n' | median)
     o=$(echo ${t[${scene}1]} | tr ' ' '\n' | median)
     w=$(echo ${t[${scene}2]} | tr ' ' '\n' | median)
-    awk -v l="$1" -v s="$scene" -v a="$a" -v o="$o" -v w="$w" 'BEGIN {
+    awk -v l="$1" -v s="$scene" -v a="$a" -v o="$o" -v w="$w" -v lim="$limit" 'BEGIN {
       b = o < w ? o : w
-      printf "%-18s %-5s default %8.2f s   -j1 %8.2f s   -j2 %8.2f s   default / best fixed %.2f\n", l, s, a, o, w, a / b }'
+      m = (w >= lim - 0.5) ? ">" : " "
+      printf "%-18s %-5s default %8.2f s   -j1 %8.2f s   -j2 %s%7.2f s   default / best fixed %.2f\n", l, s, a, o, m, w, a / b }'
   done
 }
 echo "rig: $rig; $(nproc) cores; median of $runs runs; demo ${demo_s} s simulated, dense bed $bed_steps steps"
-measure "quiet machine"
+[ "${SKIP_QUIET:-0}" = 1 ] || measure "quiet machine"
 taskset -c 0 sh -c 'while :; do :; done' &
 busy=$!
 measure "busy loop on cpu 0"

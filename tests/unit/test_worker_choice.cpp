@@ -88,43 +88,14 @@ TEST(WorkerChoice, ATeamOfOneRunsOnOneThreadAndANewTeamIsTried) {
 
 namespace {
 
-// A dense, agitated pour in the tube (as the determinism tests'), with
-// `team` blocks run by `workers(step)` threads; grain-state shortcuts on or off.
 std::vector<double> agitated_bed(int team, int (*workers)(int), bool shortcuts, int steps) {
-  Reference ref = reference_materials();
   sim::SimulationSettings set;
-  set.timestep = 5e-7;
   set.threads = team;
   if (shortcuts) {
     set.shortcuts.sleeping = set.shortcuts.ballistic = set.shortcuts.adaptive_timestep = true;
     set.shortcuts.max_timestep = 5e-7;
   }
-  sim::DemSystem sys(ref.table, set);
-  sys.add_wall(plane("base", {0, 0, 0}, {0, 0, 1}, ref.steel));
-  sys.add_wall(cylinder("tube", 0.026, ref.pmma));
-  std::uint64_t s = 5;
-  auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
-  for (int iz = 0; iz < 8; ++iz)
-    for (int ix = -5; ix <= 5; ++ix)
-      for (int iy = -5; iy <= 5; ++iy)
-        if (std::hypot(ix, iy) * 0.0041 < 0.0235)
-          sys.add_particle({ix * 0.0041, iy * 0.0041, 0.0021 + iz * 0.0041}, {uni(), uni(), uni()}, {}, 0.002, ref.glass);
-  for (int k = 0; k < steps; ++k) {
-    sys.set_workers(workers(k));
-    sys.step();
-  }
-  const auto& p = sys.particles();
-  std::vector<double> state;
-  for (const auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fz}) state.insert(state.end(), v->begin(), v->end());
-  for (const auto& w : sys.walls()) {
-    state.push_back(w.tally.force.z);
-    state.push_back(w.tally.torque.z);
-  }
-  return state;
-}
-
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  return agitated_tube_bed(set, steps, workers);
 }
 
 }  // namespace
