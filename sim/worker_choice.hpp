@@ -3,12 +3,12 @@
 // The team (the split of the work into blocks) fixes every sum's order, so
 // the results depend on it alone; the workers that run the blocks only change
 // the run time. A busy machine can make a second thread a loss (a worker
-// descheduled behind another job stalls the whole team at every barrier:
-// 10-17x slower was measured with other jobs on the 2-core machine), so the
-// choice is measured, not assumed: a short trial of the whole team and one of
-// a single thread, the faster held for a while, then tried again (the grain
-// count grows and the machine's load changes). While one is held, a step rate
-// that falls well below its trial's starts new trials at once.
+// descheduled behind another job stalls the whole team at every barrier), so
+// the choice is measured, not assumed: a short trial of one thread, then one
+// of the whole team (cut short when it is clearly losing), the faster held for
+// a while, then tried again (the grain count grows and the machine's load
+// changes). A clear loser is tried less often; a step time that jumps between
+// two windows of the held choice starts new trials at once.
 #pragma once
 
 namespace sim {
@@ -16,12 +16,15 @@ namespace sim {
 class WorkerChoice {
  public:
   struct Settings {
-    double trial_seconds = 0.2;  // wall time of each trial
-    int trial_min_steps = 20;    // and at least this many steps
-    double hold_seconds = 10.0;  // the faster is kept this long before the next trials
-    double slowdown = 1.5;       // a held choice this much slower than in its trial is tried again
+    double trial_seconds = 0.2;      // wall time of each trial
+    int trial_min_steps = 20;        // and at least this many steps
+    double hold_seconds = 10.0;      // the faster is kept this long before the next trials,
+    double max_hold_seconds = 80.0;  // doubled up to this after a clear loss
+    double losing_factor = 2.0;      // a clear loss: this many times slower
+    int early_steps = 5;             // a team trial clearly losing ends after this many steps
+    double slowdown = 1.5;           // a held window this much slower than the last starts trials
   };
-  enum class Phase { Team, One, Hold };
+  enum class Phase { One, Team, Hold };
 
   WorkerChoice() = default;
   explicit WorkerChoice(Settings s) : s_(s) {}
@@ -49,6 +52,8 @@ class WorkerChoice {
   int phase_steps_ = 0;
   double window_start_ = 0.0;  // the held choice's current check window
   int window_steps_ = 0;
+  double window_rate_ = 0.0;   // seconds per step of the last complete window (0: none yet)
+  double hold_ = 0.0;          // the current hold
   double team_rate_ = 0.0, one_rate_ = 0.0;
   int trials_ = 0;
 };

@@ -21,25 +21,27 @@ double advance(sim::WorkerChoice& c, double now, int team, int count, F&& step_s
 
 }  // namespace
 
-// A loaded machine: the team's steps take 17x those of one thread (as with
-// other jobs on the 2-core machine). After one trial of each, one thread is
-// held; the trials cost at most their 0.4 s.
+// A loaded machine: the team's steps take 17x those of one thread (a
+// CPU-bound job shares a core). The one-thread trial comes first, and the
+// team's trial is cut after a few steps; one thread is held, and the next
+// trials wait longer (the machine stays busy): over 100 s of work the run is
+// within 2% of one thread throughout.
 TEST(WorkerChoice, ASlowTeamIsDroppedForOneThread) {
   sim::WorkerChoice c;
   const auto cost = [](int w) { return w == 1 ? 1e-3 : 17e-3; };
   double now = advance(c, 0.0, 2, 2, cost);
-  EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::Team);
-  now = advance(c, now, 2, 400, cost);
+  EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::One);
+  now = advance(c, now, 2, 300, cost);
   EXPECT_EQ(c.trials(), 1);
   EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::Hold);
   EXPECT_EQ(c.workers(), 1);
   EXPECT_NEAR(c.team_step_seconds(), 17e-3, 1e-12);
   EXPECT_NEAR(c.one_step_seconds(), 1e-3, 1e-12);
-  // The whole run of 10 s held: within 5% of one thread throughout.
-  const double start = now;
-  const int steps = 9000;
-  now = advance(c, now, 2, steps, cost);
-  EXPECT_LT(now - start, 1.05 * steps * 1e-3);
+  const int steps = 100000;
+  sim::WorkerChoice fresh;
+  const double total = advance(fresh, 0.0, 2, steps, cost);
+  EXPECT_LT(total, 1.02 * steps * 1e-3);
+  EXPECT_GE(fresh.trials(), 2);  // tried again, but rarely
 }
 
 TEST(WorkerChoice, AFasterTeamIsKept) {
@@ -50,20 +52,25 @@ TEST(WorkerChoice, AFasterTeamIsKept) {
   EXPECT_EQ(c.workers(), 2);
 }
 
-// Held choices are measured again: after hold_seconds, and at once when the
-// held choice's step rate falls below its trial's by the slowdown factor (the
-// machine became busy).
+// Held choices are measured again: after the hold, and at once when the held
+// choice's step time jumps between two windows (the machine became busy) but
+// not when it drifts (a bed that grows makes every step a little dearer).
 TEST(WorkerChoice, TrialsAgainAfterTheHoldAndWhenTheLoadChanges) {
   sim::WorkerChoice::Settings s;
   sim::WorkerChoice c(s);
   bool busy = false;
-  const auto cost = [&](int w) { return w == 1 ? 1e-3 : (busy ? 10e-3 : 0.6e-3); };
+  double drift = 1.0;
+  const auto cost = [&](int w) { return drift * (w == 1 ? 1e-3 : (busy ? 10e-3 : 0.6e-3)); };
   double now = advance(c, 0.0, 2, 1000, cost);
   ASSERT_EQ(c.workers(), 2);
   ASSERT_EQ(c.trials(), 1);
-  // Quiet machine: the next trials come after the hold, not before.
+  // Quiet machine, steps 40% dearer over the hold: the next trials come
+  // after the hold, not before.
   const double held_from = now;
-  while (c.trials() == 1) now = advance(c, now, 2, 1, cost);
+  while (c.trials() == 1) {
+    drift = 1.0 + 0.4 * (now - held_from) / s.hold_seconds;
+    now = advance(c, now, 2, 1, cost);
+  }
   EXPECT_GT(now - held_from, s.hold_seconds);
   EXPECT_EQ(c.workers(), 2);
   // The machine becomes busy during a hold: one thread within a second.
@@ -82,8 +89,8 @@ TEST(WorkerChoice, ATeamOfOneRunsOnOneThreadAndANewTeamIsTried) {
   double now = advance(c, 0.0, 1, 500, cost);
   EXPECT_EQ(c.workers(), 1);
   EXPECT_EQ(c.trials(), 0);
-  EXPECT_EQ(c.at_step(now, 2), 2);
-  EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::Team);
+  EXPECT_EQ(c.at_step(now, 2), 1);
+  EXPECT_EQ(c.phase(), sim::WorkerChoice::Phase::One);
 }
 
 namespace {
