@@ -115,7 +115,7 @@ void DemSystem::compute_forces(bool update_history) {
     // A grain's x, y, z, r side by side (and vx, vy, vz, m and wx, wy, wz):
     // the contact loop reads them for a grain j anywhere in the bed, one
     // 32-byte load each instead of four scattered ones. (The w rows carry 1/m.)
-    // Each thread packs its share of the grains at the start of the team.
+    // Each block packs its share of the grains at the start of the team.
     size_packed_rows();
   }
   auto pack = [&](int b, int e) {
@@ -250,10 +250,9 @@ void DemSystem::compute_forces(bool update_history) {
     for (int c = cb; c < ce; ++c) ratio = std::max(ratio, wall_contact(w, c, omega2));
     return ratio;
   };
-  // Particle-particle contacts: each thread owns a contiguous block of rows
-  // (and their grains, see TeamSplit); what reaches other threads' grains is
-  // summed in thread order, so the result is bit-identical for a given thread
-  // count.
+  // Particle-particle contacts: each block owns a contiguous range of rows
+  // (and their grains, see TeamSplit); what reaches other blocks' grains is
+  // summed in block order, so the result is bit-identical for a given team.
   // The four-wide kernel adds into the packed sums; its grains' f and t are
   // copied out of them before the walls add theirs.
 #ifdef __AVX2__
@@ -286,7 +285,7 @@ void DemSystem::compute_forces(bool update_history) {
   auto forces_block = [&](int tid) {
     // A team of one accumulates straight into the particle arrays (no buffer
     // to clear, no reduction pass); a larger team into its own grains and,
-    // for the rows that reach later threads' grains, into its buffer.
+    // for the rows that reach later blocks' grains, into its buffer.
     const bool direct = team == 1;
     // f4, t4: the packed sums (see packed_f_), for the kernel's own grains.
     struct Sums { double *fx, *fy, *fz, *tx, *ty, *tz, *f4 = nullptr, *t4 = nullptr; };
@@ -299,7 +298,7 @@ void DemSystem::compute_forces(bool update_history) {
       begin = split_.own[tid];
       end = split_.own[tid + 1];
       band = split_.band[tid];
-      own_end = tid + 1 == team ? n : end;  // grains without a row (in flight) go to the last thread
+      own_end = tid + 1 == team ? n : end;  // grains without a row (in flight) go to the last block
       // Kept zero between steps: the owners clear what they have added.
       std::vector<double>& buf = thread_buffers_[tid];
       if (buf.size() != 6 * static_cast<std::size_t>(n)) buf.assign(6 * static_cast<std::size_t>(n), 0.0);
@@ -307,7 +306,7 @@ void DemSystem::compute_forces(bool update_history) {
       buffer.fy = buffer.fx + n; buffer.fz = buffer.fy + n;
       buffer.tx = buffer.fz + n; buffer.ty = buffer.tx + n; buffer.tz = buffer.ty + n;
     }
-    // The thread's own grains start at their weight (unless the kick-drift
+    // The block's own grains start at their weight (unless the kick-drift
     // pass did that, for every grain).
     if (!rows_packed) {
       const Vec3 g = settings_.gravity;
@@ -461,8 +460,8 @@ void DemSystem::compute_forces(bool update_history) {
     }
     thread_max_overlap_[tid] = max_ratio;
     thread_omega2_[tid] = omega2;
-    // The walls of the thread's own grains (the candidates are in grain
-    // order), so no two threads add to one grain and no wall waits for another.
+    // The walls of the block's own grains (the candidates are in grain
+    // order), so no two blocks add to one grain and no wall waits for another.
     double wall_ratio = 0.0, wall_w2 = 0.0;
     for (std::size_t w = 0; w < walls_.size(); ++w) {
       const std::vector<int>& cand = wall_candidates_[w];
@@ -535,8 +534,8 @@ void DemSystem::compute_forces(bool update_history) {
   }
 
   // Wall tallies: a team of one summed them into the walls in candidate
-  // (grain) order; a larger team's threads summed their own grains' contacts,
-  // added here in thread order (deterministic for a given team).
+  // (grain) order; a larger team's blocks summed their own grains' contacts,
+  // added here in block order (deterministic for a given team).
   if (team_size > 1) {
     for (std::size_t w = 0; w < walls_.size(); ++w) {
       WallTally& tally = walls_[w].tally;
