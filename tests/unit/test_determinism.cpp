@@ -202,6 +202,10 @@ std::vector<double> cluster(sim::ContactLaw law, bool four_wide, int shortcuts, 
   set.law = law;
   set.threads = 1;
   set.four_wide_contacts = four_wide;
+  // The skin the comparison was calibrated with (20% of the smallest radius):
+  // where rounding differs (a sanitizer build fuses other multiply-adds), the
+  // sleeping variant amplifies it, and the list builds' timing decides by how much.
+  set.skin = 3.8e-4;
   if (shortcuts > 0) {
     set.shortcuts.sleeping = true;
     set.shortcuts.sleep_speed = 0.0;  // nothing ever sleeps
