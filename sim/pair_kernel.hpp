@@ -127,19 +127,9 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
       // the same order.
       WideLawBatch& wb = w.wide;
       wb.start(nc);
-      {
-        // Each grain's three rows are one 32-byte load and store each.
-        double *__restrict bxi = wb.xi.data(), *__restrict bxj = wb.xj.data(), *__restrict bvi = wb.vi.data(),
-               *__restrict bvj = wb.vj.data(), *__restrict bwi = wb.wi.data(), *__restrict bwj = wb.wj.data();
-        double *__restrict bsx = wb.sx.data(), *__restrict bsy = wb.sy.data(), *__restrict bsz = wb.sz.data();
-        for (int q = 0; q < nc; ++q) {
-          const int k = ck[q], i4 = 4 * row[k], j4 = 4 * nb[k], c4 = 4 * q;
-          _mm256_storeu_pd(bxi + c4, _mm256_loadu_pd(xr + i4)); _mm256_storeu_pd(bxj + c4, _mm256_loadu_pd(xr + j4));
-          _mm256_storeu_pd(bvi + c4, _mm256_loadu_pd(vm + i4)); _mm256_storeu_pd(bvj + c4, _mm256_loadu_pd(vm + j4));
-          _mm256_storeu_pd(bwi + c4, _mm256_loadu_pd(wq + i4)); _mm256_storeu_pd(bwj + c4, _mm256_loadu_pd(wq + j4));
-          bsx[q] = sx[k]; bsy[q] = sy[k]; bsz[q] = sz[k];
-        }
-        wb.size = nc;
+      for (int q = 0; q < nc; ++q) {
+        const int k = ck[q];
+        wb.push(xr, vm, wq, row[k], nb[k], sx[k], sy[k], sz[k]);
       }
       wb.pad();
       const WideLawMaxima m = wide_law(Law, Track, *one_kind, dt, update_history, wb);

@@ -7,6 +7,9 @@
 #pragma once
 #include <cstdint>
 #include <vector>
+#ifdef __AVX2__
+#include <immintrin.h>
+#endif
 
 #include "sim/contact_law.hpp"
 #include "sim/material.hpp"
@@ -31,11 +34,18 @@ struct WideLawBatch {
   void push(const double* xr, const double* vm, const double* wq, int i, int j, double s_x, double s_y, double s_z) {
     const std::size_t c = 4 * static_cast<std::size_t>(size), a = 4 * static_cast<std::size_t>(i),
                       b = 4 * static_cast<std::size_t>(j);
+#ifdef __AVX2__
+    // Each row is one 32-byte load and store.
+    _mm256_storeu_pd(xi.data() + c, _mm256_loadu_pd(xr + a)); _mm256_storeu_pd(xj.data() + c, _mm256_loadu_pd(xr + b));
+    _mm256_storeu_pd(vi.data() + c, _mm256_loadu_pd(vm + a)); _mm256_storeu_pd(vj.data() + c, _mm256_loadu_pd(vm + b));
+    _mm256_storeu_pd(wi.data() + c, _mm256_loadu_pd(wq + a)); _mm256_storeu_pd(wj.data() + c, _mm256_loadu_pd(wq + b));
+#else
     for (int f = 0; f < 4; ++f) {
       xi[c + f] = xr[a + f]; xj[c + f] = xr[b + f];
       vi[c + f] = vm[a + f]; vj[c + f] = vm[b + f];
       wi[c + f] = wq[a + f]; wj[c + f] = wq[b + f];
     }
+#endif
     sx[size] = s_x; sy[size] = s_y; sz[size] = s_z;
     ++size;
   }
