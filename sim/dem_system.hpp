@@ -83,11 +83,10 @@ struct SimulationSettings {
   // Same results bit for bit; false runs the one-pair-at-a-time loop, which
   // the tests compare it with.
   bool four_wide_contacts = true;
-  // With four_wide_contacts and one pair kind: the pair law as wide as the
-  // CPU allows, chosen at run time (wide_law.hpp: AVX-512 where the CPU has
-  // it), the four-wide law's operations lane by lane (equal to rounding).
-  // Off: on the Xeon measured it is slower than the four-wide law (its
-  // staged rows cost as much as the law; docs/threads.md).
+  // With four_wide_contacts: the pair law as wide as the CPU allows, chosen
+  // at run time (wide_law.hpp: AVX-512 where the CPU has it), the four-wide
+  // law's operations lane by lane (equal to rounding). Off: on the Xeon
+  // measured it is no faster than the four-wide law (docs/threads.md).
   bool wide_law = false;
   Shortcuts shortcuts;
 };
@@ -116,7 +115,6 @@ namespace detail {
 struct PairScratch {
   std::vector<int> k;
   bool use_wide = false;  // the law through wide_law() (SimulationSettings::wide_law)
-  WideLawBatch wide;
   void reserve(std::size_t n) {
     if (k.size() < n) k.resize(n);
   }

@@ -65,7 +65,7 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
   double max_ratio = 0.0;
   for (int r0 = b; r0 < e; r0 += kChunkRows) {
     const int r1 = std::min(e, r0 + kChunkRows);
-    w.reserve(static_cast<std::size_t>(offset[r1] - offset[r0]) + 4);  // + 4: the packed store writes four lanes
+    w.reserve(static_cast<std::size_t>(offset[r1] - offset[r0]) + 8);  // + 8: the packed store's and the wide law's spare lanes
     int* __restrict ck = w.k.data();
     const int k1 = offset[r1];
     int k = offset[r0], nc = 0;
@@ -121,43 +121,17 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
     }
     int c = 0;
 #ifdef __AVX2__
-    if (w.use_wide && one_kind && nc > 0) {
-      // One pair kind: the law as wide as the CPU allows (wide_law.hpp), on
-      // the chunk's contacts staged in order; then their sums as below, in
-      // the same order.
-      WideLawBatch& wb = w.wide;
-      wb.start(nc);
-      for (int q = 0; q < nc; ++q) {
-        const int k = ck[q];
-        wb.push(xr, vm, wq, row[k], nb[k], sx[k], sy[k], sz[k]);
+    if (w.use_wide && nc > 0) {
+      // The law as wide as the CPU allows (wide_law.hpp), with the sums in
+      // the same order as below: the same results to rounding.
+      const WideContacts wc{xr, vm, wq, row, nb, sx, sy, sz, Track ? nref : nullptr, f4, t4, fx, fy, fz, tx, ty, tz,
+                            one_kind, table, stride, mat};
+      const WideLawMaxima m = wide_law(Law, Track, dt, update_history, wc, ck, nc);
+      if (m.ratio >= 0.0) {  // negative: no wide target here
+        max_ratio = std::max(max_ratio, m.ratio);
+        if constexpr (Track) omega2 = std::max(omega2, m.omega2);
+        c = nc;
       }
-      wb.pad();
-      const WideLawMaxima m = wide_law(Law, Track, *one_kind, dt, update_history, wb);
-      max_ratio = std::max(max_ratio, m.ratio);
-      if constexpr (Track) omega2 = std::max(omega2, m.omega2);
-      for (int q = 0; q < nc; ++q) {
-        const int k = ck[q], i = row[k], j = nb[k];
-        sx[k] = wb.sx[q]; sy[k] = wb.sy[q]; sz[k] = wb.sz[q];
-        if constexpr (Track) {
-          if (nref) nref[k] = wb.fn_ref[q];
-        }
-        if (f4) {
-          const V4 fr = _mm256_set_pd(0.0, wb.fz[q], wb.fy[q], wb.fx[q]);
-          const V4 qr = _mm256_set_pd(0.0, wb.qz[q], wb.qy[q], wb.qx[q]);
-          double *fi = f4 + 4 * i, *fj = f4 + 4 * j, *ti = t4 + 4 * i, *tj = t4 + 4 * j;
-          _mm256_storeu_pd(fi, _mm256_add_pd(_mm256_loadu_pd(fi), fr));
-          _mm256_storeu_pd(fj, _mm256_sub_pd(_mm256_loadu_pd(fj), fr));
-          _mm256_storeu_pd(ti, _mm256_fnmadd_pd(_mm256_set1_pd(wb.li[q]), qr, _mm256_loadu_pd(ti)));
-          _mm256_storeu_pd(tj, _mm256_fnmadd_pd(_mm256_set1_pd(wb.lj[q]), qr, _mm256_loadu_pd(tj)));
-        } else {
-          fx[i] += wb.fx[q]; fy[i] += wb.fy[q]; fz[i] += wb.fz[q];
-          fx[j] -= wb.fx[q]; fy[j] -= wb.fy[q]; fz[j] -= wb.fz[q];
-          const double li = wb.li[q], lj = wb.lj[q];
-          tx[i] -= li * wb.qx[q]; ty[i] -= li * wb.qy[q]; tz[i] -= li * wb.qz[q];
-          tx[j] -= lj * wb.qx[q]; ty[j] -= lj * wb.qy[q]; tz[j] -= lj * wb.qz[q];
-        }
-      }
-      c = nc;
     }
     // Four contacts at a time; the spare lanes of a last group of fewer
     // repeat the chunk's last contact (so ck needs no lane test), and only the
