@@ -119,9 +119,9 @@ void DemSystem::compute_forces(bool update_history) {
     size_packed_rows();
   }
   auto pack = [&](int b, int e) {
-    pack_rows(p_.x.data() + b, p_.y.data() + b, p_.z.data() + b, p_.radius.data() + b, packed_xr_.data() + 4 * b, e - b);
-    pack_rows(p_.vx.data() + b, p_.vy.data() + b, p_.vz.data() + b, p_.mass.data() + b, packed_vm_.data() + 4 * b, e - b);
-    pack_rows(p_.wx.data() + b, p_.wy.data() + b, p_.wz.data() + b, p_.inv_mass.data() + b, packed_w_.data() + 4 * b,
+    pack_rows(p_.x.data() + b, p_.y.data() + b, p_.z.data() + b, p_.radius.data() + b, packed_rows_.data() + kRecord * b, e - b);
+    pack_rows(p_.vx.data() + b, p_.vy.data() + b, p_.vz.data() + b, p_.mass.data() + b, packed_rows_.data() + kVelocityRow + kRecord * b, e - b);
+    pack_rows(p_.wx.data() + b, p_.wy.data() + b, p_.wz.data() + b, p_.inv_mass.data() + b, packed_rows_.data() + kSpinRow + kRecord * b,
               e - b);
   };
   thread_max_overlap_.assign(nt, 0.0);
@@ -204,7 +204,7 @@ void DemSystem::compute_forces(bool update_history) {
       const int nc = t.size;
       if (nc == 0) return ratio;
       t.pad();  // spare lanes repeat the last contact; only real ones are applied
-      const double *xr = packed_xr_.data(), *vm = packed_vm_.data(), *wq = packed_w_.data();
+      const double *xr = packed_rows_.data(), *vm = xr + kVelocityRow, *wq = xr + kSpinRow;
       const PairCoefficients* wall_kind = one_material_ >= 0 ? &materials_.pair(one_material_, wall.material) : nullptr;
       for (int q = 0; q < nc; q += 4) {
         const int lanes = std::min(4, nc - q);
@@ -261,8 +261,8 @@ void DemSystem::compute_forces(bool update_history) {
   const bool packed_sums = false;
 #endif
   auto packed_to_arrays = [&](int b, int e) {
-    unpack_rows(packed_f_.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(), b, e);
-    unpack_rows(packed_t_.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), b, e);
+    unpack_rows(packed_sums_.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(), b, e);
+    unpack_rows(packed_sums_.data() + kTorqueRow, p_.tx.data(), p_.ty.data(), p_.tz.data(), b, e);
   };
   // The work is cut into `team` blocks (the split, which fixes every sum's
   // order) and run by up to that many threads (the workers); a worker runs
@@ -287,10 +287,10 @@ void DemSystem::compute_forces(bool update_history) {
     // to clear, no reduction pass); a larger team into its own grains and,
     // for the rows that reach later blocks' grains, into its buffer.
     const bool direct = team == 1;
-    // f4, t4: the packed sums (see packed_f_), for the kernel's own grains.
+    // f4, t4: the packed sums (see packed_sums_), for the kernel's own grains.
     struct Sums { double *fx, *fy, *fz, *tx, *ty, *tz, *f4 = nullptr, *t4 = nullptr; };
     const Sums grains{p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(),
-                      packed_sums ? packed_f_.data() : nullptr, packed_sums ? packed_t_.data() : nullptr};
+                      packed_sums ? packed_sums_.data() : nullptr, packed_sums ? packed_sums_.data() + kTorqueRow : nullptr};
     Sums buffer = grains;
     buffer.f4 = buffer.t4 = nullptr;
     int begin = 0, end = rows, band = rows, own_end = n;
@@ -312,7 +312,7 @@ void DemSystem::compute_forces(bool update_history) {
       const Vec3 g = settings_.gravity;
       if (packed_sums) {
         for (int i = begin; i < own_end; ++i)
-          start_packed_sums(packed_f_.data(), packed_t_.data(), static_cast<std::size_t>(i), p_.mass[i], g);
+          start_packed_sums(packed_sums_.data(), packed_sums_.data() + kTorqueRow, static_cast<std::size_t>(i), p_.mass[i], g);
       } else {
         for (int i = begin; i < own_end; ++i) {
           p_.fx[i] = p_.mass[i] * g.x; p_.fy[i] = p_.mass[i] * g.y; p_.fz[i] = p_.mass[i] * g.z;
@@ -396,8 +396,8 @@ void DemSystem::compute_forces(bool update_history) {
           double *fi[3], *fj[3], *ti[3], *tj[3];
           if (out.f4) {
             for (int c = 0; c < 3; ++c) {
-              fi[c] = out.f4 + 4 * i + c; fj[c] = out.f4 + 4 * j + c;
-              ti[c] = out.t4 + 4 * i + c; tj[c] = out.t4 + 4 * j + c;
+              fi[c] = out.f4 + kSumRecord * i + c; fj[c] = out.f4 + kSumRecord * j + c;
+              ti[c] = out.t4 + kSumRecord * i + c; tj[c] = out.t4 + kSumRecord * j + c;
             }
           } else {
             fi[0] = bfx + i; fi[1] = bfy + i; fi[2] = bfz + i; fj[0] = bfx + j; fj[1] = bfy + j; fj[2] = bfz + j;
@@ -415,7 +415,7 @@ void DemSystem::compute_forces(bool update_history) {
         if (re <= rb) return;
         auto run = [&](auto track) {
           return pair_contacts_block<Law, decltype(track)::value>(
-              packed_xr_.data(), packed_vm_.data(), packed_w_.data(), p_.x.data(), p_.y.data(), p_.z.data(),
+              packed_rows_.data(), packed_rows_.data() + kVelocityRow, packed_rows_.data() + kSpinRow, p_.x.data(), p_.y.data(), p_.z.data(),
               p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.radius.data(),
               p_.mass.data(), p_.material.data(), list_.offset.data(), list_.row.data(), list_.neighbor.data(),
               list_.touching.data(), list_.shear_x.data(), list_.shear_y.data(), list_.shear_z.data(),

@@ -92,11 +92,8 @@ std::size_t DemSystem::add_wall(const Wall& wall) {
 
 void DemSystem::size_packed_rows() {
   const std::size_t n = p_.size();
-  packed_xr_.resize(4 * n);
-  packed_vm_.resize(4 * n);
-  packed_w_.resize(4 * n);
-  packed_f_.resize(4 * n);
-  packed_t_.resize(4 * n);
+  packed_rows_.resize_doubles(static_cast<std::size_t>(detail::kRecord) * n);
+  packed_sums_.resize_doubles(static_cast<std::size_t>(detail::kSumRecord) * n);
 }
 
 // All listed pairs are of one kind when every grain has one material (the
@@ -226,8 +223,9 @@ void DemSystem::step() {
       size_packed_rows();
       // The packed sums are started at the weight here (see compute_forces),
       // each grain by the thread that owns it in the force split.
-      const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
-                           packed_f_.data(), packed_t_.data(), settings_.gravity};
+      const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_rows_.data(), packed_rows_.data() + detail::kVelocityRow,
+                           packed_rows_.data() + detail::kSpinRow,
+                           packed_sums_.data(), packed_sums_.data() + detail::kTorqueRow, settings_.gravity};
       moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
       rows_packed_ = true;
     } else
@@ -241,8 +239,9 @@ void DemSystem::step() {
     DriftOutputs o{};
     if (settings_.four_wide_contacts) {
       size_packed_rows();
-      o = DriftOutputs{p_.radius.data(), p_.mass.data(), packed_xr_.data(), packed_vm_.data(), packed_w_.data(),
-                       packed_f_.data(), packed_t_.data(), settings_.gravity};
+      o = DriftOutputs{p_.radius.data(), p_.mass.data(), packed_rows_.data(), packed_rows_.data() + detail::kVelocityRow,
+                           packed_rows_.data() + detail::kSpinRow,
+                       packed_sums_.data(), packed_sums_.data() + detail::kTorqueRow, settings_.gravity};
       pack = &o;
     }
 #endif

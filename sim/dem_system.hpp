@@ -10,6 +10,7 @@
 #include "sim/contact_law.hpp"
 #include "sim/material.hpp"
 #include "sim/neighbor_list.hpp"
+#include "sim/packed_rows.hpp"
 #include "sim/particles.hpp"
 #include "sim/walls.hpp"
 #include "sim/wide_law.hpp"
@@ -219,7 +220,7 @@ class DemSystem {
   void compute_forces(bool update_history);
   void rebuild_neighbors();
   void note_one_material();
-  void size_packed_rows();  // packed_xr_, packed_vm_, packed_w_, packed_f_, packed_t_ for every grain
+  void size_packed_rows();  // packed_rows_ and packed_sums_ for every grain
   void sort_grains_by_cell();
   double choose_timestep();
   std::string describe_overlap(double worst_ratio) const;
@@ -277,12 +278,13 @@ class DemSystem {
   // step); else equal shares. The passes work grain by grain and take maxima, so any split
   // gives the same results.
   void owner_block(int n, int tid, int team, int& b, int& e) const;
-  // x, y, z, r; vx, vy, vz, m; wx, wy, wz, 0 per grain (brute-force pair kernel)
-  std::vector<double> packed_xr_, packed_vm_, packed_w_;
-  // The four-wide pair kernel's sums, a grain's fx, fy, fz, 0 (and tx, ty, tz,
-  // 0) side by side: one 32-byte add per grain and contact instead of six
+  // x, y, z, r | vx, vy, vz, m | wx, wy, wz, 1/m per grain, one record each
+  // (packed_rows.hpp), for the four-wide kernels.
+  detail::LineBuffer packed_rows_;
+  // The four-wide pair kernel's sums, a grain's fx, fy, fz, 0 | tx, ty, tz, 0
+  // in one line: one 32-byte add per grain and contact instead of six
   // scattered ones. They start at the weight and go to f after the pairs.
-  std::vector<double> packed_f_, packed_t_;
+  detail::LineBuffer packed_sums_;
   // Set by the fused half kick and drift for the next force evaluation: the
   // rows above are packed, and the packed sums start at the weight.
   bool rows_packed_ = false;

@@ -77,7 +77,7 @@ inline void kick_block(double* __restrict vx, double* __restrict vy, double* __r
   }
 }
 
-// Four arrays a, b, c, d into rows a_i, b_i, c_i, d_i.
+// Four arrays a, b, c, d into rows a_i, b_i, c_i, d_i, kRecord doubles apart.
 inline void pack_rows(const double* __restrict a, const double* __restrict b, const double* __restrict c,
                const double* __restrict d, double* __restrict out, int n) {
   int i = 0;
@@ -86,38 +86,41 @@ inline void pack_rows(const double* __restrict a, const double* __restrict b, co
     const V4 cols[4] = {_mm256_loadu_pd(a + i), _mm256_loadu_pd(b + i), _mm256_loadu_pd(c + i), _mm256_loadu_pd(d + i)};
     V4 rows[4];
     transpose(cols, rows);
-    for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out + 4 * (i + l), rows[l]);
+    for (int l = 0; l < 4; ++l) _mm256_store_pd(out + kRecord * (i + l), rows[l]);
   }
 #endif
   for (; i < n; ++i) {
-    out[4 * i] = a[i]; out[4 * i + 1] = b[i]; out[4 * i + 2] = c[i]; out[4 * i + 3] = d[i];
+    double* o = out + kRecord * i;
+    o[0] = a[i]; o[1] = b[i]; o[2] = c[i]; o[3] = d[i];
   }
 }
 
-// Rows (a_i, b_i, c_i, pad) of grains [b, e) back into the arrays a, b, c.
+// Rows (a_i, b_i, c_i, pad), kSumRecord doubles apart, of grains [b, e) back
+// into the arrays a, b, c.
 inline void unpack_rows(const double* __restrict rows, double* __restrict a, double* __restrict bb, double* __restrict c,
                  int b, int e) {
   int i = b;
 #ifdef __AVX2__
   for (; i + 4 <= e; i += 4) {
-    const V4 r[4] = {_mm256_loadu_pd(rows + 4 * i), _mm256_loadu_pd(rows + 4 * (i + 1)),
-                     _mm256_loadu_pd(rows + 4 * (i + 2)), _mm256_loadu_pd(rows + 4 * (i + 3))};
+    const V4 r[4] = {_mm256_loadu_pd(rows + kSumRecord * i), _mm256_loadu_pd(rows + kSumRecord * (i + 1)),
+                     _mm256_loadu_pd(rows + kSumRecord * (i + 2)), _mm256_loadu_pd(rows + kSumRecord * (i + 3))};
     V4 cols[4];
     transpose(r, cols);
     _mm256_storeu_pd(a + i, cols[0]); _mm256_storeu_pd(bb + i, cols[1]); _mm256_storeu_pd(c + i, cols[2]);
   }
 #endif
   for (; i < e; ++i) {
-    a[i] = rows[4 * i]; bb[i] = rows[4 * i + 1]; c[i] = rows[4 * i + 2];
+    const double* r = rows + kSumRecord * i;
+    a[i] = r[0]; bb[i] = r[1]; c[i] = r[2];
   }
 }
 
-// Grain i's packed sums (see DemSystem::packed_f_) started at its weight m g,
+// Grain i's packed sums (see DemSystem::packed_sums_) started at its weight m g,
 // with zero torque.
 inline void start_packed_sums(double* f4, double* t4, std::size_t i, double m, const Vec3& g) {
   const double weight[4] = {m * g.x, m * g.y, m * g.z, 0.0};
-  std::memcpy(f4 + 4 * i, weight, sizeof weight);
-  for (int c = 0; c < 4; ++c) t4[4 * i + c] = 0.0;
+  std::memcpy(f4 + kSumRecord * i, weight, sizeof weight);
+  for (int c = 0; c < 4; ++c) t4[kSumRecord * i + c] = 0.0;
 }
 
 // Where the fused half kick and drift puts what the contact pass reads next.
@@ -142,15 +145,15 @@ struct DriftOutputs {
   for (int q = 0; q < 3; ++q) {
     V4 rows[4];
     transpose(cols[q], rows);
-    for (int l = 0; l < 4; ++l) _mm256_storeu_pd(out[q] + 4 * (i + l), rows[l]);
+    for (int l = 0; l < 4; ++l) _mm256_store_pd(out[q] + kRecord * (i + l), rows[l]);
   }
   const V4 zero = _mm256_setzero_pd();
   const V4 weight[4] = {_mm256_mul_pd(mass, g4[0]), _mm256_mul_pd(mass, g4[1]), _mm256_mul_pd(mass, g4[2]), zero};
   V4 rows[4];
   transpose(weight, rows);
   for (int l = 0; l < 4; ++l) {
-    _mm256_storeu_pd(o.f4 + 4 * (i + l), rows[l]);
-    _mm256_storeu_pd(o.t4 + 4 * (i + l), zero);
+    _mm256_storeu_pd(o.f4 + kSumRecord * (i + l), rows[l]);
+    _mm256_storeu_pd(o.t4 + kSumRecord * (i + l), zero);
   }
 }
 
@@ -158,9 +161,9 @@ struct DriftOutputs {
 [[gnu::always_inline]] inline void pack_one(const DriftOutputs& o, int i, double x, double y, double z, double vx,
                                             double vy, double vz, double wx, double wy, double wz, double inv_mass) {
   const double rows[3][4] = {{x, y, z, o.radius[i]}, {vx, vy, vz, o.mass[i]}, {wx, wy, wz, inv_mass}};
-  std::memcpy(o.xr + 4 * i, rows[0], sizeof rows[0]);
-  std::memcpy(o.vm + 4 * i, rows[1], sizeof rows[1]);
-  std::memcpy(o.w + 4 * i, rows[2], sizeof rows[2]);
+  std::memcpy(o.xr + kRecord * i, rows[0], sizeof rows[0]);
+  std::memcpy(o.vm + kRecord * i, rows[1], sizeof rows[1]);
+  std::memcpy(o.w + kRecord * i, rows[2], sizeof rows[2]);
   start_packed_sums(o.f4, o.t4, static_cast<std::size_t>(i), o.mass[i], o.gravity);
 }
 

@@ -78,8 +78,8 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
     for (; k + 4 <= k1; k += 4) {
       V4 v[4], d[4];
       for (int m = 0; m < 4; ++m) {
-        const V4 a = _mm256_loadu_pd(xr + 4 * row[k + m]);
-        const V4 q = _mm256_loadu_pd(xr + 4 * nb[k + m]);
+        const V4 a = _mm256_load_pd(xr + kRecord * row[k + m]);
+        const V4 q = _mm256_load_pd(xr + kRecord * nb[k + m]);
         v[m] = _mm256_blend_pd(_mm256_sub_pd(a, q), _mm256_add_pd(a, q), 0x8);  // dx, dy, dz, r_i + r_j
       }
       transpose(v, d);  // d: dx, dy, dz, r_i + r_j of the four pairs
@@ -102,8 +102,8 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
 #endif
     for (; k < k1; ++k) {
       const int i = row[k], j = nb[k];
-      const double* __restrict a = xr + 4 * i;
-      const double* __restrict q = xr + 4 * j;
+      const double* __restrict a = xr + kRecord * i;
+      const double* __restrict q = xr + kRecord * j;
       const double dx = a[0] - q[0], dy = a[1] - q[1], dz = a[2] - q[2];
       const double rsum = a[3] + q[3];
       const bool t = dx * dx + dy * dy + dz * dz < rsum * rsum;
@@ -170,7 +170,7 @@ double pair_contacts_block(const double* __restrict xr, const double* __restrict
         transpose(qc, qr);
         for (int l = 0; l < lanes; ++l) {
           const int k = kk[l];
-          double *fi = f4 + 4 * ii[l], *fj = f4 + 4 * jj[l], *ti = t4 + 4 * ii[l], *tj = t4 + 4 * jj[l];
+          double *fi = f4 + kSumRecord * ii[l], *fj = f4 + kSumRecord * jj[l], *ti = t4 + kSumRecord * ii[l], *tj = t4 + kSumRecord * jj[l];
           sx[k] = o.sx[l]; sy[k] = o.sy[l]; sz[k] = o.sz[l];
           _mm256_storeu_pd(fi, _mm256_add_pd(_mm256_loadu_pd(fi), fr[l]));
           _mm256_storeu_pd(fj, _mm256_sub_pd(_mm256_loadu_pd(fj), fr[l]));

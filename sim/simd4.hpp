@@ -3,6 +3,8 @@
 #ifdef __AVX2__
 #include <immintrin.h>
 
+#include "sim/packed_rows.hpp"
+
 namespace sim::detail {
 
 using V4 = __m256d;  // four doubles; + - * / act lane by lane (GCC vector type)
@@ -16,9 +18,10 @@ inline V4 greater(V4 a, V4 b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
   c[0] = _mm256_permute2f128_pd(t0, t2, 0x20); c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
   c[2] = _mm256_permute2f128_pd(t0, t2, 0x31); c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
+// Rows of the grains idx[0..3] from the packed records (packed_rows.hpp).
 [[gnu::always_inline]] inline void load_columns(const double* packed, const int idx[4], V4 c[4]) {
   V4 r[4];
-  for (int l = 0; l < 4; ++l) r[l] = _mm256_loadu_pd(packed + 4 * idx[l]);
+  for (int l = 0; l < 4; ++l) r[l] = _mm256_load_pd(packed + kRecord * idx[l]);
   transpose(r, c);
 }
 

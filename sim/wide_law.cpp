@@ -5,6 +5,7 @@
 #define HWY_TARGET_INCLUDE "sim/wide_law.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 #include "hwy/highway.h"
+#include "sim/packed_rows.hpp"
 #include "sim/wide_law.hpp"
 
 HWY_BEFORE_NAMESPACE();
@@ -35,10 +36,10 @@ template <class DD>  // a template, so that the other width's branch is discarde
 HWY_INLINE hn::Vec<DD> row_pair(DD d, const double* packed, int lo, int hi) {
   if constexpr (hn::MaxLanes(DD()) == 8) {
     const D4 d4;
-    return hn::Combine(d, hn::LoadU(d4, packed + 4 * hi), hn::LoadU(d4, packed + 4 * lo));
+    return hn::Combine(d, hn::Load(d4, packed + kRecord * hi), hn::Load(d4, packed + kRecord * lo));
   } else {
     (void)hi;
-    return hn::LoadU(d, packed + 4 * lo);
+    return hn::Load(d, packed + kRecord * lo);
   }
 }
 
@@ -202,7 +203,8 @@ WideLawMaxima contacts(double dt, bool update_history, const WideContacts& a, in
       transpose(d, qx, qy, qz, zero, qr[0], qr[1], qr[2], qr[3]);
       const D4 d4;
       for (int l = 0; l < lanes; ++l) {
-        double *fi = a.f4 + 4 * ii[l], *fj = a.f4 + 4 * jj[l], *ti = a.t4 + 4 * ii[l], *tj = a.t4 + 4 * jj[l];
+        double *fi = a.f4 + kSumRecord * ii[l], *fj = a.f4 + kSumRecord * jj[l], *ti = a.t4 + kSumRecord * ii[l],
+               *tj = a.t4 + kSumRecord * jj[l];
         const auto f = lane_row(fr, l), q = lane_row(qr, l);
         hn::StoreU(hn::LoadU(d4, fi) + f, d4, fi);
         hn::StoreU(hn::LoadU(d4, fj) - f, d4, fj);

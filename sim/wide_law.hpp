@@ -17,11 +17,11 @@ namespace sim::detail {
 // What the wide law reads and writes (see DemSystem's packed rows and the
 // neighbour list); every pointer indexes the whole system.
 struct WideContacts {
-  const double *xr, *vm, *wq;  // packed rows: x, y, z, r; vx, vy, vz, m; wx, wy, wz, 1/m
+  const double *xr, *vm, *wq;  // packed rows (packed_rows.hpp): x, y, z, r; vx, vy, vz, m; wx, wy, wz, 1/m
   const int *row, *nb;         // the list entry's grains
   double *sx, *sy, *sz;        // the entry's spring, in and out
   double* nref;                // F . n per entry (tracked; may be null)
-  // The sums: packed rows (fx, fy, fz, 0 and tx, ty, tz, 0 per grain), or,
+  // The sums: packed (fx, fy, fz, 0 and tx, ty, tz, 0 per grain), or,
   // when f4 is null, the separate arrays.
   double *f4, *t4;
   double *fx, *fy, *fz, *tx, *ty, *tz;

@@ -4,12 +4,14 @@
 // over 1000 steps of an agitated bed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <random>
 
 #include "../support.hpp"
 #include "sim/contact_law_x4.hpp"
+#include "sim/packed_rows.hpp"
 #include "sim/wide_law.hpp"
 
 using namespace rigtest;
@@ -46,7 +48,14 @@ TEST(WideLaw, EachContactEqualsTheFourWideLawToRounding) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const int n = 203;
-  std::vector<double> xr(8 * n), vm(8 * n), wq(8 * n), s0(3 * n);
+  using sim::detail::kRecord;
+  using sim::detail::kSumRecord;
+  sim::detail::LineBuffer records;  // the grains' packed rows (packed_rows.hpp)
+  records.resize_doubles(static_cast<std::size_t>(kRecord) * 2 * n);
+  double* const xr = records.data();
+  double* const vm = xr + sim::detail::kVelocityRow;
+  double* const wq = xr + sim::detail::kSpinRow;
+  std::vector<double> s0(3 * n);
   std::vector<int> row(n), nb(n), mat(2 * n);
   for (int c = 0; c < n; ++c) {
     const int i = 2 * c, j = i + 1;
@@ -55,27 +64,32 @@ TEST(WideLaw, EachContactEqualsTheFourWideLawToRounding) {
     const double len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
     const double gap = 0.004 - 1e-6 * (1.0 + u(rng));
     for (int f = 0; f < 3; ++f) {
-      xr[4 * i + f] = 0.02 * u(rng);
-      xr[4 * j + f] = xr[4 * i + f] + dir[f] / len * gap;
+      xr[kRecord * i + f] = 0.02 * u(rng);
+      xr[kRecord * j + f] = xr[kRecord * i + f] + dir[f] / len * gap;
       s0[3 * c + f] = 1e-7 * u(rng);
     }
     for (int q : {i, j}) {
-      xr[4 * q + 3] = 0.002;
-      for (int f = 0; f < 3; ++f) { vm[4 * q + f] = 0.3 * u(rng); wq[4 * q + f] = 30.0 * u(rng); }
-      vm[4 * q + 3] = m;
-      wq[4 * q + 3] = 1.0 / m;
+      xr[kRecord * q + 3] = 0.002;
+      for (int f = 0; f < 3; ++f) { vm[kRecord * q + f] = 0.3 * u(rng); wq[kRecord * q + f] = 30.0 * u(rng); }
+      vm[kRecord * q + 3] = m;
+      wq[kRecord * q + 3] = 1.0 / m;
       mat[q] = q % 3 == 0 ? ref.steel : ref.glass;
     }
   }
   for (bool one_kind : {true, false})
     for (sim::ContactLaw law : {sim::ContactLaw::Liggghts, sim::ContactLaw::Corrected}) {
-      std::vector<double> sx(n), sy(n), sz(n), nref(n, 0.0), f4(8 * n, 0.0), t4(8 * n, 0.0);
+      std::vector<double> sx(n), sy(n), sz(n), nref(n, 0.0);
+      sim::detail::LineBuffer sums;
+      sums.resize_doubles(static_cast<std::size_t>(kSumRecord) * 2 * n);
+      double* const f4 = sums.data();
+      double* const t4 = f4 + sim::detail::kTorqueRow;
+      std::fill(f4, f4 + kSumRecord * 2 * n, 0.0);
       for (int c = 0; c < n; ++c) { sx[c] = s0[3 * c]; sy[c] = s0[3 * c + 1]; sz[c] = s0[3 * c + 2]; }
       std::vector<int> ck(n + 16);
       for (int c = 0; c < n; ++c) ck[c] = c;
       const sim::PairCoefficients& gg = ref.table.pair(ref.glass, ref.glass);
-      const sim::detail::WideContacts wc{xr.data(), vm.data(), wq.data(), row.data(), nb.data(), sx.data(), sy.data(),
-                                         sz.data(), nref.data(), f4.data(), t4.data(), nullptr, nullptr, nullptr,
+      const sim::detail::WideContacts wc{xr, vm, wq, row.data(), nb.data(), sx.data(), sy.data(),
+                                         sz.data(), nref.data(), f4, t4, nullptr, nullptr, nullptr,
                                          nullptr, nullptr, nullptr, one_kind ? &gg : nullptr, ref.table.pair_data(),
                                          ref.table.pair_stride(), mat.data()};
       sim::detail::wide_law(law, true, 5e-7, true, wc, ck.data(), n);
@@ -91,8 +105,8 @@ TEST(WideLaw, EachContactEqualsTheFourWideLawToRounding) {
         }
         auto lanes = [&](int f) { return _mm256_set_pd(s0[3 * (jj[3] / 2) + f], s0[3 * (jj[2] / 2) + f], s0[3 * (jj[1] / 2) + f], s0[3 * (jj[0] / 2) + f]); };
         const auto o = law == sim::ContactLaw::Liggghts
-            ? sim::detail::hertz_history_x4<sim::ContactLaw::Liggghts, true>(xr.data(), vm.data(), wq.data(), ii, jj, lanes(0), lanes(1), lanes(2), pcs, one_kind ? &gg : nullptr, 5e-7, true)
-            : sim::detail::hertz_history_x4<sim::ContactLaw::Corrected, true>(xr.data(), vm.data(), wq.data(), ii, jj, lanes(0), lanes(1), lanes(2), pcs, one_kind ? &gg : nullptr, 5e-7, true);
+            ? sim::detail::hertz_history_x4<sim::ContactLaw::Liggghts, true>(xr, vm, wq, ii, jj, lanes(0), lanes(1), lanes(2), pcs, one_kind ? &gg : nullptr, 5e-7, true)
+            : sim::detail::hertz_history_x4<sim::ContactLaw::Corrected, true>(xr, vm, wq, ii, jj, lanes(0), lanes(1), lanes(2), pcs, one_kind ? &gg : nullptr, 5e-7, true);
         for (int l = 0; l < 4 && c + l < n; ++l) {
           const int q = c + l, i = 2 * q, j = i + 1;
           const double li = o.li[l], lj = o.lj[l];
@@ -100,8 +114,9 @@ TEST(WideLaw, EachContactEqualsTheFourWideLawToRounding) {
                                  -(li * o.qx[l]), -(li * o.qy[l]), -(li * o.qz[l]),
                                  -(lj * o.qx[l]), -(lj * o.qy[l]), -(lj * o.qz[l]),
                                  o.sx[l], o.sy[l], o.sz[l], o.fn_ref[l]};
-          const double got[] = {f4[4 * i], f4[4 * i + 1], f4[4 * i + 2], f4[4 * j], f4[4 * j + 1], f4[4 * j + 2],
-                                t4[4 * i], t4[4 * i + 1], t4[4 * i + 2], t4[4 * j], t4[4 * j + 1], t4[4 * j + 2],
+          const double* fi = f4 + kSumRecord * i; const double* fj = f4 + kSumRecord * j;
+          const double* ti = t4 + kSumRecord * i; const double* tj = t4 + kSumRecord * j;
+          const double got[] = {fi[0], fi[1], fi[2], fj[0], fj[1], fj[2], ti[0], ti[1], ti[2], tj[0], tj[1], tj[2],
                                 sx[q], sy[q], sz[q], nref[q]};
           const double scale[] = {norm3(o.fx[l], o.fy[l], o.fz[l]), norm3(o.qx[l], o.qy[l], o.qz[l]) * 0.002,
                                   norm3(o.sx[l], o.sy[l], o.sz[l]) + 1e-30};
