@@ -12,11 +12,13 @@
 #include "embedded_default.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/step_filling.hpp"
+#include "protocols/sweep.hpp"
 #include "calibrate.hpp"
 #include "compare.hpp"
 #include "plan.hpp"
 #include "sensors/lvm.hpp"
 #include "run_experiment.hpp"
+#include "sweep.hpp"
 #include "rig/acquisition.hpp"
 #include "rig/hdf5_archive.hpp"
 #include "sim/scene.hpp"
@@ -153,9 +155,19 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   plan->add_option("--threads,-j", pl.threads, "OpenMP threads")->check(CLI::PositiveNumber);
 
+  std::string sweep_file, sweep_out = "out/sweep";
+  int sweep_workers = 0;
+  auto* sweep = app.add_subcommand("sweep", "run a campaign: an experiment varied along axes, several realizations per "
+                                            "point, jobs side by side on this machine (resumable)");
+  sweep->add_option("file", sweep_file, "sweep YAML file (a top-level sweep: section)")->required();
+  sweep->add_option("--out,-o", sweep_out, "output directory (rerun the same command to resume)")->capture_default_str();
+  sweep->add_option("--jobs,-n", sweep_workers, "jobs at once, one thread each (default: one per core)")
+      ->check(CLI::Range(1, 1024));
+  sweep->add_flag("--quiet,-q", quiet, "no progress lines");
+
   std::string validate_file;
-  auto* validate = app.add_subcommand("validate", "check a scene file and print what would run");
-  validate->add_option("file", validate_file, "experiment or scene YAML file (no file: the embedded default)");
+  auto* validate = app.add_subcommand("validate", "check a scene, experiment or sweep file and print what would run");
+  validate->add_option("file", validate_file, "experiment, scene or sweep YAML file (no file: the embedded default)");
   validate->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
   auto* reference = app.add_subcommand("reference", "print the paper's reference experiment (an experiment file)");
 
@@ -183,6 +195,24 @@ int main(int argc, char** argv) {
     if (*reference) {
       std::fputs(protocols::reference_experiment_yaml(), stdout);
       return 0;
+    }
+    if (*sweep || (*validate && protocols::is_sweep(scene_text(validate_file)))) {
+      const std::string file = *sweep ? sweep_file : validate_file;
+      const auto w = protocols::load_sweep_file(file, load_experiment);
+      if (*validate) {
+        std::printf("%d points x %d realizations = %zu jobs, base %s\n", w.points(), w.realizations, w.jobs().size(),
+                    w.experiment_file.empty() ? "the embedded default" : w.experiment_file.c_str());
+        for (int p = 0; p < w.points(); ++p) {
+          std::printf("  point %d:", p + 1);
+          const auto v = w.point_values(p);
+          for (std::size_t a = 0; a < v.size(); ++a) std::printf(" %s=%s", w.axes[a].key.c_str(), v[a].c_str());
+          std::printf("\n");
+        }
+        std::printf("ok\n");
+        return 0;
+      }
+      const int workers = sweep_workers > 0 ? sweep_workers : std::max(1, omp_get_num_procs());
+      return rig_app::run_sweep(w, sweep_out, workers, quiet, std::filesystem::read_symlink("/proc/self/exe").string());
     }
     if (*validate && protocols::is_experiment(scene_text(validate_file))) {
       const auto e = load_experiment(validate_file, overrides);

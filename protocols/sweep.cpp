@@ -1,0 +1,178 @@
+#include "protocols/sweep.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "sim/yaml_input.hpp"
+
+namespace protocols {
+
+namespace {
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// A `set:` map (key.path: value) as key=value strings; a value may be any
+// YAML (a scalar, a list, a map), written back in flow style.
+std::vector<std::string> assignments(const sim::YamlReader& r, const YAML::Node& set, const std::string& path) {
+  r.expect_map(set, path);
+  std::vector<std::string> out;
+  for (const auto& kv : set) {
+    const std::string key = kv.first.as<std::string>();
+    YAML::Emitter em;
+    em << YAML::Flow << kv.second;
+    out.push_back(key + "=" + em.c_str());
+  }
+  return out;
+}
+
+SweepAxis read_axis(const sim::YamlReader& r, const YAML::Node& a, const std::string& path) {
+  r.expect_map(a, path);
+  r.check_keys(a, path, {"key", "values", "range"});
+  SweepAxis axis;
+  axis.key = r.string(r.require(a, "key", path), path + ".key");
+  if (axis.key.empty() || axis.key.find('=') != std::string::npos)
+    r.fail(a["key"], path + ".key", "expected an experiment key path such as tube.roughness");
+  const bool has_values = a["values"].IsDefined(), has_range = a["range"].IsDefined();
+  if (has_values == has_range) r.fail(a, path, "give either values: [...] or range: {from, to, step}");
+  if (has_values) {
+    const YAML::Node v = a["values"];
+    r.expect_sequence(v, path + ".values");
+    if (v.size() == 0) r.fail(v, path + ".values", "an axis needs at least one value");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      YAML::Emitter em;
+      em << YAML::Flow << v[i];
+      axis.values.push_back(em.c_str());
+    }
+  } else {
+    const YAML::Node g = a["range"];
+    const std::string gp = path + ".range";
+    r.expect_map(g, gp);
+    r.check_keys(g, gp, {"from", "to", "step"});
+    const double from = r.number(r.require(g, "from", gp), gp + ".from", {});
+    const double to = r.number(r.require(g, "to", gp), gp + ".to", {});
+    const double step = r.number(r.require(g, "step", gp), gp + ".step", sim::positive(""));
+    if (to < from) r.fail(g, gp, "to (" + number_text(to) + ") is below from (" + number_text(from) + ")");
+    const double n = std::floor((to - from) / step * (1.0 + 1e-12) + 1e-9) + 1.0;
+    if (n > 10000) r.fail(g, gp, "more than 10000 values; allowed: at most 10000");
+    for (int k = 0; k < static_cast<int>(n); ++k) axis.values.push_back(number_text(from + k * step));
+  }
+  return axis;
+}
+
+}  // namespace
+
+int Sweep::points() const {
+  if (axes.empty()) return 1;
+  if (zip) return static_cast<int>(axes.front().values.size());
+  int n = 1;
+  for (const auto& a : axes) n *= static_cast<int>(a.values.size());
+  return n;
+}
+
+std::vector<std::string> Sweep::point_values(int p) const {
+  std::vector<std::string> v(axes.size());
+  // Grid: the last axis varies fastest.
+  for (int a = static_cast<int>(axes.size()) - 1; a >= 0; --a) {
+    const int n = static_cast<int>(axes[a].values.size());
+    v[a] = axes[a].values[zip ? p : p % n];
+    if (!zip) p /= n;
+  }
+  return v;
+}
+
+std::vector<SweepJob> Sweep::jobs() const {
+  std::vector<SweepJob> out;
+  for (int p = 0; p < points(); ++p) {
+    const auto values = point_values(p);
+    for (int k = 1; k <= realizations; ++k) {
+      SweepJob j;
+      j.point = p;
+      j.realization = k;
+      j.seed = seed + k - 1;
+      j.overrides = common;
+      for (std::size_t a = 0; a < axes.size(); ++a) j.overrides.push_back(axes[a].key + "=" + values[a]);
+      j.overrides.push_back("realizations=1");
+      j.overrides.push_back("seed=" + std::to_string(j.seed));
+      out.push_back(std::move(j));
+    }
+  }
+  return out;
+}
+
+bool is_sweep(const std::string& text) {
+  try {
+    const YAML::Node n = YAML::Load(text);
+    return n.IsMap() && n["sweep"].IsDefined();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+Sweep load_sweep_file(const std::string& path, ExperimentLoader load_base) {
+  const sim::YamlReader r(path);
+  const YAML::Node root = r.parse(sim::read_text_file(path));
+  r.expect_map(root, "(top level)");
+  r.check_keys(root, "(top level)", {"sweep"});
+  const YAML::Node s = r.require(root, "sweep", "(top level)");
+  r.expect_map(s, "sweep");
+  r.check_keys(s, "sweep", {"experiment", "set", "axes", "combine", "realizations", "seed"});
+  Sweep w;
+  w.file = path;
+  if (s["experiment"].IsDefined()) {
+    const std::string f = r.string(s["experiment"], "sweep.experiment");
+    const std::filesystem::path p(f);
+    w.experiment_file = p.is_absolute() ? f : (std::filesystem::path(path).parent_path() / p).string();
+    if (!std::filesystem::is_regular_file(w.experiment_file))
+      r.fail(s["experiment"], "sweep.experiment", "no such file: " + w.experiment_file);
+  }
+  if (s["set"].IsDefined()) w.common = assignments(r, s["set"], "sweep.set");
+  if (s["axes"].IsDefined()) {
+    r.expect_sequence(s["axes"], "sweep.axes");
+    for (std::size_t i = 0; i < s["axes"].size(); ++i)
+      w.axes.push_back(read_axis(r, s["axes"][i], "sweep.axes[" + std::to_string(i) + "]"));
+  }
+  if (s["combine"].IsDefined()) {
+    const std::string c = r.string(s["combine"], "sweep.combine");
+    if (c != "grid" && c != "zip") r.fail(s["combine"], "sweep.combine", "'" + c + "'; allowed: grid, zip");
+    w.zip = c == "zip";
+  }
+  if (w.zip)
+    for (std::size_t i = 1; i < w.axes.size(); ++i)
+      if (w.axes[i].values.size() != w.axes[0].values.size())
+        r.fail(s["axes"][i], "sweep.axes[" + std::to_string(i) + "]",
+               "combine: zip needs axes of one length; this one has " + std::to_string(w.axes[i].values.size()) +
+                   " values, axes[0] has " + std::to_string(w.axes[0].values.size()));
+  if (s["realizations"].IsDefined())
+    w.realizations = static_cast<int>(r.integer(s["realizations"], "sweep.realizations", 1, 1000));
+  if (s["seed"].IsDefined()) w.seed = r.integer(s["seed"], "sweep.seed", 0, 1000000000000LL);
+  if (w.points() > 100000) r.fail(s["axes"], "sweep.axes", "more than 100000 points; allowed: at most 100000");
+
+  // Every point must load: a key that does not exist or a value out of its
+  // range is refused here, at the axis that brings it.
+  try {
+    load_base(w.experiment_file, w.common);
+  } catch (const sim::InputError& e) {
+    r.fail(s["set"].IsDefined() ? s["set"] : s, "sweep.set", e.what());
+  }
+  for (int p = 0; p < w.points(); ++p) {
+    const auto values = w.point_values(p);
+    std::vector<std::string> o = w.common;
+    for (std::size_t a = 0; a < w.axes.size(); ++a) {
+      o.push_back(w.axes[a].key + "=" + values[a]);
+      try {
+        load_base(w.experiment_file, o);
+      } catch (const sim::InputError& e) {
+        r.fail(s["axes"][a], "sweep.axes[" + std::to_string(a) + "] (" + w.axes[a].key + " = " + values[a] + ")",
+               e.what());
+      }
+    }
+  }
+  return w;
+}
+
+}  // namespace protocols

@@ -1,0 +1,63 @@
+// A campaign: one experiment varied along axes, several realizations per
+// point. A sweep file names the base experiment, the axes (any experiment
+// key, a list of values or a range), how the axes combine (every
+// combination, or side by side) and the realizations. Each point x
+// realization is one job: the base with the point's overrides and the
+// realization's seed, run as a one-realization experiment.
+//
+//   sweep:
+//     experiment: reference.yaml     # relative to this file; omitted: the embedded default
+//     set: {protocol.steps: 3}       # overrides for every point
+//     axes:
+//       - {key: tube.roughness, values: [smooth, P40]}
+//       - {key: protocol.release_height, range: {from: 0.1, to: 0.3, step: 0.1}}
+//     combine: grid                  # grid | zip
+//     realizations: 3
+//     seed: 1                        # realization k runs seed + k - 1 at every point
+#pragma once
+#include <string>
+#include <vector>
+
+#include "protocols/experiment.hpp"
+
+namespace protocols {
+
+struct SweepAxis {
+  std::string key;                  // an experiment key path, e.g. tube.roughness
+  std::vector<std::string> values;  // as --set would take them
+};
+
+struct SweepJob {
+  int point = 0;        // 0-based
+  int realization = 1;  // 1-based
+  long long seed = 1;
+  std::vector<std::string> overrides;  // the sweep's `set`, the point's axis values, and the seed
+};
+
+struct Sweep {
+  std::string file;             // the sweep file
+  std::string experiment_file;  // the base experiment, "" for the embedded default
+  std::vector<std::string> common;  // `set`, as key=value
+  std::vector<SweepAxis> axes;
+  bool zip = false;
+  int realizations = 1;
+  long long seed = 1;
+
+  int points() const;
+  // The axis values of point p, one per axis.
+  std::vector<std::string> point_values(int p) const;
+  // Every job, point by point and realization by realization; the seed of a
+  // job depends on its realization alone, never on who runs it.
+  std::vector<SweepJob> jobs() const;
+};
+
+// Reads and validates a sweep file: every refusal names the file, line and
+// key. Each point's experiment is loaded once, so an axis over a key that
+// does not exist, or a value out of its range, is refused before anything
+// runs. `load_base(file, overrides)` loads the base ("" = embedded default).
+using ExperimentLoader = Experiment (*)(const std::string& file, const std::vector<std::string>& overrides);
+Sweep load_sweep_file(const std::string& path, ExperimentLoader load_base);
+// True if the YAML text is a sweep file (top-level `sweep:`).
+bool is_sweep(const std::string& text);
+
+}  // namespace protocols

@@ -1,0 +1,203 @@
+// Sweep files (protocols/sweep.hpp) and `rig sweep` on this machine: the
+// jobs and their seeds, refusals that name file, line and key, and a tiny
+// campaign that gives the same summary.csv whether it runs through, is
+// rerun, or is killed midway and rerun.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "protocols/sweep.hpp"
+#include "sim/yaml_input.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+protocols::Experiment load(const std::string& file, const std::vector<std::string>& overrides) {
+  if (file.empty()) return protocols::load_experiment_text(protocols::reference_experiment_yaml(), "reference", overrides);
+  return protocols::load_experiment_file(file, overrides);
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("rig_test_sweep_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+fs::path write(const fs::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string refusal(const std::string& text) {
+  const fs::path d = fresh_dir("bad");
+  try {
+    protocols::load_sweep_file(write(d / "s.yaml", text).string(), load);
+  } catch (const sim::InputError& e) {
+    fs::remove_all(d);
+    return e.what();
+  }
+  fs::remove_all(d);
+  return "";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST(SweepFile, GridJobsAndSeedsDependOnThePointAndRealizationAlone) {
+  const fs::path d = fresh_dir("grid");
+  const auto w = protocols::load_sweep_file(
+      write(d / "s.yaml",
+            "sweep:\n"
+            "  set: {protocol.steps: 3}\n"
+            "  axes:\n"
+            "    - {key: tube.roughness, values: [smooth, P40]}\n"
+            "    - {key: protocol.release_height, range: {from: 0.1, to: 0.3, step: 0.1}}\n"
+            "  realizations: 2\n"
+            "  seed: 7\n")
+          .string(),
+      load);
+  ASSERT_EQ(w.points(), 6);
+  EXPECT_EQ(w.point_values(0), (std::vector<std::string>{"smooth", "0.1"}));
+  EXPECT_EQ(w.point_values(2), (std::vector<std::string>{"smooth", "0.3"}));  // the last axis varies fastest
+  EXPECT_EQ(w.point_values(5), (std::vector<std::string>{"P40", "0.3"}));
+  const auto jobs = w.jobs();
+  ASSERT_EQ(jobs.size(), 12u);
+  EXPECT_EQ(jobs[0].seed, 7);
+  EXPECT_EQ(jobs[1].seed, 8);
+  EXPECT_EQ(jobs[11].seed, 8);
+  EXPECT_EQ(jobs[3].overrides, (std::vector<std::string>{"protocol.steps=3", "tube.roughness=smooth",
+                                                         "protocol.release_height=0.2", "realizations=1", "seed=8"}));
+  // Each job's experiment is the base with its overrides.
+  const auto e = load("", jobs[11].overrides);
+  EXPECT_EQ(e.protocol.steps, 3);
+  EXPECT_EQ(e.seed, 8u);
+  EXPECT_DOUBLE_EQ(e.protocol.release_height, 0.3);
+  fs::remove_all(d);
+}
+
+TEST(SweepFile, ZipPairsTheAxes) {
+  const fs::path d = fresh_dir("zip");
+  const auto w = protocols::load_sweep_file(
+      write(d / "s.yaml",
+            "sweep:\n"
+            "  axes:\n"
+            "    - {key: tube.diameter, values: [0.044, 0.105]}\n"
+            "    - {key: protocol.step_mass, values: [0.036, 0.204]}\n"
+            "  combine: zip\n")
+          .string(),
+      load);
+  ASSERT_EQ(w.points(), 2);
+  EXPECT_EQ(w.point_values(1), (std::vector<std::string>{"0.105", "0.204"}));
+  fs::remove_all(d);
+}
+
+struct BadSweep { const char* text; const char* where; const char* what; };
+class BadSweepFile : public ::testing::TestWithParam<BadSweep> {};
+
+TEST_P(BadSweepFile, IsRefusedWithFileLineAndKey) {
+  const BadSweep b = GetParam();
+  const std::string msg = refusal(b.text);
+  ASSERT_FALSE(msg.empty()) << "accepted: " << b.text;
+  EXPECT_NE(msg.find(b.where), std::string::npos) << msg;
+  EXPECT_NE(msg.find(b.what), std::string::npos) << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadSweepFile,
+    ::testing::Values(
+        BadSweep{"sweep:\n  axis:\n    - {key: tube.roughness, values: [P40]}\n", "s.yaml:2:", "did you mean 'axes'"},
+        BadSweep{"sweep:\n  axes:\n    - {key: tube.rughness, values: [P40]}\n", "s.yaml:3:", "sweep.axes[0] (tube.rughness"},
+        BadSweep{"sweep:\n  axes:\n    - {key: tube.roughness, values: []}\n", "s.yaml:3:", "at least one value"},
+        BadSweep{"sweep:\n  axes:\n    - {key: protocol.flux, range: {from: 0.01, to: 0.02, step: -0.005}}\n",
+                 "s.yaml:3:", "sweep.axes[0].range.step"},
+        BadSweep{"sweep:\n  axes:\n    - {key: protocol.flux, values: [0.01, -1]}\n", "s.yaml:3:", "protocol.flux"},
+        BadSweep{"sweep:\n  axes:\n    - {key: tube.roughness, values: [P40]}\n  combine: cross\n", "s.yaml:4:",
+                 "allowed: grid, zip"},
+        BadSweep{"sweep:\n  realizations: 0\n", "s.yaml:2:", "sweep.realizations"},
+        BadSweep{"sweep:\n  experiment: nowhere.yaml\n", "s.yaml:2:", "no such file"}));
+
+// Two points x two realizations of a 40-grain step: summary.csv holds each
+// point's mean, sd and standard error over both realizations; a rerun keeps
+// every finished job; a sweep killed (SIGKILL) midway and rerun ends with the
+// same summary.csv, byte for byte, as one that ran through.
+TEST(Sweep, KilledAndRerunGivesTheSameSummaryAsARunThrough) {
+  const fs::path d = fresh_dir("run");
+  fs::copy_file(fs::path(RIG_TEST_DATA) / "experiments" / "tiny.yaml", d / "tiny.yaml");
+  write(d / "s.yaml",
+        "sweep:\n"
+        "  experiment: tiny.yaml\n"
+        "  set: {protocol.steps: 1, protocol.waiting_time: 0.3, protocol.averaging_window: 0.05}\n"
+        "  axes:\n"
+        "    - {key: protocol.release_height, values: [0.03, 0.05]}\n"
+        "  realizations: 2\n");
+  const std::string rig = RIG_BINARY;
+  const std::string base = rig + " sweep " + (d / "s.yaml").string() + " -n 2 -q --out ";
+  ASSERT_EQ(std::system((base + (d / "through").string()).c_str()), 0);
+  const std::string through = slurp(d / "through" / "summary.csv");
+  std::istringstream lines(through);
+  std::string header, row;
+  std::getline(lines, header);
+  int rows = 0;
+  while (std::getline(lines, row)) {
+    ++rows;
+    EXPECT_NE(row.find(",1,2,"), std::string::npos) << row;  // step 1, two realizations
+  }
+  EXPECT_EQ(rows, 2);
+  EXPECT_NE(header.find("dem_wall_norm_se"), std::string::npos);
+  // The base force carries the loaded weight: its mean is about 1 M g.
+  const auto cells = [](const std::string& r) {
+    std::vector<std::string> c;
+    std::stringstream ss(r);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    return c;
+  };
+  const auto head = cells(header), first = cells(through.substr(header.size() + 1, through.find('\n', header.size() + 1) - header.size() - 1));
+  const auto col = std::find(head.begin(), head.end(), "dem_base_norm_mean") - head.begin();
+  EXPECT_NEAR(std::stod(first.at(col)), 1.0, 0.05);
+
+  // A rerun keeps every job.
+  ASSERT_EQ(std::system((base + (d / "through").string()).c_str()), 0);
+  EXPECT_EQ(slurp(d / "through" / "summary.csv"), through);
+
+  // Killed midway: once the first job has finished.
+  const fs::path killed = d / "killed";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(rig.c_str(), rig.c_str(), "sweep", (d / "s.yaml").c_str(), "-n", "2", "-q", "--out", killed.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  bool some_done = false;
+  while (!some_done && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(300)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    for (const char* j : {"p01/r1", "p01/r2", "p02/r1", "p02/r2"}) some_done |= fs::exists(killed / "points" / j / "job_done");
+  }
+  ASSERT_TRUE(some_done);
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  // The orphaned jobs stop at their checkpoints (SIGTERM from the dying sweep).
+  for (int k = 0; k < 600 && std::system(("pgrep -f " + killed.string() + "/points > /dev/null").c_str()) == 0; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_EQ(std::system((base + killed.string()).c_str()), 0);
+  EXPECT_EQ(slurp(killed / "summary.csv"), through);
+  fs::remove_all(d);
+}
