@@ -23,6 +23,9 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_compile_options(-fno-math-errno)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# OpenMPI: rig sweep under mpirun (rank 0 hands out the jobs).
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API only
+find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 CONFIG QUIET)

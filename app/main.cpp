@@ -211,6 +211,8 @@ int main(int argc, char** argv) {
         std::printf("ok\n");
         return 0;
       }
+      if (rig_app::under_mpirun())
+        return rig_app::run_sweep_mpi(w, sweep_out, quiet, std::filesystem::read_symlink("/proc/self/exe").string());
       const int workers = sweep_workers > 0 ? sweep_workers : std::max(1, omp_get_num_procs());
       return rig_app::run_sweep(w, sweep_out, workers, quiet, std::filesystem::read_symlink("/proc/self/exe").string());
     }

@@ -26,6 +26,8 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
+}  // namespace
+
 std::string job_name(const protocols::SweepJob& j) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "p%02d/r%d", j.point + 1, j.realization);
@@ -61,6 +63,8 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   out.push_back(cur);
   return out;
 }
+
+namespace {
 
 // The job's `rig run` command line.
 std::vector<std::string> job_command(const protocols::Sweep& w, const protocols::SweepJob& j, const fs::path& dir,
@@ -105,6 +109,8 @@ std::string clock_text(double s) {
   return buf;
 }
 
+}  // namespace
+
 void write_points_csv(const protocols::Sweep& w, const fs::path& out) {
   std::ofstream f(out / "points.csv");
   f << "point";
@@ -118,7 +124,33 @@ void write_points_csv(const protocols::Sweep& w, const fs::path& out) {
   if (!f) throw sim::InputError((out / "points.csv").string() + ": cannot write the file");
 }
 
-}  // namespace
+std::vector<std::size_t> prepare_sweep_dir(const protocols::Sweep& w, const std::string& out_dir) {
+  const fs::path out(out_dir);
+  fs::create_directories(out / "logs");
+  fs::create_directories(out / "points");
+  fs::copy_file(w.file, out / "sweep.yaml", fs::copy_options::overwrite_existing);
+  write_points_csv(w, out);
+  const auto jobs = w.jobs();
+  std::vector<std::size_t> pending;
+  for (std::size_t k = 0; k < jobs.size(); ++k)
+    if (!fs::exists(out / "points" / job_name(jobs[k]) / "job_done")) pending.push_back(k);
+  return pending;
+}
+
+pid_t start_job(const protocols::Sweep& w, const protocols::SweepJob& j, const std::string& out_dir,
+                const std::string& self_exe) {
+  const fs::path out(out_dir), dir = out / "points" / job_name(j);
+  fs::create_directories(dir.parent_path());
+  std::string log = job_name(j);
+  log[log.find('/')] = '_';
+  const pid_t pid = spawn(job_command(w, j, dir, self_exe), out / "logs" / (log + ".txt"));
+  if (pid < 0) throw sim::InputError("rig sweep: cannot start a job (fork failed)");
+  return pid;
+}
+
+void mark_job_done(const protocols::SweepJob& j, const std::string& out_dir, double seconds) {
+  std::ofstream(fs::path(out_dir) / "points" / job_name(j) / "job_done") << "finished in " << seconds << " s\n";
+}
 
 int write_sweep_summary(const protocols::Sweep& w, const std::string& out_dir) {
   // point -> step -> quantity -> values over realizations
@@ -187,17 +219,9 @@ int write_sweep_summary(const protocols::Sweep& w, const std::string& out_dir) {
 int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers, bool quiet,
               const std::string& self_exe) {
   const fs::path out(out_dir);
-  fs::create_directories(out / "logs");
-  fs::create_directories(out / "points");
-  fs::copy_file(w.file, out / "sweep.yaml", fs::copy_options::overwrite_existing);
-  write_points_csv(w, out);
   const auto jobs = w.jobs();
-  std::vector<std::size_t> pending;
-  int done = 0;
-  for (std::size_t k = 0; k < jobs.size(); ++k) {
-    if (fs::exists(out / "points" / job_name(jobs[k]) / "job_done")) ++done;
-    else pending.push_back(k);
-  }
+  const std::vector<std::size_t> pending = prepare_sweep_dir(w, out_dir);
+  int done = static_cast<int>(jobs.size() - pending.size());
   const int kept = done;
   if (!quiet)
     std::printf("sweep %s: %d points x %d realizations = %zu jobs, %d finished before, %d workers of 1 thread\n",
@@ -232,13 +256,7 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
   while ((next < pending.size() && !g_stop) || !running.empty()) {
     while (!g_stop && next < pending.size() && static_cast<int>(running.size()) < workers) {
       const std::size_t k = pending[next++];
-      const fs::path dir = out / "points" / job_name(jobs[k]);
-      fs::create_directories(dir.parent_path());
-      std::string log = job_name(jobs[k]);
-      log[log.find('/')] = '_';
-      const pid_t pid = spawn(job_command(w, jobs[k], dir, self_exe), out / "logs" / (log + ".txt"));
-      if (pid < 0) throw sim::InputError("rig sweep: cannot start a job (fork failed)");
-      running[pid] = {k, std::chrono::steady_clock::now()};
+      running[start_job(w, jobs[k], out_dir, self_exe)] = {k, std::chrono::steady_clock::now()};
     }
     if (g_stop)
       for (const auto& [pid, r] : running) kill(pid, SIGTERM);  // each stops at a checkpoint
@@ -253,9 +271,8 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
     if (it == running.end()) continue;
     const auto& job = jobs[it->second.job];
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.start).count();
-    const fs::path dir = out / "points" / job_name(job);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !g_stop) {
-      std::ofstream(dir / "job_done") << "finished in " << secs << " s\n";
+      mark_job_done(job, out_dir, secs);
       ++done;
       job_seconds += secs;
       ++timed;

@@ -1,5 +1,8 @@
 #pragma once
 #include <string>
+#include <vector>
+
+#include <sys/types.h>
 
 #include "protocols/sweep.hpp"
 
@@ -19,7 +22,23 @@ namespace rig_app {
 int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers, bool quiet,
               const std::string& self_exe);
 
+// The same jobs handed out by MPI rank 0 to the other ranks (mpirun -n N
+// rig sweep ...), one job at a time each, as each asks for the next; rank 0
+// writes the outputs. The same results as run_sweep, bit for bit.
+int run_sweep_mpi(const protocols::Sweep& w, const std::string& out_dir, bool quiet, const std::string& self_exe);
+// True when this process is one rank of several under mpirun.
+bool under_mpirun();
+
 // Writes DIR/summary.csv from the finished jobs; returns how many there are.
 int write_sweep_summary(const protocols::Sweep& w, const std::string& out_dir);
+
+// The parts both ways of running share.
+std::string job_name(const protocols::SweepJob& j);  // "pNN/rK"
+// Makes DIR's folders, sweep.yaml and points.csv; returns the jobs not yet finished.
+std::vector<std::size_t> prepare_sweep_dir(const protocols::Sweep& w, const std::string& out_dir);
+// Starts the job's `rig run` (a new run, or --resume of a stopped one) with its output in DIR/logs.
+pid_t start_job(const protocols::Sweep& w, const protocols::SweepJob& j, const std::string& out_dir,
+              const std::string& self_exe);
+void mark_job_done(const protocols::SweepJob& j, const std::string& out_dir, double seconds);
 
 }  // namespace rig_app

@@ -1,7 +1,7 @@
 // Sweep files (protocols/sweep.hpp) and `rig sweep` on this machine: the
 // jobs and their seeds, refusals that name file, line and key, and a tiny
 // campaign that gives the same summary.csv whether it runs through, is
-// rerun, or is killed midway and rerun.
+// rerun, runs under mpirun, or is killed midway and rerun.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -135,9 +135,9 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Two points x two realizations of a 40-grain step: summary.csv holds each
 // point's mean, sd and standard error over both realizations; a rerun keeps
-// every finished job; a sweep killed (SIGKILL) midway and rerun ends with the
-// same summary.csv, byte for byte, as one that ran through.
-TEST(Sweep, KilledAndRerunGivesTheSameSummaryAsARunThrough) {
+// every finished job; mpirun -n 3 gives the same summary.csv byte for byte,
+// and so does a sweep killed (SIGKILL) midway and rerun.
+TEST(Sweep, MpiAndAKilledAndRerunSweepGiveTheSummaryOfARunThrough) {
   const fs::path d = fresh_dir("run");
   fs::copy_file(fs::path(RIG_TEST_DATA) / "experiments" / "tiny.yaml", d / "tiny.yaml");
   write(d / "s.yaml",
@@ -175,6 +175,14 @@ TEST(Sweep, KilledAndRerunGivesTheSameSummaryAsARunThrough) {
   // A rerun keeps every job.
   ASSERT_EQ(std::system((base + (d / "through").string()).c_str()), 0);
   EXPECT_EQ(slurp(d / "through" / "summary.csv"), through);
+
+  // Under MPI (OpenMPI from scripts/setup): rank 0 hands the jobs to two ranks; the same summary.
+  ASSERT_EQ(std::system("command -v mpirun > /dev/null"), 0) << "mpirun missing: run scripts/setup";
+  ASSERT_EQ(std::system(("mpirun --allow-run-as-root --oversubscribe -n 3 " + rig + " sweep " + (d / "s.yaml").string() +
+                         " -q --out " + (d / "mpi").string())
+                            .c_str()),
+            0);
+  EXPECT_EQ(slurp(d / "mpi" / "summary.csv"), through);
 
   // Killed midway: once the first job has finished.
   const fs::path killed = d / "killed";
