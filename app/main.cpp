@@ -164,6 +164,11 @@ int main(int argc, char** argv) {
   sweep->add_option("--jobs,-n", sweep_workers, "jobs at once, one thread each (default: one per core)")
       ->check(CLI::Range(1, 1024));
   sweep->add_flag("--quiet,-q", quiet, "no progress lines");
+  std::string slurm_dir, merge_dir;
+  int sweep_task = -1;
+  sweep->add_option("--slurm", slurm_dir, "write DIR/sweep.sbatch, a Slurm job array of the unfinished jobs (submit with sbatch)");
+  sweep->add_option("--merge", merge_dir, "write DIR/summary.csv from the jobs finished so far (after a Slurm array)");
+  sweep->add_option("--task", sweep_task, "run job K alone (0-based; a Slurm array task)")->check(CLI::NonNegativeNumber);
 
   std::string validate_file;
   auto* validate = app.add_subcommand("validate", "check a scene, experiment or sweep file and print what would run");
@@ -211,6 +216,19 @@ int main(int argc, char** argv) {
         std::printf("ok\n");
         return 0;
       }
+      const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+      if (!slurm_dir.empty() + !merge_dir.empty() + (sweep_task >= 0) > 1)
+        throw sim::InputError("rig sweep: give one of --slurm, --merge and --task");
+      if (!slurm_dir.empty()) {
+        rig_app::write_slurm_script(w, slurm_dir, self);
+        return 0;
+      }
+      if (!merge_dir.empty()) {
+        const int n = rig_app::write_sweep_summary(w, merge_dir);
+        std::printf("%d of %zu jobs finished; wrote %s/summary.csv\n", n, w.jobs().size(), merge_dir.c_str());
+        return 0;
+      }
+      if (sweep_task >= 0) return rig_app::run_sweep_task(w, sweep_out, sweep_task, self);
       if (rig_app::under_mpirun())
         return rig_app::run_sweep_mpi(w, sweep_out, quiet, std::filesystem::read_symlink("/proc/self/exe").string());
       const int workers = sweep_workers > 0 ? sweep_workers : std::max(1, omp_get_num_procs());

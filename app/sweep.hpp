@@ -29,6 +29,14 @@ int run_sweep_mpi(const protocols::Sweep& w, const std::string& out_dir, bool qu
 // True when this process is one rank of several under mpirun.
 bool under_mpirun();
 
+// A Slurm job array: writes DIR/sweep.sbatch with one array task per job not
+// yet finished, each running `rig sweep FILE --out DIR --task K`; submit it
+// with sbatch, then merge with write_sweep_summary (rig sweep FILE --merge DIR).
+void write_slurm_script(const protocols::Sweep& w, const std::string& out_dir, const std::string& self_exe);
+// Runs job k (0-based, as SLURM_ARRAY_TASK_ID gives it) alone and marks it
+// finished; returns its exit status.
+int run_sweep_task(const protocols::Sweep& w, const std::string& out_dir, int k, const std::string& self_exe);
+
 // Writes DIR/summary.csv from the finished jobs; returns how many there are.
 int write_sweep_summary(const protocols::Sweep& w, const std::string& out_dir);
 

@@ -1,11 +1,15 @@
-// rig sweep under mpirun: rank 0 hands out the jobs, the others run them.
+// rig sweep on a cluster: under mpirun (rank 0 hands out the jobs, the
+// others run them) and as a Slurm job array (one array task per job).
 #include <mpi.h>
 #include <sys/wait.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 
+#include "sim/yaml_input.hpp"
 #include "sweep.hpp"
 
 namespace rig_app {
@@ -85,6 +89,48 @@ int run_sweep_mpi(const protocols::Sweep& w, const std::string& out_dir, bool qu
   MPI_Bcast(&rc, 1, MPI_INT, 0, MPI_COMM_WORLD);
   MPI_Finalize();
   return rc;
+}
+
+void write_slurm_script(const protocols::Sweep& w, const std::string& out_dir, const std::string& self_exe) {
+  namespace fs = std::filesystem;
+  const auto pending = prepare_sweep_dir(w, out_dir);
+  const fs::path out = fs::absolute(out_dir), script = out / "sweep.sbatch";
+  if (pending.empty()) {
+    std::printf("every job of %s has finished; nothing to submit (rig sweep %s --merge %s)\n", w.file.c_str(),
+                w.file.c_str(), out_dir.c_str());
+    return;
+  }
+  std::string tasks;
+  for (std::size_t k : pending) tasks += (tasks.empty() ? "" : ",") + std::to_string(k);
+  std::ofstream f(script);
+  f << "#!/bin/bash\n"
+    << "# " << pending.size() << " jobs of " << w.file << ", one array task each (task = job index)\n"
+    << "#SBATCH --job-name=rig-sweep\n"
+    << "#SBATCH --array=" << tasks << "\n"
+    << "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n"
+    << "#SBATCH --output=" << (out / "logs" / "slurm_%a.txt").string() << "\n"
+    << "exec '" << self_exe << "' sweep '" << fs::absolute(w.file).string() << "' --out '" << out.string()
+    << "' --task \"$SLURM_ARRAY_TASK_ID\"\n";
+  f.close();
+  if (!f) throw sim::InputError(script.string() + ": cannot write the file");
+  std::printf("wrote %s (%zu array tasks); submit it with\n  sbatch %s\nand merge what has finished with\n  rig sweep %s --merge %s\n",
+              script.string().c_str(), pending.size(), script.string().c_str(), w.file.c_str(), out_dir.c_str());
+}
+
+int run_sweep_task(const protocols::Sweep& w, const std::string& out_dir, int k, const std::string& self_exe) {
+  const auto jobs = w.jobs();
+  if (k < 0 || k >= static_cast<int>(jobs.size()))
+    throw sim::InputError("--task " + std::to_string(k) + ": allowed 0 to " + std::to_string(jobs.size() - 1) + " (" +
+                          std::to_string(jobs.size()) + " jobs)");
+  const auto& j = jobs[static_cast<std::size_t>(k)];
+  if (std::filesystem::exists(std::filesystem::path(out_dir) / "points" / job_name(j) / "job_done")) return 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = start_job(w, j, out_dir, self_exe);
+  int ws = 0;
+  waitpid(pid, &ws, 0);
+  const int status = WIFEXITED(ws) ? WEXITSTATUS(ws) : 128 + WTERMSIG(ws);
+  if (status == 0) mark_job_done(j, out_dir, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return status;
 }
 
 }  // namespace rig_app

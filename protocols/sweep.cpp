@@ -162,14 +162,19 @@ Sweep load_sweep_file(const std::string& path, ExperimentLoader load_base) {
   for (int p = 0; p < w.points(); ++p) {
     const auto values = w.point_values(p);
     std::vector<std::string> o = w.common;
-    for (std::size_t a = 0; a < w.axes.size(); ++a) {
-      o.push_back(w.axes[a].key + "=" + values[a]);
-      try {
-        load_base(w.experiment_file, o);
-      } catch (const sim::InputError& e) {
-        r.fail(s["axes"][a], "sweep.axes[" + std::to_string(a) + "] (" + w.axes[a].key + " = " + values[a] + ")",
-               e.what());
-      }
+    for (std::size_t a = 0; a < w.axes.size(); ++a) o.push_back(w.axes[a].key + "=" + values[a]);
+    try {
+      load_base(w.experiment_file, o);
+    } catch (const sim::InputError& e) {
+      // Blamed on the axis the message names (the last such), else on the first.
+      const std::string msg = e.what();
+      std::size_t a = 0;
+      for (std::size_t k = 0; k < w.axes.size(); ++k)
+        if (msg.find(w.axes[k].key) != std::string::npos) a = k;
+      std::string point;
+      for (std::size_t k = 0; k < w.axes.size(); ++k) point += (k ? ", " : "") + w.axes[k].key + " = " + values[k];
+      r.fail(s["axes"][a], "sweep.axes[" + std::to_string(a) + "] (point " + std::to_string(p + 1) + ": " + point + ")",
+             msg);
     }
   }
   return w;

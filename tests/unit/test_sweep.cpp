@@ -1,7 +1,7 @@
 // Sweep files (protocols/sweep.hpp) and `rig sweep` on this machine: the
 // jobs and their seeds, refusals that name file, line and key, and a tiny
 // campaign that gives the same summary.csv whether it runs through, is
-// rerun, runs under mpirun, or is killed midway and rerun.
+// rerun, runs under mpirun or as a Slurm array, or is killed midway and rerun.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -123,7 +124,7 @@ INSTANTIATE_TEST_SUITE_P(
     Cases, BadSweepFile,
     ::testing::Values(
         BadSweep{"sweep:\n  axis:\n    - {key: tube.roughness, values: [P40]}\n", "s.yaml:2:", "did you mean 'axes'"},
-        BadSweep{"sweep:\n  axes:\n    - {key: tube.rughness, values: [P40]}\n", "s.yaml:3:", "sweep.axes[0] (tube.rughness"},
+        BadSweep{"sweep:\n  axes:\n    - {key: tube.rughness, values: [P40]}\n", "s.yaml:3:", "sweep.axes[0] (point 1: tube.rughness"},
         BadSweep{"sweep:\n  axes:\n    - {key: tube.roughness, values: []}\n", "s.yaml:3:", "at least one value"},
         BadSweep{"sweep:\n  axes:\n    - {key: protocol.flux, range: {from: 0.01, to: 0.02, step: -0.005}}\n",
                  "s.yaml:3:", "sweep.axes[0].range.step"},
@@ -135,9 +136,9 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Two points x two realizations of a 40-grain step: summary.csv holds each
 // point's mean, sd and standard error over both realizations; a rerun keeps
-// every finished job; mpirun -n 3 gives the same summary.csv byte for byte,
-// and so does a sweep killed (SIGKILL) midway and rerun.
-TEST(Sweep, MpiAndAKilledAndRerunSweepGiveTheSummaryOfARunThrough) {
+// every finished job; mpirun -n 3, a Slurm job array and a sweep killed
+// (SIGKILL) midway and rerun all give the same summary.csv, byte for byte.
+TEST(Sweep, MpiSlurmAndAKilledSweepGiveTheSummaryOfARunThrough) {
   const fs::path d = fresh_dir("run");
   fs::copy_file(fs::path(RIG_TEST_DATA) / "experiments" / "tiny.yaml", d / "tiny.yaml");
   write(d / "s.yaml",
@@ -183,6 +184,29 @@ TEST(Sweep, MpiAndAKilledAndRerunSweepGiveTheSummaryOfARunThrough) {
                             .c_str()),
             0);
   EXPECT_EQ(slurp(d / "mpi" / "summary.csv"), through);
+
+  // As a Slurm job array on a real single-node Slurm (scripts/slurm-local:
+  // munged, slurmctld and slurmd on this machine), merged afterwards.
+  const fs::path sl = d / "slurm";
+  const std::string script = std::string(RIG_SOURCE_DIR) + "/scripts/slurm-local";
+  if (getuid() != 0 || std::system("command -v slurmctld sbatch > /dev/null") != 0) {
+    std::printf("Slurm part skipped: %s\n", getuid() != 0 ? "needs root (SlurmUser=root)" : "slurm-wlm is not installed");
+  } else {
+    ASSERT_EQ(std::system((script + " start " + (sl / "daemons").string()).c_str()), 0);
+    const std::string env = "SLURM_CONF=" + (sl / "daemons" / "slurm.conf").string() + " ";
+    const std::string file = (d / "s.yaml").string(), out = (sl / "out").string();
+    EXPECT_EQ(std::system((rig + " sweep " + file + " --slurm " + out + " > /dev/null").c_str()), 0);
+    EXPECT_EQ(std::system((env + "sbatch -Q " + out + "/sweep.sbatch > /dev/null").c_str()), 0);
+    bool left = true;
+    for (int k = 0; k < 3000 && left; ++k) {  // up to 10 min
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      left = std::system((env + "squeue -h | grep -q .").c_str()) == 0;
+    }
+    EXPECT_FALSE(left) << "the array did not finish";
+    EXPECT_EQ(std::system((rig + " sweep " + file + " --merge " + out + " > /dev/null").c_str()), 0);
+    EXPECT_EQ(slurp(sl / "out" / "summary.csv"), through);
+    std::system((script + " stop " + (sl / "daemons").string()).c_str());
+  }
 
   // Killed midway: once the first job has finished.
   const fs::path killed = d / "killed";
