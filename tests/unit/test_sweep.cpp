@@ -233,3 +233,18 @@ TEST(Sweep, MpiSlurmAndAKilledSweepGiveTheSummaryOfARunThrough) {
   EXPECT_EQ(slurp(killed / "summary.csv"), through);
   fs::remove_all(d);
 }
+
+// Every sweep file shipped (the paper's study, the examples) loads: each of
+// its points is a valid experiment.
+TEST(SweepFile, EveryShippedSweepValidates) {
+  int files = 0, points = 0;
+  for (const char* dir : {"/examples/paper", "/examples/sweeps"})
+    for (const auto& entry : fs::directory_iterator(std::string(RIG_SOURCE_DIR) + dir)) {
+      if (entry.path().extension() != ".yaml") continue;
+      const auto w = protocols::load_sweep_file(entry.path().string(), load);
+      ++files;
+      points += w.points();
+    }
+  EXPECT_GE(files, 13);
+  EXPECT_GE(points, 30);
+}
