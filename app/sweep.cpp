@@ -34,6 +34,8 @@ std::string job_name(const protocols::SweepJob& j) {
   return buf;
 }
 
+namespace {
+
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string q = "\"";
@@ -63,8 +65,6 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   out.push_back(cur);
   return out;
 }
-
-namespace {
 
 // The job's `rig run` command line.
 std::vector<std::string> job_command(const protocols::Sweep& w, const protocols::SweepJob& j, const fs::path& dir,
