@@ -230,9 +230,9 @@ int main(int argc, char** argv) {
       }
       if (sweep_task >= 0) return rig_app::run_sweep_task(w, sweep_out, sweep_task, self);
       if (rig_app::under_mpirun())
-        return rig_app::run_sweep_mpi(w, sweep_out, quiet, std::filesystem::read_symlink("/proc/self/exe").string());
+        return rig_app::run_sweep_mpi(w, sweep_out, quiet, self);
       const int workers = sweep_workers > 0 ? sweep_workers : std::max(1, omp_get_num_procs());
-      return rig_app::run_sweep(w, sweep_out, workers, quiet, std::filesystem::read_symlink("/proc/self/exe").string());
+      return rig_app::run_sweep(w, sweep_out, workers, quiet, self);
     }
     if (*validate && protocols::is_experiment(scene_text(validate_file))) {
       const auto e = load_experiment(validate_file, overrides);

@@ -107,14 +107,16 @@ double Experiment::particle_mass() const {
 
 const char* reference_experiment_yaml() { return kReference; }
 
-bool is_experiment(const std::string& text) {
+bool has_top_level_key(const std::string& text, const char* key) {
   try {
     const YAML::Node n = YAML::Load(text);
-    return n.IsMap() && n["protocol"].IsDefined();
+    return n.IsMap() && n[key].IsDefined();
   } catch (const YAML::Exception&) {
     return false;
   }
 }
+
+bool is_experiment(const std::string& text) { return has_top_level_key(text, "protocol"); }
 
 Experiment load_experiment_text(const std::string& text, const std::string& name,
                                 const std::vector<std::string>& overrides) {

@@ -103,6 +103,8 @@ const char* reference_experiment_yaml();
 Experiment load_experiment_text(const std::string& text, const std::string& name,
                                 const std::vector<std::string>& overrides = {});
 Experiment load_experiment_file(const std::string& path, const std::vector<std::string>& overrides = {});
+// True if the YAML text is a map with this top-level key (false for text that is not YAML).
+bool has_top_level_key(const std::string& text, const char* key);
 // True if the YAML text is an experiment (has a `protocol` section), not a scene.
 bool is_experiment(const std::string& text);
 // The fully resolved experiment as YAML (stored with every result).

@@ -104,14 +104,7 @@ std::vector<SweepJob> Sweep::jobs() const {
   return out;
 }
 
-bool is_sweep(const std::string& text) {
-  try {
-    const YAML::Node n = YAML::Load(text);
-    return n.IsMap() && n["sweep"].IsDefined();
-  } catch (const YAML::Exception&) {
-    return false;
-  }
-}
+bool is_sweep(const std::string& text) { return has_top_level_key(text, "sweep"); }
 
 Sweep load_sweep_file(const std::string& path, ExperimentLoader load_base) {
   const sim::YamlReader r(path);
