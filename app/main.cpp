@@ -1,4 +1,5 @@
 // `rig`: the command-line front end of the granular-column rig emulator.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
 #include "calibrate.hpp"
+#include "campaign_outputs.hpp"
 #include "compare.hpp"
 #include "plan.hpp"
 #include "sensors/lvm.hpp"
@@ -164,6 +166,8 @@ int main(int argc, char** argv) {
   sweep->add_option("--jobs,-n", sweep_workers, "jobs at once, one thread each (default: one per core)")
       ->check(CLI::Range(1, 1024));
   sweep->add_flag("--quiet,-q", quiet, "no progress lines");
+  bool sweep_estimate = false;
+  sweep->add_flag("--estimate", sweep_estimate, "print the jobs and their expected CPU time, and run nothing");
   std::string slurm_dir, merge_dir;
   int sweep_task = -1;
   sweep->add_option("--slurm", slurm_dir, "write DIR/sweep.sbatch, a Slurm job array of the unfinished jobs (submit with sbatch)");
@@ -211,20 +215,34 @@ int main(int argc, char** argv) {
           std::printf("  point %d:", p + 1);
           const auto v = w.point_values(p);
           for (std::size_t a = 0; a < v.size(); ++a) std::printf(" %s=%s", w.axes[a].key.c_str(), v[a].c_str());
+          for (const auto& a : w.axes)
+            if (a.is_cases()) {
+              const auto i = std::find(a.values.begin(), a.values.end(), v[&a - w.axes.data()]) - a.values.begin();
+              std::string sets;
+              for (const auto& o : a.cases[static_cast<std::size_t>(i)]) {
+                if (!sets.empty()) sets += ", ";
+                sets += o;
+              }
+              std::printf(" (%s)", sets.empty() ? "the base" : sets.c_str());
+            }
           std::printf("\n");
         }
         std::printf("ok\n");
         return 0;
       }
       const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
-      if (!slurm_dir.empty() + !merge_dir.empty() + (sweep_task >= 0) > 1)
-        throw sim::InputError("rig sweep: give one of --slurm, --merge and --task");
+      if (!slurm_dir.empty() + !merge_dir.empty() + (sweep_task >= 0) + sweep_estimate > 1)
+        throw sim::InputError("rig sweep: give one of --estimate, --slurm, --merge and --task");
+      if (sweep_estimate) {
+        rig_app::print_sweep_estimate(w, sweep_workers > 0 ? sweep_workers : std::max(1, omp_get_num_procs()));
+        return 0;
+      }
       if (!slurm_dir.empty()) {
         rig_app::write_slurm_script(w, slurm_dir, self);
         return 0;
       }
       if (!merge_dir.empty()) {
-        const int n = rig_app::write_sweep_summary(w, merge_dir);
+        const int n = rig_app::write_campaign_outputs(w, merge_dir);
         std::printf("%d of %zu jobs finished; wrote %s/summary.csv\n", n, w.jobs().size(), merge_dir.c_str());
         return 0;
       }

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "campaign_outputs.hpp"
 #include "sim/yaml_input.hpp"
 
 namespace fs = std::filesystem;
@@ -35,36 +36,6 @@ std::string job_name(const protocols::SweepJob& j) {
 }
 
 namespace {
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cur += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
 
 // The job's `rig run` command line.
 std::vector<std::string> job_command(const protocols::Sweep& w, const protocols::SweepJob& j, const fs::path& dir,
@@ -111,19 +82,6 @@ std::string clock_text(double s) {
 
 }  // namespace
 
-void write_points_csv(const protocols::Sweep& w, const fs::path& out) {
-  std::ofstream f(out / "points.csv");
-  f << "point";
-  for (const auto& a : w.axes) f << "," << csv_field(a.key);
-  f << "\n";
-  for (int p = 0; p < w.points(); ++p) {
-    f << p + 1;
-    for (const auto& v : w.point_values(p)) f << "," << csv_field(v);
-    f << "\n";
-  }
-  if (!f) throw sim::InputError((out / "points.csv").string() + ": cannot write the file");
-}
-
 std::vector<std::size_t> prepare_sweep_dir(const protocols::Sweep& w, const std::string& out_dir) {
   const fs::path out(out_dir);
   fs::create_directories(out / "logs");
@@ -134,7 +92,7 @@ std::vector<std::size_t> prepare_sweep_dir(const protocols::Sweep& w, const std:
   std::vector<std::size_t> pending;
   for (std::size_t k = 0; k < jobs.size(); ++k)
     if (!fs::exists(out / "points" / job_name(jobs[k]) / "job_done")) pending.push_back(k);
-  return pending;
+  return w.longest_first(pending);
 }
 
 pid_t start_job(const protocols::Sweep& w, const protocols::SweepJob& j, const std::string& out_dir,
@@ -152,68 +110,35 @@ void mark_job_done(const protocols::SweepJob& j, const std::string& out_dir, dou
   std::ofstream(fs::path(out_dir) / "points" / job_name(j) / "job_done") << "finished in " << seconds << " s\n";
 }
 
-int write_sweep_summary(const protocols::Sweep& w, const std::string& out_dir) {
-  // point -> step -> quantity -> values over realizations
-  const char* quantities[] = {"h_over_d", "wall_force_norm", "base_force_norm", "dem_wall_norm", "dem_base_norm"};
-  std::map<int, std::map<int, std::map<std::string, std::vector<double>>>> v;
-  int finished = 0;
-  for (const auto& j : w.jobs()) {
-    const fs::path dir = fs::path(out_dir) / "points" / job_name(j);
-    if (!fs::exists(dir / "job_done")) continue;
-    std::ifstream f(dir / "steps.csv");
-    std::string line;
-    if (!std::getline(f, line)) continue;
-    const auto head = split_csv_line(line);
-    std::map<std::string, std::size_t> col;
-    for (std::size_t c = 0; c < head.size(); ++c) col[head[c]] = c;
-    ++finished;
-    while (std::getline(f, line)) {
-      const auto row = split_csv_line(line);
-      auto num = [&](const char* k) { return std::stod(row.at(col.at(k))); };
-      const int step = static_cast<int>(num("step"));
-      const double m = num("loaded_mass_kg");
-      auto& q = v[j.point][step];
-      q["h_over_d"].push_back(num("h_over_d"));
-      q["wall_force_norm"].push_back(num("wall_force_norm"));
-      q["base_force_norm"].push_back(num("base_force_norm"));
-      q["dem_wall_norm"].push_back(num("dem_wall_force_kg") / m);
-      q["dem_base_norm"].push_back(num("dem_base_force_kg") / m);
+void print_sweep_estimate(const protocols::Sweep& w, int workers) {
+  const auto jobs = w.jobs();
+  std::vector<std::size_t> all(jobs.size());
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  std::printf("%s: %d points x %d realizations = %zu jobs; expected CPU time on one thread per job, from the rates\n"
+              "measured on the reference (docs/campaigns.md), with the default shortcuts:\n",
+              w.file.c_str(), w.points(), w.realizations, jobs.size());
+  std::printf("  point  per job   jobs  CPU hours  values\n");
+  double total = 0.0;
+  for (int p = 0; p < w.points(); ++p) {
+    const double each = w.point_cpu_seconds.at(static_cast<std::size_t>(p)) / 3600.0;
+    total += each * w.realizations;
+    std::string values;
+    const auto v = w.point_values(p);
+    for (std::size_t a = 0; a < v.size(); ++a) {
+      if (a) values += ' ';
+      values += w.axes[a].key + "=" + v[a];
     }
+    std::printf("  %5d  %9s  %4d  %9.2f  %s\n", p + 1, clock_text(each * 3600.0).c_str(), w.realizations, each * w.realizations,
+                values.c_str());
   }
-  std::ofstream f(fs::path(out_dir) / "summary.csv");
-  f << "point";
-  for (const auto& a : w.axes) f << "," << csv_field(a.key);
-  f << ",step,realizations";
-  for (const char* q : quantities) f << "," << q << "_mean," << q << "_sd," << q << "_se";
-  f << "\n";
-  for (const auto& [p, steps] : v) {
-    const auto values = w.point_values(p);
-    for (const auto& [step, q] : steps) {
-      f << p + 1;
-      for (const auto& x : values) f << "," << csv_field(x);
-      const std::size_t n = q.at("h_over_d").size();
-      f << "," << step << "," << n;
-      for (const char* name : quantities) {
-        const auto& x = q.at(name);
-        double mean = 0.0;
-        for (double a : x) mean += a;
-        mean /= static_cast<double>(x.size());
-        double ss = 0.0;
-        for (double a : x) ss += (a - mean) * (a - mean);
-        char buf[96];
-        if (x.size() > 1) {
-          const double sd = std::sqrt(ss / static_cast<double>(x.size() - 1));
-          std::snprintf(buf, sizeof buf, ",%.9g,%.6g,%.6g", mean, sd, sd / std::sqrt(static_cast<double>(x.size())));
-        } else {
-          std::snprintf(buf, sizeof buf, ",%.9g,,", mean);  // one realization: no spread
-        }
-        f << buf;
-      }
-      f << "\n";
-    }
+  // Longest first, each job to the worker that frees first.
+  std::vector<double> free_at(static_cast<std::size_t>(std::max(1, workers)), 0.0);
+  for (std::size_t k : w.longest_first(all)) {
+    auto it = std::min_element(free_at.begin(), free_at.end());
+    *it += jobs[k].cpu_seconds;
   }
-  if (!f) throw sim::InputError((fs::path(out_dir) / "summary.csv").string() + ": cannot write the file");
-  return finished;
+  std::printf("total %.2f CPU-hours; on %d workers about %s of wall time (longest jobs first)\n", total, workers,
+              clock_text(*std::max_element(free_at.begin(), free_at.end())).c_str());
 }
 
 int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers, bool quiet,
@@ -236,20 +161,21 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
   std::map<pid_t, Running> running;
   std::size_t next = 0;
   int failed = 0;
-  double job_seconds = 0.0;
-  int timed = 0;
+  // The time to go: the expected CPU time of what is left (protocols/run_cost.hpp),
+  // scaled by how the finished jobs' times compared with their expectation.
+  double job_seconds = 0.0, job_expected = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   auto last_line = t0;
   auto progress = [&](bool force) {
     const auto now = std::chrono::steady_clock::now();
     if (quiet || (!force && now - last_line < std::chrono::seconds(30))) return;
     last_line = now;
-    const int left = static_cast<int>(jobs.size()) - done - failed;
-    std::string eta = "unknown";
-    if (timed > 0) {
-      const double each = job_seconds / timed;
-      eta = clock_text(each * std::ceil(static_cast<double>(left) / workers));
-    }
+    const double ratio = job_expected > 0.0 ? job_seconds / job_expected : 1.0;
+    double left = 0.0;
+    for (std::size_t i = next; i < pending.size(); ++i) left += ratio * jobs[pending[i]].cpu_seconds;
+    for (const auto& [pid, r] : running)
+      left += std::max(0.0, ratio * jobs[r.job].cpu_seconds - std::chrono::duration<double>(now - r.start).count());
+    const std::string eta = clock_text(left / workers) + (job_expected > 0.0 ? "" : " (estimated)");
     std::printf("sweep: %d of %zu jobs done, %zu running, %d failed; %s elapsed, about %s to go\n", done, jobs.size(),
                 running.size(), failed, clock_text(std::chrono::duration<double>(now - t0).count()).c_str(), eta.c_str());
   };
@@ -275,8 +201,8 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
       mark_job_done(job, out_dir, secs);
       ++done;
       job_seconds += secs;
-      ++timed;
-      write_sweep_summary(w, out_dir);
+      job_expected += job.cpu_seconds;
+      write_campaign_outputs(w, out_dir, false);
     } else if (!g_stop) {
       ++failed;
       std::fprintf(stderr, "rig sweep: job %s failed (%s %d); its output: %s\n", job_name(job).c_str(),
@@ -286,7 +212,7 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
     running.erase(it);
     progress(true);
   }
-  const int finished = write_sweep_summary(w, out_dir);
+  const int finished = write_campaign_outputs(w, out_dir);
   if (!quiet)
     std::printf("sweep: %d of %zu jobs finished (%d this run), %d failed; wrote %s\n", finished, jobs.size(),
                 finished - kept, failed, (out / "summary.csv").string().c_str());

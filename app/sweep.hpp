@@ -14,8 +14,7 @@ namespace rig_app {
 //   DIR/points.csv          each point's axis values
 //   DIR/points/pNN/rK/      job (point NN, realization K): a normal result directory
 //   DIR/logs/pNN_rK.txt     its output
-//   DIR/summary.csv         per point and step: mean, sd and standard error over
-//                           the finished realizations of the normalised forces
+//   DIR/summary.csv, campaign.h5, figures/   the merged outputs (campaign_outputs.hpp)
 // Resumable: a finished job is kept, an interrupted one continues from its
 // checkpoint. SIGINT or SIGTERM stops the running jobs at a checkpoint.
 // Returns 0 when every job finished.
@@ -31,14 +30,15 @@ bool under_mpirun();
 
 // A Slurm job array: writes DIR/sweep.sbatch with one array task per job not
 // yet finished, each running `rig sweep FILE --out DIR --task K`; submit it
-// with sbatch, then merge with write_sweep_summary (rig sweep FILE --merge DIR).
+// with sbatch, then merge with write_campaign_outputs (rig sweep FILE --merge DIR).
 void write_slurm_script(const protocols::Sweep& w, const std::string& out_dir, const std::string& self_exe);
 // Runs job k (0-based, as SLURM_ARRAY_TASK_ID gives it) alone and marks it
 // finished; returns its exit status.
 int run_sweep_task(const protocols::Sweep& w, const std::string& out_dir, int k, const std::string& self_exe);
 
-// Writes DIR/summary.csv from the finished jobs; returns how many there are.
-int write_sweep_summary(const protocols::Sweep& w, const std::string& out_dir);
+// Prints each point's expected CPU time per job and the campaign's on `workers`.
+void print_sweep_estimate(const protocols::Sweep& w, int workers);
+
 
 // The parts both ways of running share.
 std::string job_name(const protocols::SweepJob& j);  // "pNN/rK"

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "sim/yaml_input.hpp"
+#include "campaign_outputs.hpp"
 #include "sweep.hpp"
 
 namespace rig_app {
@@ -52,7 +53,7 @@ int run_sweep_mpi(const protocols::Sweep& w, const std::string& out_dir, bool qu
         if (status == 0) {
           mark_job_done(j, out_dir, secs);
           ++done;
-          write_sweep_summary(w, out_dir);
+          write_campaign_outputs(w, out_dir, false);
         } else {
           ++failed;
           std::fprintf(stderr, "rig sweep: job %s failed on rank %d (status %d); its output is in %s/logs\n",
@@ -68,7 +69,7 @@ int run_sweep_mpi(const protocols::Sweep& w, const std::string& out_dir, bool qu
       since[from] = std::chrono::steady_clock::now();
       MPI_Send(&job, 1, MPI_INT, from, kJob, MPI_COMM_WORLD);
     }
-    const int finished = write_sweep_summary(w, out_dir);
+    const int finished = write_campaign_outputs(w, out_dir);
     if (!quiet)
       std::printf("sweep: %d of %zu jobs finished, %d failed; wrote %s/summary.csv\n", finished, jobs.size(), failed,
                   out_dir.c_str());

@@ -1,9 +1,11 @@
 #include "protocols/sweep.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
+#include "protocols/run_cost.hpp"
 #include "sim/yaml_input.hpp"
 
 namespace protocols {
@@ -16,6 +18,15 @@ std::string number_text(double v) {
   return buf;
 }
 
+// Any YAML value in flow style on one line, as --set takes it.
+std::string flow_text(const YAML::Node& n) {
+  YAML::Emitter em;
+  em.SetSeqFormat(YAML::Flow);
+  em.SetMapFormat(YAML::Flow);
+  em << n;
+  return em.c_str();
+}
+
 // A `set:` map (key.path: value) as key=value strings; a value may be any
 // YAML (a scalar, a list, a map), written back in flow style.
 std::vector<std::string> assignments(const sim::YamlReader& r, const YAML::Node& set, const std::string& path) {
@@ -23,16 +34,38 @@ std::vector<std::string> assignments(const sim::YamlReader& r, const YAML::Node&
   std::vector<std::string> out;
   for (const auto& kv : set) {
     const std::string key = kv.first.as<std::string>();
-    YAML::Emitter em;
-    em << YAML::Flow << kv.second;
-    out.push_back(key + "=" + em.c_str());
+    out.push_back(key + "=" + flow_text(kv.second));
   }
   return out;
 }
 
+SweepAxis read_cases(const sim::YamlReader& r, const YAML::Node& a, const std::string& path) {
+  const YAML::Node c = a["cases"];
+  const std::string cp = path + ".cases";
+  r.expect_map(c, cp);
+  if (c.size() == 0) r.fail(c, cp, "an axis needs at least one case");
+  SweepAxis axis;
+  axis.key = "case";
+  for (const auto& kv : c) {
+    const std::string name = kv.first.as<std::string>();
+    if (name.empty() || name.find_first_of(",\"\n") != std::string::npos)
+      r.fail(kv.first, cp, "case name '" + name + "'; allowed: a name without commas or quotes");
+    for (const auto& v : axis.values)
+      if (v == name) r.fail(kv.first, cp, "case '" + name + "' is given twice");
+    axis.values.push_back(name);
+    axis.cases.push_back(kv.second.IsNull() ? std::vector<std::string>{} : assignments(r, kv.second, cp + "." + name));
+  }
+  return axis;
+}
+
 SweepAxis read_axis(const sim::YamlReader& r, const YAML::Node& a, const std::string& path) {
   r.expect_map(a, path);
-  r.check_keys(a, path, {"key", "values", "range"});
+  r.check_keys(a, path, {"key", "values", "range", "cases"});
+  if (a["cases"].IsDefined()) {
+    if (a["key"].IsDefined() || a["values"].IsDefined() || a["range"].IsDefined())
+      r.fail(a, path, "a cases axis takes cases: {NAME: {key: value, ...}, ...} alone (no key, values or range)");
+    return read_cases(r, a, path);
+  }
   SweepAxis axis;
   axis.key = r.string(r.require(a, "key", path), path + ".key");
   if (axis.key.empty() || axis.key.find('=') != std::string::npos)
@@ -43,11 +76,7 @@ SweepAxis read_axis(const sim::YamlReader& r, const YAML::Node& a, const std::st
     const YAML::Node v = a["values"];
     r.expect_sequence(v, path + ".values");
     if (v.size() == 0) r.fail(v, path + ".values", "an axis needs at least one value");
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      YAML::Emitter em;
-      em << YAML::Flow << v[i];
-      axis.values.push_back(em.c_str());
-    }
+    for (std::size_t i = 0; i < v.size(); ++i) axis.values.push_back(flow_text(v[i]));
   } else {
     const YAML::Node g = a["range"];
     const std::string gp = path + ".range";
@@ -65,6 +94,11 @@ SweepAxis read_axis(const sim::YamlReader& r, const YAML::Node& a, const std::st
 }
 
 }  // namespace
+
+std::vector<std::string> SweepAxis::overrides(std::size_t i) const {
+  if (is_cases()) return cases[i];
+  return {key + "=" + values[i]};
+}
 
 int Sweep::points() const {
   if (axes.empty()) return 1;
@@ -85,22 +119,45 @@ std::vector<std::string> Sweep::point_values(int p) const {
   return v;
 }
 
+std::vector<std::string> Sweep::point_overrides(int p) const {
+  std::vector<std::string> o = common;
+  int q = p;
+  std::vector<std::size_t> index(axes.size());
+  for (int a = static_cast<int>(axes.size()) - 1; a >= 0; --a) {
+    const int n = static_cast<int>(axes[a].values.size());
+    index[a] = static_cast<std::size_t>(zip ? p : q % n);
+    if (!zip) q /= n;
+  }
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    const auto more = axes[a].overrides(index[a]);
+    o.insert(o.end(), more.begin(), more.end());
+  }
+  return o;
+}
+
 std::vector<SweepJob> Sweep::jobs() const {
   std::vector<SweepJob> out;
   for (int p = 0; p < points(); ++p) {
-    const auto values = point_values(p);
+    const auto overrides = point_overrides(p);
     for (int k = 1; k <= realizations; ++k) {
       SweepJob j;
       j.point = p;
       j.realization = k;
       j.seed = seed + k - 1;
-      j.overrides = common;
-      for (std::size_t a = 0; a < axes.size(); ++a) j.overrides.push_back(axes[a].key + "=" + values[a]);
+      j.overrides = overrides;
+      if (static_cast<std::size_t>(p) < point_cpu_seconds.size()) j.cpu_seconds = point_cpu_seconds[static_cast<std::size_t>(p)];
       j.overrides.push_back("realizations=1");
       j.overrides.push_back("seed=" + std::to_string(j.seed));
       out.push_back(std::move(j));
     }
   }
+  return out;
+}
+
+std::vector<std::size_t> Sweep::longest_first(const std::vector<std::size_t>& subset) const {
+  const auto all = jobs();
+  std::vector<std::size_t> out = subset;
+  std::stable_sort(out.begin(), out.end(), [&](std::size_t a, std::size_t b) { return all[a].cpu_seconds > all[b].cpu_seconds; });
   return out;
 }
 
@@ -154,16 +211,18 @@ Sweep load_sweep_file(const std::string& path, ExperimentLoader load_base) {
   }
   for (int p = 0; p < w.points(); ++p) {
     const auto values = w.point_values(p);
-    std::vector<std::string> o = w.common;
-    for (std::size_t a = 0; a < w.axes.size(); ++a) o.push_back(w.axes[a].key + "=" + values[a]);
     try {
-      load_base(w.experiment_file, o);
+      w.point_cpu_seconds.push_back(estimate_run_cost(load_base(w.experiment_file, w.point_overrides(p))).seconds);
     } catch (const sim::InputError& e) {
       // Blamed on the axis the message names (the last such), else on the first.
       const std::string msg = e.what();
       std::size_t a = 0;
-      for (std::size_t k = 0; k < w.axes.size(); ++k)
-        if (msg.find(w.axes[k].key) != std::string::npos) a = k;
+      for (std::size_t k = 0; k < w.axes.size(); ++k) {
+        const std::size_t i = static_cast<std::size_t>(std::find(w.axes[k].values.begin(), w.axes[k].values.end(), values[k]) -
+                                                       w.axes[k].values.begin());
+        for (const auto& o : w.axes[k].overrides(i))
+          if (msg.find(o.substr(0, o.find('='))) != std::string::npos) a = k;
+      }
       std::string point;
       for (std::size_t k = 0; k < w.axes.size(); ++k) point += (k ? ", " : "") + w.axes[k].key + " = " + values[k];
       r.fail(s["axes"][a], "sweep.axes[" + std::to_string(a) + "] (point " + std::to_string(p + 1) + ": " + point + ")",

@@ -11,6 +11,9 @@
 //     axes:
 //       - {key: tube.roughness, values: [smooth, P40]}
 //       - {key: protocol.release_height, range: {from: 0.1, to: 0.3, step: 0.1}}
+//       - cases:                     # named sets of overrides: the paper's "cases"
+//           reference: {}
+//           P40: {tube.roughness: P40}
 //     combine: grid                  # grid | zip
 //     realizations: 3
 //     seed: 1                        # realization k runs seed + k - 1 at every point
@@ -23,8 +26,14 @@
 namespace protocols {
 
 struct SweepAxis {
-  std::string key;                  // an experiment key path, e.g. tube.roughness
-  std::vector<std::string> values;  // as --set would take them
+  std::string key;                  // an experiment key path, e.g. tube.roughness; "case" for cases
+  std::vector<std::string> values;  // as --set would take them; for cases, the case names
+  // For a cases axis: the overrides (key=value) of each case, one list per value.
+  std::vector<std::vector<std::string>> cases;
+
+  bool is_cases() const { return !cases.empty(); }
+  // The overrides that value i of this axis brings.
+  std::vector<std::string> overrides(std::size_t i) const;
 };
 
 struct SweepJob {
@@ -32,6 +41,7 @@ struct SweepJob {
   int realization = 1;  // 1-based
   long long seed = 1;
   std::vector<std::string> overrides;  // the sweep's `set`, the point's axis values, and the seed
+  double cpu_seconds = 0.0;            // expected, one thread (protocols/run_cost.hpp)
 };
 
 struct Sweep {
@@ -42,13 +52,19 @@ struct Sweep {
   bool zip = false;
   int realizations = 1;
   long long seed = 1;
+  std::vector<double> point_cpu_seconds;  // expected per job of each point, one thread
 
   int points() const;
   // The axis values of point p, one per axis.
   std::vector<std::string> point_values(int p) const;
+  // Every override of point p: `set`, then each axis's.
+  std::vector<std::string> point_overrides(int p) const;
   // Every job, point by point and realization by realization; the seed of a
   // job depends on its realization alone, never on who runs it.
   std::vector<SweepJob> jobs() const;
+  // Indices into jobs(): the longest expected first (ties in job order), so
+  // that the last jobs to start are short ones.
+  std::vector<std::size_t> longest_first(const std::vector<std::size_t>& subset) const;
 };
 
 // Reads and validates a sweep file: every refusal names the file, line and

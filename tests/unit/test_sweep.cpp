@@ -2,6 +2,7 @@
 // jobs and their seeds, refusals that name file, line and key, and a tiny
 // campaign that gives the same summary.csv whether it runs through, is
 // rerun, runs under mpirun or as a Slurm array, or is killed midway and rerun.
+#include <H5Cpp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -16,6 +17,8 @@
 #include <sstream>
 #include <thread>
 
+#include "protocols/run_cost.hpp"
+#include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
 #include "sim/yaml_input.hpp"
 
@@ -109,6 +112,64 @@ TEST(SweepFile, ZipPairsTheAxes) {
   fs::remove_all(d);
 }
 
+// A cases axis: named sets of overrides, any number of keys each.
+TEST(SweepFile, CasesBringTheirOwnOverrides) {
+  const fs::path d = fresh_dir("cases");
+  const auto w = protocols::load_sweep_file(
+      write(d / "s.yaml",
+            "sweep:\n"
+            "  set: {protocol.steps: 2}\n"
+            "  axes:\n"
+            "    - cases:\n"
+            "        reference: {}\n"
+            "        low_pour: {protocol.pour_height_above_surface: 0.035, protocol.radial_velocity: 0.1}\n"
+            "    - {key: tube.roughness, values: [smooth, P40]}\n"
+            "  realizations: 1\n")
+          .string(),
+      load);
+  ASSERT_EQ(w.points(), 4);
+  EXPECT_EQ(w.axes[0].key, "case");
+  EXPECT_EQ(w.point_values(3), (std::vector<std::string>{"low_pour", "P40"}));
+  EXPECT_EQ(w.point_overrides(0), (std::vector<std::string>{"protocol.steps=2", "tube.roughness=smooth"}));
+  EXPECT_EQ(w.point_overrides(3), (std::vector<std::string>{"protocol.steps=2", "protocol.pour_height_above_surface=0.035",
+                                                            "protocol.radial_velocity=0.1", "tube.roughness=P40"}));
+  const auto e = load("", w.jobs()[2].overrides);
+  ASSERT_TRUE(e.protocol.pour_height_above_surface.has_value());
+  EXPECT_DOUBLE_EQ(*e.protocol.pour_height_above_surface, 0.035);
+  EXPECT_DOUBLE_EQ(e.protocol.radial_velocity, 0.1);
+  fs::remove_all(d);
+}
+
+// The expected run time: the reference's first step from the rates measured
+// on it (about 330 s on one thread of the 2-core Xeon; see docs/campaigns.md),
+// a deeper step costs more by the bed below it, and a grain 2x smaller costs
+// 8x the grains at about half the time step.
+TEST(SweepFile, ExpectedCpuTimeFollowsTheGrainsAndTheTimeStep) {
+  auto ref = load("", {"protocol.steps=3"});
+  const auto c = protocols::estimate_run_cost(ref);
+  ASSERT_EQ(c.step_seconds.size(), 3u);
+  EXPECT_NEAR(c.step_seconds[0], 330.0, 35.0);
+  EXPECT_NEAR(c.step_seconds[1], 1470.0, 150.0);
+  EXPECT_NEAR(c.step_seconds[2] - c.step_seconds[1], c.step_seconds[1] - c.step_seconds[0], 1e-6);  // linear in the bed
+  EXPECT_NEAR(c.grains, 3 * 596.83, 0.1);
+  const auto small = protocols::estimate_run_cost(load("", {"protocol.steps=3", "particles.diameter=0.002"}));
+  const double dt_ratio = protocols::experiment_timestep(ref) /
+                          protocols::experiment_timestep(load("", {"protocol.steps=3", "particles.diameter=0.002"}));
+  EXPECT_NEAR(small.seconds / c.seconds, 8.0 * dt_ratio, 1e-9);
+  EXPECT_GT(dt_ratio, 1.5);
+  // Longest first: the larger-grain point is the cheaper, so the smaller's jobs go first.
+  const fs::path d = fresh_dir("estimate");
+  const auto w = protocols::load_sweep_file(
+      write(d / "s.yaml",
+            "sweep:\n  set: {protocol.steps: 2}\n  axes:\n    - {key: particles.diameter, values: [0.004, 0.002]}\n"
+            "  realizations: 2\n")
+          .string(),
+      load);
+  EXPECT_EQ(w.longest_first({0, 1, 2, 3}), (std::vector<std::size_t>{2, 3, 0, 1}));
+  EXPECT_GT(w.jobs()[2].cpu_seconds, 7.0 * w.jobs()[0].cpu_seconds);
+  fs::remove_all(d);
+}
+
 struct BadSweep { const char* text; const char* where; const char* what; };
 class BadSweepFile : public ::testing::TestWithParam<BadSweep> {};
 
@@ -132,7 +193,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadSweep{"sweep:\n  axes:\n    - {key: tube.roughness, values: [P40]}\n  combine: cross\n", "s.yaml:4:",
                  "allowed: grid, zip"},
         BadSweep{"sweep:\n  realizations: 0\n", "s.yaml:2:", "sweep.realizations"},
-        BadSweep{"sweep:\n  experiment: nowhere.yaml\n", "s.yaml:2:", "no such file"}));
+        BadSweep{"sweep:\n  experiment: nowhere.yaml\n", "s.yaml:2:", "no such file"},
+        BadSweep{"sweep:\n  axes:\n    - cases: {a: {}, b: {tube.rughness: P40}}\n", "s.yaml:3:", "point 2: case = b"},
+        BadSweep{"sweep:\n  axes:\n    - cases: {a: {}, b: {protocol.flux: -1}}\n", "s.yaml:3:", "protocol.flux"},
+        BadSweep{"sweep:\n  axes:\n    - {cases: {a: {}}, key: tube.roughness}\n", "s.yaml:3:", "cases axis takes cases"},
+        BadSweep{"sweep:\n  axes:\n    - cases: {}\n", "s.yaml:3:", "at least one case"},
+        BadSweep{"sweep:\n  axes:\n    - cases: [P40]\n", "s.yaml:3:", "sweep.axes[0].cases"}));
 
 // Two points x two realizations of a 40-grain step: summary.csv holds each
 // point's mean, sd and standard error over both realizations; a rerun keeps
@@ -172,6 +238,26 @@ TEST(Sweep, MpiSlurmAndAKilledSweepGiveTheSummaryOfARunThrough) {
   const auto head = cells(header), first = cells(through.substr(header.size() + 1, through.find('\n', header.size() + 1) - header.size() - 1));
   const auto col = std::find(head.begin(), head.end(), "dem_base_norm_mean") - head.begin();
   EXPECT_NEAR(std::stod(first.at(col)), 1.0, 0.05);
+
+  // campaign.h5 holds the same summary (read back through HDF5) and each job's steps;
+  // a figure per axis is drawn.
+  {
+    H5::H5File h5((d / "through" / "campaign.h5").string(), H5F_ACC_RDONLY);
+    const auto read = [&](const std::string& name) {
+      H5::DataSet ds = h5.openDataSet(name);
+      hsize_t n = 0;
+      ds.getSpace().getSimpleExtentDims(&n);
+      std::vector<double> v(n);
+      ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+      return v;
+    };
+    const auto mean = read("/summary/dem_base_norm_mean");
+    ASSERT_EQ(mean.size(), 2u);
+    EXPECT_NEAR(mean[0], std::stod(first.at(col)), 1e-8);
+    EXPECT_EQ(read("/points/p02/r2/step"), (std::vector<double>{1.0}));
+    EXPECT_NEAR(read("/points/p02/r2/release_height_m")[0], 0.05, 0.005);
+  }
+  EXPECT_TRUE(fs::exists(d / "through" / "figures" / "wall_force_protocol.release_height.png"));
 
   // A rerun keeps every job.
   ASSERT_EQ(std::system((base + (d / "through").string()).c_str()), 0);
