@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(granular_rig VERSION 0.1.0 LANGUAGES CXX)
+project(granular_rig VERSION 0.1.0 LANGUAGES CXX ASM)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -39,12 +39,14 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 # Google Highway: the pair law compiled per x86 level, the widest chosen at run time.
 pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(GTest REQUIRED)
 
 add_subdirectory(sim)
 add_subdirectory(rig)
 add_subdirectory(sensors)
 add_subdirectory(protocols)
+add_subdirectory(web)
 add_subdirectory(app)
 
 enable_testing()

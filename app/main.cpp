@@ -17,6 +17,7 @@
 #include "calibrate.hpp"
 #include "campaign_outputs.hpp"
 #include "compare.hpp"
+#include "demo.hpp"
 #include "plan.hpp"
 #include "sensors/lvm.hpp"
 #include "run_experiment.hpp"
@@ -174,6 +175,19 @@ int main(int argc, char** argv) {
   sweep->add_option("--merge", merge_dir, "write DIR/summary.csv from the jobs finished so far (after a Slurm array)");
   sweep->add_option("--task", sweep_task, "run job K alone (0-based; a Slurm array task)")->check(CLI::NonNegativeNumber);
 
+  std::vector<std::string> demo_names;
+  std::string demo_out = "out/demo";
+  bool demo_serve = false;
+  int demo_port = 8765;
+  auto* demo = app.add_subcommand("demo", "a small pour for teaching, in a browser page: the grains in 3D beside the gauge traces");
+  demo->add_option("presets", demo_names, "one or two presets (examples/demo/NAME.yaml) or experiment files, side by side "
+                                          "(default: high_pour low_pour)");
+  demo->add_option("--out,-o", demo_out, "where demo.html goes (with --serve: the directory served)")->capture_default_str();
+  demo->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
+  demo->add_flag("--serve", demo_serve, "live mode: a page on http://127.0.0.1:PORT/ whose sliders rerun the scene");
+  demo->add_option("--port", demo_port, "port of --serve (on 127.0.0.1 only)")->check(CLI::Range(1024, 65535))->capture_default_str();
+  demo->add_flag("--quiet,-q", quiet, "no progress lines");
+
   std::string validate_file;
   auto* validate = app.add_subcommand("validate", "check a scene, experiment or sweep file and print what would run");
   validate->add_option("file", validate_file, "experiment, scene or sweep YAML file (no file: the embedded default)");
@@ -196,6 +210,14 @@ int main(int argc, char** argv) {
     if (*compare) {
       if (cmp.wall.empty() != cmp.base.empty()) throw sim::InputError("rig compare: give both --wall and --base, or neither");
       return rig_app::compare(cmp);
+    }
+    if (*demo) {
+      if (demo_serve) {
+        if (demo_names.size() > 1 || !overrides.empty())
+          throw sim::InputError("rig demo --serve: give one preset or file and no --set (the page's sliders set the values)");
+        return rig_app::serve_demo(demo_names.empty() ? "high_pour" : demo_names[0], demo_out, demo_port, quiet);
+      }
+      return rig_app::demo_command(demo_names, demo_out, overrides, quiet);
     }
     if (*show_default) {
       std::fputs(rig_app::kEmbeddedDefault, stdout);

@@ -196,6 +196,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   double loaded_mass = 0.0;
   std::optional<sim::VtkSeries> vtk;
   double next_snapshot = 0.0;
+  double next_frame = 0.0;
   if (!snapshot_dir.empty() && e.snapshot_interval > 0) {
     vtk.emplace(snapshot_dir, "grains");
     vtk->write_walls(sys, 0.5 * e.tube.tube_diameter, 0.0, top);
@@ -409,6 +410,10 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       if (vtk && sys.time() >= next_snapshot) {
         vtk->write_frame(sys);
         next_snapshot += e.snapshot_interval;
+      }
+      if (control.on_frame && control.frame_interval > 0 && sys.time() >= next_frame) {
+        control.on_frame(sys);
+        next_frame = (std::floor(sys.time() / control.frame_interval) + 1.0) * control.frame_interval;
       }
       if (progress && (out.dem_steps % 20000) == 0)
         progress({realization, k + 1, steps, sys.time(), steps * step_time, static_cast<double>(total + poured),

@@ -52,6 +52,10 @@ struct RealizationControl {
   std::function<void(const ProgressInfo&)> progress;
   // ParaView snapshots every e.snapshot_interval go here (none when empty).
   std::string snapshot_dir;
+  // Called with the system every frame_interval of DEM time while the DEM
+  // runs (not across a fast-forwarded quiet window), for pictures.
+  double frame_interval = 0.0;
+  std::function<void(const sim::DemSystem& sys)> on_frame;
   // Let the DEM choose by measurement whether one thread or all of them run
   // its team (the results are the team's either way).
   bool choose_workers = false;

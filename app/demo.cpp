@@ -1,0 +1,296 @@
+#include "demo.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+#include <numeric>
+
+#include "protocols/run_cost.hpp"
+#include "protocols/step_filling.hpp"
+#include "sensors/strain_gauge.hpp"
+#include "sim/yaml_input.hpp"
+
+namespace fs = std::filesystem;
+
+// The viewer, built by web/build into the binary (app/demo_assets.S).
+extern "C" const char rig_demo_bundle[], rig_demo_bundle_end[], rig_demo_template[], rig_demo_template_end[];
+
+namespace rig_app {
+
+namespace {
+
+std::string base64(const std::vector<std::uint8_t>& b) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((b.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < b.size(); i += 3) {
+    const std::uint32_t v = (std::uint32_t{b[i]} << 16) | (i + 1 < b.size() ? std::uint32_t{b[i + 1]} << 8 : 0u) |
+                            (i + 2 < b.size() ? std::uint32_t{b[i + 2]} : 0u);
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < b.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < b.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// The binary block: arrays appended at 8-byte boundaries, each named in the JSON.
+struct Block {
+  std::vector<std::uint8_t> bytes;
+  std::string index;
+  template <class T>
+  void add(const char* name, const std::vector<T>& v, const char* type) {
+    while (bytes.size() % 8) bytes.push_back(0);
+    if (!index.empty()) index += ",";
+    index += std::string("\"") + name + "\":[" + std::to_string(bytes.size()) + "," + std::to_string(v.size()) + ",\"" +
+             type + "\"]";
+    const auto* p = reinterpret_cast<const std::uint8_t*>(v.data());
+    bytes.insert(bytes.end(), p, p + v.size() * sizeof(T));
+  }
+};
+
+std::string source_dir() { return RIG_SOURCE_DIR; }
+
+}  // namespace
+
+std::vector<std::string> demo_presets() {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& f : fs::directory_iterator(source_dir() + "/examples/demo", ec))
+    if (f.path().extension() == ".yaml") out.push_back(f.path().stem().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+protocols::Experiment load_demo(const std::string& preset_or_file, const std::vector<std::string>& overrides,
+                                std::string* name) {
+  std::string file = preset_or_file;
+  if (!fs::exists(file)) {
+    const auto presets = demo_presets();
+    if (std::find(presets.begin(), presets.end(), preset_or_file) == presets.end()) {
+      std::string list;
+      for (const auto& p : presets) list += (list.empty() ? "" : ", ") + p;
+      throw sim::InputError("rig demo: '" + preset_or_file + "' is neither a file nor a preset; presets: " + list);
+    }
+    file = source_dir() + "/examples/demo/" + preset_or_file + ".yaml";
+  }
+  if (name) *name = fs::path(file).stem().string();
+  auto e = protocols::load_experiment_file(file, overrides);
+  check_demo_size(e, file);
+  return e;
+}
+
+void check_demo_size(const protocols::Experiment& e, const std::string& source) {
+  const auto cost = protocols::estimate_run_cost(e);
+  const double seconds = cost.seconds * e.realizations;
+  if (seconds > kDemoMaxSeconds || cost.grains > kDemoMaxGrains) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "%s: too large for a demo: %.0f grains, expected about %.0f s on one core (a demo takes at most %.0f "
+                  "grains and %.0f s). Make it smaller (fewer steps, a smaller step_mass) or run it with: rig run %s",
+                  source.c_str(), cost.grains, seconds, kDemoMaxGrains, kDemoMaxSeconds, source.c_str());
+    throw sim::InputError(buf);
+  }
+}
+
+DemoRun record_demo(const protocols::Experiment& e, const std::string& name, const std::function<void(double)>& progress,
+                    const std::atomic<bool>* cancel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<double> frame_time;
+  std::vector<std::uint32_t> frame_start{0};
+  std::vector<float> position, radius, speed, force;
+  const double g = 9.81;
+  protocols::RealizationControl control;
+  control.frame_interval = 1.0 / 30.0;
+  control.on_frame = [&](const sim::DemSystem& sys) {
+    if (cancel && cancel->load()) throw DemoCancelled{};
+    const auto& p = sys.particles();
+    std::vector<std::size_t> order(p.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+    for (std::size_t i : order) {
+      position.insert(position.end(), {static_cast<float>(p.x[i]), static_cast<float>(p.y[i]), static_cast<float>(p.z[i])});
+      radius.push_back(static_cast<float>(p.radius[i]));
+      speed.push_back(static_cast<float>(norm(p.velocity(i))));
+      force.push_back(static_cast<float>(norm(p.force(i) + sim::Vec3{0, 0, g * p.mass[i]})));
+    }
+    frame_time.push_back(sys.time());
+    frame_start.push_back(static_cast<std::uint32_t>(radius.size()));
+  };
+  const double total_time = e.step_count() * (e.pour_duration() + e.protocol.waiting_time);
+  control.progress = [&](const protocols::ProgressInfo& pi) {
+    if (cancel && cancel->load()) throw DemoCancelled{};
+    if (progress) progress(std::min(1.0, pi.sim_time / total_time));
+  };
+  auto one = e;
+  one.realizations = 1;
+  const protocols::RealizationResult r = protocols::run_realization(one, 1, 1, control);
+
+  // The traces from the acquisition's record, block by block.
+  std::vector<float> trace[4];  // wall gauge, wall truth, base gauge, base truth
+  rig::RecordReader reader(r.acquisition);
+  std::vector<rig::PathRecord> block;
+  while (reader.next(block))
+    for (const auto& path : block) {
+      const int q = path.name == "wall" ? 0 : path.name == "base" ? 2 : -1;
+      if (q < 0) continue;
+      for (double v : path.value_kg) trace[q].push_back(static_cast<float>(v));
+      for (double v : path.truth_n) trace[q + 1].push_back(static_cast<float>(v / sensors::kStandardGravity));
+    }
+
+  Block b;
+  b.add("frame_time", frame_time, "f64");
+  b.add("frame_start", frame_start, "u32");
+  b.add("position", position, "f32");
+  b.add("radius", radius, "f32");
+  b.add("speed", speed, "f32");
+  b.add("force", force, "f32");
+  b.add("wall_gauge", trace[0], "f32");
+  b.add("wall_truth", trace[1], "f32");
+  b.add("base_gauge", trace[2], "f32");
+  b.add("base_truth", trace[3], "f32");
+
+  std::string steps;
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    const auto& s = r.steps[k];
+    const auto& w = r.acquisition.steps.at(k).window;
+    const double m = s.loaded_mass_kg;
+    steps += std::string(k ? "," : "") + "{\"index\":" + std::to_string(s.step) + ",\"start\":" + num(w.start) +
+             ",\"average_from\":" + num(w.average_from) + ",\"end\":" + num(w.end) + ",\"loaded_mass\":" + num(m) +
+             ",\"h_over_d\":" + num(s.h_over_d) + ",\"wall_norm\":" + num(s.wall_force_kg / m) +
+             ",\"base_norm\":" + num(s.base_force_kg / m) + ",\"dem_wall_norm\":" + num(s.dem_wall_force_kg / m) +
+             ",\"dem_base_norm\":" + num(s.dem_base_force_kg / m) + ",\"wall_gauge\":" + num(s.wall_force_kg) +
+             ",\"dem_wall\":" + num(s.dem_wall_force_kg) + "}";
+  }
+  const int pm = e.materials.find(e.particle_material);
+  DemoRun run;
+  run.name = name;
+  run.run_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.json = "{\"name\":" + json_string(name) + ",\"title\":" + json_string(e.name) +
+             ",\"tube\":{\"diameter\":" + num(e.tube.tube_diameter) + ",\"length\":" + num(e.tube.tube_length) +
+             ",\"gap\":" + num(e.tube.gap) + ",\"wall_friction\":" + num(e.tube.wall_friction_value()) + "}" +
+             ",\"particle_diameter\":" + num(e.particle_diameter) +
+             ",\"youngs_modulus\":" + num(pm >= 0 ? e.materials.material(pm).youngs_modulus : NAN) +
+             ",\"release_height\":" + num(e.protocol.release_height) + ",\"pour_height_above_surface\":" +
+             (e.protocol.pour_height_above_surface ? num(*e.protocol.pour_height_above_surface) : "null") +
+             ",\"radial_velocity\":" + num(e.protocol.radial_velocity) + ",\"flux\":" + num(e.flux()) +
+             ",\"step_mass\":" + num(e.step_mass()) + ",\"sample_rate\":" + num(r.acquisition.sample_rate) +
+             ",\"pre_record\":" + num(r.acquisition.pre_record) + ",\"run_seconds\":" + num(run.run_seconds) +
+             ",\"steps\":[" + steps + "],\"arrays\":{" + b.index + "},\"data\":\"" + base64(b.bytes) + "\"}";
+  return run;
+}
+
+bool demo_page_built() { return rig_demo_bundle_end - rig_demo_bundle > 16; }
+
+std::string demo_page(const std::vector<DemoRun>& runs, bool live) {
+  if (!demo_page_built())
+    throw sim::InputError("rig demo: this build has no browser page (esbuild or web/node_modules were missing when it "
+                          "was built): run scripts/setup, then build again");
+  std::string page(rig_demo_template, rig_demo_template_end);
+  std::string bundle(rig_demo_bundle, rig_demo_bundle_end);
+  // A script may not contain "</script": the bundle and the data never need it
+  // but are escaped anyway.
+  auto escape_script = [](std::string s) {
+    for (std::size_t i = 0; (i = s.find("</script", i)) != std::string::npos;) s.replace(i, 2, "<\\/");
+    return s;
+  };
+  std::string data = "[";
+  for (std::size_t k = 0; k < runs.size(); ++k) data += (k ? "," : "") + runs[k].json;
+  data += "]";
+  const std::string config = std::string("{\"live\":") + (live ? "true" : "false") + "}";
+  auto put = [&](const std::string& mark, const std::string& text) {
+    const auto at = page.find(mark);
+    if (at == std::string::npos) throw sim::InputError("rig demo: the page template lacks " + mark);
+    page.replace(at, mark.size(), text);
+  };
+  put("/*RIG_CONFIG*/", escape_script(config));
+  put("/*RIG_RUNS*/", escape_script(data));
+  put("/*RIG_BUNDLE*/", escape_script(bundle));
+  return page;
+}
+
+int demo_command(std::vector<std::string> names, const std::string& out_dir, const std::vector<std::string>& overrides,
+                 bool quiet) {
+  if (names.empty()) names = {"high_pour", "low_pour"};
+  if (names.size() > 2) throw sim::InputError("rig demo: at most two presets or files side by side (given " + std::to_string(names.size()) + ")");
+  if (!demo_page_built()) demo_page({}, false);  // says what is missing
+  std::vector<protocols::Experiment> scenes;
+  std::vector<std::string> labels(names.size());
+  for (std::size_t k = 0; k < names.size(); ++k) scenes.push_back(load_demo(names[k], overrides, &labels[k]));
+  std::vector<DemoRun> runs(names.size());
+  std::vector<std::string> errors(names.size());
+  std::vector<std::atomic<double>> done(names.size());
+  std::vector<std::thread> threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < names.size(); ++k)
+    threads.emplace_back([&, k] {
+      try {
+        runs[k] = record_demo(scenes[k], labels[k], [&, k](double f) { done[k] = f; });
+      } catch (const std::exception& ex) {
+        errors[k] = ex.what();
+      }
+      done[k] = 1.0;
+    });
+  if (!quiet) {
+    for (;;) {
+      double least = 1.0;
+      for (const auto& d : done) least = std::min(least, d.load());
+      std::string line;
+      for (std::size_t k = 0; k < names.size(); ++k) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%s%s %3.0f %%", k ? ", " : "", labels[k].c_str(), 100.0 * done[k].load());
+        line += buf;
+      }
+      std::fprintf(stderr, "\rrig demo: %s, %.0f s ", line.c_str(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      if (least >= 1.0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+    std::fprintf(stderr, "\n");
+  }
+  for (auto& t : threads) t.join();
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (!errors[k].empty()) throw sim::InputError("rig demo: " + labels[k] + ": " + errors[k]);
+  fs::create_directories(out_dir);
+  const fs::path page = fs::path(out_dir) / "demo.html";
+  {
+    std::ofstream f(page.string() + ".part", std::ios::binary);
+    f << demo_page(runs, false);
+    if (!f) throw sim::InputError(page.string() + ": cannot write the page");
+  }
+  fs::rename(page.string() + ".part", page);
+  if (!quiet)
+    for (const auto& r : runs) std::printf("%s: run in %.1f s\n", r.name.c_str(), r.run_seconds);
+  std::printf("wrote %s (%.1f MB): open it in a browser\n", page.c_str(), static_cast<double>(fs::file_size(page)) / 1e6);
+  return 0;
+}
+
+}  // namespace rig_app

@@ -1,0 +1,207 @@
+// rig demo --serve: the live page. One worker thread runs the scene with the
+// sliders' latest values; a newer request cancels the run under way. The
+// page polls /api/status and fetches /api/result when a new run is ready.
+//   GET  /               the page (live mode)
+//   POST /api/run?pour_height=&wall_friction=&restitution=&flux=   ask for a run (SI units)
+//   GET  /api/status     {"running", "progress", "id" (of the latest finished run), "error"}
+//   GET  /api/result     the latest finished run (app/demo.hpp)
+//   GET  /<file>         a file under the served directory, nothing outside it
+#include <httplib.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "demo.hpp"
+#include "sim/yaml_input.hpp"
+
+namespace fs = std::filesystem;
+
+namespace rig_app {
+
+namespace {
+
+std::atomic<bool> g_quit{false};
+
+struct Params {
+  double pour_height, wall_friction, restitution, flux;
+  bool as_preset = false;  // the preset's own values (the first run)
+};
+
+// A query value in its allowed range, or a message naming both.
+std::optional<std::string> read_param(const httplib::Request& q, const char* key, double lo, double hi, double& out) {
+  if (!q.has_param(key)) return std::string("missing ") + key;
+  const std::string v = q.get_param_value(key);
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (end == v.c_str() || *end != '\0' || !(x >= lo && x <= hi)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s = '%s'; allowed: %g to %g", key, v.c_str(), lo, hi);
+    return std::string(buf);
+  }
+  out = x;
+  return std::nullopt;
+}
+
+// The overrides that put the sliders' values into the preset.
+std::vector<std::string> overrides_for(const protocols::Experiment& base, const Params& p) {
+  std::ostringstream pairs;
+  pairs << "[";
+  bool first = true;
+  for (int a = 0; a < base.materials.size(); ++a)
+    for (int b = a; b < base.materials.size(); ++b) {
+      if (!base.materials.has_pair(a, b)) continue;
+      pairs << (first ? "" : ", ") << "{between: [" << base.materials.material(a).name << ", "
+            << base.materials.material(b).name << "], friction: " << base.materials.pair(a, b).friction
+            << ", restitution: " << p.restitution << "}";
+      first = false;
+    }
+  pairs << "]";
+  return {"interactions=" + pairs.str(), "protocol.pour_height_above_surface=" + std::to_string(p.pour_height),
+          "tube.wall_friction=" + std::to_string(p.wall_friction), "protocol.flux=" + std::to_string(p.flux)};
+}
+
+std::string json_text(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c == '\n' ? ' ' : c;
+  }
+  return o + "\"";
+}
+
+}  // namespace
+
+int serve_demo(const std::string& preset, const std::string& dir, int port, bool quiet) {
+  std::string name;
+  const protocols::Experiment base = load_demo(preset, {}, &name);
+  const std::string page = demo_page({}, true);
+  fs::create_directories(dir);
+  const fs::path root = fs::canonical(dir);
+
+  std::mutex m;
+  std::condition_variable wake;
+  std::optional<Params> wanted;
+  std::atomic<bool> cancel{false};
+  bool running = false;
+  double progress = 0.0;
+  int id = 0;
+  std::string result, error;
+
+  // The first run: the preset as it is.
+  wanted = Params{0, 0, 0, 0, true};
+  std::thread worker([&] {
+    std::unique_lock<std::mutex> lock(m);
+    while (!g_quit) {
+      wake.wait_for(lock, std::chrono::milliseconds(200), [&] { return wanted.has_value() || g_quit.load(); });
+      if (!wanted || g_quit) continue;
+      const Params p = *wanted;
+      wanted.reset();
+      cancel = false;
+      running = true;
+      progress = 0.0;
+      error.clear();
+      lock.unlock();
+      std::optional<DemoRun> run;
+      std::string failure;
+      try {
+        const auto e = load_demo(preset, p.as_preset ? std::vector<std::string>{} : overrides_for(base, p), nullptr);
+        run = record_demo(e, name, [&](double f) { std::lock_guard<std::mutex> g(m); progress = f; }, &cancel);
+      } catch (const DemoCancelled&) {
+      } catch (const std::exception& ex) {
+        failure = ex.what();
+      }
+      lock.lock();
+      running = false;
+      if (run) {
+        result = run->json;
+        ++id;
+        progress = 1.0;
+        if (!quiet) std::printf("rig demo: run %d ready (%.1f s)\n", id, run->run_seconds);
+      }
+      if (!failure.empty()) error = failure;
+    }
+  });
+
+  httplib::Server svr;
+  svr.Get("/", [&](const httplib::Request&, httplib::Response& res) { res.set_content(page, "text/html; charset=utf-8"); });
+  svr.Post("/api/run", [&](const httplib::Request& q, httplib::Response& res) {
+    Params p{};
+    for (auto msg : {read_param(q, "pour_height", 0.005, 0.5, p.pour_height), read_param(q, "wall_friction", 0.0, 1.0, p.wall_friction),
+                     read_param(q, "restitution", 0.1, 0.99, p.restitution), read_param(q, "flux", 0.001, 0.1, p.flux)})
+      if (msg) {
+        res.status = 400;
+        res.set_content("{\"error\":" + json_text(*msg) + "}", "application/json");
+        return;
+      }
+    std::lock_guard<std::mutex> g(m);
+    wanted = p;
+    cancel = true;  // the run under way is superseded
+    wake.notify_all();
+    res.set_content("{\"queued\":true}", "application/json");
+  });
+  svr.Get("/api/status", [&](const httplib::Request&, httplib::Response& res) {
+    std::lock_guard<std::mutex> g(m);
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "{\"running\":%s,\"progress\":%.3f,\"id\":%d,\"error\":", running || wanted ? "true" : "false",
+                  progress, id);
+    res.set_content(buf + (error.empty() ? std::string("null") : json_text(error)) + "}", "application/json");
+  });
+  svr.Get("/api/result", [&](const httplib::Request&, httplib::Response& res) {
+    std::lock_guard<std::mutex> g(m);
+    if (result.empty()) {
+      res.status = 404;
+      res.set_content("{\"error\":\"no run has finished yet\"}", "application/json");
+    } else {
+      res.set_content(result, "application/json");
+    }
+  });
+  // Files under the directory only: the resolved path must stay inside it.
+  svr.Get(R"(/(.+))", [&](const httplib::Request& q, httplib::Response& res) {
+    std::error_code ec;
+    const fs::path want = fs::weakly_canonical(root / fs::path(q.path).relative_path(), ec);
+    const auto [end, _] = std::mismatch(root.begin(), root.end(), want.begin(), want.end());
+    if (ec || end != root.end() || !fs::is_regular_file(want)) {
+      res.status = ec || end != root.end() ? 403 : 404;
+      res.set_content(res.status == 403 ? "outside the served directory\n" : "no such file\n", "text/plain");
+      return;
+    }
+    std::ifstream f(want, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    res.set_content(ss.str(), want.extension() == ".html" ? "text/html" : "application/octet-stream");
+  });
+
+  if (!svr.bind_to_port("127.0.0.1", port)) {
+    g_quit = true;
+    wake.notify_all();
+    worker.join();
+    throw sim::InputError("rig demo --serve: cannot listen on 127.0.0.1:" + std::to_string(port) +
+                          " (in use? choose another with --port)");
+  }
+  std::signal(SIGINT, [](int) { g_quit = true; });
+  std::signal(SIGTERM, [](int) { g_quit = true; });
+  std::thread listener([&] { svr.listen_after_bind(); });
+  if (!quiet) {
+    std::printf("rig demo: serving %s live on http://127.0.0.1:%d/ (this machine only; Ctrl-C stops)\n", name.c_str(), port);
+    std::fflush(stdout);
+  }
+  while (!g_quit) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  cancel = true;
+  svr.stop();
+  listener.join();
+  wake.notify_all();
+  worker.join();
+  if (!quiet) std::printf("rig demo: stopped\n");
+  return 0;
+}
+
+}  // namespace rig_app

@@ -1,0 +1,334 @@
+// The page of `rig demo`: for each run, the grains in 3D (three.js) beside the
+// wall and base traces, on one clock; in live mode (rig demo --serve) the
+// sliders ask the server for a new run and the page swaps it in when ready.
+// The runs' format is described in app/demo.hpp.
+import * as THREE from "three";
+import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+
+const G = 9.81;
+const CM = 100; // the scene is drawn in centimetres
+
+function decode(run) {
+  const bin = atob(run.data);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+  const types = { f64: Float64Array, f32: Float32Array, u32: Uint32Array };
+  const a = {};
+  for (const [name, [offset, count, type]] of Object.entries(run.arrays)) a[name] = new types[type](bytes.buffer, offset, count);
+  return a;
+}
+
+// A perceptual blue-green-yellow ramp (after viridis), v in [0, 1].
+const RAMP = [[0.267, 0.005, 0.329], [0.229, 0.322, 0.546], [0.128, 0.567, 0.551], [0.369, 0.789, 0.383], [0.993, 0.906, 0.144]];
+function ramp(v, out) {
+  const x = Math.min(Math.max(v, 0), 1) * (RAMP.length - 1);
+  const i = Math.min(Math.floor(x), RAMP.length - 2), f = x - i;
+  for (let k = 0; k < 3; k++) out[k] = RAMP[i][k] * (1 - f) + RAMP[i + 1][k] * f;
+  return out;
+}
+
+// The index of the last value <= t in a sorted array (-1 if none).
+function lastAtOrBefore(arr, t) {
+  let lo = 0, hi = arr.length - 1, best = -1;
+  while (lo <= hi) {
+    const mid = (lo + hi) >> 1;
+    if (arr[mid] <= t) { best = mid; lo = mid + 1; } else hi = mid - 1;
+  }
+  return best;
+}
+
+class Panel {
+  constructor(parent, clock) {
+    this.clock = clock;
+    this.el = document.createElement("div");
+    this.el.className = "panel";
+    this.el.innerHTML = '<h2></h2><div class="caption"></div><canvas class="view"></canvas><canvas class="trace"></canvas>' +
+      '<div class="legend">grey: gauges (the lab\'s reading); orange: DEM force (the truth before mounts and gauges); ' +
+      'bars: step means over each step\'s averaging window; vertical line: now</div>';
+    parent.appendChild(this.el);
+    this.title = this.el.querySelector("h2");
+    this.caption = this.el.querySelector(".caption");
+    this.view = this.el.querySelector(".view");
+    this.traceCanvas = this.el.querySelector(".trace");
+    this.renderer = new THREE.WebGLRenderer({ canvas: this.view, antialias: true, preserveDrawingBuffer: true });
+    this.renderer.localClippingEnabled = true;
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0xfafafa);
+    this.camera = new THREE.PerspectiveCamera(35, 1, 0.1, 1000);
+    this.controls = new OrbitControls(this.camera, this.view);
+    this.scene.add(new THREE.AmbientLight(0xffffff, 0.9));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(30, 60, 40);
+    this.scene.add(sun);
+    this.cutPlane = new THREE.Plane(new THREE.Vector3(0, 0, -1), 0);
+    this.colour = [0, 0, 0];
+  }
+
+  setRun(run) {
+    this.run = run;
+    this.a = decode(run);
+    const d = run.particle_diameter, R = run.tube.diameter / 2, L = run.tube.length;
+    this.title.textContent = run.name + (run.title && run.title !== run.name ? " (" + run.title + ")" : "");
+    for (const o of this.meshes || []) this.scene.remove(o);
+    const tubeMat = new THREE.MeshPhysicalMaterial({ color: 0x90a4ae, transparent: true, opacity: 0.28, side: THREE.DoubleSide,
+      depthWrite: false, roughness: 0.2, clippingPlanes: this.clock.cut ? [this.cutPlane] : [] });
+    this.tubeMat = tubeMat;
+    const tube = new THREE.Mesh(new THREE.CylinderGeometry(R * CM, R * CM, L * CM, 64, 1, true), tubeMat);
+    tube.position.y = (run.tube.gap + L / 2) * CM;
+    const base = new THREE.Mesh(new THREE.CylinderGeometry(1.5 * R * CM, 1.5 * R * CM, 0.4, 48),
+      new THREE.MeshLambertMaterial({ color: 0x78909c }));
+    base.position.y = -0.2;
+    let most = 0;
+    for (let f = 0; f + 1 < this.a.frame_start.length; f++) most = Math.max(most, this.a.frame_start[f + 1] - this.a.frame_start[f]);
+    const grains = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 14, 10), new THREE.MeshLambertMaterial({ color: 0xffffff }),
+      Math.max(1, most));
+    grains.count = 0;
+    grains.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+    grains.setColorAt(0, new THREE.Color(1, 1, 1));
+    this.grains = grains;
+    this.meshes = [tube, base, grains];
+    for (const o of this.meshes) this.scene.add(o);
+    // The camera on the lower part of the tube, where the grains gather.
+    const look = Math.min(L, Math.max(12 * d, 0.3 * L)) * CM;
+    this.controls.target.set(0, look * 0.45, 0);
+    this.camera.position.set(R * CM * 5.5, look * 0.9, R * CM * 6.5);
+    this.controls.update();
+    this.vmax = Math.max(0.5, Math.sqrt(2 * G * Math.max(run.release_height, run.pour_height_above_surface || 0)));
+    this.mass = this.grainMass();
+    this.drawnFrame = -1;
+    this.tStart = -run.pre_record;
+    this.tEnd = this.tStart + this.a.wall_gauge.length / run.sample_rate;
+    this.drawTraceBackground();
+  }
+
+  grainMass() {
+    const r = this.run, d = r.particle_diameter;
+    const s = r.steps[0];
+    const f = this.a.frame_start;
+    // The mean grain's mass from the first step's load and its grains, else glass.
+    if (s && f.length > 1) {
+      const i = lastAtOrBefore(this.a.frame_time, s.end);
+      const n = i >= 0 ? f[i + 1] - f[i] : 0;
+      if (n > 0) return s.loaded_mass / n;
+    }
+    return 2500 * Math.PI / 6 * d * d * d;
+  }
+
+  resize() {
+    for (const c of [this.view, this.traceCanvas]) {
+      const w = c.clientWidth, h = c.clientHeight, dpr = window.devicePixelRatio || 1;
+      if (c === this.view) {
+        this.renderer.setPixelRatio(dpr);
+        this.renderer.setSize(w, h, false);
+        this.camera.aspect = w / h;
+        this.camera.updateProjectionMatrix();
+      } else if (c.width !== Math.round(w * dpr)) {
+        c.width = Math.round(w * dpr);
+        c.height = Math.round(h * dpr);
+        this.drawTraceBackground();
+      }
+    }
+  }
+
+  // The two traces (wall above, base below) with their step means, once per run and size.
+  drawTraceBackground() {
+    if (!this.run) return;
+    const c = this.traceCanvas, W = c.width || 600, H = c.height || 260;
+    const bg = document.createElement("canvas");
+    bg.width = W; bg.height = H;
+    const g = bg.getContext("2d"), dpr = window.devicePixelRatio || 1;
+    g.fillStyle = "#fff"; g.fillRect(0, 0, W, H);
+    const left = 62 * dpr, right = 10 * dpr, top = 8 * dpr, gapY = 26 * dpr, bottom = 24 * dpr;
+    const h = (H - top - bottom - gapY) / 2;
+    const rate = this.run.sample_rate;
+    const x = (t) => left + (t - this.tStart) / (this.tEnd - this.tStart) * (W - left - right);
+    this.timeToX = x;
+    this.plotBox = { left, right: W - right, top, bottom: H - bottom };
+    const plots = [
+      { gauge: this.a.wall_gauge, truth: this.a.wall_truth, y0: top, label: "wall F_z (g)", mean: (s) => s.wall_gauge },
+      { gauge: this.a.base_gauge, truth: this.a.base_truth, y0: top + h + gapY, label: "base F_z (g)", mean: (s) => s.base_norm * s.loaded_mass },
+    ];
+    g.font = `${11 * dpr}px system-ui, sans-serif`;
+    for (const p of plots) {
+      let lo = Infinity, hi = -Infinity;
+      for (const arr of [p.gauge, p.truth]) for (let i = 0; i < arr.length; i += 4) { lo = Math.min(lo, arr[i]); hi = Math.max(hi, arr[i]); }
+      if (!(hi > lo)) { lo -= 0.001; hi += 0.001; }
+      const pad = 0.06 * (hi - lo); lo -= pad; hi += pad;
+      const y = (v) => p.y0 + h - (v - lo) / (hi - lo) * h;
+      g.strokeStyle = "#ccc"; g.lineWidth = 1;
+      g.strokeRect(left, p.y0, W - left - right, h);
+      if (lo < 0 && hi > 0) { g.beginPath(); g.moveTo(left, y(0)); g.lineTo(W - right, y(0)); g.stroke(); }
+      g.fillStyle = "#444";
+      g.fillText(p.label, 4 * dpr, p.y0 + 12 * dpr);
+      g.fillText((hi * 1000).toFixed(1), 4 * dpr, p.y0 + 26 * dpr);
+      g.fillText((lo * 1000).toFixed(1), 4 * dpr, p.y0 + h - 2 * dpr);
+      for (const [arr, colour, width] of [[p.gauge, "rgba(90,90,90,0.75)", 0.8], [p.truth, "rgba(230,120,20,0.95)", 1.2]]) {
+        g.strokeStyle = colour; g.lineWidth = width * dpr; g.beginPath();
+        for (let i = 0; i < arr.length; i++) { const X = x(this.tStart + i / rate), Y = y(arr[i]); i ? g.lineTo(X, Y) : g.moveTo(X, Y); }
+        g.stroke();
+      }
+      g.strokeStyle = "#1565c0"; g.lineWidth = 3 * dpr;
+      for (const s of this.run.steps) { g.beginPath(); g.moveTo(x(s.average_from), y(p.mean(s))); g.lineTo(x(s.end), y(p.mean(s))); g.stroke(); }
+    }
+    g.fillStyle = "#444";
+    for (let t = Math.ceil(this.tStart); t <= this.tEnd; t += Math.max(1, Math.round((this.tEnd - this.tStart) / 10))) {
+      g.fillText(t + " s", x(t) - 8 * dpr, H - 8 * dpr);
+    }
+    this.traceBg = bg;
+  }
+
+  draw(t) {
+    if (!this.run) return;
+    const a = this.a;
+    const f = lastAtOrBefore(a.frame_time, t);
+    if (f !== this.drawnFrame || this.clock.colourChanged) {
+      const m = new THREE.Matrix4(), col = new THREE.Color();
+      const first = f >= 0 ? a.frame_start[f] : 0, n = f >= 0 ? a.frame_start[f + 1] - first : 0;
+      for (let i = 0; i < n; i++) {
+        const k = first + i, r = a.radius[k] * CM;
+        m.makeScale(r, r, r);
+        m.setPosition(a.position[3 * k] * CM, a.position[3 * k + 2] * CM, -a.position[3 * k + 1] * CM);
+        this.grains.setMatrixAt(i, m);
+        const v = this.clock.colourBy === "force"
+          ? Math.log10(1 + a.force[k] / (this.mass * G)) / Math.log10(51)
+          : a.speed[k] / this.vmax;
+        ramp(v, this.colour);
+        this.grains.setColorAt(i, col.setRGB(this.colour[0], this.colour[1], this.colour[2]));
+      }
+      this.grains.count = n;
+      this.grains.instanceMatrix.needsUpdate = true;
+      if (this.grains.instanceColor) this.grains.instanceColor.needsUpdate = true;
+      this.drawnFrame = f;
+      this.grainsShown = n;
+    }
+    // The cut-away keeps the half of the tube away from the camera.
+    const dir = new THREE.Vector3().subVectors(this.controls.target, this.camera.position);
+    dir.y = 0;
+    if (dir.lengthSq() > 0) this.cutPlane.normal.copy(dir.normalize());
+    this.tubeMat.clippingPlanes = this.clock.cut ? [this.cutPlane] : [];
+    this.tubeMat.needsUpdate = true;
+    this.renderer.render(this.scene, this.camera);
+
+    const c = this.traceCanvas, g = c.getContext("2d");
+    if (this.traceBg) g.drawImage(this.traceBg, 0, 0);
+    const X = this.timeToX(Math.min(Math.max(t, this.tStart), this.tEnd));
+    g.strokeStyle = "#c62828"; g.lineWidth = 1.5 * (window.devicePixelRatio || 1);
+    g.beginPath(); g.moveTo(X, this.plotBox.top); g.lineTo(X, this.plotBox.bottom); g.stroke();
+    this.cursorX = X;
+
+    // Caption: the load so far and the wall force over the last 0.25 s.
+    const n = this.grainsShown || 0, M = n * this.mass;
+    const rate = this.run.sample_rate, i1 = Math.min(a.wall_gauge.length, Math.max(0, Math.round((t - this.tStart) * rate)));
+    const i0 = Math.max(0, i1 - Math.round(0.25 * rate));
+    let w = 0;
+    for (let i = i0; i < i1; i++) w += a.wall_gauge[i];
+    w = i1 > i0 ? w / (i1 - i0) : 0;
+    const area = Math.PI * this.run.tube.diameter ** 2 / 4;
+    const hd = M / (0.6 * 2500 * area) / this.run.particle_diameter;
+    this.caption.textContent = `t = ${t.toFixed(2)} s   loaded mass M = ${(M * 1000).toFixed(1)} g   h/d ≈ ${hd.toFixed(1)}   ` +
+      `wall force F_w,z / (M g) = ${M > 0 ? (w / M >= 0 ? "+" : "") + (w / M).toFixed(3) : "-"}`;
+  }
+}
+
+function main() {
+  const config = JSON.parse(document.getElementById("rig-config").textContent);
+  const runs = JSON.parse(document.getElementById("rig-runs").textContent);
+  const clock = { t: 0, playing: true, speed: 1, colourBy: "speed", cut: true, colourChanged: false };
+  const panels = [];
+  const holder = document.getElementById("panels");
+  const scrub = document.getElementById("scrub"), play = document.getElementById("play");
+  const span = () => {
+    let lo = Infinity, hi = -Infinity;
+    for (const p of panels) if (p.run) { lo = Math.min(lo, p.tStart); hi = Math.max(hi, p.tEnd); }
+    return isFinite(lo) ? [lo, hi] : [0, 1];
+  };
+  const show = (list) => {
+    list.forEach((run, k) => {
+      if (!panels[k]) panels.push(new Panel(holder, clock));
+      panels[k].setRun(run);
+      panels[k].resize();
+    });
+  };
+  show(runs);
+  if (panels.length === 0) holder.textContent = "waiting for the first run...";
+  play.onclick = () => { clock.playing = !clock.playing; play.textContent = clock.playing ? "Pause" : "Play"; };
+  document.getElementById("speed").onchange = (e) => { clock.speed = +e.target.value; };
+  document.getElementById("colour").onchange = (e) => { clock.colourBy = e.target.value; clock.colourChanged = true; };
+  document.getElementById("cut").onchange = (e) => { clock.cut = e.target.checked; };
+  scrub.oninput = () => { const [lo, hi] = span(); clock.t = lo + (hi - lo) * scrub.value / 1000; };
+  window.addEventListener("resize", () => panels.forEach((p) => p.resize()));
+
+  let last = performance.now();
+  const tick = (now) => {
+    const [lo, hi] = span();
+    if (clock.playing) {
+      clock.t += Math.min(0.1, (now - last) / 1000) * clock.speed;
+      if (clock.t > hi) clock.t = lo;
+    }
+    last = now;
+    scrub.value = String(Math.round((clock.t - lo) / (hi - lo) * 1000));
+    for (const p of panels) p.draw(clock.t);
+    clock.colourChanged = false;
+    requestAnimationFrame(tick);
+  };
+  clock.t = 0;
+  requestAnimationFrame(tick);
+
+  // What the page's tests read and drive.
+  window.rigDemo = {
+    get time() { return clock.t; },
+    setTime(t) { clock.t = t; },
+    pause() { clock.playing = false; play.textContent = "Play"; },
+    play() { clock.playing = true; play.textContent = "Pause"; },
+    runId: 0,
+    panels: () => panels.map((p) => ({ name: p.run.name, samples: p.a.wall_gauge.length, frames: p.a.frame_time.length,
+      grains: p.grainsShown || 0, cursorX: p.cursorX, steps: p.run.steps,
+      checksum: p.a.wall_truth.reduce((s, v, i) => s + v * ((i % 97) + 1), 0) })),
+  };
+  if (config.live) live(show, panels);
+}
+
+// Live mode: each slider change asks the server for a run with the sliders'
+// values; the page shows progress and swaps the new run in when it is ready.
+function live(show, panels) {
+  const box = document.getElementById("live");
+  box.hidden = false;
+  const status = document.getElementById("status"), bar = document.getElementById("progress");
+  const sliders = { pour: "s_pour", wall_friction: "s_wallmu", restitution: "s_rest", flux: "s_flux" };
+  const value = (k) => +document.getElementById(sliders[k]).value;
+  const label = () => {
+    document.getElementById("v_pour").textContent = value("pour").toFixed(1);
+    document.getElementById("v_wallmu").textContent = value("wall_friction").toFixed(2);
+    document.getElementById("v_rest").textContent = value("restitution").toFixed(2);
+    document.getElementById("v_flux").textContent = value("flux").toFixed(0);
+  };
+  label();
+  let shown = 0, timer = null;
+  const ask = () => {
+    const q = new URLSearchParams({ pour_height: (value("pour") / 100).toString(), wall_friction: value("wall_friction").toString(),
+      restitution: value("restitution").toString(), flux: (value("flux") / 1000).toString() });
+    fetch("/api/run?" + q, { method: "POST" }).catch(() => { status.textContent = "the server is not answering"; });
+  };
+  for (const id of Object.values(sliders)) {
+    document.getElementById(id).addEventListener("input", () => { label(); clearTimeout(timer); timer = setTimeout(ask, 350); });
+  }
+  const poll = async () => {
+    try {
+      const s = await (await fetch("/api/status")).json();
+      bar.value = s.progress;
+      status.textContent = s.error ? "error: " + s.error : s.running ? `running ${Math.round(100 * s.progress)} %` : "ready";
+      if (s.id > shown) {
+        const run = await (await fetch("/api/result")).json();
+        shown = s.id;
+        show([run]);
+        window.rigDemo.runId = shown;
+      }
+    } catch (e) {
+      status.textContent = "the server is not answering";
+    }
+    setTimeout(poll, 300);
+  };
+  poll();
+}
+
+main();

@@ -1,0 +1,174 @@
+// The demo page in Debian's headless Chromium, driven by playwright-core:
+// a page written by `rig demo` loads from disk with no console errors, its 3D
+// view draws and moves, its trace holds every sample of the record, and the
+// scrubber moves the cursor; `rig demo --serve` reruns the scene when a
+// slider moves, listens on 127.0.0.1 only, refuses paths outside its
+// directory and stops on Ctrl-C.
+//
+// usage: node demo_page.test.mjs RIG_BINARY SCENE.yaml WORK_DIR
+import { spawn, execFileSync } from "node:child_process";
+import fs from "node:fs";
+import net from "node:net";
+import os from "node:os";
+import path from "node:path";
+import { chromium } from "playwright-core";
+
+const [rig, scene, work] = process.argv.slice(2);
+if (!rig || !scene || !work) {
+  console.error("usage: node demo_page.test.mjs RIG_BINARY SCENE.yaml WORK_DIR");
+  process.exit(2);
+}
+let failures = 0;
+function check(ok, what, detail = "") {
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}${detail ? ": " + detail : ""}`);
+  if (!ok) failures++;
+}
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function waitFor(page, fn, arg, ms, what) {
+  try {
+    await page.waitForFunction(fn, arg, { timeout: ms, polling: 100 });
+    return true;
+  } catch {
+    check(false, what, "timed out after " + ms / 1000 + " s");
+    return false;
+  }
+}
+
+// The 3D view's pixels: how many differ from its background.
+const drawnPixels = () => {
+  const v = document.querySelector(".panel .view");
+  const c = document.createElement("canvas");
+  c.width = v.width; c.height = v.height;
+  const g = c.getContext("2d");
+  g.drawImage(v, 0, 0);
+  const d = g.getImageData(0, 0, c.width, c.height).data;
+  let n = 0;
+  for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 250) + Math.abs(d[i + 1] - 250) + Math.abs(d[i + 2] - 250) > 30) n++;
+  return n;
+};
+
+fs.rmSync(work, { recursive: true, force: true });
+fs.mkdirSync(work, { recursive: true });
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+  args: ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+});
+
+// --- a page from disk ---
+{
+  execFileSync(rig, ["demo", scene, "--out", work, "-q"], { stdio: "inherit" });
+  const file = path.join(work, "demo.html");
+  const size = fs.statSync(file).size;
+  check(size > 10000 && size < 20e6, "the page is written and under 20 MB", (size / 1e6).toFixed(2) + " MB");
+  const page = await browser.newPage({ viewport: { width: 1100, height: 900 } });
+  const errors = [], requests = [];
+  page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+  page.on("pageerror", (e) => errors.push(String(e)));
+  page.on("request", (r) => { if (!r.url().startsWith("file:") && !r.url().startsWith("data:")) requests.push(r.url()); });
+  await page.goto("file://" + file);
+  await waitFor(page, () => window.rigDemo && window.rigDemo.panels().length === 1, null, 20000, "the page starts");
+  const info = (await page.evaluate(() => window.rigDemo.panels()))[0];
+  // The record: pre_record + steps x (pour + wait) at the sample rate.
+  const run = JSON.parse(await page.evaluate(() => document.getElementById("rig-runs").textContent))[0];
+  const pour = run.step_mass / run.flux;
+  const expected = Math.round((run.pre_record + run.steps.length * (pour + 0.4)) * run.sample_rate);
+  check(Math.abs(info.samples - expected) <= 2, "the trace holds every sample", `${info.samples} points, expected ${expected}`);
+  check(info.frames > 20, "the run has frames at about 30 per simulated second", `${info.frames} frames`);
+  await page.evaluate(() => { window.rigDemo.pause(); window.rigDemo.setTime(0.5); });
+  await sleep(400);
+  const drawn = await page.evaluate(drawnPixels);
+  check(drawn > 2000, "the 3D view draws the tube and the grains", `${drawn} pixels off the background`);
+  const shotA = await page.locator(".panel .view").screenshot();
+  await page.evaluate(() => window.rigDemo.setTime(1.0));
+  await sleep(400);
+  const shotB = await page.locator(".panel .view").screenshot();
+  check(!shotA.equals(shotB), "the 3D view changes between two times");
+  const grains = (await page.evaluate(() => window.rigDemo.panels()))[0].grains;
+  check(grains >= 40, "the grains poured by t = 1 s are shown", `${grains}`);
+  // The scrubber moves the clock and the cursor: 90 % of the way is 90 % of the record.
+  await page.evaluate(() => window.rigDemo.setTime(0));
+  await sleep(300);
+  const before = (await page.evaluate(() => window.rigDemo.panels()))[0].cursorX;
+  await page.locator("#scrub").fill("900");
+  await sleep(300);
+  const t = await page.evaluate(() => window.rigDemo.time);
+  const after = (await page.evaluate(() => window.rigDemo.panels()))[0].cursorX;
+  const end = -run.pre_record + info.samples / run.sample_rate, want = -run.pre_record + 0.9 * (end + run.pre_record);
+  check(Math.abs(t - want) < 0.01 && after > before + 100, "the scrubber moves the time and the cursor",
+        `t = ${t.toFixed(3)} s (expected ${want.toFixed(3)}), cursor ${before.toFixed(0)} -> ${after.toFixed(0)} px`);
+  // Colour by contact force redraws the grains.
+  await page.selectOption("#colour", "force");
+  await sleep(300);
+  const shotC = await page.locator(".panel .view").screenshot();
+  check(!shotC.equals(await page.locator(".panel .view").screenshot()) || !shotC.equals(shotB), "colouring by contact force redraws");
+  check(errors.length === 0, "no console errors", errors.join(" | "));
+  check(requests.length === 0, "no network requests", requests.join(" "));
+  await page.close();
+}
+
+// --- live mode ---
+{
+  const port = 18000 + (process.pid % 1000);
+  const server = spawn(rig, ["demo", scene, "--serve", "--port", String(port), "--out", work], { stdio: ["ignore", "pipe", "inherit"] });
+  let out = "";
+  server.stdout.on("data", (d) => { out += d; });
+  for (let k = 0; k < 100 && !out.includes("serving"); k++) await sleep(100);
+  check(out.includes("http://127.0.0.1:" + port), "the server says where it listens", out.trim());
+  // Listening on loopback only: /proc/net/tcp lists the port at 127.0.0.1 (0100007F).
+  const hex = port.toString(16).toUpperCase().padStart(4, "0");
+  const listening = fs.readFileSync("/proc/net/tcp", "utf8").split("\n").filter((l) => l.includes(":" + hex + " ") && l.includes(" 0A "));
+  check(listening.length === 1 && listening[0].includes("0100007F:" + hex), "it listens on 127.0.0.1 alone", listening.join(" / ").trim());
+  const outside = Object.values(os.networkInterfaces()).flat().find((i) => i && i.family === "IPv4" && !i.internal);
+  if (outside) {
+    const refused = await new Promise((resolve) => {
+      const s = net.connect(port, outside.address);
+      s.on("connect", () => { s.destroy(); resolve(false); });
+      s.on("error", () => resolve(true));
+    });
+    check(refused, "it refuses a connection on " + outside.address);
+  }
+  // Paths outside the served directory, raw (no client-side normalisation).
+  for (const p of ["/../../../../etc/passwd", "/%2e%2e/%2e%2e/%2e%2e/etc/passwd", "/..%2f..%2f..%2fetc/passwd"]) {
+    const status = await new Promise((resolve) => {
+      const s = net.connect(port, "127.0.0.1", () => s.write(`GET ${p} HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n`));
+      let reply = "";
+      s.on("data", (d) => { reply += d; });
+      s.on("end", () => resolve(reply.split(" ")[1]));
+      s.on("error", () => resolve("error"));
+    });
+    check(status !== "200", "it refuses " + p, "status " + status);
+  }
+  fs.writeFileSync(path.join(work, "inside.txt"), "inside\n");
+  const inside = await fetch(`http://127.0.0.1:${port}/inside.txt`);
+  check(inside.status === 200 && (await inside.text()) === "inside\n", "it serves a file inside its directory");
+  const bad = await fetch(`http://127.0.0.1:${port}/api/run?pour_height=0.02&wall_friction=0.3&restitution=7&flux=0.01`, { method: "POST" });
+  check(bad.status === 400 && (await bad.text()).includes("restitution"), "it refuses a slider value out of range, naming it");
+
+  const page = await browser.newPage({ viewport: { width: 1100, height: 900 } });
+  const errors = [];
+  page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+  page.on("pageerror", (e) => errors.push(String(e)));
+  await page.goto(`http://127.0.0.1:${port}/`);
+  if (await waitFor(page, () => window.rigDemo && window.rigDemo.runId >= 1, null, 60000, "the first live run arrives")) {
+    const first = (await page.evaluate(() => window.rigDemo.panels()))[0];
+    await page.evaluate(() => { const s = document.getElementById("s_rest"); s.value = "0.9"; s.dispatchEvent(new Event("input")); });
+    await page.evaluate(() => { const s = document.getElementById("s_pour"); s.value = "2"; s.dispatchEvent(new Event("input")); });
+    if (await waitFor(page, () => window.rigDemo.runId >= 2, null, 60000, "a slider change brings a new run")) {
+      const second = (await page.evaluate(() => window.rigDemo.panels()))[0];
+      check(second.checksum !== first.checksum, "the new run's trace differs", `${first.checksum} -> ${second.checksum}`);
+    }
+  }
+  check(errors.length === 0, "no console errors in live mode", errors.join(" | "));
+  await page.close();
+  server.kill("SIGINT");
+  const code = await new Promise((resolve) => {
+    const timer = setTimeout(() => resolve("still running after 10 s"), 10000);
+    server.on("exit", (c) => { clearTimeout(timer); resolve(c); });
+  });
+  check(code === 0, "Ctrl-C stops the server cleanly", "exit " + code);
+}
+
+await browser.close();
+console.log(failures ? `${failures} check(s) failed` : "all checks passed");
+process.exit(failures ? 1 : 0);
