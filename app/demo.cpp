@@ -11,6 +11,8 @@
 #include <thread>
 #include <numeric>
 
+#include <unistd.h>
+
 #include "protocols/run_cost.hpp"
 #include "protocols/step_filling.hpp"
 #include "sensors/strain_gauge.hpp"
@@ -97,7 +99,10 @@ protocols::Experiment load_demo(const std::string& preset_or_file, const std::ve
     const auto presets = demo_presets();
     if (std::find(presets.begin(), presets.end(), preset_or_file) == presets.end()) {
       std::string list;
-      for (const auto& p : presets) list += (list.empty() ? "" : ", ") + p;
+      for (const auto& p : presets) {
+        if (!list.empty()) list += ", ";
+        list += p;
+      }
       throw sim::InputError("rig demo: '" + preset_or_file + "' is neither a file nor a preset; presets: " + list);
     }
     file = source_dir() + "/examples/demo/" + preset_or_file + ".yaml";
@@ -269,12 +274,15 @@ int demo_command(std::vector<std::string> names, const std::string& out_dir, con
         std::snprintf(buf, sizeof buf, "%s%s %3.0f %%", k ? ", " : "", labels[k].c_str(), 100.0 * done[k].load());
         line += buf;
       }
-      std::fprintf(stderr, "\rrig demo: %s, %.0f s ", line.c_str(),
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      // One line redrawn on a terminal, a line every 5 s into a file.
+      const bool tty = isatty(2);
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (tty || least >= 1.0 || std::fmod(elapsed, 5.0) < 0.5)
+        std::fprintf(stderr, tty ? "\rrig demo: %s, %.0f s " : "rig demo: %s, %.0f s\n", line.c_str(), elapsed);
       if (least >= 1.0) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
     }
-    std::fprintf(stderr, "\n");
+    if (isatty(2)) std::fprintf(stderr, "\n");
   }
   for (auto& t : threads) t.join();
   for (std::size_t k = 0; k < names.size(); ++k)

@@ -27,6 +27,18 @@ function ramp(v, out) {
   return out;
 }
 
+// The mean of each run of n values ending at i (shorter at the start).
+function movingMean(a, n) {
+  const out = new Float32Array(a.length);
+  let sum = 0;
+  for (let i = 0; i < a.length; i++) {
+    sum += a[i];
+    if (i >= n) sum -= a[i - n];
+    out[i] = sum / Math.min(i + 1, n);
+  }
+  return out;
+}
+
 // The index of the last value <= t in a sorted array (-1 if none).
 function lastAtOrBefore(arr, t) {
   let lo = 0, hi = arr.length - 1, best = -1;
@@ -43,8 +55,8 @@ class Panel {
     this.el = document.createElement("div");
     this.el.className = "panel";
     this.el.innerHTML = '<h2></h2><div class="caption"></div><canvas class="view"></canvas><canvas class="trace"></canvas>' +
-      '<div class="legend">grey: gauges (the lab\'s reading); orange: DEM force (the truth before mounts and gauges); ' +
-      'bars: step means over each step\'s averaging window; vertical line: now</div>';
+      '<div class="legend">grey: gauges (the lab\'s reading, 50 ms means); orange: DEM force (the truth before mounts and gauges); ' +
+      'blue bars: the gauges\' step means over each step\'s averaging window; red line: now</div><table class="steps"></table>';
     parent.appendChild(this.el);
     this.title = this.el.querySelector("h2");
     this.caption = this.el.querySelector(".caption");
@@ -88,10 +100,13 @@ class Panel {
     this.grains = grains;
     this.meshes = [tube, base, grains];
     for (const o of this.meshes) this.scene.add(o);
-    // The camera on the lower part of the tube, where the grains gather.
-    const look = Math.min(L, Math.max(12 * d, 0.3 * L)) * CM;
-    this.controls.target.set(0, look * 0.45, 0);
-    this.camera.position.set(R * CM * 5.5, look * 0.9, R * CM * 6.5);
+    // The camera on the lower part of the tube, where the grains gather: the
+    // final fill and a little above it in view.
+    const last = run.steps[run.steps.length - 1];
+    const fill = Math.min(L, Math.max(6 * d, last ? last.h_over_d * d : 0.3 * L)) * CM;
+    const reach = Math.max(1.6 * fill, 3 * R * CM);
+    this.controls.target.set(0, 0.55 * fill, 0);
+    this.camera.position.set(0.9 * reach, 0.55 * fill + 0.6 * reach, 1.9 * reach);
     this.controls.update();
     this.vmax = Math.max(0.5, Math.sqrt(2 * G * Math.max(run.release_height, run.pour_height_above_surface || 0)));
     this.mass = this.grainMass();
@@ -99,6 +114,11 @@ class Panel {
     this.tStart = -run.pre_record;
     this.tEnd = this.tStart + this.a.wall_gauge.length / run.sample_rate;
     this.drawTraceBackground();
+    const sign = (v) => (v >= 0 ? "+" : "") + v.toFixed(3);
+    this.el.querySelector(".steps").innerHTML = "<tr><th>step</th><th>loaded mass (g)</th><th>h/d</th>" +
+      "<th>F<sub>w,z</sub> / (M g), gauges</th><th>F<sub>w,z</sub> / (M g), DEM</th></tr>" +
+      run.steps.map((s) => `<tr><td>${s.index}</td><td>${(s.loaded_mass * 1000).toFixed(1)}</td><td>${s.h_over_d.toFixed(1)}</td>` +
+        `<td>${sign(s.wall_norm)}</td><td>${sign(s.dem_wall_norm)}</td></tr>`).join("");
   }
 
   grainMass() {
@@ -150,11 +170,19 @@ class Panel {
     ];
     g.font = `${11 * dpr}px system-ui, sans-serif`;
     for (const p of plots) {
-      let lo = Infinity, hi = -Infinity;
-      for (const arr of [p.gauge, p.truth]) for (let i = 0; i < arr.length; i += 4) { lo = Math.min(lo, arr[i]); hi = Math.max(hi, arr[i]); }
+      // The gauges averaged over 50 ms (their raw noise is the lab's resolution,
+      // larger than a demo's wall force); the scale holds all but the sharpest
+      // impact spikes (0.5 % to 99.5 % of the values).
+      const smooth = movingMean(p.gauge, Math.max(1, Math.round(0.05 * rate)));
+      p.smooth = smooth;
+      const values = [];
+      for (const arr of [smooth, p.truth]) for (let i = 0; i < arr.length; i += 2) values.push(arr[i]);
+      values.sort((u, v) => u - v);
+      let lo = values[Math.floor(0.005 * values.length)], hi = values[Math.floor(0.995 * values.length)];
+      for (const s of this.run.steps) { lo = Math.min(lo, p.mean(s)); hi = Math.max(hi, p.mean(s)); }
       if (!(hi > lo)) { lo -= 0.001; hi += 0.001; }
-      const pad = 0.06 * (hi - lo); lo -= pad; hi += pad;
-      const y = (v) => p.y0 + h - (v - lo) / (hi - lo) * h;
+      const pad = 0.08 * (hi - lo); lo -= pad; hi += pad;
+      const y = (v) => p.y0 + h - (Math.min(Math.max(v, lo), hi) - lo) / (hi - lo) * h;
       g.strokeStyle = "#ccc"; g.lineWidth = 1;
       g.strokeRect(left, p.y0, W - left - right, h);
       if (lo < 0 && hi > 0) { g.beginPath(); g.moveTo(left, y(0)); g.lineTo(W - right, y(0)); g.stroke(); }
@@ -162,7 +190,7 @@ class Panel {
       g.fillText(p.label, 4 * dpr, p.y0 + 12 * dpr);
       g.fillText((hi * 1000).toFixed(1), 4 * dpr, p.y0 + 26 * dpr);
       g.fillText((lo * 1000).toFixed(1), 4 * dpr, p.y0 + h - 2 * dpr);
-      for (const [arr, colour, width] of [[p.gauge, "rgba(90,90,90,0.75)", 0.8], [p.truth, "rgba(230,120,20,0.95)", 1.2]]) {
+      for (const [arr, colour, width] of [[p.smooth, "rgba(90,90,90,0.9)", 1.0], [p.truth, "rgba(230,120,20,0.9)", 1.0]]) {
         g.strokeStyle = colour; g.lineWidth = width * dpr; g.beginPath();
         for (let i = 0; i < arr.length; i++) { const X = x(this.tStart + i / rate), Y = y(arr[i]); i ? g.lineTo(X, Y) : g.moveTo(X, Y); }
         g.stroke();
@@ -179,6 +207,10 @@ class Panel {
 
   draw(t) {
     if (!this.run) return;
+    if (this.view.clientWidth !== this.sizedWidth) {
+      this.sizedWidth = this.view.clientWidth;
+      this.resize();
+    }
     const a = this.a;
     const f = lastAtOrBefore(a.frame_time, t);
     if (f !== this.drawnFrame || this.clock.colourChanged) {
