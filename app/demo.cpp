@@ -157,7 +157,8 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
   };
   auto one = e;
   one.realizations = 1;
-  const protocols::RealizationResult r = protocols::run_realization(one, 1, 1, control);
+  // Realization 0 (the first, as rig run numbers them from 0): the same pour as rig run -j1.
+  const protocols::RealizationResult r = protocols::run_realization(one, 0, 1, control);
 
   // The traces from the acquisition's record, block by block.
   std::vector<float> trace[4];  // wall gauge, wall truth, base gauge, base truth

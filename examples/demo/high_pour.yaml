@@ -1,12 +1,13 @@
-# Teaching demo: the reverse Janssen effect at demo scale. 4 mm glass beads
-# poured from the top of a 20 cm tube (D = 32 mm, D/d = 8) in two steps of
-# 12 g: the falling grains push the wall up (F_w,z > 0). Softer grains than
-# glass (E = 1 GPa, the paper's soft case) allow a 3x longer time step, so
-# the run takes about 25 s on one core. Compare with low_pour.
+# Teaching demo: the reverse Janssen effect at demo scale. 5 mm glass beads
+# poured from the top of a 20 cm tube (D = 32 mm, D/d = 6.4) in two steps of
+# 24 g: at the second step (h/d about 9) the falling grains push the wall up,
+# F_w,z about +0.10 M g, against +0.06 when poured from 2 cm (low_pour; 4
+# seeds each, docs/demo.md). The beads are softer than glass (E = 1 GPa, the
+# paper's soft case) for a 3x longer time step: about 30 s on one core.
 experiment: {name: high pour (release 20 cm above the base)}
 tube: {diameter: 0.032, length: 0.20, gap: 0.0005, roughness: smooth, material: pmma}
 base: {material: steel}
-particles: {diameter: 0.004, material: glass}
+particles: {diameter: 0.005, material: glass}
 materials:
   glass: {youngs_modulus: 1.0e9, poisson_ratio: 0.2, density: 2500}
   steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
@@ -17,10 +18,10 @@ interactions:
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
 protocol:
   steps: 2
-  step_mass: 0.012         # kg, about 143 grains
+  step_mass: 0.024         # kg, about 147 grains
   waiting_time: 1.5        # s
   averaging_window: 0.5    # s
-  flux: 0.02               # kg/s
+  flux: 0.04               # kg/s
   release_height: 0.20     # m above the base: the tube's top
 realizations: 1
 seed: 1

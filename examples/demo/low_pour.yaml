@@ -4,7 +4,7 @@
 experiment: {name: low pour (2 cm above the surface)}
 tube: {diameter: 0.032, length: 0.20, gap: 0.0005, roughness: smooth, material: pmma}
 base: {material: steel}
-particles: {diameter: 0.004, material: glass}
+particles: {diameter: 0.005, material: glass}
 materials:
   glass: {youngs_modulus: 1.0e9, poisson_ratio: 0.2, density: 2500}
   steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
@@ -15,10 +15,10 @@ interactions:
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
 protocol:
   steps: 2
-  step_mass: 0.012         # kg, about 143 grains
+  step_mass: 0.024         # kg, about 147 grains
   waiting_time: 1.5        # s
   averaging_window: 0.5    # s
-  flux: 0.02               # kg/s
+  flux: 0.04               # kg/s
   release_height: 0.20     # m above the base (unused: pour_height_above_surface)
   pour_height_above_surface: 0.02   # m above the free surface
 realizations: 1

@@ -6,7 +6,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -71,4 +73,36 @@ TEST(DemoInput, ServeTakesOnePreset) {
   const auto o = run("high_pour low_pour --serve");
   EXPECT_EQ(o.status, 2) << o.output;
   EXPECT_NE(o.output.find("give one preset"), std::string::npos) << o.output;
+}
+
+// The page shows the realization rig run makes of the same file on one
+// thread: the same step values to every printed digit.
+TEST(DemoInput, ThePageHoldsTheRunOfRigRun) {
+  const std::string scene = std::string(RIG_TEST_DATA) + "/demo/tiny_demo.yaml";
+  const fs::path d = fs::temp_directory_path() / ("rig_test_demo_same_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  ASSERT_EQ(run(scene + " -q --out " + (d / "demo").string()).status, 0);
+  ASSERT_EQ(std::system((std::string(RIG_BINARY) + " run " + scene + " -j1 -q --out " + (d / "run").string() + " > /dev/null").c_str()), 0);
+  std::ifstream page(d / "demo" / "demo.html");
+  std::stringstream ps;
+  ps << page.rdbuf();
+  const std::string html = ps.str();
+  std::ifstream steps(d / "run" / "steps.csv");
+  std::string line;
+  std::getline(steps, line);  // header: dem_wall_force_kg is column 10, loaded_mass_kg column 3
+  int rows = 0;
+  std::size_t at = 0;
+  while (std::getline(steps, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    at = html.find("\"dem_wall\":", at);
+    ASSERT_NE(at, std::string::npos);
+    const double page_value = std::stod(html.substr(at + 11, 30));
+    EXPECT_NEAR(page_value, std::stod(c.at(9)), 1e-9 * std::max(1e-6, std::abs(std::stod(c.at(9))))) << "step " << c.at(1);
+    ++at;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2);
+  fs::remove_all(d);
 }
