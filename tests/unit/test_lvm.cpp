@@ -1,5 +1,7 @@
 // LabVIEW Measurement Files and catman CSV: real LabVIEW files parse, and what
 // we write reads back to the written precision.
+#include <algorithm>
+#include <sstream>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -203,6 +205,50 @@ TEST(CatmanCsv, WriteThenReadRoundTrips) {
   std::filesystem::remove(path);
 }
 
+// Rows with and without a comment have the width the X_Value line declares:
+// the common Python reader lvm_read builds one array of all rows and fails on
+// rows of two widths ("inhomogeneous shape").
+TEST(Lvm, EveryDataRowHasTheHeaderWidth) {
+  const LvmTable t = sample_table();
+  const std::string text = format_lvm(t, LvmWriteOptions{});
+  std::istringstream in(text);
+  std::string line;
+  std::size_t width = 0, rows = 0, commented = 0;
+  bool data = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::size_t fields = static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t')) + 1;
+    if (line.rfind("X_Value", 0) == 0) {
+      width = fields;
+      data = true;
+      continue;
+    }
+    if (!data || line.empty()) continue;
+    ++rows;
+    if (line.back() != '\t') ++commented;
+    ASSERT_EQ(fields, width) << "row " << rows << ": " << line;
+  }
+  EXPECT_EQ(width, 5u);  // X_Value, 3 channels, Comment
+  EXPECT_EQ(rows, t.columns[0].size());
+  EXPECT_GE(commented, 1u);
+}
+
+// A comment holding the separator, a quote and a decimal comma comes back as it was written.
+TEST(CatmanCsv, ACommentWithTheSeparatorRoundTrips) {
+  LvmTable t = sample_table();
+  const std::string note = "step 1: pour starts; 0,050 kg \"reference\"";
+  t.comments[10] = note;
+  const std::string path = (std::filesystem::temp_directory_path() / "rig_catman_sep_test.csv").string();
+  write_catman_csv(path, t, CsvOptions{});
+  const LvmTable r = read_catman_csv(path, CsvOptions{});
+  ASSERT_EQ(r.comments.size(), t.columns[0].size());
+  EXPECT_EQ(r.comments[10], note);
+  EXPECT_EQ(r.comments[2000], "step 1: pour starts");
+  EXPECT_EQ(r.names, t.names);
+  EXPECT_NEAR(r.columns[1][10], t.columns[1][10], 1e-8 * std::max(1e-3, std::fabs(t.columns[1][10])));
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 
 namespace {
@@ -220,7 +266,7 @@ TEST(Lvm, ReadsSeveralSegments) {
   const std::string header_end = "***End_of_Header***\t\r\n\t\r\n";
   const std::string second = text.substr(text.find(header_end) + header_end.size());  // channel header + data
   std::string again = second;
-  again.replace(again.find("1.000000\r\n"), 10, "4.000000\r\n");
+  again.replace(again.find("1.000000\t\r\n"), 11, "4.000000\t\r\n");
   text += again;
   const LvmFile f = parse_lvm(text, "segments.lvm");
   ASSERT_EQ(f.segments.size(), 2u);
