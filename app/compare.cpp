@@ -137,7 +137,15 @@ int compare(const CompareOptions& o) {
               e.name.c_str());
   std::printf("processing: step mass %.4g kg, mean over the last %.4g s of each step, forces / (loaded mass g)\n",
               d.step_mass_kg, d.averaging_s);
-  std::printf("%4s %6s %22s %22s %10s %8s\n", "step", "h/d", "lab wall/Mg", "sim wall/Mg", "diff", "diff/se");
+  std::printf("%4s %6s %22s %22s %10s %8s %9s %9s\n", "step", "h/d", "lab wall/Mg", "sim wall/Mg", "diff", "diff/se",
+              "lab base", "sim base");
+  // A +- sd, or "(n = 1)" when there is one realization and no spread to give.
+  auto spread = [](const Stat& st) {
+    char b[32];
+    if (st.n > 1) std::snprintf(b, sizeof b, "+- %-8.4f", st.sd);
+    else std::snprintf(b, sizeof b, "%-11s", st.n == 1 ? "(n = 1)" : "");
+    return std::string(b);
+  };
   double sum2 = 0.0, lab_peak = -1e300, sim_peak = -1e300, lab_peak_hd = 0, sim_peak_hd = 0;
   int compared = 0, same_sign = 0;
   for (std::size_t k = 0; k < steps; ++k) {
@@ -145,7 +153,10 @@ int compare(const CompareOptions& o) {
     const Stat sw = over_runs(sim, k, true, sim.records[0].rate, d.averaging_s);
     const Stat lb = over_runs(lab, k, false, lab.records[0].rate, d.averaging_s);
     const Stat sb = over_runs(sim, k, false, sim.records[0].rate, d.averaging_s);
-    const double h = k < hd.size() ? hd[k] : std::nan("");
+    // Steps the simulation lacks: h/d extrapolated from its last two steps (marked ~).
+    double h = k < hd.size() ? hd[k] : std::nan("");
+    const bool extrapolated = k >= hd.size() && hd.size() >= 2;
+    if (extrapolated) h = hd.back() + static_cast<double>(k + 1 - hd.size()) * (hd.back() - hd[hd.size() - 2]);
     std::string notes;
     for (const auto* s : {&lab, &sim})
       for (std::size_t r = 0; r < s->runs.size(); ++r)
@@ -165,9 +176,11 @@ int compare(const CompareOptions& o) {
     char row[512];
     std::snprintf(row, sizeof row, "%zu,%.6g,%d,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,", k + 1, h, lw.n, lw.mean, lw.sd, sw.n,
                   sw.mean, sw.sd, diff, z, lb.mean, sb.mean);
-    csv << row << '"' << notes << "\"\n";
-    std::printf("%4zu %6.1f %+10.4f +- %-9.4f %+10.4f +- %-9.4f %+10.4f %8.2f%s\n", k + 1, h, lw.mean, lw.sd, sw.mean, sw.sd, diff, z,
-                notes.empty() ? "" : "  *");
+    csv << row << '"' << notes << (extrapolated ? std::string(notes.empty() ? "" : "; ") + "h/d extrapolated" : "") << "\"\n";
+    char hs[16];
+    std::snprintf(hs, sizeof hs, "%s%.1f", extrapolated ? "~" : "", h);
+    std::printf("%4zu %6s %+10.4f %s %+10.4f %s %+10.4f %8.2f %+9.4f %+9.4f%s\n", k + 1, hs, lw.mean, spread(lw).c_str(), sw.mean,
+                spread(sw).c_str(), diff, z, lb.mean, sb.mean, notes.empty() ? "" : "  *");
   }
   if (compared > 0) {
     std::printf("overall: RMS difference %.4f over %d steps; peak wall/Mg lab %+.4f at h/d %.1f, simulation %+.4f at h/d %.1f; "
@@ -178,6 +191,9 @@ int compare(const CompareOptions& o) {
       << compared << "," << std::sqrt(sum2 / compared) << "," << lab_peak << "," << lab_peak_hd << "," << sim_peak << ","
       << sim_peak_hd << "," << static_cast<double>(same_sign) / compared << "\n";
   }
+  // Complete on disk before the plotting script reads it.
+  csv.close();
+  if (!csv) throw sim::InputError(o.out_dir + "/compare.csv: cannot write the file");
   write_trace(o.out_dir + "/trace_lab.csv", lab.records[0], 50.0);
   write_trace(o.out_dir + "/trace_sim.csv", sim.records[0], 50.0);
   std::printf("wrote %s/compare.csv, metrics.csv, trace_lab.csv, trace_sim.csv\n", o.out_dir.c_str());

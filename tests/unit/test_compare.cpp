@@ -68,7 +68,13 @@ TEST(Compare, EmulatedLogsGiveBackTheirStepValues) {
   std::stringstream text;
   text << out.rdbuf();
   EXPECT_NE(text.str().find("RMS difference 0.0000 over 2 steps"), std::string::npos) << text.str();
-  EXPECT_TRUE(fs::exists(dir / "cmp" / "compare_wall_force.png"));
+  // Each figure has its data: coloured pixels of the lines and markers (empty
+  // axes are black, grey and white only).
+  const std::string coloured = "/usr/bin/python3 -c \"import sys, matplotlib.image as m, numpy as n; a = m.imread(sys.argv[1]); "
+                               "sys.exit(0 if (n.abs(a[..., 0] - a[..., 2]) > 0.2).sum() > 200 else 1)\" ";
+  for (const char* png : {"compare_wall_force.png", "compare_trace.png"})
+    EXPECT_EQ(std::system((coloured + (dir / "cmp" / png).string()).c_str()), 0) << png << " has no data";
+  EXPECT_NE(text.str().find("lab base"), std::string::npos) << text.str();
   EXPECT_TRUE(fs::exists(dir / "cmp" / "metrics.csv"));
 
   // Refusals: a log that is not one, a missing channel, a directory that is no result.
