@@ -301,6 +301,9 @@ AcquisitionResult Acquisition::finish() const {
       // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
       gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
       pc.rng[g] = sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
+      // One mains for the whole rig: its own stream, after every gauge's.
+      gs.mains_phase = sensors::mains_phases(sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 1000003),
+                                             std::max(0, gs.noise.harmonics));
     }
     result.paths.push_back(std::move(pc));
   }

@@ -49,6 +49,12 @@ GaugeRecord acquire_gauge(const GaugeSpec& g, const FilterSpec& f, double rate, 
   return acquire_filtered_gauge(g, rate, anti_alias(aa, load), aa.dc_gain, rng, tare_seconds, planned_samples);
 }
 
+std::vector<double> mains_phases(Xoshiro256 rng, int harmonics) {
+  std::vector<double> ph(static_cast<std::size_t>(std::max(0, harmonics)));
+  for (double& p : ph) p = 2.0 * M_PI * rng.uniform();
+  return ph;
+}
+
 GaugeChain::GaugeChain(const GaugeSpec& g, double rate, double dc_gain, Xoshiro256 rng, std::size_t planned)
     : g_(g), rate_(rate), vpn_(g.bridge.volts_per_newton()), lsb_(g.adc.lsb()),
       max_code_(std::ldexp(1.0, g.adc.bits - 1) - 1.0), min_code_(-std::ldexp(1.0, g.adc.bits - 1)), rng_(rng) {
@@ -64,8 +70,12 @@ GaugeChain::GaugeChain(const GaugeSpec& g, double rate, double dc_gain, Xoshiro2
   double norm = 0.0;
   for (int k = 1; k <= g.noise.harmonics; ++k) norm += 0.5 / (k * k);
   hum_scale_ = g.noise.harmonics > 0 ? h / std::sqrt(norm) : 0.0;
-  phase_.resize(std::max(0, g.noise.harmonics));
-  for (double& ph : phase_) ph = 2.0 * M_PI * rng_.uniform();
+  if (static_cast<int>(g.mains_phase.size()) >= g.noise.harmonics) {
+    phase_.assign(g.mains_phase.begin(), g.mains_phase.begin() + std::max(0, g.noise.harmonics));
+  } else {
+    phase_.resize(std::max(0, g.noise.harmonics));
+    for (double& ph : phase_) ph = 2.0 * M_PI * rng_.uniform();
+  }
   const std::size_t n = std::max<std::size_t>(planned, 2);
   pink_ = PinkNoise(rng_, rate, rate / static_cast<double>(n), p);
 }

@@ -60,7 +60,15 @@ struct GaugeSpec {
   BridgeSpec bridge;
   AdcSpec adc;
   NoiseSpec noise;
+  // The mains' phase per harmonic, rad: one source for every gauge of a rig
+  // (each gauge picks it up with its own amplitude), so the two gauges of a
+  // path add their hum instead of cancelling it at random. Empty: drawn from
+  // the gauge's own stream (a gauge alone).
+  std::vector<double> mains_phase;
 };
+
+// The phases of one mains source for `harmonics` harmonics, from its own stream.
+std::vector<double> mains_phases(Xoshiro256 rng, int harmonics);
 
 struct GaugeRecord {
   std::vector<double> value;         // kg mass-force, tared

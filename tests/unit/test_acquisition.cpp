@@ -1,6 +1,7 @@
 // End to end through `rig run`: a small pour recorded by the virtual lab. The
 // LabVIEW file reads back, the base path's settled value is the DEM's (the
 // chain's calibration is right), and the unloaded noise has the set resolution.
+#include <complex>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -87,6 +88,32 @@ TEST(Acquisition, UnloadedPathsShowTheConfiguredResolution) {
   std::printf("unloaded 1 s: wall std %.5f kg (0.001), base std %.5f kg (0.0023)\n", wall, base);
   EXPECT_NEAR(wall, 0.001, 0.15 * 0.001);  // 1 s of record: the 1/f part adds scatter
   EXPECT_NEAR(base, 0.0023, 0.15 * 0.0023);
+  fs::remove_all(dir);
+}
+
+// The mains is one source: every gauge's 50 Hz line has the same phase, so a
+// path (gauge 1 + gauge 2) carries the sum of their lines, never a random
+// cancellation. Over the unloaded first second the white noise blurs each
+// line's amplitude (about 1.9e-4 kg) by about 2e-5 kg, its phase by 0.1 rad.
+TEST(Acquisition, EveryGaugeHearsTheSameMains) {
+  const fs::path dir = run(scene(0.001, 0.0023), "mains");
+  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto& ch = lvm.segments.at(0).channels;
+  auto line = [&](std::size_t c) {  // the 50 Hz component of channel c over samples [0, 2000)
+    double re = 0.0, im = 0.0;
+    for (std::size_t i = 0; i < 2000; ++i) {
+      const double a = 2.0 * M_PI * 50.0 * static_cast<double>(i) / 2000.0;
+      re += ch[c].y[i] * std::cos(a);
+      im += ch[c].y[i] * std::sin(a);
+    }
+    return std::complex<double>(re, im) * (2.0 / 2000.0);
+  };
+  const auto w1 = line(0), w2 = line(1), w = line(2), b1 = line(3), b2 = line(4), b = line(5);
+  std::printf("50 Hz: wall gauges %.2e, %.2e, path %.2e kg; base gauges %.2e, %.2e, path %.2e kg\n", std::abs(w1), std::abs(w2),
+              std::abs(w), std::abs(b1), std::abs(b2), std::abs(b));
+  for (const auto& g : {w2, b1, b2}) EXPECT_LT(std::abs(std::arg(g / w1)), 0.35);
+  EXPECT_NEAR(std::abs(w), std::abs(w1) + std::abs(w2), 0.15 * std::abs(w));
+  EXPECT_NEAR(std::abs(b), std::abs(b1) + std::abs(b2), 0.15 * std::abs(b));
   fs::remove_all(dir);
 }
 
