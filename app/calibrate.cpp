@@ -81,7 +81,10 @@ int calibrate(const CalibrateOptions& o) {
     int harmonics = 0;
     for (int c : cols) {
       std::vector<double> x(ch.columns[c].begin(), ch.columns[c].begin() + quiet_end);
-      for (double& v : x) v *= o.scale;
+      // The same units as rig compare reads (the file's, or --scale).
+      const double kg = sensors::kg_per_unit(c < static_cast<int>(ch.units.size()) ? ch.units[c] : "", o.scale, o.log,
+                                             name, c);
+      for (double& v : x) v *= kg;
       const sensors::NoiseEstimate e = sensors::estimate_noise(x, ch.rate, record_s);
       std::printf("  %-16s sigma %.3g kg; white %.2f, 1/f %.2f, mains %.2f (%.0f Hz x %d); drift %.3g kg/s\n", ch.names[c].c_str(),
                   e.sigma, e.white_share, e.pink_share, e.hum_share, e.mains_hz, e.harmonics, e.drift_per_second);

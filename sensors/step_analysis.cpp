@@ -86,6 +86,16 @@ LogChannels read_log_channels(const std::string& path) {
   return out;
 }
 
+double kg_per_unit(const std::string& unit, double scale, const std::string& path, const std::string& role, int channel) {
+  if (scale != 1.0) return scale;
+  const std::string u = lower(unit);
+  if (u == "n" || u == "newton" || u == "newtons") return 1.0 / kStandardGravity;
+  if (u == "g") return 1e-3;
+  if (u.empty() || u == "kg" || u == "-") return 1.0;
+  throw LvmError(path + ": " + role + " channel " + std::to_string(channel + 1) + " is in '" + unit +
+                 "'; give --scale (kg per unit)");
+}
+
 LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
   LogChannels ch = read_log_channels(path);
   const std::vector<std::string>& names = ch.names;
@@ -108,15 +118,7 @@ LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
         throw LvmError(path + ": " + role + " channel " + std::to_string(c + 1) + " does not exist (the file has " +
                        std::to_string(columns.size()) + ": " + describe(names) + ")");
       if (v.empty()) v.assign(columns[c].size(), 0.0);
-      double factor = roles.scale;
-      if (roles.scale == 1.0 && c < static_cast<int>(ch.units.size())) {
-        const std::string u = lower(ch.units[c]);
-        if (u == "n" || u == "newton" || u == "newtons") factor = 1.0 / kStandardGravity;
-        else if (u == "g") factor = 1e-3;
-        else if (!u.empty() && u != "kg" && u != "-")
-          throw LvmError(path + ": " + role + " channel " + std::to_string(c + 1) + " is in '" + ch.units[c] +
-                         "'; give --scale (kg per unit)");
-      }
+      const double factor = kg_per_unit(c < static_cast<int>(ch.units.size()) ? ch.units[c] : "", roles.scale, path, role, c);
       for (std::size_t i = 0; i < v.size() && i < columns[c].size(); ++i) v[i] += factor * columns[c][i];
     }
     if (roles.tare_seconds > 0.0) {

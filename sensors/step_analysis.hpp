@@ -42,6 +42,10 @@ LogChannels read_log_channels(const std::string& path);
 ChannelRoles roles_from_names(const std::vector<std::string>& names, const std::string& source);
 // The record of an LVM file or a catman CSV file (by extension), with the
 // given roles (or roles from the channel names when both lists are empty).
+// kg per unit of a channel: `scale` when given (not 1), else from the file's
+// unit (kg, g, N; none: kg); an unknown unit is refused, naming the channel.
+double kg_per_unit(const std::string& unit, double scale, const std::string& path, const std::string& role, int channel);
+
 LoadRecord read_load_record(const std::string& path, ChannelRoles roles);
 
 struct StepDetection {

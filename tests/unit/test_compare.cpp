@@ -4,6 +4,8 @@
 // differs by exactly zero, and bad input is refused with exit code 2.
 #include <gtest/gtest.h>
 
+#include "sensors/lvm.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -137,6 +139,37 @@ TEST(Calibrate, EmulatedLogGivesBackItsNoise) {
   }
   std::ofstream(dir / "calibrated.yaml") << exp << y;
   EXPECT_EQ(std::system((std::string(RIG_BINARY) + " validate " + (dir / "calibrated.yaml").string() + " > /dev/null 2>&1").c_str()), 0);
+
+  // The same log in newtons and in grams (units in the header) calibrates to
+  // the same resolution in kg, as rig compare reads them.
+  const auto log = sensors::read_lvm((dir / "sim" / "realization_1" / "acquisition.lvm").string());
+  for (const auto& [unit, per_kg] : {std::pair<std::string, double>{"N", 9.81}, {"g", 1000.0}}) {
+    sensors::LvmTable t2;
+    t2.rate_hz = 2000.0;
+    for (const auto& c : log.segments.at(0).channels) {
+      t2.names.push_back(c.name);
+      const bool force = c.name.find("gauge") != std::string::npos || c.name == "wall" || c.name == "base";
+      t2.units.push_back(force ? unit : c.unit);
+      t2.columns.push_back(c.y);
+      if (force)
+        for (double& v : t2.columns.back()) v *= per_kg;
+    }
+    const fs::path other = dir / ("log_" + unit + ".lvm");
+    sensors::write_lvm(other.string(), t2, sensors::LvmWriteOptions{});
+    const fs::path frag2 = dir / ("cal_" + unit + ".yaml");
+    ASSERT_EQ(std::system((std::string(RIG_BINARY) + " calibrate " + other.string() + " --quiet-seconds 19 --out " + frag2.string() +
+                           " > /dev/null 2>&1").c_str()),
+              0) << unit;
+    std::ifstream g(frag2);
+    std::stringstream gt;
+    gt << g.rdbuf();
+    const std::string y2 = gt.str();
+    const std::size_t w2 = y2.find("name: wall");
+    ASSERT_NE(w2, std::string::npos) << unit;
+    const std::size_t r2 = y2.find("resolution: ", w2);
+    ASSERT_NE(r2, std::string::npos) << unit;
+    EXPECT_NEAR(std::stod(y2.substr(r2 + 12)), value_after(wall, "resolution"), 1e-3 * 0.001) << unit;
+  }
   fs::remove_all(dir);
 }
 
