@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "sensors/calibration.hpp"
+#include "sensors/signal.hpp"
 #include "sensors/step_analysis.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/yaml_input.hpp"
@@ -62,6 +63,25 @@ int calibrate(const CalibrateOptions& o) {
           break;
         }
       }
+    }
+  }
+  if (o.step_mass <= 0.0 && o.quiet_seconds <= 0.0) {
+    // No step mass and no quiet stretch given: the whole log is taken as quiet,
+    // which a log with pours is not. Its loaded mass (base + wall) at the end
+    // against the start, in units of the start's noise, tells.
+    rec = sensors::read_load_record(o.log, roles);
+    const std::size_t n = rec.base.size(), k = std::max<std::size_t>(1, n / 20);
+    std::vector<double> load(n);
+    for (std::size_t i = 0; i < n; ++i) load[i] = rec.base[i] + rec.wall[i];
+    const double m0 = sensors::mean(load, 0, k), s0 = sensors::standard_deviation(load, 0, k), m1 = sensors::mean(load, n - k, n);
+    if (std::fabs(m1 - m0) > 10.0 * std::max(s0, 1e-12)) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "%s: the loaded mass changes by %+.4g kg over the log (%.0f times the noise of its first %.1f s): it holds "
+                    "pours, which are not noise. Give --step-mass (the pours are found and the stretch before them used) or "
+                    "--quiet-seconds S (the first S seconds are unloaded)",
+                    o.log.c_str(), m1 - m0, std::fabs(m1 - m0) / std::max(s0, 1e-12), k / ch.rate);
+      throw sim::InputError(buf);
     }
   }
   if (o.quiet_seconds > 0.0) quiet_end = std::min(quiet_end, static_cast<std::size_t>(o.quiet_seconds * ch.rate));

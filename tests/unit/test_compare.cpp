@@ -79,6 +79,19 @@ TEST(Compare, EmulatedLogsGiveBackTheirStepValues) {
   EXPECT_NE(text.str().find("lab base"), std::string::npos) << text.str();
   EXPECT_TRUE(fs::exists(dir / "cmp" / "metrics.csv"));
 
+  // Without --step-mass or --quiet-seconds the whole log would be taken as
+  // quiet: a log with pours (these gauges are 100x finer than the rig's, so the
+  // 0.4 g pours stand out) is refused, saying what to give.
+  const int rc = std::system((std::string(RIG_BINARY) + " calibrate " + (dir / "sim" / "realization_1" / "acquisition.lvm").string() +
+                              " --out " + (dir / "never.yaml").string() + " > " + (dir / "pours.txt").string() + " 2>&1").c_str());
+  std::ifstream pf(dir / "pours.txt");
+  std::stringstream pt;
+  pt << pf.rdbuf();
+  EXPECT_EQ(WEXITSTATUS(rc), 2) << pt.str();
+  EXPECT_NE(pt.str().find("it holds pours"), std::string::npos) << pt.str();
+  EXPECT_NE(pt.str().find("--step-mass"), std::string::npos) << pt.str();
+  EXPECT_FALSE(fs::exists(dir / "never.yaml"));
+
   // Refusals: a log that is not one, a missing channel, a directory that is no result.
   auto refused = [&](const std::string& args, const std::string& needle) {
     const int rc = std::system((std::string(RIG_BINARY) + " compare " + args + " > " + (dir / "err.txt").string() + " 2>&1").c_str());
@@ -170,6 +183,7 @@ TEST(Calibrate, EmulatedLogGivesBackItsNoise) {
     ASSERT_NE(r2, std::string::npos) << unit;
     EXPECT_NEAR(std::stod(y2.substr(r2 + 12)), value_after(wall, "resolution"), 1e-3 * 0.001) << unit;
   }
+
   fs::remove_all(dir);
 }
 
