@@ -345,6 +345,7 @@ int main(int argc, char** argv) {
                     f.z / r.total_weight, f.x, f.y, f.z);
       std::printf("wrote %s/trajectory.csv and %s/wall_forces.csv\n", out_dir.c_str(), out_dir.c_str());
       if (acq) {
+        acq->end_record(r.timestep);  // the run stops up to one step short of its duration
         const rig::AcquisitionResult result = acq->finish();
         const auto& records = result.paths;
         const std::size_t n = result.rows;

@@ -469,6 +469,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     }
     throw;
   }
+  if (!out.interrupted) acq.end_record(sys.last_timestep());
   summarise(out, acq, e.shortcuts.check_fast_forward);
   return out;
 }

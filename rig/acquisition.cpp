@@ -275,6 +275,10 @@ bool RecordReader::next(std::vector<PathRecord>& out) {
   return true;
 }
 
+void Acquisition::end_record(double max_gap) {
+  for (auto& r : recorders_) r.end_record(max_gap);
+}
+
 AcquisitionResult Acquisition::finish() const {
   AcquisitionResult result;
   result.start_time = start_time_;

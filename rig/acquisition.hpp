@@ -134,6 +134,9 @@ class Acquisition {
   void end_step(int index);
   // Summarises the steps: runs the gauge chains over the whole record (its
   // tares and clipped counts go into the result).
+  // The run has ended (not stopped to resume): each path keeps a last sample
+  // that the run's last DEM step left short (LoadPathRecorder::end_record).
+  void end_record(double max_gap);
   AcquisitionResult finish() const;
   // Keeps each load path's record in `dir`/.record_<path>.f8 (see
   // SampleStore); with `resume`, the files are those of the checkpoint that

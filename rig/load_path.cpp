@@ -1,5 +1,6 @@
 #include "rig/load_path.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -64,7 +65,13 @@ void LoadPathRecorder::accumulate(double load, double mount_mean, double dt) {
   }
 }
 
+void LoadPathRecorder::end_record(double max_gap) {
+  const double missing = sub_period_ - sub_filled_;
+  if (sub_filled_ > 0.0 && missing > 0.0 && missing <= std::max(max_gap, 1e-3 * sub_period_)) add_step(last_force_z_, missing);
+}
+
 void LoadPathRecorder::add_step(double force_z, double dt) {
+  last_force_z_ = force_z;
   const double load = spec_.sign * force_z;
   const double before = mount_.reading();
   const double after = mount_.advance(load, dt);

@@ -37,6 +37,11 @@ class LoadPathRecorder {
   void add_step(double force_z, double dt);
   // A quiet interval with a constant force (the mount still rings down).
   void add_constant(double force_z, double duration);
+  // The run has ended: a last sub-period short of complete by no more than
+  // `max_gap` (the DEM's last step: a run of whole steps stops up to one step
+  // short of its duration) or a thousandth of itself is completed with the
+  // last load, so a record that runs to its end keeps its last sample.
+  void end_record(double max_gap);
   // Room for a record of `samples` sample periods (the planned length), so a
   // long record does not grow by doubling.
   void reserve(std::size_t samples);
@@ -73,6 +78,7 @@ class LoadPathRecorder {
   MountModel mount_;
   double time_ = 0.0;
   double sub_period_, sub_filled_ = 0.0, sub_sum_ = 0.0;  // current sub-period
+  double last_force_z_ = 0.0;                            // of the latest add_step
   double truth_sum_ = 0.0, mount_sum_ = 0.0;              // current sample period
   int subs_in_sample_ = 0;
   std::shared_ptr<SampleStore> record_ = std::make_shared<SampleStore>(kColumns);

@@ -68,7 +68,7 @@ TEST(Acquisition, SettledBaseReadsTheBedMassThroughTheWholeChain) {
   ASSERT_EQ(ch.size(), 6u);
   EXPECT_EQ(ch[5].name, "base");
   const std::size_t n = ch[5].y.size();
-  EXPECT_NEAR(static_cast<double>(n), (1.0 + 0.25) * 2000, 1.0);  // complete sample periods only
+  EXPECT_EQ(n, 2500u);  // 1 s of pre-record and the 0.25 s scene, every sample period
   const double bed = 60 * 2500.0 * 4.0 / 3.0 * M_PI * 8e-9;  // kg
   const double base = sensors::mean(ch[5].y, n - 100), wall = sensors::mean(ch[2].y, n - 100);
   std::printf("settled: base %.6f kg + wall %.6f kg, bed %.6f kg\n", base, wall, bed);
@@ -195,6 +195,10 @@ TEST(Acquisition, StepsAreMarkedSummarisedAndResolvedByLayer) {
   EXPECT_EQ(seg.channels[6].y[2000], 1.0);
   EXPECT_NE(seg.comments[2000].find("step 1: pour starts"), std::string::npos) << seg.comments[2000];
   EXPECT_NE(seg.comments[2300].find("step 1: averaging window"), std::string::npos) << seg.comments[2300];
+  // A step that runs to the scene's end keeps its last sample and its end
+  // mark (the DEM stops up to one step short of the duration).
+  ASSERT_EQ(seg.channels[6].y.size(), 2500u);
+  EXPECT_NE(seg.comments[2499].find("step 1: ends"), std::string::npos) << seg.comments[2499];
   H5::H5File f((dir / "out" / "run.h5").string(), H5F_ACC_RDONLY);
   auto read = [&](const std::string& name) {
     H5::DataSet d = f.openDataSet(name);
