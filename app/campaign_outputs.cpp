@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 
+#include "sensors/lvm.hpp"
 #include "sim/yaml_input.hpp"
 #include "sweep.hpp"
 
@@ -27,29 +28,6 @@ std::string csv_field(const std::string& s) {
   }
   q += '"';
   return q;
-}
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cur += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
 }
 
 // A finished job's steps.csv, column by column.
@@ -74,10 +52,10 @@ std::vector<JobSteps> read_finished_jobs(const protocols::Sweep& w, const fs::pa
     if (!std::getline(f, line)) continue;
     JobSteps s;
     s.job = j;
-    s.columns = split_csv_line(line);
+    s.columns = sensors::split_csv_fields(line, ',');
     s.values.resize(s.columns.size());
     while (std::getline(f, line)) {
-      const auto row = split_csv_line(line);
+      const auto row = sensors::split_csv_fields(line, ',');
       for (std::size_t c = 0; c < s.columns.size(); ++c)
         s.values[c].push_back(c < row.size() && !row[c].empty() ? std::strtod(row[c].c_str(), nullptr) : std::nan(""));
     }

@@ -29,31 +29,6 @@ std::vector<std::string> split(const std::string& line, char sep) {
   return out;
 }
 
-// A CSV line's fields: a field in double quotes may hold the separator, and
-// "" inside it stands for one quote; the quotes are taken off.
-std::vector<std::string> split_quoted(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cur += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == sep) {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
 // A CSV field in double quotes (any quote in it doubled).
 void append_quoted(std::string& out, const std::string& v) {
   out += '"';
@@ -476,6 +451,29 @@ void write_catman_csv(const std::string& path, const LvmTable& t, const CsvOptio
   write_catman_csv(path, columns_of(t), o);
 }
 
+std::vector<std::string> split_csv_fields(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cur += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == sep) {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
 LvmTable read_catman_csv(const std::string& path, const CsvOptions& o) {
   return parse_catman_csv(read_log_text(path, "a CSV file"), path, o);
 }
@@ -489,19 +487,19 @@ LvmTable parse_catman_csv(const std::string& text, const std::string& path, cons
   std::size_t ln = 0;
   if (!std::getline(in, line)) throw LvmError(path + ":1: empty file");
   ++ln;
-  auto names = split_quoted(line, o.separator);
+  auto names = split_csv_fields(line, o.separator);
   if (names.size() < 3) throw LvmError(path + ":1: expected Time, channels and Comment columns");
   for (std::size_t c = 1; c + 1 < names.size(); ++c) t.names.push_back(names[c]);
   if (!std::getline(in, line)) throw LvmError(path + ":2: missing the units row");
   ++ln;
-  auto units = split_quoted(line, o.separator);
+  auto units = split_csv_fields(line, o.separator);
   for (std::size_t c = 1; c + 1 < units.size(); ++c) t.units.push_back(units[c]);
   t.columns.resize(t.names.size());
   std::vector<double> time;
   while (std::getline(in, line)) {
     ++ln;
     if (line.empty() || line == "\r") continue;
-    const auto f = split_quoted(line, o.separator);
+    const auto f = split_csv_fields(line, o.separator);
     if (f.size() != names.size()) throw LvmError(path + ":" + std::to_string(ln) + ": expected " + std::to_string(names.size()) + " fields");
     time.push_back(parse_number(f[0], o.decimal_separator, path, ln));
     for (std::size_t c = 0; c < t.columns.size(); ++c) t.columns[c].push_back(parse_number(f[c + 1], o.decimal_separator, path, ln));

@@ -117,4 +117,8 @@ LvmTable read_catman_csv(const std::string& path, const CsvOptions& options);
 // The same from text; `name` is the file name used in messages.
 LvmTable parse_catman_csv(const std::string& text, const std::string& name, const CsvOptions& options);
 
+// A CSV line's fields: a field in double quotes may hold the separator, and ""
+// inside it stands for one quote; the quotes are taken off.
+std::vector<std::string> split_csv_fields(const std::string& line, char separator);
+
 }  // namespace sensors
