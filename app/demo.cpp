@@ -42,21 +42,6 @@ std::string base64(const std::vector<std::uint8_t>& b) {
   return out;
 }
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
-}
-
 std::string num(double v) {
   if (!std::isfinite(v)) return "null";
   char buf[32];
@@ -82,6 +67,21 @@ struct Block {
 std::string source_dir() { return RIG_SOURCE_DIR; }
 
 }  // namespace
+
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
 
 std::vector<std::string> demo_presets() {
   std::vector<std::string> out;

@@ -45,6 +45,9 @@ std::string demo_page(const std::vector<DemoRun>& runs, bool live);
 // True when this binary was built with the viewer (esbuild and web/node_modules present).
 bool demo_page_built();
 
+// A string as a JSON string literal (quotes, backslashes and control characters escaped).
+std::string json_string(const std::string& s);
+
 // A preset name (examples/demo/NAME.yaml) or a file, loaded as an experiment.
 protocols::Experiment load_demo(const std::string& preset_or_file, const std::vector<std::string>& overrides,
                                 std::string* name = nullptr);

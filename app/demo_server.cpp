@@ -69,15 +69,6 @@ std::vector<std::string> overrides_for(const protocols::Experiment& base, const 
           "tube.wall_friction=" + std::to_string(p.wall_friction), "protocol.flux=" + std::to_string(p.flux)};
 }
 
-std::string json_text(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c == '\n' ? ' ' : c;
-  }
-  return o + "\"";
-}
-
 }  // namespace
 
 int serve_demo(const std::string& preset, const std::string& dir, int port, bool quiet) {
@@ -139,7 +130,7 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
                      read_param(q, "restitution", 0.1, 0.99, p.restitution), read_param(q, "flux", 0.001, 0.1, p.flux)})
       if (msg) {
         res.status = 400;
-        res.set_content("{\"error\":" + json_text(*msg) + "}", "application/json");
+        res.set_content("{\"error\":" + json_string(*msg) + "}", "application/json");
         return;
       }
     std::lock_guard<std::mutex> g(m);
@@ -153,7 +144,7 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
     char buf[96];
     std::snprintf(buf, sizeof buf, "{\"running\":%s,\"progress\":%.3f,\"id\":%d,\"error\":", running || wanted ? "true" : "false",
                   progress, id);
-    res.set_content(buf + (error.empty() ? std::string("null") : json_text(error)) + "}", "application/json");
+    res.set_content(buf + (error.empty() ? std::string("null") : json_string(error)) + "}", "application/json");
   });
   svr.Get("/api/result", [&](const httplib::Request&, httplib::Response& res) {
     std::lock_guard<std::mutex> g(m);

@@ -290,6 +290,11 @@ AcquisitionResult Acquisition::finish() const {
   result.tare_samples = static_cast<std::size_t>(std::llround(spec_.tare * spec_.sample_rate));
   result.rows = recorders_.empty() ? 0 : recorders_[0].samples();
   for (const auto& r : recorders_) result.rows = std::min(result.rows, r.samples());
+  // One mains for the whole rig, from its own stream: every gauge hears it.
+  int harmonics = 0;
+  for (const PathSensors& ps : spec_.paths) harmonics = std::max(harmonics, ps.noise.harmonics);
+  const std::vector<double> mains =
+      sensors::mains_phases(sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 1000003), harmonics);
   for (std::size_t k = 0; k < recorders_.size(); ++k) {
     const PathSensors& ps = spec_.paths[k];
     PathChannels pc;
@@ -305,9 +310,7 @@ AcquisitionResult Acquisition::finish() const {
       // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
       gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
       pc.rng[g] = sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
-      // One mains for the whole rig: its own stream, after every gauge's.
-      gs.mains_phase = sensors::mains_phases(sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 1000003),
-                                             std::max(0, gs.noise.harmonics));
+      gs.mains_phase = mains;
     }
     result.paths.push_back(std::move(pc));
   }

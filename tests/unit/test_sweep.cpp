@@ -55,6 +55,14 @@ std::string refusal(const std::string& text) {
   return "";
 }
 
+// A sweep file of this text, loaded (its folder removed afterwards).
+protocols::Sweep sweep_from(const std::string& name, const std::string& text) {
+  const fs::path d = fresh_dir(name);
+  const auto w = protocols::load_sweep_file(write(d / "s.yaml", text).string(), load);
+  fs::remove_all(d);
+  return w;
+}
+
 std::string slurp(const fs::path& p) {
   std::ifstream f(p);
   std::stringstream ss;
@@ -65,18 +73,14 @@ std::string slurp(const fs::path& p) {
 }  // namespace
 
 TEST(SweepFile, GridJobsAndSeedsDependOnThePointAndRealizationAlone) {
-  const fs::path d = fresh_dir("grid");
-  const auto w = protocols::load_sweep_file(
-      write(d / "s.yaml",
-            "sweep:\n"
-            "  set: {protocol.steps: 3}\n"
-            "  axes:\n"
-            "    - {key: tube.roughness, values: [smooth, P40]}\n"
-            "    - {key: protocol.release_height, range: {from: 0.1, to: 0.3, step: 0.1}}\n"
-            "  realizations: 2\n"
-            "  seed: 7\n")
-          .string(),
-      load);
+  const auto w = sweep_from("grid",
+      "sweep:\n"
+      "  set: {protocol.steps: 3}\n"
+      "  axes:\n"
+      "    - {key: tube.roughness, values: [smooth, P40]}\n"
+      "    - {key: protocol.release_height, range: {from: 0.1, to: 0.3, step: 0.1}}\n"
+      "  realizations: 2\n"
+      "  seed: 7\n");
   ASSERT_EQ(w.points(), 6);
   EXPECT_EQ(w.point_values(0), (std::vector<std::string>{"smooth", "0.1"}));
   EXPECT_EQ(w.point_values(2), (std::vector<std::string>{"smooth", "0.3"}));  // the last axis varies fastest
@@ -93,40 +97,30 @@ TEST(SweepFile, GridJobsAndSeedsDependOnThePointAndRealizationAlone) {
   EXPECT_EQ(e.protocol.steps, 3);
   EXPECT_EQ(e.seed, 8u);
   EXPECT_DOUBLE_EQ(e.protocol.release_height, 0.3);
-  fs::remove_all(d);
 }
 
 TEST(SweepFile, ZipPairsTheAxes) {
-  const fs::path d = fresh_dir("zip");
-  const auto w = protocols::load_sweep_file(
-      write(d / "s.yaml",
-            "sweep:\n"
-            "  axes:\n"
-            "    - {key: tube.diameter, values: [0.044, 0.105]}\n"
-            "    - {key: protocol.step_mass, values: [0.036, 0.204]}\n"
-            "  combine: zip\n")
-          .string(),
-      load);
+  const auto w = sweep_from("zip",
+      "sweep:\n"
+      "  axes:\n"
+      "    - {key: tube.diameter, values: [0.044, 0.105]}\n"
+      "    - {key: protocol.step_mass, values: [0.036, 0.204]}\n"
+      "  combine: zip\n");
   ASSERT_EQ(w.points(), 2);
   EXPECT_EQ(w.point_values(1), (std::vector<std::string>{"0.105", "0.204"}));
-  fs::remove_all(d);
 }
 
 // A cases axis: named sets of overrides, any number of keys each.
 TEST(SweepFile, CasesBringTheirOwnOverrides) {
-  const fs::path d = fresh_dir("cases");
-  const auto w = protocols::load_sweep_file(
-      write(d / "s.yaml",
-            "sweep:\n"
-            "  set: {protocol.steps: 2}\n"
-            "  axes:\n"
-            "    - cases:\n"
-            "        reference: {}\n"
-            "        low_pour: {protocol.pour_height_above_surface: 0.035, protocol.radial_velocity: 0.1}\n"
-            "    - {key: tube.roughness, values: [smooth, P40]}\n"
-            "  realizations: 1\n")
-          .string(),
-      load);
+  const auto w = sweep_from("cases",
+      "sweep:\n"
+      "  set: {protocol.steps: 2}\n"
+      "  axes:\n"
+      "    - cases:\n"
+      "        reference: {}\n"
+      "        low_pour: {protocol.pour_height_above_surface: 0.035, protocol.radial_velocity: 0.1}\n"
+      "    - {key: tube.roughness, values: [smooth, P40]}\n"
+      "  realizations: 1\n");
   ASSERT_EQ(w.points(), 4);
   EXPECT_EQ(w.axes[0].key, "case");
   EXPECT_EQ(w.point_values(3), (std::vector<std::string>{"low_pour", "P40"}));
@@ -137,7 +131,6 @@ TEST(SweepFile, CasesBringTheirOwnOverrides) {
   ASSERT_TRUE(e.protocol.pour_height_above_surface.has_value());
   EXPECT_DOUBLE_EQ(*e.protocol.pour_height_above_surface, 0.035);
   EXPECT_DOUBLE_EQ(e.protocol.radial_velocity, 0.1);
-  fs::remove_all(d);
 }
 
 // The expected run time: the reference's first step from the rates measured
@@ -158,16 +151,11 @@ TEST(SweepFile, ExpectedCpuTimeFollowsTheGrainsAndTheTimeStep) {
   EXPECT_NEAR(small.seconds / c.seconds, 8.0 * dt_ratio, 1e-9);
   EXPECT_GT(dt_ratio, 1.5);
   // Longest first: the larger-grain point is the cheaper, so the smaller's jobs go first.
-  const fs::path d = fresh_dir("estimate");
-  const auto w = protocols::load_sweep_file(
-      write(d / "s.yaml",
-            "sweep:\n  set: {protocol.steps: 2}\n  axes:\n    - {key: particles.diameter, values: [0.004, 0.002]}\n"
-            "  realizations: 2\n")
-          .string(),
-      load);
+  const auto w = sweep_from("estimate",
+      "sweep:\n  set: {protocol.steps: 2}\n  axes:\n    - {key: particles.diameter, values: [0.004, 0.002]}\n"
+      "  realizations: 2\n");
   EXPECT_EQ(w.longest_first({0, 1, 2, 3}), (std::vector<std::size_t>{2, 3, 0, 1}));
   EXPECT_GT(w.jobs()[2].cpu_seconds, 7.0 * w.jobs()[0].cpu_seconds);
-  fs::remove_all(d);
 }
 
 struct BadSweep { const char* text; const char* where; const char* what; };
