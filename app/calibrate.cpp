@@ -96,8 +96,12 @@ int calibrate(const CalibrateOptions& o) {
   if (!steps.empty()) yaml << ", ring-down after " << steps.size() << " pour(s)";
   yaml << ".\n# Paste into an experiment file (it replaces its sensors section).\nsensors:\n  sample_rate: " << ch.rate
        << "\n  paths:\n";
+  // The shares are the emulator's: its 1/f band and the NI 9237's shaping of white noise.
+  sensors::NoiseModelBasis basis;
+  basis.pink_low_hz = sensors::NoiseSpec{}.pink_low_hz;
+  basis.white_bandwidth_hz = sensors::anti_aliasing(sensors::FilterSpec{}, ch.rate).noise_bandwidth(ch.rate);
   for (const auto& [name, cols] : {std::pair<std::string, std::vector<int>>{"wall", roles.wall}, {"base", roles.base}}) {
-    double var = 0.0, white = 0.0, pink = 0.0, hum = 0.0, drift = 0.0, mains = 0.0;
+    double var = 0.0, white = 0.0, pink = 0.0, hum = 0.0, drift = 0.0, drift_var = 0.0, mains = 0.0;
     int harmonics = 0;
     for (int c : cols) {
       std::vector<double> x(ch.columns[c].begin(), ch.columns[c].begin() + quiet_end);
@@ -105,14 +109,16 @@ int calibrate(const CalibrateOptions& o) {
       const double kg = sensors::kg_per_unit(c < static_cast<int>(ch.units.size()) ? ch.units[c] : "", o.scale, o.log,
                                              name, c);
       for (double& v : x) v *= kg;
-      const sensors::NoiseEstimate e = sensors::estimate_noise(x, ch.rate, record_s);
-      std::printf("  %-16s sigma %.3g kg; white %.2f, 1/f %.2f, mains %.2f (%.0f Hz x %d); drift %.3g kg/s\n", ch.names[c].c_str(),
-                  e.sigma, e.white_share, e.pink_share, e.hum_share, e.mains_hz, e.harmonics, e.drift_per_second);
+      const sensors::NoiseEstimate e = sensors::estimate_noise(x, ch.rate, basis);
+      std::printf("  %-16s sigma %.3g kg; white %.2f, 1/f %.2f, mains %.2f (%.0f Hz x %d); drift %+.2g +- %.2g kg/s\n",
+                  ch.names[c].c_str(), e.sigma, e.white_share, e.pink_share, e.hum_share, e.mains_hz, e.harmonics,
+                  e.drift_per_second, e.drift_se);
       var += e.sigma * e.sigma;
       white += e.white_share / cols.size();
       pink += e.pink_share / cols.size();
       hum += e.hum_share / cols.size();
       drift += e.drift_per_second / cols.size();
+      drift_var += e.drift_se * e.drift_se / (cols.size() * cols.size());
       mains = std::max(mains, e.mains_hz);
       harmonics = std::max(harmonics, e.harmonics);
     }
@@ -134,6 +140,15 @@ int calibrate(const CalibrateOptions& o) {
       fn = median(f);
       zeta = median(z);
     }
+    // A slope within 3 standard errors of zero is the 1/f noise, not a drift:
+    // an emulation given it would read a load that is not there.
+    const double drift_se = std::sqrt(drift_var);
+    const bool drifts = drift * drift > 9.0 * drift_var;
+    char drift_note[200];
+    std::snprintf(drift_note, sizeof drift_note, "%s drift %+.2g +- %.2g kg/s (1/f noise model over %.1f s): %s", name.c_str(),
+                  drift, drift_se, quiet_end / ch.rate, drifts ? "significant, written" : "not significant, written as 0");
+    std::printf("  %s\n", drift_note);
+    yaml << "    # " << drift_note << "\n";
     std::printf("  %s path: resolution %.3g kg", name.c_str(), resolution);
     if (found) std::printf("; mount ring-down %.1f Hz, damping ratio %.3f (median of %d pours)", fn, zeta, found);
     else if (!steps.empty()) std::printf("; no ring-down stood out of the noise");
@@ -144,7 +159,7 @@ int calibrate(const CalibrateOptions& o) {
     yaml << ",\n       noise: {white_share: " << white << ", pink_share: " << pink << ", hum_share: " << hum;
     if (mains > 0) yaml << ", mains_hz: " << mains << ", harmonics: " << harmonics;
     else yaml << ", harmonics: 0";
-    yaml << ", drift_per_second: " << drift << "}}\n";
+    yaml << ", drift_per_second: " << (drifts ? drift : 0.0) << "}}\n";
   }
   std::ofstream(o.out) << yaml.str();
   std::printf("wrote %s\n", o.out.c_str());

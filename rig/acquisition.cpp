@@ -214,9 +214,8 @@ void Acquisition::record_to(const std::string& dir, bool resume) {
 
 RecordReader::RecordReader(const AcquisitionResult& r, std::size_t block_rows)
     : result_(r), block_(std::max<std::size_t>(1, block_rows)), rows_(r.rows) {
-  const std::size_t planned = std::max(r.rows, r.planned);
   for (const PathChannels& pc : r.paths)
-    for (int g = 0; g < 2; ++g) chains_.emplace_back(pc.gauge[g], r.sample_rate, pc.dc_gain, pc.rng[g], planned);
+    for (int g = 0; g < 2; ++g) chains_.emplace_back(pc.gauge[g], r.sample_rate, pc.anti_aliasing, pc.rng[g]);
   // Taring, as the lab zeroes its channels: the mean of each gauge's first
   // tare_samples values, from a copy of its chain.
   tare_.assign(chains_.size(), 0.0);
@@ -284,9 +283,6 @@ AcquisitionResult Acquisition::finish() const {
   result.start_time = start_time_;
   result.pre_record = spec_.pre_record;
   result.sample_rate = spec_.sample_rate;
-  // The noise is drawn for the whole planned record (pre-record and every
-  // step): a record of the first steps is then the prefix of the complete one.
-  result.planned = planned_samples();
   result.tare_samples = static_cast<std::size_t>(std::llround(spec_.tare * spec_.sample_rate));
   result.rows = recorders_.empty() ? 0 : recorders_[0].samples();
   for (const auto& r : recorders_) result.rows = std::min(result.rows, r.samples());
@@ -300,7 +296,7 @@ AcquisitionResult Acquisition::finish() const {
     PathChannels pc;
     pc.name = ps.path.name;
     pc.record = recorders_[k].record();
-    pc.dc_gain = recorders_[k].anti_aliasing().dc_gain;
+    pc.anti_aliasing = recorders_[k].anti_aliasing();
     for (int g = 0; g < 2; ++g) {
       sensors::GaugeSpec& gs = pc.gauge[g];
       gs.name = ps.path.name + " gauge " + std::to_string(g + 1);

@@ -81,7 +81,7 @@ struct PathChannels {
   std::shared_ptr<const SampleStore> record;  // LoadPathRecorder's columns
   sensors::GaugeSpec gauge[2];
   sensors::Xoshiro256 rng[2]{sensors::Xoshiro256(0), sensors::Xoshiro256(0)};
-  double dc_gain = 1.0;
+  sensors::AntiAliasing anti_aliasing;  // the path's filter (its DC gain, the noise's shape)
   double tare_kg[2] = {0, 0};       // set by finish()
   std::size_t clipped[2] = {0, 0};  // over the whole record, set by finish()
 };
@@ -92,7 +92,6 @@ struct AcquisitionResult {
   std::vector<PathChannels> paths;
   std::vector<StepSummary> steps;
   std::size_t rows = 0;
-  std::size_t planned = 0;       // samples in the whole planned record (the noise is drawn for it)
   std::size_t tare_samples = 0;
   // Record sample index of a DEM time.
   double pre_record = 0.0, sample_rate = 0.0;

@@ -7,6 +7,7 @@
 #include <complex>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include "sensors/signal.hpp"
 
@@ -33,7 +34,25 @@ double band_mean(const Spectrum& s, double f0, double f1, double mains, double g
 
 }  // namespace
 
-NoiseEstimate estimate_noise(const std::vector<double>& x, double rate, double record_seconds) {
+double slope_standard_error(std::size_t n, double rate, double white, double pink, double f_low) {
+  if (n < 3) return std::numeric_limits<double>::infinity();
+  // The slope is sum_i w_i x_i with w_i = rate (i - m) / Q, Q = n (n^2 - 1) / 12;
+  // its variance is the integral of the density times |W(f)|^2, where
+  // sum_i (i - m) e^{-j theta i} has the magnitude of D'(theta), D the
+  // Dirichlet kernel sin(n theta / 2) / sin(theta / 2).
+  const double nd = static_cast<double>(n), q = nd * (nd * nd - 1.0) / 12.0;
+  const double df = rate / (16.0 * nd), nyq = 0.5 * rate;
+  double var = 0.0;
+  for (double f = 0.5 * df; f < nyq; f += df) {
+    const double th = 2.0 * M_PI * f / rate, s = std::sin(0.5 * th), c = std::cos(0.5 * th);
+    const double d = nd * th < 1e-3 ? -th * q : (0.5 * nd * std::cos(0.5 * nd * th) * s - 0.5 * std::sin(0.5 * nd * th) * c) / (s * s);
+    const double w = rate * d / q;
+    var += (white + pink / std::max(f, f_low)) * w * w * df;
+  }
+  return std::sqrt(var);
+}
+
+NoiseEstimate estimate_noise(const std::vector<double>& x, double rate, const NoiseModelBasis& basis) {
   NoiseEstimate e;
   const std::size_t n = x.size();
   e.seconds = n / rate;
@@ -101,10 +120,12 @@ NoiseEstimate estimate_noise(const std::vector<double>& x, double rate, double r
       }
     }
   }
-  const double f_low = record_seconds > 0.0 ? 1.0 / record_seconds : 1.0 / e.seconds;
-  // The emulator's 1/f noise is a sum over the record's frequency bins, so its
-  // variance is C (ln(nyq / f_low) + Euler's gamma), not the integral alone.
-  const double white = e.white_floor * nyq, pink = e.pink_level * (std::log(nyq / f_low) + 0.5772156649);
+  // The emulator sets its 1/f level so that C / f integrates to the pink
+  // variance over [f_low, nyq]: C ln(nyq / f_low).
+  const double f_low = basis.pink_low_hz;
+  const double bandwidth = basis.white_bandwidth_hz > 0.0 ? basis.white_bandwidth_hz : nyq;
+  const double white = e.white_floor * bandwidth, pink = e.pink_level * std::log(nyq / f_low);
+  e.drift_se = slope_standard_error(n, rate, e.white_floor, e.pink_level, f_low);
   const double total = white + pink + hum;
   if (total > 0.0) {
     e.white_share = white / total;

@@ -47,7 +47,11 @@ struct FilterSpec {
 struct NoiseSpec {
   double sigma = 0.0;          // N: std of the 2000 Hz reading (white + 1/f + hum), drift excluded
   double white_share = 0.80;   // shares of sigma^2
-  double pink_share = 0.15;    // 1/f from 1/record length to fs/2
+  double pink_share = 0.15;    // 1/f from pink_low_hz to fs/2
+  // Below it the 1/f part is flat. A property of the gauge, not of the
+  // record, so a step's noise does not depend on how many steps follow; it
+  // lies below 1 / (the longest planned record) for the paper's protocols.
+  double pink_low_hz = 1e-3;
   double hum_share = 0.05;     // mains lines
   double mains_hz = 50.0;
   int harmonics = 3;           // amplitudes 1, 1/2, 1/3 ... normalised to the hum share
@@ -80,12 +84,10 @@ struct GaugeRecord {
 // Acquires a gauge at `rate_hz` from its load sampled at oversampling*rate_hz
 // (load[k] = mean load over that sub-period, N). The first `tare_seconds` of
 // the record are averaged and subtracted, as the lab zeroes its channels.
-// The coloured noise is drawn for `planned_samples` output samples (at least
-// the record's): a record cut short, or acquired step by step, is then the
-// prefix of the complete one, sample for sample.
+// A record cut short, or acquired step by step, is the prefix of the
+// complete one, sample for sample.
 GaugeRecord acquire_gauge(const GaugeSpec& gauge, const FilterSpec& filter, double rate_hz,
-                          const std::vector<double>& load, Xoshiro256& rng, double tare_seconds,
-                          std::size_t planned_samples = 0);
+                          const std::vector<double>& load, Xoshiro256& rng, double tare_seconds);
 
 // The anti-aliasing filter of `filter` at the oversampled rate.
 std::vector<double> anti_aliasing_taps(const FilterSpec& filter, double rate_hz);
@@ -99,6 +101,14 @@ struct AntiAliasing {
   long delay = 0;
   int oversampling = 1;
   double dc_gain = 1.0;  // sum of the taps
+  // The converter's white noise enters before this filter, so at the output
+  // rate its density follows the filter's power response folded at fs/2
+  // (flat to the passband edge, -3 dB at fs/2). These taps at the output rate
+  // give it that shape with unit power gain (sum of squares 1); empty: flat.
+  std::vector<double> noise_shaping;
+  // Bandwidth (Hz) over which the passband density of that noise integrates
+  // to its variance: fs/2 for flat noise, a little less when shaped.
+  double noise_bandwidth(double rate_hz) const;
 };
 AntiAliasing anti_aliasing(const FilterSpec& filter, double rate_hz);
 // The filtered, delayed and decimated signal of an oversampled record.
@@ -107,12 +117,11 @@ std::vector<double> anti_alias(const AntiAliasing& aa, const std::vector<double>
 // The chain after the anti-aliasing stage, sample by sample, so a record of
 // any length streams through it in pieces: `filtered_load` is the gauge's
 // load (N) through anti_aliasing(filter, rate_hz). Gives the ADC code and the
-// calibrated value (kg mass-force) before taring. The noise is drawn for
-// `planned_samples` output samples (its 1/f band reaches down to
-// rate / planned): pieces of a record are the prefix of the whole.
+// calibrated value (kg mass-force) before taring. Pieces of a record are the
+// prefix of the whole.
 class GaugeChain {
  public:
-  GaugeChain(const GaugeSpec& gauge, double rate_hz, double dc_gain, Xoshiro256 rng, std::size_t planned_samples);
+  GaugeChain(const GaugeSpec& gauge, double rate_hz, const AntiAliasing& aa, Xoshiro256 rng);
   void process(std::span<const double> filtered_load, std::span<std::int32_t> code, std::span<double> value);
   std::size_t clipped() const { return clipped_; }
   std::size_t samples() const { return index_; }
@@ -125,6 +134,8 @@ class GaugeChain {
   Xoshiro256 rng_;
   PinkNoise pink_;
   std::vector<double> phase_;
+  std::vector<double> shaping_, recent_;  // shaping taps; the last normals, newest at recent_[head_]
+  std::size_t head_ = 0;
   std::size_t index_ = 0, clipped_ = 0;
 };
 
@@ -134,7 +145,6 @@ class GaugeChain {
 // (rig::LoadPathRecorder). Same result as acquire_gauge() on the oversampled
 // load, up to the rounding of the filter's sum.
 GaugeRecord acquire_filtered_gauge(const GaugeSpec& gauge, double rate_hz, const std::vector<double>& filtered_load,
-                                   double dc_gain, Xoshiro256& rng, double tare_seconds,
-                                   std::size_t planned_samples = 0);
+                                   const AntiAliasing& aa, Xoshiro256& rng, double tare_seconds);
 
 }  // namespace sensors

@@ -14,6 +14,14 @@ namespace {
 
 constexpr double kRate = 2000.0;
 
+// The emulator's own noise model, which calibrate's shares refer to.
+sensors::NoiseModelBasis emulator_basis() {
+  sensors::NoiseModelBasis b;
+  b.pink_low_hz = sensors::NoiseSpec{}.pink_low_hz;
+  b.white_bandwidth_hz = sensors::anti_aliasing(sensors::FilterSpec{}, kRate).noise_bandwidth(kRate);
+  return b;
+}
+
 sensors::GaugeRecord gauge_record(const std::vector<double>& load_os, const sensors::NoiseSpec& noise, std::uint64_t seed) {
   sensors::GaugeSpec g;
   g.name = "test gauge";
@@ -38,7 +46,7 @@ TEST(Calibration, NoiseOfAGaugeIsRecovered) {
   for (std::uint64_t seed : {1, 2, 3}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const sensors::GaugeRecord r = gauge_record(unloaded, noise, seed);
-    const sensors::NoiseEstimate e = sensors::estimate_noise(r.value, kRate, seconds);
+    const sensors::NoiseEstimate e = sensors::estimate_noise(r.value, kRate, emulator_basis());
     std::printf("  seed %llu: sigma %.4g kg, shares %.3f / %.3f / %.3f, mains %.0f Hz x %d, drift %.3g kg/s\n",
                 static_cast<unsigned long long>(seed), e.sigma, e.white_share, e.pink_share, e.hum_share, e.mains_hz, e.harmonics,
                 e.drift_per_second);
@@ -55,6 +63,40 @@ TEST(Calibration, NoiseOfAGaugeIsRecovered) {
     EXPECT_NEAR(e.drift_per_second, 2e-4, 0.1 * 2e-4);
   }
   EXPECT_NEAR(pink_mean, 0.15, 0.1 * 0.15);
+}
+
+// Over a 30 s quiet stretch the 1/f noise tilts the fitted line far more than
+// white noise would. The slope's standard error under the fitted model is
+// honest: with no drift, slope / SE scatters like a unit normal over 16
+// seeds (its RMS within [0.6, 1.5], none beyond 3.5), so no drift is
+// written; a true 1e-6 kg/s drift (far below the SE) is not claimed either;
+// a 1e-4 kg/s drift is found, within 3 SE.
+TEST(Calibration, DriftIsClaimedOnlyWhenItStandsOutOfTheOneOverFNoise) {
+  sensors::NoiseSpec noise;
+  noise.sigma = 0.001 * sensors::kStandardGravity;  // the wall gauges' 1 g
+  const double seconds = 30.0;
+  const std::vector<double> unloaded(static_cast<std::size_t>(seconds * kRate * 8), 0.0);
+  for (double drift : {0.0, 1e-6, 1e-4}) {
+    noise.drift_per_second = drift * sensors::kStandardGravity;
+    double z2 = 0.0, se_mean = 0.0;
+    int claimed = 0;
+    const int seeds = 16;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      const sensors::GaugeRecord r = gauge_record(unloaded, noise, 100 + seed);
+      const sensors::NoiseEstimate e = sensors::estimate_noise(r.value, kRate, emulator_basis());
+      const double z = (e.drift_per_second - drift) / e.drift_se;
+      z2 += z * z / seeds;
+      se_mean += e.drift_se / seeds;
+      claimed += e.drift_significant();
+      EXPECT_LT(std::fabs(z), 3.5) << "seed " << seed << ", drift " << drift;
+    }
+    std::printf("  true drift %.0e kg/s: SE %.2g kg/s, RMS of (fit - true) / SE %.2f, claimed in %d of %d\n", drift, se_mean,
+                std::sqrt(z2), claimed, seeds);
+    EXPECT_GT(std::sqrt(z2), 0.6);
+    EXPECT_LT(std::sqrt(z2), 1.5);
+    if (drift < 1e-5) EXPECT_LE(claimed, 1) << drift;  // 3 SE: about 0.3% of records by chance
+    else EXPECT_EQ(claimed, seeds);
+  }
 }
 
 TEST(Calibration, RingDownOfAMountIsRecovered) {

@@ -142,6 +142,14 @@ TEST(Calibrate, EmulatedLogGivesBackItsNoise) {
     EXPECT_NEAR(value_after(at, "pink_share"), 0.15, 0.3 * 0.15);  // two 19 s records: see Calibration.NoiseOfAGaugeIsRecovered
     EXPECT_NEAR(value_after(at, "hum_share"), 0.05, 0.1 * 0.05);
     EXPECT_EQ(value_after(at, "mains_hz"), 50.0);
+    // The emulator was given no drift: the slope of 19 s of 1/f noise is not claimed as one.
+    EXPECT_EQ(value_after(at, "drift_per_second"), 0.0);
+  }
+  {
+    std::ifstream o(dir / "out.txt");
+    std::stringstream ot;
+    ot << o.rdbuf();
+    EXPECT_NE(ot.str().find("not significant, written as 0"), std::string::npos) << ot.str();
   }
   // The fragment in place of the experiment's sensors section.
   std::ifstream t(tiny);

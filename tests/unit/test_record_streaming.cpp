@@ -79,7 +79,9 @@ TEST(SensorChain, GaugeChainInBlocksEqualsTheWholeRecord) {
   for (std::size_t i = 0; i < n; ++i) load[i] = (i > 5000 ? 2.0 : 0.0) + 0.1 * std::sin(0.01 * i);
   const sensors::GaugeSpec g = noisy_gauge();
   sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(3, 0, 1);
-  sensors::GaugeChain whole(g, kRate, 1.0, rng, 30000), pieces(g, kRate, 1.0, rng, 30000);
+  const sensors::AntiAliasing aa = sensors::anti_aliasing(sensors::FilterSpec{}, kRate);  // shaped noise
+  ASSERT_FALSE(aa.noise_shaping.empty());
+  sensors::GaugeChain whole(g, kRate, aa, rng), pieces(g, kRate, aa, rng);
   std::vector<std::int32_t> code_w(n), code_p(n);
   std::vector<double> value_w(n), value_p(n);
   whole.process(load, code_w, value_w);
@@ -182,7 +184,6 @@ rig::AcquisitionResult synthetic_record(std::shared_ptr<rig::SampleStore> wall, 
   }
   rig::AcquisitionResult r;
   r.rows = rows;
-  r.planned = rows + 10000;
   r.tare_samples = 1000;
   r.sample_rate = kRate;
   r.pre_record = 2.0;
@@ -191,6 +192,7 @@ rig::AcquisitionResult synthetic_record(std::shared_ptr<rig::SampleStore> wall, 
     rig::PathChannels pc;
     pc.name = q == 0 ? "wall" : "base";
     pc.record = q == 0 ? wall : base;
+    pc.anti_aliasing = sensors::anti_aliasing(sensors::FilterSpec{}, kRate);
     for (int g = 0; g < 2; ++g) {
       pc.gauge[g] = noisy_gauge();
       pc.rng[g] = sensors::Xoshiro256::stream(5, 0, 2 * q + g);
@@ -222,7 +224,7 @@ TEST(Acquisition, StreamedReadingsEqualTheWholeRecordChain) {
   }
   sensors::Xoshiro256 rng = in_memory.paths[0].rng[1];
   const sensors::GaugeRecord whole =
-      sensors::acquire_filtered_gauge(in_memory.paths[0].gauge[1], kRate, half, 1.0, rng, 0.5, in_memory.planned);
+      sensors::acquire_filtered_gauge(in_memory.paths[0].gauge[1], kRate, half, in_memory.paths[0].anti_aliasing, rng, 0.5);
   for (std::size_t block : {8192u, 777u}) {
     rig::RecordReader reader(on_file, block);
     std::vector<rig::PathRecord> b;

@@ -60,6 +60,40 @@ TEST(SensorChain, WhiteAndOneOverFNoiseShowTheirSlopes) {
   EXPECT_NEAR(level / n, 0.001 * 0.001 / (kRate / 2), 0.1 * 0.001 * 0.001 / (kRate / 2));
 }
 
+// The converter's white noise passes the module's filter: flat to the
+// passband edge (0.45 fs), then falling with the filter's power response
+// folded at fs/2, -3 dB at fs/2 (|H(fs/2)|^2 + its image). The Welch density of
+// a 120 s white-only record follows |H(f)|^2 + |H(fs - f)|^2 within 0.5 dB
+// from 100 to 990 Hz, and its variance is still sigma^2.
+TEST(SensorChain, WhiteNoiseIsShapedByTheAntiAliasingFilter) {
+  GaugeSpec g = gauge(0.001);
+  g.noise.hum_share = 0.0;
+  g.noise.pink_share = 0.0;
+  const auto r = acquire_constant(g, 0.0, 120.0, 21);
+  const Spectrum s = welch_psd(r.value, kRate, 4096);
+  FilterSpec f;
+  const AntiAliasing aa = anti_aliasing(f, kRate);
+  const double fs_os = kRate * f.oversampling;
+  auto folded = [&](double hz) {
+    const double a = fir_gain(aa.taps, fs_os, hz) / aa.dc_gain, b = fir_gain(aa.taps, fs_os, kRate - hz) / aa.dc_gain;
+    return a * a + b * b;
+  };
+  // The passband level that keeps the variance at sigma^2.
+  const double level = 0.001 * 0.001 / aa.noise_bandwidth(kRate);
+  for (double lo : {100.0, 500.0, 850.0, 900.0, 940.0, 960.0, 975.0, 985.0}) {
+    const double hi = lo + (lo < 900 ? 50.0 : 5.0);
+    double d = 0.0, m = 0.0;
+    int n = 0;
+    for (std::size_t k = 0; k < s.frequency.size(); ++k)
+      if (s.frequency[k] >= lo && s.frequency[k] <= hi) { d += s.density[k]; m += level * folded(s.frequency[k]); ++n; }
+    const double db = 10.0 * std::log10(d / m), model_db = 10.0 * std::log10(m / n / level);
+    std::printf("  %4.0f-%4.0f Hz: model %+.2f dB, measured - model %+.2f dB\n", lo, hi, model_db, db);
+    EXPECT_NEAR(db, 0.0, 0.5) << lo;
+  }
+  EXPECT_NEAR(10.0 * std::log10(folded(kRate / 2)), -3.0, 0.3);
+  EXPECT_NEAR(standard_deviation(r.value), 0.001, 0.02 * 0.001);
+}
+
 TEST(SensorChain, AntiAliasingFilterMeetsTheModuleSpecification) {
   FilterSpec f;
   const auto taps = anti_aliasing_taps(f, kRate);
