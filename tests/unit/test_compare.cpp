@@ -107,6 +107,36 @@ TEST(Compare, EmulatedLogsGiveBackTheirStepValues) {
   fs::remove_all(dir);
 }
 
+// A step's gauge readings do not depend on how many steps follow it: the
+// same seed with 1 and with 2 steps planned gives step 1 the same wall and
+// base values, and the same record up to its end (the 1/f noise's lowest
+// frequency is the gauge's, not 1 / the planned record).
+TEST(Acquisition, AStepsReadingDoesNotDependOnTheStepsPlannedAfterIt) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_planned_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string tiny = std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml";
+  for (int steps : {1, 2})
+    ASSERT_EQ(std::system((std::string(RIG_BINARY) + " run " + tiny + " -q -j 1 --out " + (dir / std::to_string(steps)).string() +
+                           " --set protocol.steps=" + std::to_string(steps) + " > /dev/null 2>&1")
+                              .c_str()),
+              0);
+  const auto one = read_csv(dir / "1" / "steps.csv"), two = read_csv(dir / "2" / "steps.csv");
+  ASSERT_EQ(one.size(), 2u);
+  ASSERT_EQ(two.size(), 3u);
+  for (const char* key : {"wall_force_kg", "base_force_kg", "dem_wall_force_kg"})
+    EXPECT_EQ(one[1][column(one[0], key)], two[1][column(two[0], key)]) << key;
+  const auto a = sensors::read_lvm((dir / "1" / "realization_1" / "acquisition.lvm").string());
+  const auto b = sensors::read_lvm((dir / "2" / "realization_1" / "acquisition.lvm").string());
+  ASSERT_EQ(a.segments.at(0).channels.size(), b.segments.at(0).channels.size());
+  for (std::size_t c = 0; c < a.segments[0].channels.size(); ++c) {
+    const auto& ya = a.segments[0].channels[c].y;
+    const auto& yb = b.segments[0].channels[c].y;
+    ASSERT_LE(ya.size(), yb.size());
+    for (std::size_t i = 0; i < ya.size(); ++i) ASSERT_EQ(ya[i], yb[i]) << a.segments[0].channels[c].name << " row " << i;
+  }
+  fs::remove_all(dir);
+}
+
 // `rig calibrate` on an emulated log with a 20 s unloaded pre-record: the
 // path resolutions (0.001 and 0.0023 kg) and the noise spectrum the emulator
 // was given come back, and the fragment it writes is a sensors section that
