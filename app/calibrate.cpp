@@ -7,22 +7,13 @@
 #include <sstream>
 
 #include "sensors/calibration.hpp"
+#include "sensors/ring_down.hpp"
 #include "sensors/signal.hpp"
 #include "sensors/step_analysis.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/yaml_input.hpp"
 
 namespace rig_app {
-
-namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
-}  // namespace
 
 int calibrate(const CalibrateOptions& o) {
   const sensors::LogChannels ch = sensors::read_log_channels(o.log);
@@ -124,21 +115,17 @@ int calibrate(const CalibrateOptions& o) {
     }
     // The path value is the sum of its gauges, whose noise is independent.
     const double resolution = std::sqrt(var);
-    double fn = std::nan(""), zeta = std::nan("");
-    int found = 0;
+    // The mount's ring-down: one fit over the free decays after every pour,
+    // from where the mass settled, for at most 2 s or half the window.
+    sensors::RingDownFit rd;
     if (!steps.empty()) {
       const std::vector<double>& path = name == "wall" ? rec.wall : rec.base;
-      std::vector<double> f, z;
+      std::vector<std::pair<std::size_t, std::size_t>> windows;
       for (const auto& s : steps) {
-        // From where the mass settled, for at most 2 s or half the window.
-        const std::size_t a = static_cast<std::size_t>(s.filled * ch.rate);
-        const std::size_t b = static_cast<std::size_t>(std::min(s.end, s.filled + std::min(2.0, 0.5 * (s.end - s.filled))) * ch.rate);
-        const sensors::RingDown rd = sensors::estimate_ring_down(path, a, b, ch.rate, resolution);
-        if (rd.found) { f.push_back(rd.frequency_hz); z.push_back(rd.damping_ratio); }
+        const double to = std::min(s.end, s.filled + std::min(2.0, 0.5 * (s.end - s.filled)));
+        windows.emplace_back(static_cast<std::size_t>(s.filled * ch.rate), static_cast<std::size_t>(to * ch.rate));
       }
-      found = static_cast<int>(f.size());
-      fn = median(f);
-      zeta = median(z);
+      rd = sensors::fit_ring_down(path, windows, ch.rate, mains, harmonics);
     }
     // A slope within 3 standard errors of zero is the 1/f noise, not a drift:
     // an emulation given it would read a load that is not there.
@@ -149,13 +136,25 @@ int calibrate(const CalibrateOptions& o) {
                   drift, drift_se, quiet_end / ch.rate, drifts ? "significant, written" : "not significant, written as 0");
     std::printf("  %s\n", drift_note);
     yaml << "    # " << drift_note << "\n";
+    const bool found = rd.found;
     std::printf("  %s path: resolution %.3g kg", name.c_str(), resolution);
-    if (found) std::printf("; mount ring-down %.1f Hz, damping ratio %.3f (median of %d pours)", fn, zeta, found);
-    else if (!steps.empty()) std::printf("; no ring-down stood out of the noise");
+    char ring_note[240] = "";
+    if (found) {
+      const auto [lo, hi] = std::minmax_element(rd.amplitudes.begin(), rd.amplitudes.end());
+      std::snprintf(ring_note, sizeof ring_note,
+                    "mount ring-down %.2f +- %.2f Hz, damping ratio %.4f +- %.4f (one fit over %zu pours; ring %.1f to %.1f "
+                    "times the residual sd)",
+                    rd.frequency_hz, rd.frequency_se, rd.damping_ratio, rd.damping_se, rd.amplitudes.size(), *lo / rd.noise_sd,
+                    *hi / rd.noise_sd);
+      std::printf("; %s", ring_note);
+    } else if (!steps.empty()) {
+      std::printf("; no ring-down stood out of the noise (frequency and damping not determined to 50 %%)");
+    }
     std::printf("\n");
+    if (found) yaml << "    # " << name << " " << ring_note << "\n";
     yaml << "    - {name: " << name << ", wall: " << (name == "wall" ? "tube" : "base") << ", direction: "
          << (name == "wall" ? "up" : "down") << ", resolution: " << resolution;
-    if (found) yaml << ", natural_frequency: " << fn << ", damping_ratio: " << zeta;
+    if (found) yaml << ", natural_frequency: " << rd.frequency_hz << ", damping_ratio: " << rd.damping_ratio;
     yaml << ",\n       noise: {white_share: " << white << ", pink_share: " << pink << ", hum_share: " << hum;
     if (mains > 0) yaml << ", mains_hz: " << mains << ", harmonics: " << harmonics;
     else yaml << ", harmonics: 0";

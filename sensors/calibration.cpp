@@ -1,10 +1,7 @@
 #include "sensors/calibration.hpp"
 
-#include <fftw3.h>
-
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -133,74 +130,6 @@ NoiseEstimate estimate_noise(const std::vector<double>& x, double rate, const No
     e.hum_share = hum / total;
   }
   return e;
-}
-
-RingDown estimate_ring_down(const std::vector<double>& x, std::size_t begin, std::size_t end, double rate, double noise_sd) {
-  RingDown rd;
-  end = std::min(end, x.size());
-  if (end <= begin + 64) return rd;
-  const std::size_t n = end - begin;
-  // Remove the level it settles to (the last quarter's mean).
-  const double level = mean(x, begin + 3 * n / 4, end);
-  std::size_t nfft = 1;
-  while (nfft < 8 * n) nfft *= 2;  // zero padding: fine frequency bins
-  std::vector<double> in(nfft, 0.0);
-  for (std::size_t i = 0; i < n; ++i) in[i] = x[begin + i] - level;
-  const std::size_t nf = nfft / 2 + 1;
-  fftw_complex* spec = fftw_alloc_complex(nf);
-  fftw_plan fwd = fftw_plan_dft_r2c_1d(static_cast<int>(nfft), in.data(), spec, FFTW_ESTIMATE);
-  fftw_execute(fwd);
-  fftw_destroy_plan(fwd);
-  // The largest peak above 2 Hz (below: the settling trend).
-  std::size_t kpeak = 0;
-  double best = 0.0;
-  for (std::size_t k = 1; k < nf; ++k) {
-    const double f = k * rate / nfft;
-    if (f < 2.0) continue;
-    const double p = spec[k][0] * spec[k][0] + spec[k][1] * spec[k][1];
-    if (p > best) { best = p; kpeak = k; }
-  }
-  const double fd = kpeak * rate / nfft;
-  // Analytic signal of the band fd +- 60%: zero the negative frequencies and
-  // everything outside the band, double the rest, back to the time domain.
-  std::vector<std::complex<double>> band(nfft, 0.0);
-  for (std::size_t k = 1; k < nf; ++k) {
-    const double f = k * rate / nfft;
-    if (std::fabs(f - fd) <= 0.6 * fd) band[k] = 2.0 * std::complex<double>(spec[k][0], spec[k][1]);
-  }
-  fftw_free(spec);
-  fftw_complex* buf = fftw_alloc_complex(nfft);
-  for (std::size_t k = 0; k < nfft; ++k) { buf[k][0] = band[k].real(); buf[k][1] = band[k].imag(); }
-  fftw_plan inv = fftw_plan_dft_1d(static_cast<int>(nfft), buf, buf, FFTW_BACKWARD, FFTW_ESTIMATE);
-  fftw_execute(inv);
-  fftw_destroy_plan(inv);
-  std::vector<double> env(n);
-  for (std::size_t i = 0; i < n; ++i) env[i] = std::hypot(buf[i][0], buf[i][1]) / nfft;
-  fftw_free(buf);
-  // ln(envelope) against time from its maximum while above 4 noise sd (and
-  // not in the last tenth, where the band edge rings).
-  const std::size_t i0 = std::max_element(env.begin(), env.begin() + n / 2) - env.begin();
-  double st = 0, sy = 0, stt = 0, sty = 0;
-  int m = 0;
-  // The fit skips the first 10% of the decay (the band filter's rise) and
-  // stops at 2% of the start (its leakage tail).
-  for (std::size_t i = i0; i < n - n / 10; ++i) {
-    if (env[i] < std::max(4.0 * noise_sd, 0.02 * env[i0])) break;
-    if (env[i] > 0.9 * env[i0]) continue;
-    const double t = i / rate, y = std::log(env[i]);
-    st += t; sy += y; stt += t * t; sty += t * y;
-    ++m;
-  }
-  if (m < 16 || fd <= 0.0) return rd;
-  const double slope = (m * sty - st * sy) / (m * stt - st * st);  // = -zeta omega_n
-  const double wd = 2.0 * M_PI * fd, sigma = -slope;
-  if (!(sigma > 0.0)) return rd;
-  const double wn = std::sqrt(wd * wd + sigma * sigma);
-  rd.frequency_hz = wn / (2.0 * M_PI);
-  rd.damping_ratio = sigma / wn;
-  rd.amplitude = env[i0];
-  rd.found = true;
-  return rd;
 }
 
 }  // namespace sensors

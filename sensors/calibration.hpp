@@ -1,7 +1,5 @@
-// Estimates of the sensor and mount parameters from a record, for `rig
-// calibrate`: the noise of a gauge channel (level, white floor, 1/f part,
-// mains lines, zero drift) from a quiet stretch, and the ring-down of a load
-// path's mount (frequency, damping) after a load change.
+// The noise of a gauge channel (level, white floor, 1/f part, mains lines,
+// zero drift and its uncertainty) from a quiet stretch, for `rig calibrate`.
 #pragma once
 #include <cstddef>
 #include <vector>
@@ -41,18 +39,5 @@ NoiseEstimate estimate_noise(const std::vector<double>& x, double rate_hz, const
 // Standard deviation of the least-squares slope (units / s) of n samples at
 // rate_hz in noise of one-sided density white + pink_level / max(f, f_low).
 double slope_standard_error(std::size_t n, double rate_hz, double white, double pink_level, double f_low);
-
-struct RingDown {
-  double frequency_hz = 0.0;   // undamped natural frequency
-  double damping_ratio = 0.0;
-  double amplitude = 0.0;      // first fitted envelope value (record units)
-  bool found = false;
-};
-
-// A decaying oscillation in x[begin, end) (a load path just after a pour):
-// the frequency of the largest spectral peak (zero-padded), and the damping
-// from the decay of its envelope (analytic signal of the band around the
-// peak) while it stands above `noise_sd`.
-RingDown estimate_ring_down(const std::vector<double>& x, std::size_t begin, std::size_t end, double rate_hz, double noise_sd);
 
 }  // namespace sensors

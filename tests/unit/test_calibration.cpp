@@ -8,6 +8,7 @@
 
 #include "rig/mount.hpp"
 #include "sensors/calibration.hpp"
+#include "sensors/ring_down.hpp"
 #include "sensors/strain_gauge.hpp"
 
 namespace {
@@ -99,26 +100,56 @@ TEST(Calibration, DriftIsClaimedOnlyWhenItStandsOutOfTheOneOverFNoise) {
   }
 }
 
-TEST(Calibration, RingDownOfAMountIsRecovered) {
-  for (const auto& [fn, zeta] : {std::pair{40.0, 0.05}, std::pair{80.0, 0.02}, std::pair{25.0, 0.1}}) {
-    SCOPED_TRACE("f_n " + std::to_string(fn) + " Hz, zeta " + std::to_string(zeta));
-    rig::MountSpec ms{fn, zeta, 0.4};
-    rig::MountModel mount(ms);
-    // A 0.05 kg load step at 1 s, as a pour ends, sampled at 8 x 2000 Hz.
-    const double dt = 1.0 / (8 * kRate), step = 0.05 * sensors::kStandardGravity;
-    std::vector<double> half;
-    for (int i = 0; i < static_cast<int>(3.0 / dt); ++i) half.push_back(0.5 * mount.advance(i * dt >= 1.0 ? step : 0.0, dt));
-    sensors::NoiseSpec quiet;
-    quiet.sigma = 2e-5 * sensors::kStandardGravity;
-    const auto g1 = gauge_record(half, quiet, 5), g2 = gauge_record(half, quiet, 6);
-    std::vector<double> path(g1.value.size());
-    for (std::size_t i = 0; i < path.size(); ++i) path[i] = g1.value[i] + g2.value[i];
-    const sensors::RingDown rd = sensors::estimate_ring_down(path, static_cast<std::size_t>(1.0 * kRate), path.size(), kRate, 3e-5);
-    std::printf("  f_n %.0f Hz, zeta %.3f: found %.2f Hz, zeta %.4f\n", fn, zeta, rd.frequency_hz, rd.damping_ratio);
-    ASSERT_TRUE(rd.found);
-    EXPECT_NEAR(rd.frequency_hz, fn, 0.1 * fn);
-    EXPECT_NEAR(rd.damping_ratio, zeta, 0.1 * zeta);
-  }
+// The mount's ring-down in a log with the paper's wall noise (1 g per path:
+// white, 1/f and mains), three pours whose end leaves a ring of 4 or 8 times
+// that noise: over 8 seeds per case, every fit finds it, the errors against
+// the known frequency and damping scatter like the reported standard errors
+// (RMS of error / SE within [0.4, 2]), and the damping's mean error is
+// within 15 % (4 sd) and 8 % (8 sd).
+TEST(Calibration, RingDownOfAMountIsRecoveredWithItsUncertainty) {
+  const double path_sd = 0.001;  // kg, the wall path's resolution
+  sensors::NoiseSpec noise;
+  noise.sigma = path_sd / std::sqrt(2.0) * sensors::kStandardGravity;  // each of the two gauges
+  for (const auto& [fn, zeta] : {std::pair{40.0, 0.05}, std::pair{80.0, 0.02}, std::pair{25.0, 0.1}})
+    for (double rings : {4.0, 8.0}) {
+      SCOPED_TRACE("f_n " + std::to_string(fn) + " Hz, zeta " + std::to_string(zeta) + ", ring " + std::to_string(rings) + " sd");
+      double zf = 0.0, zz = 0.0, err = 0.0, se_f = 0.0, se_z = 0.0;
+      const int seeds = 8;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        rig::MountModel mount(rig::MountSpec{fn, zeta, 0.4});
+        // Three pours ending at 1, 4 and 7 s: the load drops by the ring's
+        // amplitude (a step leaves a ring of about its own size).
+        const double dt = 1.0 / (8 * kRate), drop = rings * path_sd * sensors::kStandardGravity;
+        std::vector<double> half;
+        for (int i = 0; i < static_cast<int>(10.0 / dt); ++i) {
+          const double t = i * dt;
+          const double load = drop * ((t < 1.0) + (t < 4.0) + (t < 7.0));
+          half.push_back(0.5 * mount.advance(load, dt));
+        }
+        const auto g1 = gauge_record(half, noise, 2 * seed + 1000), g2 = gauge_record(half, noise, 2 * seed + 1001);
+        std::vector<double> path(g1.value.size());
+        for (std::size_t i = 0; i < path.size(); ++i) path[i] = g1.value[i] + g2.value[i];
+        std::vector<std::pair<std::size_t, std::size_t>> windows;
+        // From 50 ms after each pour ends: past the module's 19 ms delay, as calibrate starts where the mass settled.
+        for (double end : {1.05, 4.05, 7.05}) windows.emplace_back(end * kRate, (end + 2.0) * kRate);
+        const sensors::RingDownFit rd = sensors::fit_ring_down(path, windows, kRate, noise.mains_hz, noise.harmonics);
+        ASSERT_TRUE(rd.found) << "seed " << seed;
+        EXPECT_EQ(rd.amplitudes.size(), 3u);
+        zf += std::pow((rd.frequency_hz - fn) / rd.frequency_se, 2) / seeds;
+        zz += std::pow((rd.damping_ratio - zeta) / rd.damping_se, 2) / seeds;
+        err += (rd.damping_ratio - zeta) / zeta / seeds;
+        se_f += rd.frequency_se / seeds;
+        se_z += rd.damping_se / zeta / seeds;
+      }
+      std::printf("  f_n %2.0f Hz, zeta %.2f, ring %.0f sd: SE %.2f Hz and %.1f %% of zeta; RMS error/SE %.2f and %.2f; "
+                  "mean zeta error %+.1f %%\n",
+                  fn, zeta, rings, se_f, 100 * se_z, std::sqrt(zf), std::sqrt(zz), 100 * err);
+      EXPECT_GT(std::sqrt(zf), 0.4);
+      EXPECT_LT(std::sqrt(zf), 2.0);
+      EXPECT_GT(std::sqrt(zz), 0.4);
+      EXPECT_LT(std::sqrt(zz), 2.0);
+      EXPECT_LT(std::fabs(err), rings < 6 ? 0.15 : 0.08);
+    }
 }
 
 }  // namespace

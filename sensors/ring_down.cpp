@@ -1,0 +1,210 @@
+#include "sensors/ring_down.hpp"
+
+#include <fftw3.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+namespace sensors {
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+struct Window {
+  VectorXd y, t;
+  // The fixed part of the model (level, slope, hum) and what a trial needs
+  // of it: F, the factorised F^T F, (F^T F)^-1 F^T y and the residual without a ring.
+  MatrixXd f;
+  Eigen::LDLT<MatrixXd> ftf;
+  VectorXd fixed_coef;
+  double fixed_rss = 0.0;
+};
+
+// The linear part of one window's model for decay rate s and angular
+// frequency w (w = 0: level, slope and hum only).
+MatrixXd basis(const Window& win, double w, double s, double mains_hz, int harmonics) {
+  const bool ring = w > 0.0;
+  const long n = win.y.size(), p = 2 + (ring ? 2 : 0) + 2 * harmonics;
+  MatrixXd phi(n, p);
+  for (long i = 0; i < n; ++i) {
+    const double t = win.t[i];
+    long c = 0;
+    phi(i, c++) = 1.0;
+    phi(i, c++) = t;
+    if (ring) {
+      const double e = std::exp(-s * t);
+      phi(i, c++) = e * std::cos(w * t);
+      phi(i, c++) = e * std::sin(w * t);
+    }
+    for (int h = 1; h <= harmonics; ++h) {
+      const double a = 2.0 * M_PI * h * mains_hz * t;
+      phi(i, c++) = std::cos(a);
+      phi(i, c++) = std::sin(a);
+    }
+  }
+  return phi;
+}
+
+struct Solved {
+  VectorXd coef;
+  double rss = 0.0;
+};
+
+Solved solve(const MatrixXd& phi, const VectorXd& y) {
+  Solved s;
+  const MatrixXd g = phi.transpose() * phi;
+  s.coef = g.ldlt().solve(phi.transpose() * y);
+  s.rss = (y - phi * s.coef).squaredNorm();
+  return s;
+}
+
+}  // namespace
+
+RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& ranges,
+                          double rate, double mains_hz, int harmonics) {
+  RingDownFit fit;
+  if (!(mains_hz > 0.0)) harmonics = 0;
+  harmonics = std::max(0, harmonics);
+  std::vector<Window> wins;
+  for (auto [a, b] : ranges) {
+    b = std::min(b, x.size());
+    if (b < a + 64) continue;
+    Window w;
+    w.y.resize(static_cast<long>(b - a));
+    w.t.resize(static_cast<long>(b - a));
+    for (std::size_t i = a; i < b; ++i) {
+      w.y[static_cast<long>(i - a)] = x[i];
+      w.t[static_cast<long>(i - a)] = static_cast<double>(i - a) / rate;
+    }
+    wins.push_back(std::move(w));
+  }
+  if (wins.empty()) return fit;
+
+  // Start: the strongest line of the windows' summed spectra, after their
+  // level, slope and hum are taken out.
+  long longest = 0;
+  for (const Window& w : wins) longest = std::max<long>(longest, w.y.size());
+  std::size_t nfft = 1;
+  while (nfft < 8 * static_cast<std::size_t>(longest)) nfft *= 2;
+  const std::size_t nf = nfft / 2 + 1;
+  std::vector<double> power(nf, 0.0), in(nfft);
+  fftw_complex* spec = fftw_alloc_complex(nf);
+  fftw_plan plan = fftw_plan_dft_r2c_1d(static_cast<int>(nfft), in.data(), spec, FFTW_ESTIMATE);
+  for (const Window& w : wins) {
+    const MatrixXd phi = basis(w, 0.0, 0.0, mains_hz, harmonics);
+    const VectorXd r = w.y - phi * solve(phi, w.y).coef;
+    std::fill(in.begin(), in.end(), 0.0);
+    for (long i = 0; i < r.size(); ++i) in[static_cast<std::size_t>(i)] = r[i];
+    fftw_execute(plan);
+    for (std::size_t k = 0; k < nf; ++k) power[k] += spec[k][0] * spec[k][0] + spec[k][1] * spec[k][1];
+  }
+  fftw_destroy_plan(plan);
+  fftw_free(spec);
+  // Candidates: the three strongest local peaks (a weak ring can lose the
+  // first place to a noise peak).
+  std::vector<std::pair<double, double>> peaks;  // (power, Hz)
+  for (std::size_t k = 1; k + 1 < nf; ++k) {
+    const double f = k * rate / nfft;
+    if (f < 2.0 || f > 0.45 * rate || power[k] < power[k - 1] || power[k] < power[k + 1]) continue;
+    bool near_mains = false;
+    for (int h = 1; h <= harmonics; ++h) near_mains |= std::fabs(f - h * mains_hz) < 3.0;
+    if (!near_mains) peaks.emplace_back(power[k], f);
+  }
+  if (peaks.empty()) return fit;
+  std::sort(peaks.rbegin(), peaks.rend());
+  peaks.resize(std::min<std::size_t>(3, peaks.size()));
+
+  for (Window& win : wins) {
+    win.f = basis(win, 0.0, 0.0, mains_hz, harmonics);
+    win.ftf.compute(win.f.transpose() * win.f);
+    win.fixed_coef = win.ftf.solve(win.f.transpose() * win.y);
+    win.fixed_rss = (win.y - win.f * win.fixed_coef).squaredNorm();
+  }
+  // The residual with a ring of (w, s), by the ring columns R projected off
+  // the fixed part: rss = fixed_rss - u^T Q^-1 u, Q = R^T (I - P_F) R,
+  // u = R^T (y - F fixed_coef). R by a complex recurrence, no trigonometry per sample.
+  auto total_rss = [&](double w, double s) {
+    double rss = 0.0;
+    MatrixXd r;
+    for (const Window& win : wins) {
+      const long n = win.y.size();
+      r.resize(n, 2);
+      const std::complex<double> step = std::exp(std::complex<double>(-s, w) / rate);
+      std::complex<double> z = 1.0;
+      for (long i = 0; i < n; ++i, z *= step) { r(i, 0) = z.real(); r(i, 1) = z.imag(); }
+      const MatrixXd fr = win.f.transpose() * r;
+      const Eigen::Matrix2d q = r.transpose() * r - fr.transpose() * win.ftf.solve(fr);
+      const Eigen::Vector2d u = r.transpose() * (win.y - win.f * win.fixed_coef);
+      rss += win.fixed_rss - u.dot(q.ldlt().solve(u));
+    }
+    return rss;
+  };
+  // From each candidate: the decay rate on a logarithmic grid of damping
+  // ratios, then a pattern search in (w, ln s); the best of them is the fit.
+  double w = 0.0, s = 0.0, rss = std::numeric_limits<double>::infinity();
+  for (const auto& [p, f0] : peaks) {
+    double cw = 2.0 * M_PI * f0, cs = 0.0, crss = std::numeric_limits<double>::infinity();
+    for (double zeta = 0.002; zeta < 0.7; zeta *= 1.25) {
+      const double r = total_rss(cw, zeta * cw);
+      if (r < crss) { crss = r; cs = zeta * cw; }
+    }
+    double hw = 0.01 * cw, hs = 0.2;
+    for (int it = 0; it < 400 && (hw > 1e-7 * cw || hs > 1e-6); ++it) {
+      bool moved = false;
+      for (const auto& [dw, dls] : {std::pair{hw, 0.0}, {-hw, 0.0}, {0.0, hs}, {0.0, -hs}}) {
+        const double tw = cw + dw, ts = cs * std::exp(dls);
+        if (tw <= 0.0) continue;
+        const double r = total_rss(tw, ts);
+        if (r < crss) { crss = r; cw = tw; cs = ts; moved = true; break; }
+      }
+      if (!moved) { hw *= 0.5; hs *= 0.5; }
+    }
+    if (crss < rss) { rss = crss; w = cw; s = cs; }
+  }
+
+  // Standard errors: the curvature of the residual in (w, s) with each
+  // window's linear terms projected out (variable projection), scaled by the
+  // residual variance.
+  Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
+  long samples = 0, params = 2;
+  for (const Window& win : wins) {
+    const MatrixXd phi = basis(win, w, s, mains_hz, harmonics);
+    const Solved sol = solve(phi, win.y);
+    const double a = sol.coef[2], b = sol.coef[3];
+    fit.amplitudes.push_back(std::hypot(a, b));
+    const long n = win.y.size();
+    MatrixXd j(n, 2);
+    for (long i = 0; i < n; ++i) {
+      const double t = win.t[i], e = std::exp(-s * t), c = std::cos(w * t), sn = std::sin(w * t);
+      j(i, 0) = t * e * (-a * sn + b * c);
+      j(i, 1) = -t * e * (a * c + b * sn);
+    }
+    const MatrixXd g = phi.transpose() * phi;
+    const MatrixXd r = j - phi * g.ldlt().solve(phi.transpose() * j);
+    m += r.transpose() * r;
+    samples += n;
+    params += phi.cols();
+  }
+  const double s2 = rss / static_cast<double>(std::max<long>(1, samples - params));
+  const Eigen::Matrix2d cov = s2 * m.inverse();
+  const double wn = std::hypot(w, s);
+  fit.frequency_hz = wn / (2.0 * M_PI);
+  fit.damping_ratio = s / wn;
+  fit.noise_sd = std::sqrt(s2);
+  // d(f_n, zeta) / d(w, s).
+  Eigen::Matrix2d jac;
+  jac << w / (2.0 * M_PI * wn), s / (2.0 * M_PI * wn), -s * w / (wn * wn * wn), w * w / (wn * wn * wn);
+  const Eigen::Matrix2d c = jac * cov * jac.transpose();
+  fit.frequency_se = std::sqrt(std::max(0.0, c(0, 0)));
+  fit.damping_se = std::sqrt(std::max(0.0, c(1, 1)));
+  fit.found = std::isfinite(fit.frequency_se) && std::isfinite(fit.damping_se) && s > 0.0 &&
+              fit.frequency_se < 0.5 * fit.frequency_hz && fit.damping_se < 0.5 * fit.damping_ratio;
+  return fit;
+}
+
+}  // namespace sensors
