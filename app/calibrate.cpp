@@ -16,7 +16,7 @@
 namespace rig_app {
 
 int calibrate(const CalibrateOptions& o) {
-  const sensors::LogChannels ch = sensors::read_log_channels(o.log);
+  const sensors::LogChannels ch = sensors::read_log_channels(o.log, o.csv);
   sensors::ChannelRoles roles;
   for (int c : o.wall) roles.wall.push_back(c - 1);
   for (int c : o.base) roles.base.push_back(c - 1);
@@ -31,6 +31,9 @@ int calibrate(const CalibrateOptions& o) {
   // The quiet stretch: given, or the unloaded record before the first pour,
   // or (no step mass) the whole log.
   roles.scale = o.scale;
+  roles.csv = o.csv;
+  sensors::require_values(ch, roles.wall, o.log);
+  sensors::require_values(ch, roles.base, o.log);
   std::size_t quiet_end = ch.columns[0].size();
   std::vector<sensors::DetectedStep> steps;
   sensors::LoadRecord rec;

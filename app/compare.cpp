@@ -111,6 +111,7 @@ int compare(const CompareOptions& o) {
   for (int c : o.base) roles.base.push_back(c - 1);
   roles.scale = o.scale;
   roles.tare_seconds = o.tare_seconds;
+  roles.csv = o.csv;
   for (const std::string& log : o.logs) {
     lab.records.push_back(sensors::read_load_record(log, roles));
     sensors::StepDetection dl = d;

@@ -73,12 +73,27 @@ void describe(const sim::Scene& s) {
 }  // namespace
 
 // Which channels of a lab log are the gauges, and their unit (compare, calibrate).
-void add_channel_options(CLI::App* cmd, std::vector<int>& wall, std::vector<int>& base, double& scale) {
+void add_channel_options(CLI::App* cmd, std::vector<int>& wall, std::vector<int>& base, double& scale,
+                         sensors::CsvReadOptions& csv) {
   cmd->add_option("--wall", wall, "1-based channel numbers of the wall gauges (default: from the channel names)")
       ->delimiter(',')->check(CLI::PositiveNumber);
   cmd->add_option("--base", base, "1-based channel numbers of the base gauges (default: from the channel names)")
       ->delimiter(',')->check(CLI::PositiveNumber);
   cmd->add_option("--scale", scale, "kg per unit of the lab channels")->capture_default_str();
+  // A catman CSV's layout is found from the file; these settle what it cannot tell.
+  auto one_char = [](char& out, const char* allowed) {
+    return [&out, allowed](const std::string& v) {
+      const std::string s = v == "tab" ? std::string("\t") : v;
+      if (s.size() != 1 || std::string(allowed).find(s[0]) == std::string::npos)
+        throw CLI::ValidationError(std::string("must be one of ") + (std::string(allowed).find('\t') != std::string::npos ? "';', ',', tab" : "'.', ','") +
+                                   ", not '" + v + "'");
+      out = s[0];
+    };
+  };
+  cmd->add_option_function<std::string>("--separator", one_char(csv.separator, ";,\t"),
+                                         "catman CSV field separator: ';', ',' or tab (default: from the file)");
+  cmd->add_option_function<std::string>("--decimal", one_char(csv.decimal_separator, ".,"),
+                                         "catman CSV decimal separator: '.' or ',' (default: from the numbers)");
 }
 
 int main(int argc, char** argv) {
@@ -121,7 +136,7 @@ int main(int argc, char** argv) {
   compare->add_option("logs", cmp.logs, "lab logs, one per realization: LabVIEW .lvm or catman .csv")->required();
   compare->add_option("--sim", cmp.sim_dir, "a `rig run` result directory")->required();
   compare->add_option("--out,-o", cmp.out_dir, "where compare.csv, metrics.csv, traces and figures go")->capture_default_str();
-  add_channel_options(compare, cmp.wall, cmp.base, cmp.scale);
+  add_channel_options(compare, cmp.wall, cmp.base, cmp.scale, cmp.csv);
   compare->add_option("--tare", cmp.tare_seconds, "tare the lab channels over the first SECONDS (0: already tared)")
       ->check(CLI::NonNegativeNumber);
   compare->add_option("--step-mass", cmp.step_mass, "kg poured per step (default: the simulation's)")->check(CLI::PositiveNumber);
@@ -134,7 +149,7 @@ int main(int argc, char** argv) {
   auto* calibrate = app.add_subcommand("calibrate", "estimate the gauges' noise and the mounts' ring-down from a lab log, as a sensors: section");
   calibrate->add_option("log", cal.log, "a lab log: LabVIEW .lvm or catman .csv")->required();
   calibrate->add_option("--out,-o", cal.out, "the YAML fragment to write")->capture_default_str();
-  add_channel_options(calibrate, cal.wall, cal.base, cal.scale);
+  add_channel_options(calibrate, cal.wall, cal.base, cal.scale, cal.csv);
   calibrate->add_option("--step-mass", cal.step_mass, "kg per pour: find the pours (noise before the first, ring-down after each)")
       ->check(CLI::PositiveNumber);
   calibrate->add_option("--step-seconds", cal.step_seconds, "length of a filling step, pour and wait (s)")

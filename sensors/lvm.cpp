@@ -45,13 +45,20 @@ void append_quoted(std::string& out, const std::string& v) {
 
 double parse_number(std::string s, char decimal, const std::string& name, std::size_t line) {
   if (s.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::string original = s;
   if (decimal != '.')
     for (char& c : s)
       if (c == decimal) c = '.';
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0') fail(name, line, "'" + s + "' is not a number");
+  if (end == s.c_str() || *end != '\0') {
+    const char other = decimal == '.' ? ',' : '.';
+    const bool swapped = original.find(other) != std::string::npos && original.find(decimal) == std::string::npos;
+    fail(name, line, "'" + original + "' is not a number" +
+                         (swapped ? std::string(" (the file's decimal separator is '") + decimal + "'; this uses '" + other + "')"
+                                  : std::string()));
+  }
   // LabVIEW writes NaN and Inf as words; a finite spelling beyond double is corruption.
   if (errno == ERANGE && std::isinf(v)) fail(name, line, "'" + s + "' is beyond the range of a double");
   return v;
@@ -129,6 +136,7 @@ LvmFile parse_lvm(const std::string& text, const std::string& name) {
     LvmSegment seg;
     std::size_t channels = 0;
     bool seg_ended = false;
+    std::map<std::string, std::size_t> key_line;  // where each channel-header row is, for messages
     do {
       if (is_end_of_header(line)) { seg_ended = true; break; }
       auto fields = split(line, sep);
@@ -143,11 +151,13 @@ LvmFile parse_lvm(const std::string& text, const std::string& name) {
         for (const std::string& v : fields)
           if (!v.empty()) (void)parse_count(v, dec, name, ln, "Samples", 0, 1e15);
       seg.header[key] = fields;
+      key_line[key] = ln;
     } while (next(line));
     if (!seg_ended) fail(name, ln, "channel header has no ***End_of_Header***");
     if (channels == 0) fail(name, ln, "channel header has no Channels count");
     // Column names.
     if (!next(line)) break;
+    const std::size_t names_line = ln;
     const auto names = split(line, sep);
     const bool has_comment = !names.empty() && names.back() == "Comment";
     seg.channels.resize(channels);
@@ -165,8 +175,8 @@ LvmFile parse_lvm(const std::string& text, const std::string& name) {
       };
       seg.channels[c].unit = pick("Y_Unit_Label", c);
       const std::string x0 = pick("X0", c), dx = pick("Delta_X", c);
-      seg.channels[c].x0 = x0.empty() ? 0.0 : parse_number(x0, dec, name, ln);
-      seg.channels[c].delta_x = dx.empty() ? 0.0 : parse_number(dx, dec, name, ln);
+      seg.channels[c].x0 = x0.empty() ? 0.0 : parse_number(x0, dec, name, key_line["X0"]);
+      seg.channels[c].delta_x = dx.empty() ? 0.0 : parse_number(dx, dec, name, key_line["Delta_X"]);
     }
     // Data rows until a blank line or the next segment's header.
     std::streampos mark = in.tellg();
@@ -181,6 +191,14 @@ LvmFile parse_lvm(const std::string& text, const std::string& name) {
       for (char c : line) if (c != sep && c != ' ') blank = false;
       if (blank) break;
       const auto fields = split(line, sep);
+      if (seg.comments.empty()) seg.first_data_line = ln;
+      // A row short of its channels is a cut one (LabVIEW keeps the
+      // separators of empty fields; only the Comment field may be absent).
+      const std::size_t needed = first + channels * stride;
+      if (fields.size() < needed)
+        fail(name, ln, "a row of " + std::to_string(fields.size()) + " fields where the column names (line " +
+                           std::to_string(names_line) + ") need " + std::to_string(needed) +
+                           (in.peek() == EOF ? ": the file ends inside it (cut short?)" : ": a cut or damaged row"));
       for (std::size_t c = 0; c < channels; ++c) {
         const std::size_t ycol = first + c * stride + (stride - 1);
         const double y = ycol < fields.size() ? parse_number(fields[ycol], dec, name, ln) : std::nan("");
@@ -474,43 +492,131 @@ std::vector<std::string> split_csv_fields(const std::string& line, char sep) {
   return out;
 }
 
-LvmTable read_catman_csv(const std::string& path, const CsvOptions& o) {
+LvmTable read_catman_csv(const std::string& path, const CsvReadOptions& o) {
   return parse_catman_csv(read_log_text(path, "a CSV file"), path, o);
 }
 
-LvmTable parse_catman_csv(const std::string& text, const std::string& path, const CsvOptions& o) {
+namespace {
+
+// Characters outside double quotes.
+std::size_t count_unquoted(const std::string& line, char c) {
+  std::size_t n = 0;
+  bool quoted = false;
+  for (char x : line) {
+    if (x == '"') quoted = !quoted;
+    else if (!quoted && x == c) ++n;
+  }
+  return n;
+}
+
+bool is_number(const std::string& f) {
+  if (f.empty()) return false;
+  std::string s = f;
+  for (char& c : s)
+    if (c == ',') c = '.';
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return end != s.c_str() && *end == '\0';
+}
+
+std::string lowercase(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+LvmTable parse_catman_csv(const std::string& text, const std::string& path, const CsvReadOptions& o) {
   if (const auto nul = text.find('\0'); nul != std::string::npos)
     throw LvmError(path + ": a NUL byte at offset " + std::to_string(nul) + " (binary data in a text log)");
   std::istringstream in(text);
-  LvmTable t;
   std::string line;
   std::size_t ln = 0;
-  if (!std::getline(in, line)) throw LvmError(path + ":1: empty file");
-  ++ln;
-  auto names = split_csv_fields(line, o.separator);
-  if (names.size() < 3) throw LvmError(path + ":1: expected Time, channels and Comment columns");
-  for (std::size_t c = 1; c + 1 < names.size(); ++c) t.names.push_back(names[c]);
-  if (!std::getline(in, line)) throw LvmError(path + ":2: missing the units row");
-  ++ln;
-  auto units = split_csv_fields(line, o.separator);
-  for (std::size_t c = 1; c + 1 < units.size(); ++c) t.units.push_back(units[c]);
-  t.columns.resize(t.names.size());
-  std::vector<double> time;
-  while (std::getline(in, line)) {
+  auto next = [&](std::string& l) {
+    if (!std::getline(in, l)) return false;
     ++ln;
-    if (line.empty() || line == "\r") continue;
-    const auto f = split_csv_fields(line, o.separator);
-    if (f.size() != names.size()) throw LvmError(path + ":" + std::to_string(ln) + ": expected " + std::to_string(names.size()) + " fields");
-    time.push_back(parse_number(f[0], o.decimal_separator, path, ln));
-    for (std::size_t c = 0; c < t.columns.size(); ++c) t.columns[c].push_back(parse_number(f[c + 1], o.decimal_separator, path, ln));
-    t.comments.push_back(f.back());
+    if (!l.empty() && l.back() == '\r') l.pop_back();
+    return true;
+  };
+  if (!next(line) || line.empty()) fail(path, 1, "empty file (expected a row of channel names)");
+  char sep = o.separator;
+  if (!sep) {
+    for (char c : {';', '\t', ','})
+      if (count_unquoted(line, c) > 0) { sep = c; break; }
+    if (!sep) fail(path, 1, "no ';', tab or ',' between the column names (a single column, or another separator: give --separator)");
   }
-  if (time.size() > 1) {
-    const double step = time[1] - time[0];
-    if (!(step > 0.0) || !std::isfinite(step))
-      throw LvmError(path + ":4: the time column does not increase (" + std::to_string(time[0]) + ", " + std::to_string(time[1]) + ")");
-    t.rate_hz = 1.0 / step;
+  const auto names = split_csv_fields(line, sep);
+  const bool has_comment = names.size() >= 2 && lowercase(names.back()) == "comment";
+  const std::size_t channels = names.size() - 1 - (has_comment ? 1 : 0);
+  if (names.size() < 2 || channels == 0)
+    fail(path, 1, "expected a time column and at least one channel (found " + std::to_string(names.size()) + " column(s) with separator '" +
+                      (sep == '\t' ? std::string("tab") : std::string(1, sep)) + "')");
+  LvmTable t;
+  for (std::size_t c = 1; c <= channels; ++c) t.names.push_back(names[c]);
+  t.columns.resize(channels);
+  char dec = o.decimal_separator;
+  if (!dec && sep == ',') dec = '.';  // a decimal comma cannot share the separator
+  std::vector<double> time;
+  bool units_checked = false, blank_seen = false;
+  std::size_t blank_line = 0;
+  while (next(line)) {
+    if (line.empty()) {
+      if (!blank_seen) blank_line = ln;
+      blank_seen = true;
+      continue;
+    }
+    const auto f = split_csv_fields(line, sep);
+    if (!units_checked) {
+      units_checked = true;
+      // A units row has a time unit, not a time.
+      if (!f.empty() && !is_number(f[0])) {
+        if (f.size() != names.size())
+          fail(path, ln, "a units row of " + std::to_string(f.size()) + " fields where the names row has " + std::to_string(names.size()));
+        for (std::size_t c = 1; c <= channels; ++c) t.units.push_back(f[c]);
+        continue;
+      }
+    }
+    if (blank_seen) fail(path, blank_line, "a blank line inside the data (rows follow on line " + std::to_string(ln) + ")");
+    if (f.size() != names.size()) {
+      std::string why = in.peek() == EOF && f.size() < names.size() ? ": the file ends inside it (cut short?)" : "";
+      if (why.empty() && sep == ',' && f.size() > names.size())
+        why = ": with ',' between fields the numbers cannot have a decimal comma (a German-locale export uses ';'; give --separator)";
+      if (why.empty() && sep == ';' && f.size() < names.size()) why = ": a cut or damaged row";
+      fail(path, ln, "a row of " + std::to_string(f.size()) + " fields where the names row (line 1) has " + std::to_string(names.size()) + why);
+    }
+    if (!dec) {
+      // The first number with a fraction tells; one with both marks is ambiguous.
+      for (std::size_t c = 0; c <= channels && !dec; ++c) {
+        const bool comma = f[c].find(',') != std::string::npos, point = f[c].find('.') != std::string::npos;
+        if (comma && point) fail(path, ln, "'" + f[c] + "' holds both '.' and ',': give --decimal");
+        if (comma) dec = ',';
+        if (point) dec = '.';
+      }
+    }
+    const char d = dec ? dec : '.';
+    if (t.first_data_line == 0) t.first_data_line = ln;
+    time.push_back(parse_number(f[0], d, path, ln));
+    for (std::size_t c = 0; c < channels; ++c) {
+      const double v = parse_number(f[c + 1], d, path, ln);
+      if (std::isnan(v) && f[c + 1].empty()) fail(path, ln, "no value for channel '" + t.names[c] + "' (an empty field)");
+      t.columns[c].push_back(v);
+    }
+    t.comments.push_back(has_comment ? f.back() : std::string());
+    const std::size_t k = time.size();
+    if (k == 2) {
+      const double step = time[1] - time[0];
+      if (!(step > 0.0) || !std::isfinite(step))
+        fail(path, ln, "the time column does not increase (" + std::to_string(time[0]) + ", then " + f[0] + ")");
+      t.rate_hz = 1.0 / step;
+    } else if (k > 2) {
+      // A uniform clock: a jump is a gap or rows lost.
+      const double expected = time[0] + (k - 1) / t.rate_hz;
+      if (std::fabs(time[k - 1] - expected) > 0.5 / t.rate_hz)
+        fail(path, ln, "time " + f[0] + " where the sample interval " + std::to_string(1.0 / t.rate_hz) + " s gives " +
+                           std::to_string(expected) + " (rows missing, or a gap in the record)");
+    }
   }
+  if (time.empty()) fail(path, ln, "no data rows");
   return t;
 }
 

@@ -32,6 +32,7 @@ struct LvmSegment {
   std::map<std::string, std::vector<std::string>> header;  // the channel header rows, per channel
   std::vector<LvmChannel> channels;
   std::vector<std::string> comments;                        // per row, "" when none
+  std::size_t first_data_line = 0;                          // file line of its first row (rows are consecutive lines)
 };
 
 struct LvmFile {
@@ -59,6 +60,7 @@ struct LvmTable {
   std::vector<std::vector<double>> columns;  // equal lengths
   std::vector<std::string> comments;         // per row ("" for none); may be empty
   double rate_hz = 2000.0;
+  std::size_t first_data_line = 0;           // read from a file: the line of row 0 (rows are consecutive lines)
 };
 
 // What the writers read: borrowed columns of equal length (the record is not
@@ -113,9 +115,21 @@ class RecordWriter {
   std::map<std::size_t, std::string>::const_iterator comment_;
   std::unique_ptr<Impl> impl_;
 };
-LvmTable read_catman_csv(const std::string& path, const CsvOptions& options);
+// Reading a catman export: 0 finds the character from the file. catman
+// writes a row of channel names (the first is the time), optionally a row of
+// units, optionally a last Comment column, with ';' and ',' in a German or
+// Finnish locale and ',' and '.' in an English one. The layout is found from
+// the file: the separator from the names row (';', then tab, then ','), a
+// units row when the second row's time field is not a number, a Comment
+// column when the last name says so, the decimal separator from the numbers.
+// What cannot be told apart is refused with the line and the reason.
+struct CsvReadOptions {
+  char separator = 0;
+  char decimal_separator = 0;
+};
+LvmTable read_catman_csv(const std::string& path, const CsvReadOptions& options = {});
 // The same from text; `name` is the file name used in messages.
-LvmTable parse_catman_csv(const std::string& text, const std::string& name, const CsvOptions& options);
+LvmTable parse_catman_csv(const std::string& text, const std::string& name, const CsvReadOptions& options = {});
 
 // A CSV line's fields: a field in double quotes may hold the separator, and ""
 // inside it stands for one quote; the quotes are taken off.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace sensors {
@@ -62,15 +63,39 @@ ChannelRoles roles_from_names(const std::vector<std::string>& names, const std::
   return r;
 }
 
-LogChannels read_log_channels(const std::string& path) {
+std::string LogChannels::where(std::size_t row) const {
+  std::size_t line = 0;
+  for (const auto& [first, at] : line_of_row)
+    if (first <= row) line = at + (row - first);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "line %zu (t = %.4f s)", line, rate > 0.0 ? row / rate : 0.0);
+  return buf;
+}
+
+void require_values(const LogChannels& ch, const std::vector<int>& cols, const std::string& path) {
+  for (int c : cols) {
+    if (c < 0 || c >= static_cast<int>(ch.columns.size())) continue;
+    const auto& v = ch.columns[c];
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]))
+        throw LvmError(path + ": " + ch.where(i) + ": channel " + std::to_string(c + 1) + " '" + ch.names[c] + "' has " +
+                       (std::isnan(v[i]) ? "no value (an empty or NaN field: a cut or damaged log?)" : "an infinite value"));
+    if (v.size() < ch.columns[0].size())
+      throw LvmError(path + ": channel " + std::to_string(c + 1) + " '" + ch.names[c] + "' ends at " + ch.where(v.size()) +
+                     ", before the others");
+  }
+}
+
+LogChannels read_log_channels(const std::string& path, const CsvReadOptions& csv) {
   LogChannels out;
   const std::string ext = lower(path.size() > 4 ? path.substr(path.size() - 4) : path);
   if (ext == ".csv") {
-    const LvmTable t = read_catman_csv(path, CsvOptions{});
+    const LvmTable t = read_catman_csv(path, csv);
     out.names = t.names;
     out.units = t.units;
     out.columns = t.columns;
     out.rate = t.rate_hz;
+    out.line_of_row.emplace_back(0, t.first_data_line);
   } else {
     const LvmFile f = read_lvm(path);
     if (f.segments.empty() || f.segments[0].channels.empty()) throw LvmError(path + ": no data segment");
@@ -78,6 +103,11 @@ LogChannels read_log_channels(const std::string& path) {
       out.names.push_back(f.segments[0].channels[c].name);
       out.units.push_back(f.segments[0].channels[c].unit);
       out.columns.push_back(f.column(c));
+    }
+    std::size_t row = 0;
+    for (const LvmSegment& seg : f.segments) {
+      out.line_of_row.emplace_back(row, seg.first_data_line);
+      row += seg.comments.size();
     }
     const double dx = f.segments[0].channels[0].delta_x;
     out.rate = dx > 0.0 ? 1.0 / dx : 0.0;
@@ -97,16 +127,19 @@ double kg_per_unit(const std::string& unit, double scale, const std::string& pat
 }
 
 LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
-  LogChannels ch = read_log_channels(path);
+  LogChannels ch = read_log_channels(path, roles.csv);
   const std::vector<std::string>& names = ch.names;
   const std::vector<std::vector<double>>& columns = ch.columns;
   const double rate = ch.rate;
   if (roles.wall.empty() && roles.base.empty()) {
-    const double scale = roles.scale, tare = roles.tare_seconds;
+    const ChannelRoles given = roles;
     roles = roles_from_names(names, path);
-    roles.scale = scale;
-    roles.tare_seconds = tare;
+    roles.scale = given.scale;
+    roles.tare_seconds = given.tare_seconds;
+    roles.csv = given.csv;
   }
+  require_values(ch, roles.wall, path);
+  require_values(ch, roles.base, path);
   LoadRecord r;
   r.source = path;
   r.rate = rate;
@@ -127,8 +160,6 @@ LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
       mean_sd(v, 0, n, m, sd);
       for (double& x : v) x -= m;
     }
-    for (double x : v)
-      if (!std::isfinite(x)) throw LvmError(path + ": the " + std::string(role) + " channels hold a missing or non-finite value");
     return v;
   };
   r.wall = path_sum(roles.wall, "wall");

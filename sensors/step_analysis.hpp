@@ -19,6 +19,7 @@ struct ChannelRoles {
   // decides: kg (or none) as is, g / 1000, N (Newton, Newtons) / g.
   double scale = 1.0;
   double tare_seconds = 0.0; // >0: subtract the mean of the first tare_seconds (else: the log is tared)
+  CsvReadOptions csv;        // a catman CSV's separators (0: found from the file)
 };
 
 // A load record: both paths in kg, at `rate` Hz, from t = 0 at the first sample.
@@ -33,8 +34,14 @@ struct LogChannels {
   std::vector<std::string> names, units;
   std::vector<std::vector<double>> columns;
   double rate = 0.0;
+  std::vector<std::pair<std::size_t, std::size_t>> line_of_row;  // (first row, its file line) per block of consecutive lines
+  // "line L (t = T s)" of a row, for messages.
+  std::string where(std::size_t row) const;
 };
-LogChannels read_log_channels(const std::string& path);
+LogChannels read_log_channels(const std::string& path, const CsvReadOptions& csv = {});
+// Throws LvmError naming the file, the line, the time and the channel when a
+// channel in `cols` holds an empty or non-finite value (a cut or damaged log).
+void require_values(const LogChannels& ch, const std::vector<int>& cols, const std::string& path);
 
 // Roles from the channel names: names containing "wall" (or "tube") and
 // "gauge" are the wall gauges, "base" and "gauge" the base gauges; throws

@@ -31,7 +31,7 @@ inline Outcome feed(const std::string& kind, const std::string& text, std::strin
     } else if (kind == "lvm") {
       (void)sensors::parse_lvm(text, name);
     } else if (kind == "csv") {
-      (void)sensors::parse_catman_csv(text, name, sensors::CsvOptions{});
+      (void)sensors::parse_catman_csv(text, name);
     } else {
       say("unknown input kind " + kind);
       return Outcome::Defect;

@@ -194,7 +194,7 @@ TEST(CatmanCsv, WriteThenReadRoundTrips) {
   const LvmTable t = sample_table();
   const std::string path = (std::filesystem::temp_directory_path() / "rig_catman_test.csv").string();
   write_catman_csv(path, t, CsvOptions{});
-  const LvmTable r = read_catman_csv(path, CsvOptions{});
+  const LvmTable r = read_catman_csv(path);
   EXPECT_EQ(r.names, t.names);
   EXPECT_EQ(r.units, t.units);
   EXPECT_NEAR(r.rate_hz, 2000.0, 1e-6);
@@ -240,7 +240,7 @@ TEST(CatmanCsv, ACommentWithTheSeparatorRoundTrips) {
   t.comments[10] = note;
   const std::string path = (std::filesystem::temp_directory_path() / "rig_catman_sep_test.csv").string();
   write_catman_csv(path, t, CsvOptions{});
-  const LvmTable r = read_catman_csv(path, CsvOptions{});
+  const LvmTable r = read_catman_csv(path);
   ASSERT_EQ(r.comments.size(), t.columns[0].size());
   EXPECT_EQ(r.comments[10], note);
   EXPECT_EQ(r.comments[2000], "step 1: pour starts");

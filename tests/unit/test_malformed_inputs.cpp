@@ -64,7 +64,7 @@ TEST(MalformedInputs, LogThatIsADirectory) {
   for (const fs::path& d : {m / "lvm" / "a_directory.lvm", m / "csv" / "a_directory.csv"}) {
     try {
       if (d.extension() == ".lvm") (void)sensors::read_lvm(d.string());
-      else (void)sensors::read_catman_csv(d.string(), sensors::CsvOptions{});
+      else (void)sensors::read_catman_csv(d.string());
       ADD_FAILURE() << d << " was read";
     } catch (const sensors::LvmError& e) {
       EXPECT_NE(std::string(e.what()).find(d.filename().string()), std::string::npos) << e.what();
