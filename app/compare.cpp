@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "protocols/experiment.hpp"
+#include "rig/step_noise.hpp"
 #include "sensors/step_analysis.hpp"
 #include "sim/yaml_input.hpp"
 
@@ -30,17 +31,17 @@ struct Stat {
 };
 
 // Mean, sd and standard error over realizations of a step's value. With one
-// realization the standard error is the window's own (sd / sqrt(samples)),
-// which ignores correlated noise and so is a lower bound.
-Stat over_runs(const Side& s, std::size_t k, bool wall, double rate, double averaging) {
+// realization there is no spread to take: the standard error is the sensor
+// noise on a step's value (`step_noise_kg`, from the sensor model), which
+// leaves out the flow's own scatter from realization to realization.
+Stat over_runs(const Side& s, std::size_t k, bool wall, double step_noise_kg) {
   Stat st;
   std::vector<double> v;
-  double window_sd = 0.0;
+  double norm = 0.0;
   for (const auto& r : s.runs) {
     if (k >= r.size()) continue;
-    const double norm = r[k].loaded_mass > 0 ? 1.0 / r[k].loaded_mass : 0.0;
+    norm = r[k].loaded_mass > 0 ? 1.0 / r[k].loaded_mass : 0.0;
     v.push_back((wall ? r[k].wall_mean : r[k].base_mean) * norm);
-    window_sd = (wall ? r[k].wall_sd : r[k].base_sd) * norm;
   }
   st.n = static_cast<int>(v.size());
   if (v.empty()) return st;
@@ -48,7 +49,7 @@ Stat over_runs(const Side& s, std::size_t k, bool wall, double rate, double aver
   st.mean /= v.size();
   for (double x : v) st.sd += (x - st.mean) * (x - st.mean);
   st.sd = v.size() > 1 ? std::sqrt(st.sd / (v.size() - 1)) : 0.0;
-  st.se = v.size() > 1 ? st.sd / std::sqrt(static_cast<double>(v.size())) : window_sd / std::sqrt(std::max(1.0, averaging * rate));
+  st.se = v.size() > 1 ? st.sd / std::sqrt(static_cast<double>(v.size())) : step_noise_kg * norm;
   return st;
 }
 
@@ -122,7 +123,11 @@ int compare(const CompareOptions& o) {
     const std::string f = o.sim_dir + "/realization_" + std::to_string(k) + "/acquisition.lvm";
     if (!fs::exists(f)) break;
     sim.records.push_back(sensors::read_load_record(f, {}));
-    sim.runs.push_back(sensors::analyse_steps(sim.records.back(), d));
+    // Pour times given for the lab: the simulation's are its own protocol's.
+    sensors::StepDetection ds = d;
+    if (!o.starts.empty())
+      for (int k = 0; k < e.step_count(); ++k) ds.starts.push_back(e.sensors.pre_record + k * d.expected_window_s);
+    sim.runs.push_back(sensors::analyse_steps(sim.records.back(), ds));
   }
   if (sim.runs.empty()) throw sim::InputError("--sim " + o.sim_dir + ": no realization_<k>/acquisition.lvm");
   const std::vector<double> hd = steps_column(o.sim_dir + "/steps.csv", "h_over_d");
@@ -130,14 +135,31 @@ int compare(const CompareOptions& o) {
   std::size_t steps = 0;
   for (const auto* s : {&lab, &sim})
     for (const auto& r : s->runs) steps = std::max(steps, r.size());
+  // The sensor noise on one step's value, for a side with one realization:
+  // the experiment's sensor model (the lab's sensors, if it was calibrated).
+  double noise_kg[2] = {0.0, 0.0};  // wall, base
+  for (const auto& ps : e.sensors.paths)
+    for (int q = 0; q < 2; ++q)
+      if (ps.path.name == (q == 0 ? "wall" : "base"))
+        noise_kg[q] = rig::step_noise_sd(e.sensors, ps, static_cast<int>(steps), d.expected_window_s, d.averaging_s, 4);
+  auto basis = [](const Side& s) {
+    std::size_t n = s.runs.size();
+    return n > 1 ? "spread over " + std::to_string(n) + " realizations" : std::string("sensor noise of one step (n = 1)");
+  };
   fs::create_directories(o.out_dir);
   std::ofstream csv(o.out_dir + "/compare.csv");
   csv << "step,h_over_d,lab_n,lab_wall_norm_mean,lab_wall_norm_sd,sim_n,sim_wall_norm_mean,sim_wall_norm_sd,"
-         "difference,difference_in_se,lab_base_norm_mean,sim_base_norm_mean,notes\n";
+         "difference,difference_in_se,lab_wall_norm_se,sim_wall_norm_se,lab_base_norm_mean,sim_base_norm_mean,se_basis,notes\n";
   std::printf("compare: %zu lab log(s) against %zu simulated realization(s) of %s\n", o.logs.size(), sim.runs.size(),
               e.name.c_str());
   std::printf("processing: step mass %.4g kg, mean over the last %.4g s of each step, forces / (loaded mass g)\n",
               d.step_mass_kg, d.averaging_s);
+  std::printf("standard errors: lab %s, simulation %s (sensor noise on a step: wall %.2g kg, base %.2g kg)\n",
+              basis(lab).c_str(), basis(sim).c_str(), noise_kg[0], noise_kg[1]);
+  if (lab.runs.size() < 2 || sim.runs.size() < 2)
+    std::printf("note: with one realization on a side, diff/se leaves out the flow's scatter from realization to realization\n"
+                "      (0.005 to 0.03 of M g per step in the paper's reference), usually the larger: emulate several realizations\n");
+  const std::string se_basis = "lab: " + basis(lab) + "; simulation: " + basis(sim);
   std::printf("%4s %6s %22s %22s %10s %8s %9s %9s\n", "step", "h/d", "lab wall/Mg", "sim wall/Mg", "diff", "diff/se",
               "lab base", "sim base");
   // A +- sd, or "(n = 1)" when there is one realization and no spread to give.
@@ -150,10 +172,8 @@ int compare(const CompareOptions& o) {
   double sum2 = 0.0, lab_peak = -1e300, sim_peak = -1e300, lab_peak_hd = 0, sim_peak_hd = 0;
   int compared = 0, same_sign = 0;
   for (std::size_t k = 0; k < steps; ++k) {
-    const Stat lw = over_runs(lab, k, true, lab.records[0].rate, d.averaging_s);
-    const Stat sw = over_runs(sim, k, true, sim.records[0].rate, d.averaging_s);
-    const Stat lb = over_runs(lab, k, false, lab.records[0].rate, d.averaging_s);
-    const Stat sb = over_runs(sim, k, false, sim.records[0].rate, d.averaging_s);
+    const Stat lw = over_runs(lab, k, true, noise_kg[0]), sw = over_runs(sim, k, true, noise_kg[0]);
+    const Stat lb = over_runs(lab, k, false, noise_kg[1]), sb = over_runs(sim, k, false, noise_kg[1]);
     // Steps the simulation lacks: h/d extrapolated from its last two steps (marked ~).
     double h = k < hd.size() ? hd[k] : std::nan("");
     const bool extrapolated = k >= hd.size() && hd.size() >= 2;
@@ -175,9 +195,9 @@ int compare(const CompareOptions& o) {
     if (lw.n && lw.mean > lab_peak) { lab_peak = lw.mean; lab_peak_hd = h; }
     if (sw.n && sw.mean > sim_peak) { sim_peak = sw.mean; sim_peak_hd = h; }
     char row[512];
-    std::snprintf(row, sizeof row, "%zu,%.6g,%d,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,", k + 1, h, lw.n, lw.mean, lw.sd, sw.n,
-                  sw.mean, sw.sd, diff, z, lb.mean, sb.mean);
-    csv << row << '"' << notes << (extrapolated ? std::string(notes.empty() ? "" : "; ") + "h/d extrapolated" : "") << "\"\n";
+    std::snprintf(row, sizeof row, "%zu,%.6g,%d,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,", k + 1, h, lw.n, lw.mean, lw.sd,
+                  sw.n, sw.mean, sw.sd, diff, z, lw.se, sw.se, lb.mean, sb.mean);
+    csv << row << '"' << se_basis << "\",\"" << notes << (extrapolated ? std::string(notes.empty() ? "" : "; ") + "h/d extrapolated" : "") << "\"\n";
     char hs[16];
     std::snprintf(hs, sizeof hs, "%s%.1f", extrapolated ? "~" : "", h);
     std::printf("%4zu %6s %+10.4f %s %+10.4f %s %+10.4f %8.2f %+9.4f %+9.4f%s\n", k + 1, hs, lw.mean, spread(lw).c_str(), sw.mean,

@@ -10,6 +10,7 @@
 
 #include "protocols/step_filling.hpp"
 #include "run_experiment.hpp"
+#include "rig/step_noise.hpp"
 #include "sensors/strain_gauge.hpp"
 
 namespace rig_app {
@@ -35,44 +36,6 @@ double normal_quantile(double p) {
   const double q = p - 0.5, r = q * q;
   return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
          (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
-}
-
-// The standard deviation of a step's window mean from the sensor noise alone:
-// noise-only records of the whole planned length through the gauge chain
-// (white, 1/f and mains as the experiment's sensors have them), the lab's
-// path value (gauge 1 + gauge 2), its mean over every step's averaging window.
-double window_noise_sd(const rig::AcquisitionSpec& spec, const rig::PathSensors& ps, int steps, double step_time, double averaging,
-                       int records) {
-  const double rate = spec.sample_rate, record = spec.pre_record + steps * step_time;
-  const std::size_t n_os = static_cast<std::size_t>(record * rate * spec.filter.oversampling);
-  const std::vector<double> zero(n_os, 0.0);
-  std::vector<double> means;
-  for (int rr = 0; rr < records; ++rr) {
-    std::vector<double> path;
-    for (int g = 0; g < 2; ++g) {
-      sensors::GaugeSpec gs;
-      gs.bridge = ps.bridge;
-      gs.adc = ps.adc;
-      gs.noise = ps.noise;
-      gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
-      sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(spec.seed + 1000003, static_cast<std::uint64_t>(rr), g);
-      const sensors::GaugeRecord r = sensors::acquire_gauge(gs, spec.filter, rate, zero, rng, spec.tare);
-      if (path.empty()) path.assign(r.value.size(), 0.0);
-      for (std::size_t i = 0; i < path.size(); ++i) path[i] += r.value[i];
-    }
-    for (int k = 0; k < steps; ++k) {
-      const std::size_t b = static_cast<std::size_t>((spec.pre_record + (k + 1) * step_time) * rate);
-      const std::size_t a = b - static_cast<std::size_t>(averaging * rate);
-      double m = 0.0;
-      for (std::size_t i = a; i < b && i < path.size(); ++i) m += path[i];
-      means.push_back(m / static_cast<double>(b - a));
-    }
-  }
-  double mu = 0.0, var = 0.0;
-  for (double m : means) mu += m;
-  mu /= means.size();
-  for (double m : means) var += (m - mu) * (m - mu);
-  return means.size() > 1 ? std::sqrt(var / (means.size() - 1)) : 0.0;
 }
 
 }  // namespace
@@ -121,8 +84,8 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
     if (ps.path.name == "wall") wall = &ps;
     if (ps.path.name == "base") base = &ps;
   }
-  const double noise_wall = wall ? window_noise_sd(full.sensors, *wall, steps, step_time, full.protocol.averaging_window, 4) : 0.0;
-  const double noise_base = base ? window_noise_sd(full.sensors, *base, steps, step_time, full.protocol.averaging_window, 4) : 0.0;
+  const double noise_wall = wall ? rig::step_noise_sd(full.sensors, *wall, steps, step_time, full.protocol.averaging_window, 4) : 0.0;
+  const double noise_base = base ? rig::step_noise_sd(full.sensors, *base, steps, step_time, full.protocol.averaging_window, 4) : 0.0;
 
   both("## Expected signal per step\n\n| step | h/d | wall force / M g (mean of emulated realizations) | sd between realizations | "
        "sensor noise on the step value / M g |\n|---:|---:|---:|---:|---:|\n");

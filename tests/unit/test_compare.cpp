@@ -107,6 +107,59 @@ TEST(Compare, EmulatedLogsGiveBackTheirStepValues) {
   fs::remove_all(dir);
 }
 
+// One realization on each side: there is no spread to take, so a step's
+// standard error is the sensor noise on a step's value (the sensor model's,
+// as `rig plan` computes it), not sd / sqrt(samples), which 1/f noise makes
+// far too small. A lab log that is the emulated one plus 1 g on the wall
+// (the paper's 1 g gauges, 20 s windows) then differs by a few standard
+// errors, not by a hundred, and the output says which uncertainty it used.
+TEST(Compare, OneRealizationIsJudgedByTheSensorsStepNoise) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_compare_n1_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ASSERT_EQ(std::system((std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml -q -j 1 --out " +
+                         (dir / "sim").string() +
+                         " --set protocol.waiting_time=25 --set protocol.averaging_window=20 > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  const auto log = sensors::read_lvm((dir / "sim" / "realization_1" / "acquisition.lvm").string());
+  sensors::LvmTable lab;
+  lab.rate_hz = 2000.0;
+  for (const auto& c : log.segments.at(0).channels) {
+    lab.names.push_back(c.name);
+    lab.units.push_back(c.unit);
+    lab.columns.push_back(c.y);
+    if (c.name.find("wall gauge") != std::string::npos)
+      for (double& v : lab.columns.back()) v += 0.0005;  // 0.5 g on each of the two wall gauges
+  }
+  sensors::write_lvm((dir / "lab.lvm").string(), lab, sensors::LvmWriteOptions{});
+  // The tiny fill's 0.4 g steps are below these gauges' noise: the pours' starts are given.
+  const std::string cmp = std::string(RIG_BINARY) + " compare " + (dir / "lab.lvm").string() + " --sim " + (dir / "sim").string() +
+                          " --step-starts 0.5,25.542 --out " + (dir / "cmp").string() + " > " + (dir / "out.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmp.c_str()), 0);
+  std::ifstream out(dir / "out.txt");
+  std::stringstream text;
+  text << out.rdbuf();
+  const auto c = read_csv(dir / "cmp" / "compare.csv");
+  ASSERT_EQ(c.size(), 3u) << text.str();
+  const auto s = read_csv(dir / "sim" / "steps.csv");
+  for (int k = 1; k <= 2; ++k) {
+    SCOPED_TRACE("step " + std::to_string(k));
+    const double mass = std::stod(s[k][column(s[0], "loaded_mass_kg")]);
+    const double z = std::stod(c[k][column(c[0], "difference_in_se")]);
+    const double se = std::stod(c[k][column(c[0], "lab_wall_norm_se")]) * mass;
+    std::printf("  step %d: difference %+.3g kg, %.2f standard errors (step noise %.3g kg)\n", k,
+                std::stod(c[k][column(c[0], "difference")]) * mass, z, se);
+    EXPECT_NEAR(std::stod(c[k][column(c[0], "difference")]) * mass, -0.001, 2e-5);
+    EXPECT_GT(std::fabs(z), 0.5);
+    EXPECT_LT(std::fabs(z), 10.0);
+    EXPECT_GT(se, 1e-4);  // 1 g gauges over a 20 s window with 1/f noise: a few tenths of a gram
+    EXPECT_LT(se, 1e-3);
+  }
+  EXPECT_NE(text.str().find("sensor noise of one step (n = 1)"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("leaves out the flow's scatter"), std::string::npos) << text.str();
+  fs::remove_all(dir);
+}
+
 // A step's gauge readings do not depend on how many steps follow it: the
 // same seed with 1 and with 2 steps planned gives step 1 the same wall and
 // base values, and the same record up to its end (the 1/f noise's lowest
