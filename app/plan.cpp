@@ -92,6 +92,7 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
   std::ofstream csv(fs::path(o.out_dir) / "plan.csv");
   csv << "step,h_over_d,wall_norm_mean,wall_norm_sd_realizations,sensor_noise_norm\n";
   double peak = -1e300, peak_hd = 0.0, peak_sd = 0.0, peak_noise = 0.0;
+  int peak_step = 0;
   for (int k = 0; k < e.protocol.steps; ++k) {
     double m = 0.0, m2 = 0.0, hd = 0.0;
     int n = 0;
@@ -111,13 +112,27 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
     std::snprintf(buf, sizeof buf, "| %d | %.1f | %+.4f | %.4f | %.5f |\n", k + 1, hd, m, sd, noise);
     both(buf);
     csv << k + 1 << "," << hd << "," << m << "," << sd << "," << noise << "\n";
-    if (m > peak) { peak = m; peak_hd = hd; peak_sd = sd; peak_noise = noise; }
+    if (m > peak) { peak = m; peak_hd = hd; peak_sd = sd; peak_noise = noise; peak_step = k + 1; }
   }
   std::snprintf(buf, sizeof buf,
                 "\nSensor noise on one step's mean (the %.4g s window, white + 1/f + mains, from noise-only records through the "
                 "gauge chain): wall %.3g kg, base %.3g kg.\n\n",
                 full.protocol.averaging_window, noise_wall, noise_base);
   both(buf);
+  // The effect is taken from the emulated steps; if they stop before the
+  // planned ones, the peak may lie later and be larger (certainly so when the
+  // wall force still rises at the last), and the counts below too high.
+  if (e.protocol.steps < steps) {
+    std::snprintf(buf, sizeof buf,
+                  "**Warning:** the effect size comes from the first %d of %d steps (h/d up to %.1f)%s: the reverse Janssen peak "
+                  "may lie later and be larger, so the realization counts below may be too high. Emulate more steps "
+                  "(--emulate-steps %d) for the counts at the peak.\n\n",
+                  e.protocol.steps, steps, peak_hd,
+                  peak_step == e.protocol.steps ? ", and the wall force still rises at the last of them" : "", steps);
+    both(buf);
+    std::fprintf(stderr, "rig plan: warning: the effect size comes from the first %d of %d steps; see plan.md\n",
+                 e.protocol.steps, steps);
+  }
 
   // 3. Realizations needed: n = ((z_conf + z_power) sigma / effect)^2 for a
   // one-sample test of the effect (or a two-sample test of a difference).
@@ -153,18 +168,34 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
     if (!ps) continue;
     const double tau = 1.0 / (ps->path.mount.damping_ratio * 2 * M_PI * ps->path.mount.natural_frequency);
     const double before = full.protocol.waiting_time - full.protocol.averaging_window;  // s from the pour's end to the window
-    const double residual = m_s * std::exp(-std::max(0.0, before) / tau);                // kg, from a ring of one step's mass
+    // A ring of one step's mass decays below a tenth of the resolution after this long.
+    const double needed = tau * std::log(std::max(1.0, m_s / (0.1 * ps->resolution_kg)));
     std::snprintf(buf, sizeof buf,
-                  "- %s mount: %.0f Hz, damping %.3f, decay time %.3g s. A ring-down of one step's mass has decayed to %.2g kg "
-                  "when the averaging starts %.4g s after the pour: %s.\n",
-                  ps->path.name.c_str(), ps->path.mount.natural_frequency, ps->path.mount.damping_ratio, tau, residual, before,
-                  residual < 0.1 * ps->resolution_kg ? "long enough" : "NOT long enough (the ring-down is above a tenth of the resolution)");
+                  "- %s mount: %.0f Hz, damping %.3f, decay time %.3g s. A ring of one step's mass (%.3g kg) falls below a tenth "
+                  "of the resolution (%.2g kg) %.3g s after the pour; the averaging starts %.4g s after it: %s.\n",
+                  ps->path.name.c_str(), ps->path.mount.natural_frequency, ps->path.mount.damping_ratio, tau, m_s,
+                  0.1 * ps->resolution_kg, needed, before, needed < before ? "long enough" : "NOT long enough");
     both(buf);
   }
   std::snprintf(buf, sizeof buf, "- The emulated bed came to rest (every grain below 5 mm/s, forces steady) at most %.2f s after a "
                                  "pour ended: %s.\n\n", quiet,
                 quiet < full.protocol.waiting_time - full.protocol.averaging_window ? "before the averaging starts" : "NOT before the averaging starts");
   both(buf);
+
+  // Does the window length matter? With 1/f noise the mean's scatter against
+  // the tare hardly falls with a longer window.
+  if (wall && noise_wall > 0.0) {
+    const double half = rig::step_noise_sd(full.sensors, *wall, steps, step_time, 0.5 * full.protocol.averaging_window, 4);
+    const double ratio = half / noise_wall;  // white noise alone: sqrt(2) = 1.41
+    std::snprintf(buf, sizeof buf,
+                  "- Window length: the wall's step noise is %.3g kg over the %.4g s window and %.3g kg over half of it (%.2fx; "
+                  "white noise alone would give 1.41x): %s\n\n",
+                  noise_wall, full.protocol.averaging_window, half, ratio,
+                  ratio < 1.2 ? "the window length hardly matters, the 1/f noise against the tare dominates; a shorter wait "
+                                "would cost little precision."
+                              : "a longer window still lowers the noise.");
+    both(buf);
+  }
 
   // 5. Clipping: the largest load on a gauge against its ADC range.
   both("## Channel ranges\n\n");
@@ -181,9 +212,10 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
     both(buf);
   }
   // 6. Files.
+  const double record_s = full.sensors.pre_record + steps * step_time, bytes = estimated_output_bytes(full);
   std::snprintf(buf, sizeof buf, "\n## Files\n\nThe acquisition files of %d realization(s) take about %.0f MB (LVM, catman CSV, "
-                                 "truth CSV and run.h5; 0.6 MB per simulated second and realization).\n",
-                full.realizations, estimated_output_bytes(full) / 1e6);
+                                 "truth CSV and run.h5; %.2f MB per recorded second and realization over %.0f s).\n",
+                full.realizations, bytes / 1e6, bytes / 1e6 / (full.realizations * record_s), record_s);
   both(buf);
   std::ofstream(fs::path(o.out_dir) / "plan.md") << md.str();
   std::printf("\nwrote %s/plan.md and plan.csv\n", o.out_dir.c_str());

@@ -296,6 +296,23 @@ TEST(Plan, ReportOnTheTinyFill) {
   for (const char* section : {"## Expected signal per step", "## Realizations needed", "## Window and averaging", "## Channel ranges",
                               "## Files", "realizations of each", "no clipping"})
     EXPECT_NE(md.find(section), std::string::npos) << section << "\n" << md;
+  // Two of four steps emulated, the tiny fill's wall force rising: the
+  // counts are flagged as upper bounds; the ring-down check states a time,
+  // not a vanishing residue; the file rate agrees with the total.
+  EXPECT_NE(md.find("first 2 of 4 steps"), std::string::npos) << md;
+  EXPECT_EQ(md.find("e-5"), std::string::npos) << md;
+  EXPECT_NE(md.find("falls below a tenth of the resolution"), std::string::npos) << md;
+  EXPECT_NE(md.find("- Window length:"), std::string::npos) << md;
+  {
+    const std::size_t at = md.find("take about ");
+    ASSERT_NE(at, std::string::npos);
+    const double total_mb = std::stod(md.substr(at + 11));
+    const std::size_t per = md.find("; ", at);
+    const double per_s = std::stod(md.substr(per + 2));
+    const std::size_t over = md.find(" over ", per);
+    const double seconds = std::stod(md.substr(over + 6));
+    EXPECT_NEAR(per_s * seconds, total_mb, 0.05 * total_mb + 0.5) << md.substr(at, 200);
+  }
   const auto rows = read_csv(dir / "plan.csv");
   ASSERT_EQ(rows.size(), 3u);
   // Wall path: resolution 0.001 kg, white share 0.8, a 0.1 s window of 200 samples.
