@@ -177,13 +177,29 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
       r.fail(root["interactions"], "interactions", "no interaction between '" + e.particle_material + "' and '" + wall_mat + "'");
   if (!e.materials.has_pair(e.materials.find(e.particle_material), e.materials.find(e.particle_material)))
     r.fail(root["interactions"], "interactions", "no interaction between '" + e.particle_material + "' grains");
-  // The tube's roughness (or an explicit wall friction) sets the particle-wall friction.
+  // The tube's roughness (or an explicit wall friction) sets the particle-wall
+  // friction on the tube's surface only: a material of its own with the
+  // tube's elastic properties and pairs, so a base of the same material keeps
+  // its friction.
   if (e.tube.roughness != rig::Roughness::Smooth || e.tube.wall_friction) {
     const int a = e.materials.find(e.particle_material), b = e.materials.find(e.tube.tube_material);
+    sim::Material surface = e.materials.material(b);
+    surface.name = e.tube.tube_material + " tube surface";
+    const int s = e.materials.add_material(surface);
+    for (int m = 0; m < s; ++m)
+      if (e.materials.has_pair(m, b)) {
+        sim::PairInteraction same;
+        same.friction = e.materials.pair(m, b).friction;
+        same.restitution = e.materials.pair(m, b).restitution;
+        same.rolling_friction = e.materials.pair(m, b).rolling_friction;
+        e.materials.set_interaction(m, s, same);
+      }
     sim::PairInteraction pi;
     pi.friction = e.tube.wall_friction_value();
     pi.restitution = e.materials.pair(a, b).restitution;
-    e.materials.set_interaction(a, b, pi);
+    pi.rolling_friction = e.materials.pair(a, b).rolling_friction;
+    e.materials.set_interaction(a, s, pi);
+    e.tube.surface_material = surface.name;
   }
 
   if (root["hopper"].IsDefined()) {
@@ -314,18 +330,29 @@ std::string resolved_yaml(const Experiment& e) {
   o << "experiment: {name: " << e.name << "}\n";
   o << "tube: {diameter: " << e.tube.tube_diameter << ", length: " << e.tube.tube_length << ", gap: " << e.tube.gap
     << ", roughness: " << (e.tube.roughness == rig::Roughness::Smooth ? "smooth" : e.tube.roughness == rig::Roughness::P120 ? "P120" : "P40")
-    << ", wall_friction: " << e.tube.wall_friction_value() << ", material: " << e.tube.tube_material << "}\n";
+;
+  if (e.tube.wall_friction) o << ", wall_friction: " << *e.tube.wall_friction;
+  o << ", material: " << e.tube.tube_material << "}";
+  {
+    const int p = mt.find(e.particle_material), t = mt.find(e.tube.tube_contact_material());
+    if (p >= 0 && t >= 0 && mt.has_pair(p, t)) o << "  # particle-tube friction " << mt.pair(p, t).friction;
+  }
+  o << "\n";
   o << "base: {material: " << e.tube.base_material << "}\n";
   o << "particles: {diameter: " << e.particle_diameter << ", diameter_sd: " << e.particle_diameter_sd << ", material: " << e.particle_material << "}  # "
     << e.particle_mass() << " kg each\n";
   o << "materials:\n";
-  for (int m = 0; m < mt.size(); ++m)
+  // The roughened tube's surface is derived from tube.roughness / wall_friction, not stated.
+  const int surface = e.tube.surface_material.empty() ? -1 : mt.find(e.tube.surface_material);
+  for (int m = 0; m < mt.size(); ++m) {
+    if (m == surface) continue;
     o << "  " << mt.material(m).name << ": {youngs_modulus: " << mt.material(m).youngs_modulus
       << ", poisson_ratio: " << mt.material(m).poisson_ratio << ", density: " << mt.material(m).density << "}\n";
+  }
   o << "interactions:\n";
   for (int a = 0; a < mt.size(); ++a)
     for (int b = a; b < mt.size(); ++b)
-      if (mt.has_pair(a, b))
+      if (mt.has_pair(a, b) && a != surface && b != surface)
         o << "  - {between: [" << mt.material(a).name << ", " << mt.material(b).name << "], friction: " << mt.pair(a, b).friction
           << ", restitution: " << mt.pair(a, b).restitution << "}\n";
   o << "hopper: {outlet_diameter: " << e.hopper.outlet_diameter << ", beverloo_c: " << e.hopper.beverloo_c

@@ -33,7 +33,7 @@ double surface_height(const sim::ParticleArrays& p) {
 // The bound for the experiment's smallest grain at the largest release speed.
 sim::TimestepBound experiment_bound(const Experiment& e) {
   const int pm = e.materials.find(e.particle_material);
-  const std::vector<int> walls = {e.materials.find(e.tube.tube_material), e.materials.find(e.tube.base_material)};
+  const std::vector<int> walls = {e.materials.find(e.tube.tube_contact_material()), e.materials.find(e.tube.base_material)};
   const double drop = e.protocol.pour_height_above_surface ? std::max(*e.protocol.pour_height_above_surface, e.protocol.release_height)
                                                            : e.protocol.release_height;
   const double v = std::sqrt(2 * 9.81 * drop) + e.hopper.exit_velocity + e.protocol.radial_velocity;

@@ -22,8 +22,8 @@ Roughness parse_roughness(const std::string& name) {
 
 std::vector<sim::Wall> rig_walls(const RigGeometry& g, const sim::MaterialTable& materials) {
   if (!(g.tube_diameter > 0 && g.tube_length > 0 && g.gap >= 0)) throw std::invalid_argument("rig geometry: bad dimensions");
-  const int tube_mat = materials.find(g.tube_material), base_mat = materials.find(g.base_material);
-  if (tube_mat < 0) throw std::invalid_argument("rig geometry: unknown tube material '" + g.tube_material + "'");
+  const int tube_mat = materials.find(g.tube_contact_material()), base_mat = materials.find(g.base_material);
+  if (tube_mat < 0) throw std::invalid_argument("rig geometry: unknown tube material '" + g.tube_contact_material() + "'");
   if (base_mat < 0) throw std::invalid_argument("rig geometry: unknown base material '" + g.base_material + "'");
   sim::Wall base;
   base.name = "base";

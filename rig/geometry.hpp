@@ -28,8 +28,13 @@ struct RigGeometry {
   std::string base_material = "steel";
   Roughness roughness = Roughness::Smooth;
   std::optional<double> wall_friction;  // overrides the roughness preset
+  // The material the tube's wall contacts use: a roughened tube's surface is
+  // a material of its own (tube_material's elastic properties, its own
+  // friction), so the roughness never reaches the base. Empty: tube_material.
+  std::string surface_material;
   double hopper_height = 0.30;    // m above the base: the release height of the reference case
   double wall_friction_value() const { return wall_friction ? *wall_friction : roughness_friction(roughness); }
+  const std::string& tube_contact_material() const { return surface_material.empty() ? tube_material : surface_material; }
 };
 
 // The base plane (z = 0, name "base") and the tube (name "tube"): a cylinder
