@@ -1,5 +1,5 @@
 # The embedded default experiment is compiled in from examples/.
-set(RIG_DEFAULT_SCENE ${PROJECT_SOURCE_DIR}/examples/reference.yaml)
+set(RIG_DEFAULT_SCENE ${PROJECT_SOURCE_DIR}/examples/simulation/reference.yaml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RIG_DEFAULT_SCENE})
 file(READ ${RIG_DEFAULT_SCENE} RIG_DEFAULT_SCENE_TEXT)
 configure_file(embedded_default.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_default.cpp @ONLY)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Run time against error for the shortcuts, on the paper's reference case.
 
-Runs `rig run examples/reference.yaml` with every shortcut off (brute force, two
+Runs `rig run examples/simulation/reference.yaml` with every shortcut off (brute force, two
 seeds: the second seed's difference is the natural scale of "noise"), with each
 shortcut alone, with all of them, and with swept time steps and thresholds. For
 each setting it prints wall time, speed-up and the error of every step's mean

@@ -4,7 +4,7 @@
     bench/filling/seed_means.py --seeds 1,2,3 --steps 2 --out DIR [--set KEY=VALUE ...]
         [--against FILE,FILE,...] [--waiting 3] [--averaging 1] [--parallel 2]
 
-Runs `rig run examples/reference.yaml` once per seed (one thread each,
+Runs `rig run examples/simulation/reference.yaml` once per seed (one thread each,
 --parallel at once, resuming a stopped run from its checkpoint), then, per
 step, compares the mean DEM wall force / M g of those seeds with the mean of
 the recorded realizations in --against (one steps.csv per realization;

@@ -14,7 +14,7 @@ t0=$(date +%s.%N)
 "$rig" sweep "$here/two_jobs.yaml" -n 2 -q --out "$work/a"
 t1=$(date +%s.%N)
 for seed in 1 2; do
-  "$rig" run "$here/../../examples/reference.yaml" -q --out "$work/b$seed" --set protocol.steps=1 \
+  "$rig" run "$here/../../examples/simulation/reference.yaml" -q --out "$work/b$seed" --set protocol.steps=1 \
     --set protocol.waiting_time=3 --set protocol.averaging_window=1 --set realizations=1 --set seed=$seed >/dev/null
 done
 t2=$(date +%s.%N)

@@ -2,7 +2,7 @@
 # simulated 30 cm column: 3 filling steps with full 60 s windows, 2 seeds.
 # `bench/sweep/trends.sh` runs it and compares each case with the reference.
 sweep:
-  experiment: ../../examples/reference.yaml
+  experiment: ../../examples/simulation/reference.yaml
   set: {protocol.steps: 3}
   axes:
     - cases:

@@ -2,7 +2,6 @@
 # tube filled from its top at 60 cm; 10 steps, 5 realizations as in Fig. 1c.
 # Expected: an upward wall force of about 0.1 M g at small h/d, Janssen later.
 sweep:
-  experiment: ../reference.yaml
-  set: {tube.length: 0.60, protocol.release_height: 0.60}
+  experiment: ../lab/reference.yaml
   realizations: 5
   seed: 1

@@ -2,8 +2,7 @@
 # effect. Step mass scaled with D^2 (0.036, 0.050, 0.223 kg); lab geometry;
 # 3 realizations.
 sweep:
-  experiment: ../reference.yaml
-  set: {tube.length: 0.60, protocol.release_height: 0.60}
+  experiment: ../lab/reference.yaml
   axes:
     - {key: tube.diameter, values: [0.044, 0.052, 0.105]}
     - {key: protocol.step_mass, values: [0.036, 0.050, 0.223]}

@@ -3,8 +3,8 @@
 # geometry; 3 realizations. The rough walls' friction is a preset, an
 # assumption (the paper did not measure it).
 sweep:
-  experiment: ../reference.yaml
-  set: {tube.length: 0.60, protocol.release_height: 0.60, protocol.steps: 6}
+  experiment: ../lab/reference.yaml
+  set: {protocol.steps: 6}
   axes:
     - {key: tube.roughness, values: [smooth, P120, P40]}
   realizations: 3

@@ -3,6 +3,6 @@
 # a larger peak (4); per layer (fig6_layers.png of each job), a positive force
 # near the free surface that shrinks for higher layers (5). 3 realizations.
 sweep:
-  experiment: ../reference.yaml
+  experiment: ../simulation/reference.yaml
   realizations: 3
   seed: 1

@@ -3,7 +3,7 @@
 # acts non-monotonically and moves the peak. Each value is the whole
 # interactions list (a list is replaced, not merged).
 sweep:
-  experiment: ../reference.yaml
+  experiment: ../simulation/reference.yaml
   axes:
     - key: interactions
       values:

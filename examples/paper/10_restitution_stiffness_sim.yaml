@@ -1,7 +1,7 @@
 # Finding 10 (simulation): lower restitution weakens the effect (every pair at
 # 0.5); softer particles (E = 1 GPa) weaken it too. Point 1 is the reference.
 sweep:
-  experiment: ../reference.yaml
+  experiment: ../simulation/reference.yaml
   axes:
     - key: interactions
       values:

@@ -45,10 +45,10 @@ TEST(DemoInput, AnUnknownPresetIsRefusedWithThePresetsListed) {
 
 TEST(DemoInput, ASceneTooLargeForADemoPointsToRigRun) {
   // The paper's reference: 10 steps of 597 grains, hours on one core.
-  const auto o = run(std::string(RIG_SOURCE_DIR) + "/examples/reference.yaml --out /tmp/rig_demo_never");
+  const auto o = run(std::string(RIG_SOURCE_DIR) + "/examples/simulation/reference.yaml --out /tmp/rig_demo_never");
   EXPECT_EQ(o.status, 2) << o.output;
   EXPECT_NE(o.output.find("too large for a demo"), std::string::npos) << o.output;
-  EXPECT_NE(o.output.find("rig run " + std::string(RIG_SOURCE_DIR) + "/examples/reference.yaml"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("rig run " + std::string(RIG_SOURCE_DIR) + "/examples/simulation/reference.yaml"), std::string::npos) << o.output;
 }
 
 TEST(DemoInput, AMalformedSceneIsRefusedWithItsLineAndKey) {

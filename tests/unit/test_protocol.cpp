@@ -203,10 +203,12 @@ TEST(StepFilling, SameSeedSameNumbersAndFixedHeightAboveTheSurface) {
 
 namespace {
 
-// Every example experiment (one per case of the paper) loads and validates.
+// Every example experiment (one per case of the paper, in examples/lab and
+// examples/simulation) loads and validates.
 TEST(Experiment, EveryExampleValidates) {
   int count = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(RIG_SOURCE_DIR) + "/examples")) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(std::string(RIG_SOURCE_DIR) + "/examples")) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".yaml") continue;
     std::ifstream in(entry.path());
     std::stringstream ss;
     ss << in.rdbuf();

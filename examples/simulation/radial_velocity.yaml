@@ -1,11 +1,11 @@
-# Lower restitution: 0.5 for every pair (value chosen here)
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
+# Random radial release velocity of 0.1 m/s
+# Derived from examples/simulation/reference.yaml; only the lines marked 'changed' differ.
 # The paper's reference case (Shah et al., "On the origins of reverse Janssen
 # effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
 # top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
 # step, the step value the mean of its last 20 s. SI units throughout.
 experiment:
-  name: restitution_0.5
+  name: radial_velocity
 tube:
   diameter: 0.052          # m, inner
   length: 0.30             # m (the simulated column)
@@ -22,9 +22,9 @@ materials:
   steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
   pmma:  {youngs_modulus: 3.0e9, poisson_ratio: 0.4, density: 1180}
 interactions:
-  - {between: [glass, glass], friction: 0.4, restitution: 0.5}   # (changed)
-  - {between: [glass, steel], friction: 0.45, restitution: 0.5}   # (changed)
-  - {between: [glass, pmma], friction: 0.3, restitution: 0.5}   # (changed)
+  - {between: [glass, glass], friction: 0.4, restitution: 0.9}
+  - {between: [glass, steel], friction: 0.45, restitution: 0.8}
+  - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
 hopper:
   outlet_diameter: 0.0127  # m (Beverloo: ~0.01 kg/s for 4 mm beads)
   beverloo_c: 0.58
@@ -39,7 +39,7 @@ protocol:
   averaging_window: 20.0   # s
   flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)
   release_height: 0.30     # m above the base
-  radial_velocity: 0.0     # m/s
+  radial_velocity: 0.1     # m/s (changed)
 realizations: 1
 seed: 1
 numerics:

@@ -1,11 +1,11 @@
-# Particle-particle friction 0.2 (value chosen here)
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
+# Pouring from H = 165 cm above the free surface
+# Derived from examples/simulation/reference.yaml; only the lines marked 'changed' differ.
 # The paper's reference case (Shah et al., "On the origins of reverse Janssen
 # effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
 # top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
 # step, the step value the mean of its last 20 s. SI units throughout.
 experiment:
-  name: friction_pp_0.2
+  name: pour_height_165mm
 tube:
   diameter: 0.052          # m, inner
   length: 0.30             # m (the simulated column)
@@ -22,7 +22,7 @@ materials:
   steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
   pmma:  {youngs_modulus: 3.0e9, poisson_ratio: 0.4, density: 1180}
 interactions:
-  - {between: [glass, glass], friction: 0.2, restitution: 0.9}   # (changed)
+  - {between: [glass, glass], friction: 0.4, restitution: 0.9}
   - {between: [glass, steel], friction: 0.45, restitution: 0.8}
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
 hopper:
@@ -39,6 +39,7 @@ protocol:
   averaging_window: 20.0   # s
   flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)
   release_height: 0.30     # m above the base
+  pour_height_above_surface: 0.165  # m (changed): release H above the current free surface (Fig. 7)
   radial_velocity: 0.0     # m/s
 realizations: 1
 seed: 1

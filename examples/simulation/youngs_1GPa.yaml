@@ -1,16 +1,16 @@
-# Sandpaper P120 wall (roughened runs only for h/d < 40: 6 steps)
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
+# Softer particles: E = 1 GPa (value chosen here)
+# Derived from examples/simulation/reference.yaml; only the lines marked 'changed' differ.
 # The paper's reference case (Shah et al., "On the origins of reverse Janssen
 # effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
 # top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
 # step, the step value the mean of its last 20 s. SI units throughout.
 experiment:
-  name: wall_P120
+  name: youngs_1GPa
 tube:
   diameter: 0.052          # m, inner
   length: 0.30             # m (the simulated column)
   gap: 0.0005              # m between tube and base
-  roughness: P120           # (changed) particle-wall friction from the preset, an assumption
+  roughness: smooth        # smooth | P120 | P40 (particle-wall friction 0.3 | 0.6 | 0.8)
   material: pmma
 base:
   material: steel
@@ -18,7 +18,8 @@ particles:
   diameter: 0.004          # m
   material: glass
 materials:
-  glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
+  glass: {youngs_modulus: 1.0e9,  # (changed)
+           poisson_ratio: 0.2, density: 2500}
   steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
   pmma:  {youngs_modulus: 3.0e9, poisson_ratio: 0.4, density: 1180}
 interactions:
@@ -33,7 +34,7 @@ hopper:
   release_radius: 0.0      # m, 0 = the outlet radius
   exit_velocity: 0.0       # m/s
 protocol:
-  steps: 6                 # (changed)
+  steps: 10
   step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)
   waiting_time: 60.0       # s
   averaging_window: 20.0   # s

@@ -1,11 +1,11 @@
-# Particle-wall friction 0.1 (value chosen here)
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
+# Lower restitution: 0.5 for every pair (value chosen here)
+# Derived from examples/simulation/reference.yaml; only the lines marked 'changed' differ.
 # The paper's reference case (Shah et al., "On the origins of reverse Janssen
 # effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
 # top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
 # step, the step value the mean of its last 20 s. SI units throughout.
 experiment:
-  name: friction_pw_0.1
+  name: restitution_0.5
 tube:
   diameter: 0.052          # m, inner
   length: 0.30             # m (the simulated column)
@@ -22,9 +22,9 @@ materials:
   steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
   pmma:  {youngs_modulus: 3.0e9, poisson_ratio: 0.4, density: 1180}
 interactions:
-  - {between: [glass, glass], friction: 0.4, restitution: 0.9}
-  - {between: [glass, steel], friction: 0.45, restitution: 0.8}
-  - {between: [glass, pmma], friction: 0.1, restitution: 0.85}   # (changed)
+  - {between: [glass, glass], friction: 0.4, restitution: 0.5}   # (changed)
+  - {between: [glass, steel], friction: 0.45, restitution: 0.5}   # (changed)
+  - {between: [glass, pmma], friction: 0.3, restitution: 0.5}   # (changed)
 hopper:
   outlet_diameter: 0.0127  # m (Beverloo: ~0.01 kg/s for 4 mm beads)
   beverloo_c: 0.58

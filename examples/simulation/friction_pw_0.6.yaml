@@ -1,5 +1,5 @@
 # Particle-wall friction 0.6 (value chosen here)
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
+# Derived from examples/simulation/reference.yaml; only the lines marked 'changed' differ.
 # The paper's reference case (Shah et al., "On the origins of reverse Janssen
 # effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
 # top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per

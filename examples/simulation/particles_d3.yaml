@@ -1,11 +1,11 @@
-# Pouring from H = 35 cm above the free surface
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
+# d = 3 mm in D = 52 mm
+# Derived from examples/simulation/reference.yaml; only the lines marked 'changed' differ.
 # The paper's reference case (Shah et al., "On the origins of reverse Janssen
 # effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
 # top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
 # step, the step value the mean of its last 20 s. SI units throughout.
 experiment:
-  name: pour_height_35mm
+  name: particles_d3
 tube:
   diameter: 0.052          # m, inner
   length: 0.30             # m (the simulated column)
@@ -15,7 +15,7 @@ tube:
 base:
   material: steel
 particles:
-  diameter: 0.004          # m
+  diameter: 0.003          # m (changed)
   material: glass
 materials:
   glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
@@ -39,7 +39,6 @@ protocol:
   averaging_window: 20.0   # s
   flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)
   release_height: 0.30     # m above the base
-  pour_height_above_surface: 0.035  # m (changed): release H above the current free surface (Fig. 7)
   radial_velocity: 0.0     # m/s
 realizations: 1
 seed: 1

@@ -1,13 +1,13 @@
-# Fixed D/d = 13: d = 0.003 m, D = 0.039 m (step mass scaled with D^2)
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
+# Particle-particle friction 0.2 (value chosen here)
+# Derived from examples/simulation/reference.yaml; only the lines marked 'changed' differ.
 # The paper's reference case (Shah et al., "On the origins of reverse Janssen
 # effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
 # top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
 # step, the step value the mean of its last 20 s. SI units throughout.
 experiment:
-  name: ratio13_d3mm
+  name: friction_pp_0.2
 tube:
-  diameter: 0.039          # m, inner (changed)
+  diameter: 0.052          # m, inner
   length: 0.30             # m (the simulated column)
   gap: 0.0005              # m between tube and base
   roughness: smooth        # smooth | P120 | P40 (particle-wall friction 0.3 | 0.6 | 0.8)
@@ -15,14 +15,14 @@ tube:
 base:
   material: steel
 particles:
-  diameter: 0.003          # m (changed)
+  diameter: 0.004          # m
   material: glass
 materials:
   glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
   steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
   pmma:  {youngs_modulus: 3.0e9, poisson_ratio: 0.4, density: 1180}
 interactions:
-  - {between: [glass, glass], friction: 0.4, restitution: 0.9}
+  - {between: [glass, glass], friction: 0.2, restitution: 0.9}   # (changed)
   - {between: [glass, steel], friction: 0.45, restitution: 0.8}
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
 hopper:
@@ -34,7 +34,7 @@ hopper:
   exit_velocity: 0.0       # m/s
 protocol:
   steps: 10
-  # step_mass omitted (changed): 0.050 (D/0.052)^2
+  step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)
   waiting_time: 60.0       # s
   averaging_window: 20.0   # s
   flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)

@@ -1,13 +1,13 @@
-# D = 105 mm, d = 4 mm: the paper's step mass 0.223 kg
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
+# Fixed D/d = 13: d = 0.002 m, D = 0.026 m (the same 0.050 kg per filling)
+# Derived from examples/simulation/reference.yaml; only the lines marked 'changed' differ.
 # The paper's reference case (Shah et al., "On the origins of reverse Janssen
 # effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
 # top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
 # step, the step value the mean of its last 20 s. SI units throughout.
 experiment:
-  name: tube_d105
+  name: ratio13_d2mm
 tube:
-  diameter: 0.105          # m, inner (changed)
+  diameter: 0.026          # m, inner (changed)
   length: 0.30             # m (the simulated column)
   gap: 0.0005              # m between tube and base
   roughness: smooth        # smooth | P120 | P40 (particle-wall friction 0.3 | 0.6 | 0.8)
@@ -15,7 +15,7 @@ tube:
 base:
   material: steel
 particles:
-  diameter: 0.004          # m
+  diameter: 0.002          # m (changed)
   material: glass
 materials:
   glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
@@ -33,8 +33,8 @@ hopper:
   release_radius: 0.0      # m, 0 = the outlet radius
   exit_velocity: 0.0       # m/s
 protocol:
-  steps: 10
-  step_mass: 0.223         # kg (changed)
+  steps: 4                  # (changed): 0.050 kg per filling fills the 30 cm column after 4 steps at this D
+  step_mass: 0.050         # kg: the same mass per filling at every D, as the paper keeps it
   waiting_time: 60.0       # s
   averaging_window: 20.0   # s
   flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)

@@ -1,21 +1,22 @@
-# Pouring from H = 165 cm above the free surface
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
-# The paper's reference case (Shah et al., "On the origins of reverse Janssen
-# effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
-# top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
-# step, the step value the mean of its last 20 s. SI units throughout.
+# The paper's reference experiment in the lab's geometry (Shah et al., "On the
+# origins of reverse Janssen effect"): 4 mm glass beads poured into the D = 52 mm
+# smooth PMMA tube from the top of the 60 cm tube, 0.050 kg per step at
+# 0.01 kg/s, 60 s per step, the step value the mean of its last 20 s. The
+# paper's simulations used a 30 cm column (examples/simulation/reference.yaml).
+# SI units throughout.
 experiment:
-  name: pour_height_165mm
+  name: reference_lab
 tube:
   diameter: 0.052          # m, inner
-  length: 0.30             # m (the simulated column)
+  length: 0.60             # m (the lab's tube)
   gap: 0.0005              # m between tube and base
   roughness: smooth        # smooth | P120 | P40 (particle-wall friction 0.3 | 0.6 | 0.8)
   material: pmma
 base:
   material: steel
 particles:
-  diameter: 0.004          # m
+  diameter: 0.004          # m (mean)
+  diameter_sd: 0.0         # m, normal size distribution truncated at +-2 sd (0: monodisperse)
   material: glass
 materials:
   glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
@@ -32,14 +33,14 @@ hopper:
   bulk_density: 1500       # kg/m^3
   release_radius: 0.0      # m, 0 = the outlet radius
   exit_velocity: 0.0       # m/s
+  arrivals: poisson        # poisson (the discharge fluctuates) | regular
 protocol:
   steps: 10
   step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)
   waiting_time: 60.0       # s
   averaging_window: 20.0   # s
   flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)
-  release_height: 0.30     # m above the base
-  pour_height_above_surface: 0.165  # m (changed): release H above the current free surface (Fig. 7)
+  release_height: 0.60     # m above the base: the hopper at the tube's top
   radial_velocity: 0.0     # m/s
 realizations: 1
 seed: 1

@@ -1,16 +1,15 @@
-# D = 44 mm, d = 4 mm: the paper's step mass 0.036 kg
-# Derived from examples/reference.yaml; only the lines below the comment 'changed' differ.
-# The paper's reference case (Shah et al., "On the origins of reverse Janssen
-# effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
-# top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
-# step, the step value the mean of its last 20 s. SI units throughout.
+# Sandpaper P120 wall (roughened runs only for h/d < 40: 6 steps)
+# Derived from examples/lab/reference.yaml; only the lines marked 'changed' differ.
+# The lab's reference experiment: 4 mm glass beads poured into the D = 52 mm
+# smooth PMMA tube from the top of the 60 cm tube, 0.050 kg per step at
+# 0.01 kg/s, 60 s per step, the step value the mean of its last 20 s. SI units.
 experiment:
-  name: tube_d44
+  name: wall_P120_lab
 tube:
-  diameter: 0.044          # m, inner (changed)
-  length: 0.30             # m (the simulated column)
+  diameter: 0.052          # m, inner
+  length: 0.60             # m (the lab's tube)
   gap: 0.0005              # m between tube and base
-  roughness: smooth        # smooth | P120 | P40 (particle-wall friction 0.3 | 0.6 | 0.8)
+  roughness: P120           # (changed) particle-wall friction from the preset, an assumption
   material: pmma
 base:
   material: steel
@@ -33,12 +32,12 @@ hopper:
   release_radius: 0.0      # m, 0 = the outlet radius
   exit_velocity: 0.0       # m/s
 protocol:
-  steps: 10
-  step_mass: 0.036         # kg (changed)
+  steps: 6                 # (changed)
+  step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)
   waiting_time: 60.0       # s
   averaging_window: 20.0   # s
   flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)
-  release_height: 0.30     # m above the base
+  release_height: 0.60     # m above the base: the hopper at the tube's top
   radial_velocity: 0.0     # m/s
 realizations: 1
 seed: 1
