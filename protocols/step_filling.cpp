@@ -196,6 +196,9 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   double loaded_mass = 0.0;
   std::optional<sim::VtkSeries> vtk;
   double next_snapshot = 0.0;
+  // Snapshots are listed on the acquisition's clock (the record starts
+  // pre_record before the DEM), as the lab's files are.
+  auto clock = [&](double dem_time) { return e.sensors.pre_record + dem_time; };
   double next_frame = 0.0;
   if (!snapshot_dir.empty() && e.snapshot_interval > 0) {
     vtk.emplace(snapshot_dir, "grains");
@@ -214,6 +217,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     a.put_value("protocol/rng", rng);
     a.put("protocol/steps", out.steps);
     a.put("protocol/snapshot_times", vtk ? vtk->times() : std::vector<double>{});
+    a.put("protocol/snapshot_files", vtk ? vtk->entry_files() : std::vector<double>{});
     a.put_value("protocol/threads", static_cast<std::int32_t>(threads));
     return a;
   };
@@ -237,9 +241,10 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     out.dem_steps = a.get_value<std::int64_t>("protocol/dem_steps");
     a.get_value("protocol/rng", rng);
     a.get("protocol/steps", out.steps);
-    std::vector<double> times;
+    std::vector<double> times, files;
     a.get("protocol/snapshot_times", times);
-    if (vtk) vtk->resume(times);
+    if (a.has("protocol/snapshot_files")) a.get("protocol/snapshot_files", files);
+    if (vtk) vtk->resume(times, files);
     if (a.has("protocol/cursor")) a.get_value("protocol/cursor", cursor);
     if (a.has("protocol/results")) a.get("protocol/results", results_so_far);
   }
@@ -402,13 +407,18 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
             // window from the frozen forces; the DEM clock jumps to the end.
             const double rest = t_end - sys.time();
             acq.hold(sys, rest);
+            // Snapshots due while the bed rests show it as it is now.
+            for (bool first = true; vtk && next_snapshot <= t_end; next_snapshot += e.snapshot_interval, first = false) {
+              if (first) vtk->write_frame(sys, clock(std::max(next_snapshot, sys.time())));
+              else vtk->repeat_frame(clock(next_snapshot));
+            }
             sys.skip_time(rest);
             sr.skipped_s = rest;
           }
         }
       }
       if (vtk && sys.time() >= next_snapshot) {
-        vtk->write_frame(sys);
+        vtk->write_frame(sys, clock(sys.time()));
         next_snapshot += e.snapshot_interval;
       }
       if (control.on_frame && control.frame_interval > 0 && sys.time() >= next_frame) {

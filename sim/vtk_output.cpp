@@ -16,10 +16,30 @@ std::FILE* open_or_throw(const std::string& path) {
 }
 }  // namespace
 
-void VtkSeries::write_frame(const DemSystem& sys) {
+void VtkSeries::write_frame(const DemSystem& sys) { write_frame(sys, sys.time()); }
+
+void VtkSeries::repeat_frame(double time) {
+  if (files_ == 0) return;
+  times_.push_back(time);
+  file_of_.push_back(static_cast<double>(files_ - 1));
+  write_pvd();
+}
+
+void VtkSeries::resume(std::vector<double> times, std::vector<double> files) {
+  times_ = std::move(times);
+  file_of_ = std::move(files);
+  if (file_of_.size() != times_.size()) {  // a series of one entry per frame
+    file_of_.clear();
+    for (std::size_t k = 0; k < times_.size(); ++k) file_of_.push_back(static_cast<double>(k));
+  }
+  files_ = file_of_.empty() ? 0 : static_cast<std::size_t>(file_of_.back()) + 1;
+  write_pvd();
+}
+
+void VtkSeries::write_frame(const DemSystem& sys, double time) {
   const ParticleArrays& p = sys.particles();
   const std::size_t n = p.size();
-  const std::string name = stem_ + "_" + std::to_string(times_.size()) + ".vtp";
+  const std::string name = stem_ + "_" + std::to_string(files_) + ".vtp";
   std::FILE* f = open_or_throw(dir_ + "/" + name);
   std::fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n");
   std::fprintf(f, "<Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n", n, n);
@@ -27,11 +47,14 @@ void VtkSeries::write_frame(const DemSystem& sys) {
   for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%.9g\n", p.radius[i]);
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n");
   for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%.9g %.9g %.9g\n", p.vx[i], p.vy[i], p.vz[i]);
-  // Contact force: the total force less gravity (for a sleeping grain only
-  // its contacts with awake grains: its frozen ones are not re-evaluated).
+  // Contact force: the total force less gravity. A sleeping grain's frozen
+  // contacts are not re-evaluated, but it is at rest: they hold it against
+  // gravity and its awake neighbours, so all its contacts together carry
+  // exactly its weight.
   const Vec3 g = sys.settings().gravity;
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Float64\" Name=\"contact_force\" format=\"ascii\">\n");
-  for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%.9g\n", norm(p.force(i) - g * p.mass[i]));
+  for (std::size_t i = 0; i < n; ++i)
+    std::fprintf(f, "%.9g\n", sys.state(i) == GrainState::Asleep ? norm(g) * p.mass[i] : norm(p.force(i) - g * p.mass[i]));
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Int32\" Name=\"sleeping\" format=\"ascii\">\n");
   for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%d\n", sys.state(i) == GrainState::Asleep ? 1 : 0);
   std::fprintf(f, "</DataArray>\n<DataArray type=\"Int32\" Name=\"in_flight\" format=\"ascii\">\n");
@@ -46,7 +69,8 @@ void VtkSeries::write_frame(const DemSystem& sys) {
   for (std::size_t i = 0; i < n; ++i) std::fprintf(f, "%zu\n", i + 1);
   std::fprintf(f, "</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
   std::fclose(f);
-  times_.push_back(sys.time());
+  times_.push_back(time);
+  file_of_.push_back(static_cast<double>(files_++));
   write_pvd();
 }
 
@@ -54,7 +78,8 @@ void VtkSeries::write_pvd() const {
   std::FILE* f = open_or_throw(dir_ + "/" + stem_ + ".pvd");
   std::fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n");
   for (std::size_t k = 0; k < times_.size(); ++k)
-    std::fprintf(f, "<DataSet timestep=\"%.9g\" file=\"%s_%zu.vtp\"/>\n", times_[k], stem_.c_str(), k);
+    std::fprintf(f, "<DataSet timestep=\"%.9g\" file=\"%s_%zu.vtp\"/>\n", times_[k], stem_.c_str(),
+                 static_cast<std::size_t>(file_of_[k]));
   std::fprintf(f, "</Collection>\n</VTKFile>\n");
   std::fclose(f);
 }

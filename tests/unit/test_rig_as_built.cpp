@@ -2,6 +2,13 @@
 // surface, which geometry and which hopper the grains meet.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <unistd.h>
+
 #include "protocols/experiment.hpp"
 #include "rig/geometry.hpp"
 
@@ -36,6 +43,67 @@ TEST(RigAsBuilt, WallFrictionBelongsToTheTube) {
   const std::vector<sim::Wall> walls3 = rig::rig_walls(smooth.tube, smooth.materials);
   EXPECT_DOUBLE_EQ(friction_with(smooth, walls3[1]), 0.3);
   EXPECT_DOUBLE_EQ(friction_with(smooth, walls3[0]), 0.45);
+}
+
+std::string text_of(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> vtp_array(const std::string& vtp, const std::string& name) {
+  const std::size_t at = vtp.find("Name=\"" + name + "\"");
+  const std::size_t from = vtp.find('>', at) + 1, to = vtp.find("</DataArray>", from);
+  std::stringstream ss(vtp.substr(from, to - from));
+  std::vector<std::string> v;
+  for (std::string x; ss >> x;) v.push_back(x);
+  return v;
+}
+
+// ParaView snapshots of a step whose resting bed is fast-forwarded: the
+// series is on the acquisition's clock (from the pre-record's end, where the
+// DEM starts), every interval has its entry (the rest shows the frame taken
+// when the bed came to rest), and a sleeping grain's contact force is its
+// weight (its frozen contacts hold it), not zero.
+TEST(RigAsBuilt, SnapshotsFollowTheRecordsClockAndShowSleepingGrainsLoaded) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_snap_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ASSERT_EQ(std::system((std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml -q -j 1 --out " + dir.string() +
+                         " --set protocol.steps=1 --set protocol.waiting_time=10 --set outputs.snapshot_interval=0.5 > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  const fs::path snaps = dir / "realization_1" / "snapshots";
+  const std::string pvd = text_of(snaps / "grains.pvd");
+  const std::regex entry("timestep=\"([0-9.e+-]+)\" file=\"(grains_[0-9]+\\.vtp)\"");
+  std::vector<double> times;
+  std::vector<std::string> files;
+  for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
+    times.push_back(std::stod((*it)[1]));
+    files.push_back((*it)[2]);
+  }
+  ASSERT_GE(times.size(), 20u) << pvd;  // 10.04 s of step at 0.5 s
+  EXPECT_NEAR(times.front(), 0.5, 1e-5);  // the pre-record's end: the DEM's start
+  for (std::size_t k = 1; k < times.size(); ++k) EXPECT_NEAR(times[k] - times[k - 1], 0.5, 1e-5) << k;
+  EXPECT_LE(times.back(), 0.5 + 0.0419 + 10.0 + 1e-6);
+  std::size_t repeats = 0;
+  for (std::size_t k = 1; k < files.size(); ++k) repeats += files[k] == files[k - 1];
+  EXPECT_GT(repeats, 10u) << "the resting bed's entries";
+  const double weight = 2500.0 * M_PI / 6.0 * std::pow(0.002, 3) * 9.81;
+  std::size_t asleep = 0;
+  for (const auto& name : files) {
+    const std::string vtp = text_of(snaps / name);
+    const auto sleeping = vtp_array(vtp, "sleeping"), force = vtp_array(vtp, "contact_force");
+    ASSERT_EQ(sleeping.size(), force.size());
+    for (std::size_t i = 0; i < sleeping.size(); ++i)
+      if (sleeping[i] == "1") {
+        ++asleep;
+        EXPECT_NEAR(std::stod(force[i]), weight, 1e-6 * weight) << name << " grain " << i;
+      }
+  }
+  EXPECT_GT(asleep, 0u);
+  fs::remove_all(dir);
 }
 
 }  // namespace
