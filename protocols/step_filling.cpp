@@ -9,6 +9,7 @@
 #include "sensors/random.hpp"
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
+#include "rig/bed_surface.hpp"
 #include "sim/vtk_output.hpp"
 #include "sim/yaml_input.hpp"
 
@@ -24,7 +25,7 @@ bool stop_requested() { return g_stop != 0; }
 namespace {
 
 // Height of the free surface: the top of the highest grain (0 for an empty tube).
-double surface_height(const sim::ParticleArrays& p) {
+double highest_grain_top(const sim::ParticleArrays& p) {
   double h = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) h = std::max(h, p.z[i] + p.radius[i]);
   return h;
@@ -82,6 +83,24 @@ std::vector<std::string> experiment_warnings(const Experiment& e) {
     out.push_back(beyond_bound(e, "shortcuts.max_timestep", cap, "is above", b) +
                   "; the adaptive step may then exceed the bound, kept stable only by "
                   "shortcuts.oscillation_fraction and shortcuts.hertz_fraction; 0 means the stable bound");
+  }
+  if (e.protocol.pour_height_above_surface) {
+    // The surface before each pour at a packing of 0.6 (about where the
+    // paper's beds settle): where the release would rise above the tube.
+    const double area = 0.25 * M_PI * e.tube.tube_diameter * e.tube.tube_diameter;
+    const double density = e.materials.material(e.materials.find(e.particle_material)).density;
+    const double per_step = e.step_mass() / (0.6 * density * area), h = *e.protocol.pour_height_above_surface;
+    const double top = e.tube.gap + e.tube.tube_length - e.particle_diameter;
+    for (int k = 0; k < e.step_count(); ++k)
+      if (k * per_step + h > top) {
+        std::ostringstream os;
+        os << e.source << ": protocol.pour_height_above_surface: " << h << " m above the surface cannot be kept from step " << k + 1
+           << " of " << e.step_count() << " (the surface then near " << k * per_step << " m at a packing of 0.6): the release is held "
+           << "at the tube's top (" << top << " m), so the drop shrinks; steps.csv gives each step's release_height_m. A longer "
+           << "tube.length keeps it";
+        out.push_back(os.str());
+        break;
+      }
   }
   return out;
 }
@@ -253,7 +272,9 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   for (int k = first_step; k < steps; ++k) {
     const auto& p = sys.particles();
     double z_release = e.protocol.release_height - r;
-    if (e.protocol.pour_height_above_surface) z_release = surface_height(p) + *e.protocol.pour_height_above_surface + r;
+    if (e.protocol.pour_height_above_surface)
+      z_release = rig::bed_surface_height(p, 0.5 * e.tube.tube_diameter) + *e.protocol.pour_height_above_surface + r;
+    // Held at the tube's top (experiment_warnings says from which step).
     z_release = std::min(z_release, top - r);
     StepResult sr;
     sr.realization = realization;
@@ -268,8 +289,8 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     // Deep-bed rest: the bed deeper than deep_bed_depth below the surface
     // ignores wake requests until the step's last grain has fallen.
     const double deep = e.shortcuts.dem.sleeping ? e.shortcuts.dem.deep_bed_depth : 0.0;
-    double fall_time = std::sqrt(2.0 * std::max(0.0, z_release - surface_height(p)) / 9.81);
-    if (deep > 0.0 && cursor.step != k) sys.set_wake_floor(surface_height(p) - deep);
+    double fall_time = std::sqrt(2.0 * std::max(0.0, z_release - highest_grain_top(p)) / 9.81);
+    if (deep > 0.0 && cursor.step != k) sys.set_wake_floor(highest_grain_top(p) - deep);
     const auto wall_t0 = std::chrono::steady_clock::now();
     const long long steps_t0 = out.dem_steps;
     // Quiet detection: sampled every millisecond once the step's grains have
@@ -459,7 +480,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     }
     sr.grains = poured;
     sr.loaded_mass_kg = loaded_mass;
-    sr.fill_height_m = surface_height(sys.particles());
+    sr.fill_height_m = rig::bed_surface_height(sys.particles(), 0.5 * e.tube.tube_diameter);
     sr.h_over_d = sr.fill_height_m / d;
     out.steps.push_back(sr);
     if (control.on_step) {

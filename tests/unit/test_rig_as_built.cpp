@@ -10,7 +10,10 @@
 #include <unistd.h>
 
 #include "protocols/experiment.hpp"
+#include "protocols/step_filling.hpp"
+#include "rig/bed_surface.hpp"
 #include "rig/geometry.hpp"
+#include "sensors/random.hpp"
 
 using namespace protocols;
 
@@ -43,6 +46,52 @@ TEST(RigAsBuilt, WallFrictionBelongsToTheTube) {
   const std::vector<sim::Wall> walls3 = rig::rig_walls(smooth.tube, smooth.materials);
   EXPECT_DOUBLE_EQ(friction_with(smooth, walls3[1]), 0.3);
   EXPECT_DOUBLE_EQ(friction_with(smooth, walls3[0]), 0.45);
+}
+
+// The fill height is where the packing falls to half its bulk value. A bed of
+// grains whose centres are uniform up to a height H has its packing fall
+// from bulk to zero over the diameter around H, symmetrically: its surface
+// is H within a tenth of a diameter (the highest grain's top lies half a
+// diameter above). A grain resting on the surface moves it by less than a
+// twentieth of a diameter, where the highest grain's top would move by one.
+TEST(RigAsBuilt, FillHeightIsWherePackingFallsToHalf) {
+  const double R = 0.026, d = 0.004, r = 0.5 * d;
+  for (double H : {0.016, 0.05, 0.2}) {
+    SCOPED_TRACE("H " + std::to_string(H));
+    sim::ParticleArrays p;
+    sensors::Xoshiro256 rng(7);
+    // Packing 0.6 up to H: N = 0.6 pi R^2 H / (pi d^3 / 6).
+    const int n = static_cast<int>(0.6 * R * R * H / (d * d * d / 6.0));
+    for (int i = 0; i < n; ++i) {
+      const double rho = (R - r) * std::sqrt(rng.uniform()), phi = 2 * M_PI * rng.uniform();
+      const double z = r + (H - r) * rng.uniform();
+      p.x.push_back(rho * std::cos(phi));
+      p.y.push_back(rho * std::sin(phi));
+      p.z.push_back(z);
+      p.radius.push_back(r);
+    }
+    const double h = rig::bed_surface_height(p, R);
+    std::printf("  H %.3f m: surface %.4f m (%+.2f d)\n", H, h, (h - H) / d);
+    EXPECT_NEAR(h, H, 0.1 * d);
+    p.x.push_back(0.0);
+    p.y.push_back(0.0);
+    p.z.push_back(H + d);
+    p.radius.push_back(r);
+    EXPECT_NEAR(rig::bed_surface_height(p, R), h, 0.05 * d);
+  }
+}
+
+// A pouring height above the surface that the tube cannot hold to the last
+// step is said before the run, with the step from which the release is held
+// at the top.
+TEST(RigAsBuilt, APouringHeightTheTubeCannotKeepIsWarned) {
+  const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference", {"protocol.pour_height_above_surface=0.165"});
+  const std::vector<std::string> w = experiment_warnings(e);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("cannot be kept from step 10 of 10"), std::string::npos) << w[0];
+  const Experiment tall = load_experiment_text(reference_experiment_yaml(), "reference",
+                                               {"protocol.pour_height_above_surface=0.165", "tube.length=0.6"});
+  EXPECT_TRUE(experiment_warnings(tall).empty());
 }
 
 std::string text_of(const std::filesystem::path& p) {
