@@ -86,10 +86,6 @@ void apply_override(YAML::Node root, const std::string& assignment) {
 
 }  // namespace
 
-double beverloo_flux(const HopperSpec& h, double d, double g) {
-  const double opening = h.outlet_diameter - h.beverloo_k * d;
-  return opening > 0 ? h.beverloo_c * h.bulk_density * std::sqrt(g) * std::pow(opening, 2.5) : 0.0;
-}
 
 double Experiment::step_mass() const {
   return protocol.step_mass ? *protocol.step_mass : 0.050 * std::pow(tube.tube_diameter / 0.052, 2);
@@ -204,8 +200,18 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
 
   if (root["hopper"].IsDefined()) {
     const YAML::Node h = root["hopper"];
-    r.check_keys(h, "hopper", {"outlet_diameter", "beverloo_c", "beverloo_k", "bulk_density", "release_radius", "exit_velocity",
-                               "arrivals"});
+    r.check_keys(h, "hopper", {"kind", "outlet_diameter", "beverloo_c", "beverloo_k", "bulk_density", "spread_angle",
+                               "release_radius", "exit_velocity", "arrivals"});
+    if (h["kind"].IsDefined()) {
+      const std::string k = r.string(h["kind"], "hopper.kind");
+      if (k != "point" && k != "conical") r.fail(h["kind"], "hopper.kind", "allowed: point, conical");
+      e.hopper.kind = k == "conical" ? HopperSpec::Kind::Conical : HopperSpec::Kind::Point;
+    }
+    {
+      sim::Range spread;
+      spread.lo = 0.0; spread.hi = 45.0; spread.lo_open = false; spread.hi_open = false; spread.unit = "deg from the vertical";
+      e.hopper.spread_angle = r.number(h, "spread_angle", "hopper", spread, e.hopper.spread_angle);
+    }
     if (h["arrivals"].IsDefined()) {
       const std::string a = r.string(h["arrivals"], "hopper.arrivals");
       if (a != "poisson" && a != "regular") r.fail(h["arrivals"], "hopper.arrivals", "allowed: poisson, regular");
@@ -219,10 +225,28 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
     e.hopper.bulk_density = r.number(h, "bulk_density", "hopper", sim::positive("kg/m^3"), e.hopper.bulk_density);
     e.hopper.release_radius = r.number(h, "release_radius", "hopper", sim::non_negative("m"), e.hopper.release_radius);
     e.hopper.exit_velocity = r.number(h, "exit_velocity", "hopper", sim::non_negative("m/s"), e.hopper.exit_velocity);
+    // Each kind's own keys (the other kind's may stay at their defaults): a
+    // conical hopper's exit velocity and release region follow from its
+    // outlet and flux; a point source has no cone.
+    const HopperSpec plain;
+    const bool conical = e.hopper.kind == HopperSpec::Kind::Conical;
+    const std::vector<std::pair<const char*, bool>> foreign =
+        conical ? std::vector<std::pair<const char*, bool>>{{"release_radius", e.hopper.release_radius != plain.release_radius},
+                                                            {"exit_velocity", e.hopper.exit_velocity != plain.exit_velocity}}
+                : std::vector<std::pair<const char*, bool>>{{"spread_angle", e.hopper.spread_angle != plain.spread_angle}};
+    for (const auto& [key, set] : foreign)
+      if (set)
+        r.fail(h[key], std::string("hopper.") + key,
+               conical ? "a conical hopper's release region and exit velocity follow from its outlet and flux (kind: point sets them)"
+                       : "only a conical hopper (kind: conical) has a spreading stream");
   }
-  const double release_radius = e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter;
+  const double release_radius =
+      e.hopper.kind == HopperSpec::Kind::Conical
+          ? 0.5 * std::max(0.0, e.hopper.outlet_diameter - e.hopper.beverloo_k * e.particle_diameter)
+          : (e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter);
   if (release_radius > 0.5 * e.tube.tube_diameter - 0.5 * e.particle_diameter)
-    r.fail(root["hopper"], "hopper.release_radius", "the release region must fit inside the tube");
+    r.fail(root["hopper"], e.hopper.kind == HopperSpec::Kind::Conical ? "hopper.outlet_diameter" : "hopper.release_radius",
+           "the release region must fit inside the tube");
 
   const YAML::Node p = r.require(root, "protocol", "");
   r.check_keys(p, "protocol", {"steps", "step_mass", "loaded_mass", "waiting_time", "averaging_window", "flux",
@@ -355,11 +379,18 @@ std::string resolved_yaml(const Experiment& e) {
       if (mt.has_pair(a, b) && a != surface && b != surface)
         o << "  - {between: [" << mt.material(a).name << ", " << mt.material(b).name << "], friction: " << mt.pair(a, b).friction
           << ", restitution: " << mt.pair(a, b).restitution << "}\n";
-  o << "hopper: {outlet_diameter: " << e.hopper.outlet_diameter << ", beverloo_c: " << e.hopper.beverloo_c
-    << ", beverloo_k: " << e.hopper.beverloo_k << ", bulk_density: " << e.hopper.bulk_density
-    << ", release_radius: " << e.hopper.release_radius << ", exit_velocity: " << e.hopper.exit_velocity
-    << ", arrivals: " << (e.hopper.poisson_arrivals ? "poisson" : "regular") << "}  # Beverloo flux "
-    << beverloo_flux(e.hopper, e.particle_diameter) << " kg/s\n";
+  const bool conical = e.hopper.kind == HopperSpec::Kind::Conical;
+  o << "hopper: {kind: " << (conical ? "conical" : "point") << ", outlet_diameter: " << e.hopper.outlet_diameter
+    << ", beverloo_c: " << e.hopper.beverloo_c << ", beverloo_k: " << e.hopper.beverloo_k << ", bulk_density: " << e.hopper.bulk_density;
+  if (conical) o << ", spread_angle: " << e.hopper.spread_angle;
+  else o << ", release_radius: " << e.hopper.release_radius << ", exit_velocity: " << e.hopper.exit_velocity;
+  o << ", arrivals: " << (e.hopper.poisson_arrivals ? "poisson" : "regular") << "}  # Beverloo flux "
+    << beverloo_flux(e.hopper, e.particle_diameter) << " kg/s";
+  if (conical) {
+    const HopperStream stream(e.hopper, e.particle_diameter, e.flux(), 0.0);
+    o << "; grains leave at " << stream.exit_speed() << " m/s through a " << 2 * stream.release_radius() << " m opening";
+  }
+  o << "\n";
   o << "protocol:\n  steps: " << e.step_count() << "\n  step_mass: " << e.step_mass() << "  # " << e.step_mass() / e.particle_mass()
     << " grains\n  waiting_time: " << e.protocol.waiting_time << "\n  averaging_window: " << e.protocol.averaging_window
     << "\n  flux: " << e.flux() << "  # pour of " << e.pour_duration() << " s\n  release_height: " << e.protocol.release_height << "\n";

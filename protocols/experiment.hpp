@@ -12,22 +12,10 @@
 #include "rig/geometry.hpp"
 #include "sim/contact_law.hpp"
 #include "sim/dem_system.hpp"
+#include "protocols/hopper.hpp"
 #include "sim/material.hpp"
 
 namespace protocols {
-
-struct HopperSpec {
-  double outlet_diameter = 0.0127;  // m; Beverloo gives ~0.01 kg/s for 4 mm glass beads
-  double beverloo_c = 0.58;         // Beverloo constant C (typical 0.55-0.65)
-  double beverloo_k = 1.5;          // Beverloo constant k (empty annulus, in grain diameters)
-  double bulk_density = 1500.0;     // kg/m^3 (packing 0.6 of 2500)
-  double release_radius = 0.0;      // m; 0 = the outlet radius
-  double exit_velocity = 0.0;       // m/s downwards at release
-  bool poisson_arrivals = true;     // grains leave at random (Poisson) times: the discharge fluctuates
-};
-
-// Beverloo's law for a hopper's mass flux: W = C rho_b sqrt(g) (D_o - k d)^(5/2).
-double beverloo_flux(const HopperSpec& h, double particle_diameter, double g = 9.81);
 
 struct ProtocolSpec {
   int steps = 10;

@@ -37,7 +37,7 @@ sim::TimestepBound experiment_bound(const Experiment& e) {
   const std::vector<int> walls = {e.materials.find(e.tube.tube_contact_material()), e.materials.find(e.tube.base_material)};
   const double drop = e.protocol.pour_height_above_surface ? std::max(*e.protocol.pour_height_above_surface, e.protocol.release_height)
                                                            : e.protocol.release_height;
-  const double v = std::sqrt(2 * 9.81 * drop) + e.hopper.exit_velocity + e.protocol.radial_velocity;
+  const double v = std::sqrt(2 * 9.81 * drop) + HopperStream(e.hopper, e.particle_diameter, e.flux(), e.protocol.radial_velocity).largest_speed();
   const double smallest = 0.5 * (e.particle_diameter - 2.0 * e.particle_diameter_sd);
   return sim::timestep_bound(e.materials, {{pm, smallest}}, walls, v);
 }
@@ -209,7 +209,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   const double m_p = e.particle_mass();
   const int grains_per_step = std::max(1, static_cast<int>(std::llround(e.step_mass() / m_p)));
   const double rate = e.flux() / m_p;  // grains per second
-  const double release_r = (e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter);
+  const HopperStream hopper(e.hopper, e.particle_diameter, e.flux(), e.protocol.radial_velocity);
   const double top = e.tube.gap + e.tube.tube_length;
   int total = 0;
   double loaded_mass = 0.0;
@@ -363,8 +363,8 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
         // Random position in the release disk, not overlapping any grain.
         bool placed = false;
         for (int attempt = 0; attempt < 50 && !placed; ++attempt) {
-          const double rho = release_r * std::sqrt(rng.uniform()), phi = 2 * M_PI * rng.uniform();
-          const sim::Vec3 pos{rho * std::cos(phi), rho * std::sin(phi), z_release - d * rng.uniform()};
+          const sim::Vec3 at = hopper.draw_position(rng);
+          const sim::Vec3 pos{at.x, at.y, z_release - d * rng.uniform()};
           bool free = true;
           const auto& q = sys.particles();
           for (std::size_t j = 0; j < q.size() && free; ++j) {
@@ -374,9 +374,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
             free = dx * dx + dy * dy + dz * dz >= reach * reach * 1.0001;
           }
           if (!free || std::hypot(pos.x, pos.y) > 0.5 * e.tube.tube_diameter - ri) continue;
-          const double a = 2 * M_PI * rng.uniform();
-          const sim::Vec3 vel{e.protocol.radial_velocity * std::cos(a), e.protocol.radial_velocity * std::sin(a),
-                              -e.hopper.exit_velocity};
+          const sim::Vec3 vel = hopper.draw_velocity(rng);
           const std::size_t idx = sys.add_particle(pos, vel, {}, ri, material);
           poured_mass += sys.particles().mass[idx];
           last_added = sys.time();

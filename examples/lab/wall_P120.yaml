@@ -25,12 +25,12 @@ interactions:
   - {between: [glass, steel], friction: 0.45, restitution: 0.8}
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
 hopper:
+  kind: conical            # the lab's conical hopper (point: grains released at rest in a disc)
   outlet_diameter: 0.0127  # m (Beverloo: ~0.01 kg/s for 4 mm beads)
   beverloo_c: 0.58
   beverloo_k: 1.5
   bulk_density: 1500       # kg/m^3
-  release_radius: 0.0      # m, 0 = the outlet radius
-  exit_velocity: 0.0       # m/s
+  spread_angle: 2          # deg: the stream's spread at the outlet (an assumption)
 protocol:
   steps: 6                 # (changed)
   step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)

@@ -12,6 +12,7 @@
 #include "protocols/experiment.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/bed_surface.hpp"
+#include "sim/yaml_input.hpp"
 #include "rig/geometry.hpp"
 #include "sensors/random.hpp"
 
@@ -92,6 +93,61 @@ TEST(RigAsBuilt, APouringHeightTheTubeCannotKeepIsWarned) {
   const Experiment tall = load_experiment_text(reference_experiment_yaml(), "reference",
                                                {"protocol.pour_height_above_surface=0.165", "tube.length=0.6"});
   EXPECT_TRUE(experiment_warnings(tall).empty());
+}
+
+// The conical hopper's stream: grains leave through the effective opening
+// D_o - k d at the speed continuity gives for the Beverloo flux, W / (rho_b
+// pi (D_o - k d)^2 / 4) (0.189 m/s for the reference outlet and 4 mm beads),
+// in directions within the spread angle, uniform over the opening's area;
+// the point source keeps its disc and its given exit velocity.
+TEST(RigAsBuilt, ConicalHopperStreamFollowsItsOutletAndFlux) {
+  const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference",
+                                            {"hopper.kind=conical", "hopper.spread_angle=5", "protocol.flux=~"});
+  const double opening = 0.0127 - 1.5 * 0.004, flux = beverloo_flux(e.hopper, 0.004);
+  EXPECT_NEAR(e.flux(), flux, 1e-15);
+  const HopperStream h(e.hopper, e.particle_diameter, e.flux(), 0.0);
+  const double v = flux / (1500.0 * M_PI * 0.25 * opening * opening);
+  EXPECT_NEAR(v, 0.58 * std::sqrt(9.81 * opening) * 4.0 / M_PI, 1e-12);
+  EXPECT_NEAR(h.exit_speed(), v, 1e-12);
+  EXPECT_NEAR(h.exit_speed(), 0.189, 0.001);
+  EXPECT_DOUBLE_EQ(h.release_radius(), 0.5 * opening);
+  sensors::Xoshiro256 rng(3);
+  const int n = 20000;
+  double rho2 = 0.0, vx = 0.0, largest_angle = 0.0, mean_cos = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const sim::Vec3 at = h.draw_position(rng), u = h.draw_velocity(rng);
+    ASSERT_LE(std::hypot(at.x, at.y), 0.5 * opening);
+    rho2 += (at.x * at.x + at.y * at.y) / n;
+    EXPECT_NEAR(sim::norm(u), v, 1e-12);
+    const double c = -u.z / sim::norm(u);
+    mean_cos += c / n;
+    largest_angle = std::max(largest_angle, std::acos(std::min(1.0, c)) * 180.0 / M_PI);
+    vx += u.x / n;
+  }
+  EXPECT_NEAR(rho2, 0.5 * std::pow(0.5 * opening, 2), 0.02 * 0.5 * std::pow(0.5 * opening, 2));  // uniform over the area
+  EXPECT_LE(largest_angle, 5.0 + 1e-9);
+  EXPECT_GT(largest_angle, 4.9);
+  EXPECT_NEAR(mean_cos, 0.5 * (1.0 + std::cos(5.0 * M_PI / 180.0)), 1e-4);  // uniform in solid angle
+  EXPECT_NEAR(vx, 0.0, 0.01 * v);
+  // The point source: its disc (the outlet radius) and its exit velocity, plus the radial release speed.
+  const Experiment p = load_experiment_text(reference_experiment_yaml(), "reference", {"hopper.exit_velocity=0.5"});
+  const HopperStream point(p.hopper, p.particle_diameter, p.flux(), 0.1);
+  EXPECT_DOUBLE_EQ(point.release_radius(), 0.5 * 0.0127);
+  const sim::Vec3 u = point.draw_velocity(rng);
+  EXPECT_DOUBLE_EQ(u.z, -0.5);
+  EXPECT_NEAR(std::hypot(u.x, u.y), 0.1, 1e-12);
+  // Each kind's keys only.
+  for (const auto& [set, key] : {std::pair<std::vector<std::string>, std::string>{{"hopper.kind=conical", "hopper.exit_velocity=0.2"}, "hopper.exit_velocity"},
+                                 {{"hopper.spread_angle=3"}, "hopper.spread_angle"},
+                                 {{"hopper.kind=funnel"}, "hopper.kind"},
+                                 {{"hopper.kind=conical", "hopper.spread_angle=50"}, "hopper.spread_angle"}}) {
+    try {
+      (void)load_experiment_text(reference_experiment_yaml(), "reference", set);
+      ADD_FAILURE() << key << " accepted";
+    } catch (const sim::InputError& err) {
+      EXPECT_NE(std::string(err.what()).find(key), std::string::npos) << err.what();
+    }
+  }
 }
 
 std::string text_of(const std::filesystem::path& p) {
