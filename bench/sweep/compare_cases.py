@@ -16,6 +16,9 @@ PAPER = {
     "pour_3.5cm": ("weaker", "finding 6: H = 3.5 cm an order of magnitude weaker"),
     "radial_0.1": ("weaker", "finding 7: a radial velocity of 0.1 m/s strongly weakens it"),
     "restitution_0.5": ("weaker", "finding 10: e = 0.5 weakens it"),
+    # bench/sweep/as_built.yaml: the paper finds the experiment's effect weaker than the simulation's (finding 4).
+    "lab_60cm": ("?", "the lab's 60 cm fall: twice the kinetic energy at the base"),
+    "conical": ("?", "the lab's hopper: an exit velocity and a spreading stream"),
 }
 
 
