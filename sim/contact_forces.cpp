@@ -153,7 +153,7 @@ void DemSystem::compute_forces(bool update_history) {
     ContactState s;
     s.normal = nrm;
     s.overlap = overlap;
-    s.v_rel = p_.velocity(i);
+    s.v_rel = p_.velocity(i) - wall.velocity;
     const double ci = ri - 0.5 * overlap;
     s.w_lever = p_.angular_velocity(i) * ci;
     s.r_eff = ri;
@@ -219,7 +219,8 @@ void DemSystem::compute_forces(bool update_history) {
         const V4 overlap = _mm256_loadu_pd(t.overlap.data() + q);
         const V4 ci = a[3] - v4(0.5) * overlap;
         const FourStates st{_mm256_loadu_pd(t.nx.data() + q), _mm256_loadu_pd(t.ny.data() + q),
-                            _mm256_loadu_pd(t.nz.data() + q), overlap, va[0], va[1], va[2], wa[0] * ci, wa[1] * ci,
+                            _mm256_loadu_pd(t.nz.data() + q), overlap, va[0] - v4(wall.velocity.x),
+                            va[1] - v4(wall.velocity.y), va[2] - v4(wall.velocity.z), wa[0] * ci, wa[1] * ci,
                             wa[2] * ci, a[3], va[3]};
         FourContacts o;
         const Vec3 &s0 = shear_hist[ii[0]], &s1 = shear_hist[ii[1]], &s2 = shear_hist[ii[2]], &s3 = shear_hist[ii[3]];

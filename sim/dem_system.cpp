@@ -326,6 +326,10 @@ void DemSystem::step() {
     }
   }
   diag_.ballistic = ballistic_.size();
+  // A moving wall is a source: the work it does on the grains this step.
+  if (energy_ref_valid_)
+    for (const Wall& w : walls_)
+      if (w.velocity.x != 0.0 || w.velocity.y != 0.0 || w.velocity.z != 0.0) energy_ref_ -= dot(w.tally.force, w.velocity) * dt;
   time_ += dt;
   ++steps_;
   // The first step sets the guard's reference (so even a short run is checked).

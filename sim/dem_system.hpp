@@ -315,7 +315,7 @@ class DemSystem {
   double omega2_max_ = 0.0;
   double last_dt_ = 0.0;
   double wake_floor_ = -1e300;     // see set_wake_floor()
-  double energy_ref_ = 0.0;        // mechanical energy at the last check, plus grains added since
+  double energy_ref_ = 0.0;        // mechanical energy at the last check, plus grains added and moving walls' work since
   double energy_ref_scale_ = 0.0;  // kinetic + elastic energy then
   bool energy_ref_valid_ = false;
   std::int64_t energy_ref_step_ = 0;

@@ -33,6 +33,10 @@ struct Wall {
   // above the base, as in the rig's 0.5 mm gap). Infinite by default.
   double axial_min = -1e300, axial_max = 1e300;
   int material = 0;
+  // Rigid translation velocity (m/s): contacts slide against a moving wall
+  // (a tube hanging on its mount). Its position is `point`, moved by whoever
+  // moves the wall.
+  Vec3 velocity;
   WallTally tally;
 
   // Signed gap between the sphere surface and the wall; contact when < 0.

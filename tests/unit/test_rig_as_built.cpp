@@ -12,6 +12,7 @@
 #include "protocols/experiment.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/bed_surface.hpp"
+#include "sim/dem_system.hpp"
 #include "sim/yaml_input.hpp"
 #include "rig/geometry.hpp"
 #include "sensors/random.hpp"
@@ -146,6 +147,46 @@ TEST(RigAsBuilt, ConicalHopperStreamFollowsItsOutletAndFlux) {
       ADD_FAILURE() << key << " accepted";
     } catch (const sim::InputError& err) {
       EXPECT_NE(std::string(err.what()).find(key), std::string::npos) << err.what();
+    }
+  }
+}
+
+// A moving wall drags what rests on it: five 4 mm glass beads settled on a
+// steel base, which then slides at 0.1 m/s in x. While a bead slips, the
+// friction is mu m g, so it gains speed at mu g (4.41 m/s^2 for mu = 0.45),
+// in the four-wide wall loop and in the one-contact law alike; a resting
+// wall (velocity 0) leaves every bead where it was.
+TEST(RigAsBuilt, AMovingWallDragsTheGrainsOnItAtMuG) {
+  for (bool four_wide : {true, false}) {
+    SCOPED_TRACE(four_wide ? "four-wide" : "one contact at a time");
+    sim::MaterialTable t;
+    const int glass = t.add_material({"glass", 10e9, 0.2, 2500}), steel = t.add_material({"steel", 200e9, 0.3, 7800});
+    t.set_interaction(glass, glass, {0.4, 0.9});
+    t.set_interaction(glass, steel, {0.45, 0.3});
+    sim::SimulationSettings set;
+    set.timestep = 2e-7;
+    set.threads = 1;
+    set.four_wide_contacts = four_wide;
+    sim::DemSystem sys(t, set);
+    sim::Wall base;
+    base.name = "base";
+    base.direction = {0, 0, 1};
+    base.material = steel;
+    sys.add_wall(base);
+    for (int k = 0; k < 5; ++k) sys.add_particle({0.01 * k, 0, 0.002}, {0, 0, 0}, {}, 0.002, glass);
+    sys.run(50000);  // 10 ms: settled on the base (restitution 0.3)
+    for (std::size_t i = 0; i < 5; ++i) EXPECT_LT(std::fabs(sys.particles().vx[i]), 1e-9);
+    sys.wall(0).velocity = {0.1, 0, 0};
+    // From 1 to 3 ms after the wall starts (past the contact's stick-to-slip
+    // onset, within the slip phase, which lasts 0.1 / (3.5 mu g) = 6.5 ms).
+    sys.run(5000);
+    const double t0 = sys.time();
+    std::vector<double> v0(sys.particles().vx.begin(), sys.particles().vx.begin() + 5);
+    sys.run(10000);
+    for (std::size_t i = 0; i < 5; ++i) {
+      const double a = (sys.particles().vx[i] - v0[i]) / (sys.time() - t0);
+      std::printf("  bead %zu: %.4f m/s^2\n", i, a);
+      EXPECT_NEAR(a, 0.45 * 9.81, 0.01 * 0.45 * 9.81) << "bead " << i;
     }
   }
 }
