@@ -135,7 +135,8 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   };
 
   const YAML::Node tube = r.require(root, "tube", "");
-  r.check_keys(tube, "tube", {"diameter", "length", "gap", "roughness", "wall_friction", "material"});
+  r.check_keys(tube, "tube", {"diameter", "length", "gap", "roughness", "wall_friction", "material", "hanging"});
+  if (tube["hanging"].IsDefined()) e.tube.hanging = r.boolean(tube["hanging"], "tube.hanging");
   e.tube.tube_diameter = r.number(r.require(tube, "diameter", "tube"), "tube.diameter", sim::positive("m"));
   e.tube.tube_length = r.number(tube, "length", "tube", sim::positive("m"), 0.30);
   e.tube.gap = r.number(tube, "gap", "tube", sim::non_negative("m"), 0.0005);
@@ -356,7 +357,9 @@ std::string resolved_yaml(const Experiment& e) {
     << ", roughness: " << (e.tube.roughness == rig::Roughness::Smooth ? "smooth" : e.tube.roughness == rig::Roughness::P120 ? "P120" : "P40")
 ;
   if (e.tube.wall_friction) o << ", wall_friction: " << *e.tube.wall_friction;
-  o << ", material: " << e.tube.tube_material << "}";
+  o << ", material: " << e.tube.tube_material;
+  if (e.tube.hanging) o << ", hanging: true";
+  o << "}";
   {
     const int p = mt.find(e.particle_material), t = mt.find(e.tube.tube_contact_material());
     if (p >= 0 && t >= 0 && mt.has_pair(p, t)) o << "  # particle-tube friction " << mt.pair(p, t).friction;

@@ -10,6 +10,7 @@
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
 #include "rig/bed_surface.hpp"
+#include "rig/hanging_tube.hpp"
 #include "sim/vtk_output.hpp"
 #include "sim/yaml_input.hpp"
 
@@ -213,6 +214,12 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   const double top = e.tube.gap + e.tube.tube_length;
   int total = 0;
   double loaded_mass = 0.0;
+  // The tube on its wall mount (tube.hanging): wall 1 of rig_walls, the wall path's mount.
+  std::optional<rig::HangingTube> hanging;
+  if (e.tube.hanging)
+    for (const rig::PathSensors& ps : acq_spec.paths)
+      if (ps.path.name == "wall") hanging.emplace(sys, 1, ps.path.mount);
+  if (e.tube.hanging && !hanging) throw sim::InputError(e.source + ": tube.hanging needs a sensors path named wall (its mount)");
   std::optional<sim::VtkSeries> vtk;
   double next_snapshot = 0.0;
   // Snapshots are listed on the acquisition's clock (the record starts
@@ -237,6 +244,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     a.put("protocol/steps", out.steps);
     a.put("protocol/snapshot_times", vtk ? vtk->times() : std::vector<double>{});
     a.put("protocol/snapshot_files", vtk ? vtk->entry_files() : std::vector<double>{});
+    if (hanging) a.put("protocol/hanging_tube", hanging->state());
     a.put_value("protocol/threads", static_cast<std::int32_t>(threads));
     return a;
   };
@@ -259,6 +267,11 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
     out.min_timestep_used = sums[3];
     out.dem_steps = a.get_value<std::int64_t>("protocol/dem_steps");
     a.get_value("protocol/rng", rng);
+    if (hanging && a.has("protocol/hanging_tube")) {
+      std::vector<double> h;
+      a.get("protocol/hanging_tube", h);
+      hanging->set_state(sys, h);
+    }
     a.get("protocol/steps", out.steps);
     std::vector<double> times, files;
     a.get("protocol/snapshot_times", times);
@@ -395,6 +408,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
       }
       sys.step();
       acq.after_step(sys);
+      if (hanging) hanging->after_step(sys);
       ++out.dem_steps;
       out.max_timestep_used = std::max(out.max_timestep_used, sys.last_timestep());
       out.min_timestep_used = std::min(out.min_timestep_used, sys.last_timestep());
@@ -426,6 +440,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
             // window from the frozen forces; the DEM clock jumps to the end.
             const double rest = t_end - sys.time();
             acq.hold(sys, rest);
+            if (hanging) hanging->hold(sys, rest);
             // Snapshots due while the bed rests show it as it is now.
             for (bool first = true; vtk && next_snapshot <= t_end; next_snapshot += e.snapshot_interval, first = false) {
               if (first) vtk->write_frame(sys, clock(std::max(next_snapshot, sys.time())));

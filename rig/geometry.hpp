@@ -32,6 +32,9 @@ struct RigGeometry {
   // a material of its own (tube_material's elastic properties, its own
   // friction), so the roughness never reaches the base. Empty: tube_material.
   std::string surface_material;
+  // The tube hangs on its wall mount and moves with it (rig::HangingTube);
+  // false: a rigid tube, the mount only records.
+  bool hanging = false;
   double hopper_height = 0.30;    // m above the base: the release height of the reference case
   double wall_friction_value() const { return wall_friction ? *wall_friction : roughness_friction(roughness); }
   const std::string& tube_contact_material() const { return surface_material.empty() ? tube_material : surface_material; }

@@ -179,6 +179,13 @@ class DemSystem {
   ParticleArrays& particles_mutable() { invalidate_neighbors(); energy_ref_valid_ = false; return p_; }
   const std::vector<Wall>& walls() const { return walls_; }
   Wall& wall(std::size_t k) { invalidate_neighbors(); energy_ref_valid_ = false; return walls_[k]; }
+  // Moves wall k rigidly to `point` at `velocity`, by far less than the
+  // neighbour skin (a tube on its mount moves micrometres): the contact lists
+  // stay valid, and the energy guard counts the wall's work.
+  void move_wall(std::size_t k, const Vec3& point, const Vec3& velocity) {
+    walls_[k].point = point;
+    walls_[k].velocity = velocity;
+  }
   const StepDiagnostics& diagnostics() const { return diag_; }
 
   // Threads running the team's blocks (1 to team_threads()): the run time

@@ -15,6 +15,7 @@
 #include "sim/dem_system.hpp"
 #include "sim/yaml_input.hpp"
 #include "rig/geometry.hpp"
+#include "rig/hanging_tube.hpp"
 #include "sensors/random.hpp"
 
 using namespace protocols;
@@ -189,6 +190,91 @@ TEST(RigAsBuilt, AMovingWallDragsTheGrainsOnItAtMuG) {
       EXPECT_NEAR(a, 0.45 * 9.81, 0.01 * 0.45 * 9.81) << "bead " << i;
     }
   }
+}
+
+// A small bed in a 10 mm tube: 60 beads of 2 mm thrown at the wall at random,
+// fallen and settled (it leans on the tube).
+sim::DemSystem settled_bed() {
+  sim::MaterialTable t;
+  const int glass = t.add_material({"glass", 10e9, 0.2, 2500}), steel = t.add_material({"steel", 200e9, 0.3, 7800}),
+            pmma = t.add_material({"pmma", 3e9, 0.4, 1180});
+  t.set_interaction(glass, glass, {0.4, 0.3});
+  t.set_interaction(glass, steel, {0.45, 0.3});
+  t.set_interaction(glass, pmma, {0.3, 0.3});
+  sim::SimulationSettings set;
+  set.timestep = 2e-7;
+  set.threads = 1;
+  sim::DemSystem sys(t, set);
+  rig::RigGeometry g;
+  g.tube_diameter = 0.010;
+  g.tube_length = 0.06;
+  for (const sim::Wall& w : rig::rig_walls(g, t)) sys.add_wall(w);
+  sensors::Xoshiro256 rng(11);
+  for (int layer = 0; layer < 15; ++layer)
+    for (int q = 0; q < 4; ++q) {
+      const double a = M_PI / 2 * q + M_PI / 4 * layer + 0.3 * rng.uniform(), b = 2 * M_PI * rng.uniform();
+      sys.add_particle({0.0039 * std::cos(a), 0.0039 * std::sin(a), 0.0012 + 0.0022 * layer},
+                       {0.2 * std::cos(b), 0.2 * std::sin(b), 0.0}, {}, 0.001, glass);
+    }
+  sys.run(650000);  // 130 ms: fallen and settled
+  return sys;
+}
+
+struct TubeRun {
+  std::vector<double> z;  // grains' heights at the end
+  double tube_energy_start = 0.0, tube_energy_end = 0.0, largest_rise = 0.0;
+};
+
+// 5 ms of the settled bed with the tube rigid, or hanging on a mount of
+// `mount_hz` (no damping), set moving upward at `kick` m/s.
+TubeRun hanging_run(sim::DemSystem sys, double mount_hz, bool hanging, double kick) {
+  TubeRun out;
+  if (!hanging) {
+    sys.run(25000);
+  } else {
+    const rig::MountSpec m{mount_hz, 0.0, 0.4};
+    rig::HangingTube tube(sys, 1, m);
+    std::vector<double> st = tube.state();
+    st[1] = kick * m.stiffness();  // the reading's rate: the tube's velocity times the stiffness
+    tube.set_state(sys, st);
+    const auto mech = [&] { return sys.kinetic_energy() + sys.potential_energy() + sys.elastic_energy() + tube.energy(); };
+    out.tube_energy_start = tube.energy();
+    const double e0 = mech();
+    for (int k = 0; k < 25000; ++k) {
+      sys.step();
+      tube.after_step(sys);
+      if (k % 100 == 0) out.largest_rise = std::max(out.largest_rise, mech() - e0);
+    }
+    out.tube_energy_end = tube.energy();
+  }
+  out.z.assign(sys.particles().z.begin(), sys.particles().z.end());
+  return out;
+}
+
+// The tube hanging on its mount, coupled both ways. Without mount damping the
+// tube, set moving at 5 mm/s, rings down only through the grains' friction:
+// the total energy (grains' kinetic, potential and elastic, the tube's
+// kinetic and its spring's) never rises above its start by more than 1e-4 of
+// the tube's energy, and the tube loses some of it to the bed. A mount stiff
+// enough (400 kHz) gives the rigid tube's grains within 1e-12 m, where the
+// 40 Hz tube, pushed only by the bed, moves them by far more.
+TEST(RigAsBuilt, AHangingTubeBalancesEnergyAndIsRigidWhenStiff) {
+  const sim::DemSystem bed = settled_bed();
+  const TubeRun kicked = hanging_run(bed, 40.0, true, 0.005);
+  std::printf("  40 Hz, no damping, kicked: tube energy %.4g J -> %.4g J, largest rise of the total %.3g J\n",
+              kicked.tube_energy_start, kicked.tube_energy_end, kicked.largest_rise);
+  EXPECT_LT(kicked.largest_rise, 1e-4 * kicked.tube_energy_start);
+  EXPECT_LT(kicked.tube_energy_end, kicked.tube_energy_start);
+  const TubeRun rigid = hanging_run(bed, 0.0, false, 0.0), stiff = hanging_run(bed, 4e5, true, 0.0),
+                soft = hanging_run(bed, 40.0, true, 0.0);
+  double d_stiff = 0.0, d_soft = 0.0;
+  for (std::size_t i = 0; i < rigid.z.size(); ++i) {
+    d_stiff = std::max(d_stiff, std::fabs(stiff.z[i] - rigid.z[i]));
+    d_soft = std::max(d_soft, std::fabs(soft.z[i] - rigid.z[i]));
+  }
+  std::printf("  grains against the rigid tube after 5 ms: 400 kHz mount %.3g m, 40 Hz mount %.3g m\n", d_stiff, d_soft);
+  EXPECT_LT(d_stiff, 1e-12);
+  EXPECT_GT(d_soft, 100.0 * d_stiff);
 }
 
 std::string text_of(const std::filesystem::path& p) {
