@@ -1,5 +1,6 @@
 // `rig`: the command-line front end of the granular-column rig emulator.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -72,13 +73,27 @@ void describe(const sim::Scene& s) {
 
 }  // namespace
 
+// Number checks whose messages say the bound (CLI11's own print the largest double in full).
+CLI::Validator bound_check(bool strict) {
+  return CLI::Validator(
+      [strict](std::string& v) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0' || !std::isfinite(x)) return "'" + v + "' is not a number";
+        if (strict ? !(x > 0.0) : !(x >= 0.0)) return std::string("must be ") + (strict ? "above 0" : "0 or more") + ", not " + v;
+        return "";
+      },
+      strict ? "> 0" : ">= 0");
+}
+const CLI::Validator kPositive = bound_check(true), kNonNegative = bound_check(false);
+
 // Which channels of a lab log are the gauges, and their unit (compare, calibrate).
 void add_channel_options(CLI::App* cmd, std::vector<int>& wall, std::vector<int>& base, double& scale,
                          sensors::CsvReadOptions& csv) {
   cmd->add_option("--wall", wall, "1-based channel numbers of the wall gauges (default: from the channel names)")
-      ->delimiter(',')->check(CLI::PositiveNumber);
+      ->delimiter(',')->check(kPositive);
   cmd->add_option("--base", base, "1-based channel numbers of the base gauges (default: from the channel names)")
-      ->delimiter(',')->check(CLI::PositiveNumber);
+      ->delimiter(',')->check(kPositive);
   cmd->add_option("--scale", scale, "kg per unit of the lab channels")->capture_default_str();
   // A catman CSV's layout is found from the file; these settle what it cannot tell.
   auto one_char = [](char& out, const char* allowed) {
@@ -96,11 +111,28 @@ void add_channel_options(CLI::App* cmd, std::vector<int>& wall, std::vector<int>
                                          "catman CSV decimal separator: '.' or ',' (default: from the numbers)");
 }
 
+// Levenshtein distance, for the nearest command to a mistyped one.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
 int main(int argc, char** argv) {
   // Line-buffered even into a file or pipe: a long run's log shows each step as it ends.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   CLI::App app{"rig: a virtual granular-column rig (DEM core, rig and sensor models)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("rig ") + RIG_VERSION);
 
   std::string run_file, out_dir = "out", law;
   int threads = 0;
@@ -110,7 +142,8 @@ int main(int argc, char** argv) {
   run->add_option("--out,-o", out_dir, "output directory")->capture_default_str();
   run->add_option("--threads,-j", threads,
                   "threads, fixed (default: a team of all cores, run by one thread or all of them, whichever "
-                  "is measured faster; the results are the team's either way)");
+                  "is measured faster; the results are the team's either way)")
+      ->check(CLI::Range(0, 1024));
   run->add_option("--law", law, "contact law: liggghts (default) or corrected")
       ->check(CLI::IsMember({"liggghts", "corrected"}));
   run->add_flag("--quiet,-q", quiet, "no progress lines");
@@ -124,7 +157,7 @@ int main(int argc, char** argv) {
   double checkpoint_every = 600.0;
   run->add_option("--checkpoint-every", checkpoint_every,
                   "seconds of run time between checkpoints inside a filling step (0: only at step ends)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(kNonNegative)
       ->capture_default_str();
   run->add_option("--resume", resume_dir,
                   "continue an interrupted experiment run in DIR from its checkpoints (same results, bit for bit, with the "
@@ -138,10 +171,10 @@ int main(int argc, char** argv) {
   compare->add_option("--out,-o", cmp.out_dir, "where compare.csv, metrics.csv, traces and figures go")->capture_default_str();
   add_channel_options(compare, cmp.wall, cmp.base, cmp.scale, cmp.csv);
   compare->add_option("--tare", cmp.tare_seconds, "tare the lab channels over the first SECONDS (0: already tared)")
-      ->check(CLI::NonNegativeNumber);
-  compare->add_option("--step-mass", cmp.step_mass, "kg poured per step (default: the simulation's)")->check(CLI::PositiveNumber);
+      ->check(kNonNegative);
+  compare->add_option("--step-mass", cmp.step_mass, "kg poured per step (default: the simulation's)")->check(kPositive);
   compare->add_option("--averaging", cmp.averaging, "s averaged at the end of each step (default: the simulation's)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   compare->add_option("--step-starts", cmp.starts, "pour start times in the lab logs, s (default: found from the pours)")
       ->delimiter(',');
 
@@ -151,10 +184,10 @@ int main(int argc, char** argv) {
   calibrate->add_option("--out,-o", cal.out, "the YAML fragment to write")->capture_default_str();
   add_channel_options(calibrate, cal.wall, cal.base, cal.scale, cal.csv);
   calibrate->add_option("--step-mass", cal.step_mass, "kg per pour: find the pours (noise before the first, ring-down after each)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   calibrate->add_option("--step-seconds", cal.step_seconds, "length of a filling step, pour and wait (s)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  calibrate->add_option("--quiet-seconds", cal.quiet_seconds, "take the noise from the first SECONDS only")->check(CLI::PositiveNumber);
+      ->check(kPositive)->capture_default_str();
+  calibrate->add_option("--quiet-seconds", cal.quiet_seconds, "take the noise from the first SECONDS only")->check(kPositive);
 
   rig_app::PlanOptions pl;
   std::string plan_file;
@@ -164,14 +197,14 @@ int main(int argc, char** argv) {
   plan->add_option("file", plan_file, "experiment YAML file (no file: the embedded default)");
   plan->add_option("--set", plan_overrides, "override an experiment field: key.path=value (repeatable)");
   plan->add_option("--out,-o", pl.out_dir, "where plan.md and plan.csv go")->capture_default_str();
-  plan->add_option("--emulate-steps", pl.emulate_steps, "filling steps to emulate")->check(CLI::PositiveNumber)->capture_default_str();
+  plan->add_option("--emulate-steps", pl.emulate_steps, "filling steps to emulate")->check(kPositive)->capture_default_str();
   plan->add_option("--emulate-realizations", pl.emulate_realizations, "realizations to emulate (their spread is the scatter)")
       ->check(CLI::Range(2, 100))->capture_default_str();
   plan->add_option("--confidence", pl.confidence, "two-sided confidence level")->check(CLI::Range(0.5, 0.9999))->capture_default_str();
   plan->add_option("--power", pl.power, "probability of resolving the effect")->check(CLI::Range(0.5, 0.9999))->capture_default_str();
   plan->add_option("--difference", pl.difference, "resolve this difference of wall force / M g between two configurations")
-      ->check(CLI::PositiveNumber);
-  plan->add_option("--threads,-j", pl.threads, "OpenMP threads")->check(CLI::PositiveNumber);
+      ->check(kPositive);
+  plan->add_option("--threads,-j", pl.threads, "OpenMP threads")->check(kPositive);
 
   std::string sweep_file, sweep_out = "out/sweep";
   int sweep_workers = 0;
@@ -188,7 +221,7 @@ int main(int argc, char** argv) {
   int sweep_task = -1;
   sweep->add_option("--slurm", slurm_dir, "write DIR/sweep.sbatch, a Slurm job array of the unfinished jobs (submit with sbatch)");
   sweep->add_option("--merge", merge_dir, "write DIR/summary.csv from the jobs finished so far (after a Slurm array)");
-  sweep->add_option("--task", sweep_task, "run job K alone (0-based; a Slurm array task)")->check(CLI::NonNegativeNumber);
+  sweep->add_option("--task", sweep_task, "run job K alone (0-based; a Slurm array task)")->check(kNonNegative);
 
   std::vector<std::string> demo_names;
   std::string demo_out = "out/demo";
@@ -211,7 +244,35 @@ int main(int argc, char** argv) {
 
   auto* show_default = app.add_subcommand("default", "print the embedded default experiment (the paper's reference case)");
 
-  CLI11_PARSE(app, argc, argv);
+  // A mistyped command is named, with the closest one; `rig help` is --help.
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string cmd = argv[1];
+    if (cmd == "help") {
+      std::fputs(app.help().c_str(), stdout);
+      return 0;
+    }
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), cmd) == names.end()) {
+      std::string best, list;
+      std::size_t best_d = std::string::npos;
+      for (const std::string& n : names) {
+        list += (list.empty() ? "" : ", ") + n;
+        const std::size_t d = edit_distance(cmd, n);
+        if (d < best_d) { best_d = d; best = n; }
+      }
+      std::fprintf(stderr, "rig: unknown command '%s'%s; the commands are %s (rig --help)\n", cmd.c_str(),
+                   best_d <= 2 ? (" (did you mean '" + best + "'?)").c_str() : "", list.c_str());
+      return 2;
+    }
+  }
+  // Every command-line error exits with 2, as every input error does.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
   try {
     if (*plan) {
       const auto e = load_experiment(plan_file, plan_overrides);
@@ -292,7 +353,9 @@ int main(int argc, char** argv) {
     if (*validate && protocols::is_experiment(scene_text(validate_file))) {
       const auto e = load_experiment(validate_file, overrides);
       std::fputs(protocols::resolved_yaml(e).c_str(), stdout);
-      std::printf("# time step %g s\nok\n", protocols::experiment_timestep(e));
+      // stdout stays a valid experiment file (rig validate x > y.yaml); the verdict goes to stderr.
+      std::printf("# time step %g s\n", protocols::experiment_timestep(e));
+      std::fprintf(stderr, "ok\n");
       print_warnings(e);
       return 0;
     }
