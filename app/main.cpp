@@ -111,22 +111,6 @@ void add_channel_options(CLI::App* cmd, std::vector<int>& wall, std::vector<int>
                                          "catman CSV decimal separator: '.' or ',' (default: from the numbers)");
 }
 
-// Levenshtein distance, for the nearest command to a mistyped one.
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 int main(int argc, char** argv) {
   // Line-buffered even into a file or pipe: a long run's log shows each step as it ends.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
@@ -254,15 +238,11 @@ int main(int argc, char** argv) {
     std::vector<std::string> names;
     for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
     if (std::find(names.begin(), names.end(), cmd) == names.end()) {
-      std::string best, list;
-      std::size_t best_d = std::string::npos;
-      for (const std::string& n : names) {
-        list += (list.empty() ? "" : ", ") + n;
-        const std::size_t d = edit_distance(cmd, n);
-        if (d < best_d) { best_d = d; best = n; }
-      }
+      std::string list;
+      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+      const std::string best = sim::did_you_mean(cmd, names);
       std::fprintf(stderr, "rig: unknown command '%s'%s; the commands are %s (rig --help)\n", cmd.c_str(),
-                   best_d <= 2 ? (" (did you mean '" + best + "'?)").c_str() : "", list.c_str());
+                   best.empty() ? "" : (" (did you mean '" + best + "'?)").c_str(), list.c_str());
       return 2;
     }
   }

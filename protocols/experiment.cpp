@@ -65,6 +65,8 @@ void apply_override(YAML::Node root, const std::string& assignment) {
   if (eq == std::string::npos || eq == 0)
     throw sim::InputError("--set " + assignment + ": expected key.path=value");
   const std::string path = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  if (value.find_first_not_of(" \t") == std::string::npos)
+    throw sim::InputError("--set " + assignment + ": no value (" + path + "=~ restores the default)");
   std::vector<std::string> keys;
   std::stringstream ss(path);
   for (std::string k; std::getline(ss, k, '.');) keys.push_back(k);
@@ -116,9 +118,12 @@ bool is_experiment(const std::string& text) { return has_top_level_key(text, "pr
 
 Experiment load_experiment_text(const std::string& text, const std::string& name,
                                 const std::vector<std::string>& overrides) {
-  const sim::YamlReader r(name);
+  sim::YamlReader r(name);
   YAML::Node root = r.parse(text);
-  for (const auto& o : overrides) apply_override(root, o);
+  for (const auto& o : overrides) {
+    apply_override(root, o);
+    r.set_from_command_line(o.substr(0, o.find('=')), o);
+  }
   Experiment e;
   e.source = name;
   r.check_keys(root, "", {"experiment", "tube", "base", "particles", "materials", "interactions", "hopper", "protocol",

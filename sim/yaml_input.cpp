@@ -41,6 +41,11 @@ YAML::Node YamlReader::parse(const std::string& text) const {
 
 void YamlReader::fail(const YAML::Node& at, const std::string& key_path, const std::string& message) const {
   std::ostringstream os;
+  for (const auto& [key, assignment] : command_line_)
+    if (key_path == key || key_path.rfind(key + ".", 0) == 0 || key_path.rfind(key + "[", 0) == 0) {
+      os << "--set " << assignment << ": " << key_path << ": " << message;
+      throw InputError(os.str());
+    }
   os << file_;
   if (at.IsDefined() && at.Mark().line >= 0) os << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
   os << ": " << key_path << ": " << message;

@@ -4,6 +4,7 @@
 #pragma once
 #include <limits>
 #include <stdexcept>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,11 @@ Range non_negative(const char* unit);      // [0, inf)
 class YamlReader {
  public:
   explicit YamlReader(std::string file_name) : file_(std::move(file_name)) {}
+  // Keys whose value came from the command line (--set key=value): their
+  // errors name the argument instead of a line of the file.
+  void set_from_command_line(std::string key_path, std::string assignment) {
+    command_line_[std::move(key_path)] = std::move(assignment);
+  }
   const std::string& file() const { return file_; }
 
   // Parses text; YAML syntax errors become InputError with the position.
@@ -56,6 +62,7 @@ class YamlReader {
 
  private:
   std::string file_;
+  std::map<std::string, std::string> command_line_;
 };
 
 // The whole text of a file; InputError "PATH: cannot open the file" if it cannot be read.

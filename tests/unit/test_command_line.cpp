@@ -60,6 +60,18 @@ TEST(CommandLine, FollowsTheUsualConventions) {
   EXPECT_LT(m.err.size(), 200u) << m.err;
 }
 
+// A --set error names the argument, not a line of the file it overrides; an
+// empty value is refused rather than read as "the default".
+TEST(CommandLine, SetErrorsNameTheArgument) {
+  const Outcome bad = rig("validate --set protocol.steps=abc");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--set protocol.steps=abc: protocol.steps:"), std::string::npos) << bad.err;
+  EXPECT_EQ(bad.err.find(":1:1"), std::string::npos) << bad.err;
+  const Outcome empty = rig("validate --set protocol.steps=");
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_NE(empty.err.find("no value (protocol.steps=~ restores the default)"), std::string::npos) << empty.err;
+}
+
 // `rig validate > y.yaml` writes an experiment file that validates again; the
 // verdict "ok" goes to stderr.
 TEST(CommandLine, ValidateOutputIsAnExperimentFile) {
