@@ -135,7 +135,11 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   e.materials = sim::read_materials(r, r.require(root, "materials", ""), r.require(root, "interactions", ""));
   auto material = [&](const YAML::Node& n, const std::string& path) {
     const std::string m = r.string(n, path);
-    if (e.materials.find(m) < 0) r.fail(n, path, "unknown material '" + m + "'");
+    if (e.materials.find(m) < 0) {
+      std::string defined;
+      for (int k = 0; k < e.materials.size(); ++k) defined += (k ? ", " : "") + e.materials.material(k).name;
+      r.fail(n, path, "unknown material '" + m + "' (the materials section defines: " + defined + ")");
+    }
     return m;
   };
 

@@ -1,6 +1,7 @@
 #include "protocols/step_filling.hpp"
 
 #include <chrono>
+#include <tuple>
 #include <cmath>
 #include <csignal>
 #include <optional>
@@ -85,6 +86,17 @@ std::vector<std::string> experiment_warnings(const Experiment& e) {
                   "; the adaptive step may then exceed the bound, kept stable only by "
                   "shortcuts.oscillation_fraction and shortcuts.hertz_fraction; 0 means the stable bound");
   }
+  // SI units throughout: a tube or a grain measured in millimetres by mistake
+  // validates (its numbers are consistent), so a size no rig has is said.
+  for (const auto& [key, value, largest] : {std::tuple<const char*, double, double>{"tube.diameter", e.tube.tube_diameter, 0.5},
+                                            {"tube.length", e.tube.tube_length, 5.0},
+                                            {"particles.diameter", e.particle_diameter, 0.05}})
+    if (value > largest) {
+      std::ostringstream os;
+      os << e.source << ": " << key << ": " << value << " m is larger than any such rig (" << largest
+         << " m); lengths are in metres (millimetres by mistake?)";
+      out.push_back(os.str());
+    }
   if (e.protocol.pour_height_above_surface) {
     // The surface before each pour at a packing of 0.6 (about where the
     // paper's beds settle): where the release would rise above the tube.

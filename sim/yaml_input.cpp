@@ -1,6 +1,10 @@
 #include "sim/yaml_input.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -65,11 +69,48 @@ static std::size_t edit_distance(const std::string& a, const std::string& b) {
 }
 
 std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a YAML file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file");
+  if (!in) throw InputError(path + ": cannot open the file (" + std::strerror(errno) + ")");
+  // An input file is a page or two; a huge one is not an input (and would be parsed whole).
+  constexpr std::uintmax_t kLimit = 4u << 20;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kLimit)
+  {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.1f MB", static_cast<double>(size) / (1u << 20));
+    throw InputError(path + ": " + buf + "; an input file is at most 4 MB (is it the right file?)");
+  }
   std::stringstream ss;
   ss << in.rdbuf();
-  return ss.str();
+  const std::string text = ss.str();
+  // What YAML forbids or cannot mean, said plainly with the line.
+  std::size_t line = 1, col = 1;
+  bool at_line_start = true;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') { ++line; col = 1; at_line_start = true; continue; }
+    if (c == '\t' && at_line_start)
+      throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(col) +
+                       ": a tab in the indentation (YAML indents with spaces only)");
+    if (c != ' ' && c != '\t') at_line_start = false;
+    if (c >= 0x80) {
+      // UTF-8: a lead byte and its continuation bytes.
+      const int extra = (c & 0xE0) == 0xC0 ? 1 : (c & 0xF0) == 0xE0 ? 2 : (c & 0xF8) == 0xF0 ? 3 : -1;
+      bool ok = extra > 0 && i + extra < text.size();
+      for (int k = 1; ok && k <= extra; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+      const bool utf16_mark = i == 0 && text.size() >= 2 && (c == 0xFF || c == 0xFE) &&
+                              static_cast<unsigned char>(text[1]) == (c == 0xFF ? 0xFE : 0xFF);
+      if (!ok && !utf16_mark)
+        throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(col) +
+                         ": a byte that is not UTF-8 (a Latin-1 file? save it as UTF-8)");
+      if (ok) i += extra;
+      if (!ok) break;  // a UTF-16 byte-order mark: YAML's own reader takes it
+    }
+    ++col;
+  }
+  return text;
 }
 
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {

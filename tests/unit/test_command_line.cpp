@@ -72,6 +72,37 @@ TEST(CommandLine, SetErrorsNameTheArgument) {
   EXPECT_NE(empty.err.find("no value (protocol.steps=~ restores the default)"), std::string::npos) << empty.err;
 }
 
+// Experiment files that are not what they seem: a tab in the indentation, a
+// Latin-1 byte, a file of many megabytes, a directory, a material that is not
+// defined, and a diameter in millimetres. Each is named with the file (and the
+// line), and exits with 2; the millimetre slip validates with a warning.
+TEST(CommandLine, ExperimentFilesThatAreNotWhatTheySeem) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_cli_files_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "tab.yaml") << "experiment:\n\tname: x\n";
+  std::ofstream(dir / "latin1.yaml") << "experiment: {name: caf\xe9}\n";
+  {
+    std::ofstream big(dir / "big.yaml");
+    for (int i = 0; i < 600000; ++i) big << "- 1234567\n";
+  }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"validate " + (dir / "tab.yaml").string(), "tab.yaml:2:1: a tab in the indentation"},
+      {"validate " + (dir / "latin1.yaml").string(), "latin1.yaml:1:23: a byte that is not UTF-8"},
+      {"validate " + (dir / "big.yaml").string(), "an input file is at most 4 MB"},
+      {"validate " + dir.string(), "is a directory, not a YAML file"},
+      {"validate --set particles.material=gold", "the materials section defines: glass, steel, pmma"},
+  };
+  for (const auto& [args, needle] : cases) {
+    const Outcome o = rig(args);
+    EXPECT_EQ(o.code, 2) << args << ": " << o.err;
+    EXPECT_NE(o.err.find(needle), std::string::npos) << args << ": " << o.err;
+  }
+  const Outcome mm = rig("validate --set tube.diameter=52 --set protocol.step_mass=0.05");
+  EXPECT_EQ(mm.code, 0) << mm.err;
+  EXPECT_NE(mm.err.find("millimetres by mistake?"), std::string::npos) << mm.err;
+  fs::remove_all(dir);
+}
+
 // `rig validate > y.yaml` writes an experiment file that validates again; the
 // verdict "ok" goes to stderr.
 TEST(CommandLine, ValidateOutputIsAnExperimentFile) {
