@@ -1,16 +1,20 @@
 #include "run_experiment.hpp"
 
+#include <cerrno>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <cstdlib>
-#include <sys/resource.h>
+#include <fcntl.h>
 #include <omp.h>
+#include <sys/file.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "protocols/step_filling.hpp"
@@ -27,7 +31,9 @@ void check_output_directory(const std::string& out_dir, bool force) {
   if (!fs::exists(out_dir, ec)) return;
   if (!fs::is_directory(out_dir, ec))
     throw sim::InputError("--out " + out_dir + ": exists and is not a directory");
-  if (!force && !fs::is_empty(out_dir, ec))
+  bool holds = false;  // anything but the lock file of an earlier run
+  for (const auto& entry : fs::directory_iterator(out_dir, ec)) holds |= entry.path().filename() != ".rig.lock";
+  if (!force && holds)
     throw sim::InputError("--out " + out_dir + ": the directory exists and holds results; choose another --out or add --force to overwrite");
 }
 
@@ -141,6 +147,44 @@ void print_step(const protocols::Experiment& e, const protocols::StepResult& s) 
 
 }  // namespace
 
+namespace {
+
+// One run writes into a directory at a time: the lock (flock on
+// DIR/.rig.lock) lasts as long as the run, and a second run is refused.
+class OutputLock {
+ public:
+  explicit OutputLock(const std::string& dir) {
+    fd_ = ::open((dir + "/.rig.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw sim::InputError("--out " + dir + ": cannot create its lock file (" + std::strerror(errno) + ")");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw sim::InputError("--out " + dir + ": another rig run is writing into it; wait for it to end or choose another --out");
+    }
+  }
+  ~OutputLock() { ::close(fd_); }
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// What a run writes at the top of its directory: a forced run replaces all
+// of it, so no realization of an earlier, larger run is left for rig compare.
+void clear_previous_outputs(const std::string& dir) {
+  namespace fs = std::filesystem;
+  static const char* kFiles[] = {"steps.csv", "summary.csv", "experiment.yaml", "fig1b_trace.png", "fig1c_wall_force.png",
+                                 "fig6_layers.png"};
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    bool ours = name.rfind("realization_", 0) == 0;
+    for (const char* f : kFiles) ours |= name == f;
+    if (ours) fs::remove_all(entry.path());
+  }
+}
+
+}  // namespace
+
 int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int requested_threads, bool quiet, bool resume,
                    double checkpoint_seconds) {
   namespace fs = std::filesystem;
@@ -149,6 +193,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   const double bytes = estimated_output_bytes(e);
   if (!resume) check_free_space(out_dir, bytes);
   fs::create_directories(out_dir);
+  const OutputLock lock(out_dir);
+  if (!resume) clear_previous_outputs(out_dir);
   const std::string resolved = protocols::resolved_yaml(e);
   if (!resume) write_file_atomically(out_dir + "/experiment.yaml", resolved);
   const bool tty = !quiet && isatty(fileno(stderr));

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -100,6 +102,40 @@ TEST(CommandLine, ExperimentFilesThatAreNotWhatTheySeem) {
   const Outcome mm = rig("validate --set tube.diameter=52 --set protocol.step_mass=0.05");
   EXPECT_EQ(mm.code, 0) << mm.err;
   EXPECT_NE(mm.err.find("millimetres by mistake?"), std::string::npos) << mm.err;
+  fs::remove_all(dir);
+}
+
+// One run writes into an output directory at a time (a second, forced one
+// is refused while the first runs), and a forced run replaces what an
+// earlier run left: no realization_2 of a two-realization run survives a
+// one-realization rerun.
+TEST(CommandLine, OneRunPerOutputDirectoryAndForceReplacesItAll) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_cli_lock_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string tiny = std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml -q -j 1 --set protocol.steps=1 --out " + dir.string();
+  ASSERT_EQ(rig("run " + tiny + " --set realizations=2").code, 0);
+  ASSERT_TRUE(fs::exists(dir / "realization_2"));
+  const std::string first = std::string(RIG_BINARY) + " run " + tiny + " --force > /dev/null 2>&1 &";
+  ASSERT_EQ(std::system(first.c_str()), 0);
+  // Once it holds the lock (a probe of our own fails to take it), a second
+  // forced run into the same directory is refused.
+  auto held = [&] {
+    const int fd = ::open((dir / ".rig.lock").c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0) return false;
+    const bool busy = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
+    ::close(fd);
+    return busy;
+  };
+  bool locked = false;
+  for (int k = 0; k < 200 && !(locked = held()); ++k) ::usleep(20000);
+  ASSERT_TRUE(locked) << "the first run never took the lock";
+  const Outcome second = rig("run " + tiny + " --force");
+  EXPECT_EQ(second.code, 2) << second.err;
+  EXPECT_NE(second.err.find("another rig run is writing into it"), std::string::npos) << second.err;
+  // The first run's end: its own outputs and nothing of the earlier run's.
+  for (int k = 0; k < 600 && held(); ++k) ::usleep(50000);
+  EXPECT_FALSE(fs::exists(dir / "realization_2"));
+  EXPECT_TRUE(fs::exists(dir / "realization_1"));
   fs::remove_all(dir);
 }
 
