@@ -15,6 +15,7 @@
 #include <omp.h>
 #include <sys/file.h>
 #include <sys/resource.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include "protocols/step_filling.hpp"
@@ -27,6 +28,7 @@ namespace rig_app {
 
 void check_output_directory(const std::string& out_dir, bool force) {
   namespace fs = std::filesystem;
+  if (out_dir.empty()) throw sim::InputError("--out: an empty directory name");
   std::error_code ec;
   if (!fs::exists(out_dir, ec)) return;
   if (!fs::is_directory(out_dir, ec))
@@ -50,6 +52,12 @@ void check_free_space(const std::string& out_dir, double bytes) {
   fs::path p = fs::absolute(out_dir);
   while (!p.empty() && !fs::exists(p)) p = p.parent_path();
   std::error_code ec;
+  // Where the directory would be made: writable, on a writable file system.
+  struct statvfs fsinfo {};
+  if (::statvfs(p.c_str(), &fsinfo) == 0 && (fsinfo.f_flag & ST_RDONLY))
+    throw sim::InputError("--out " + out_dir + ": " + p.string() + " is on a read-only file system");
+  if (::access(p.c_str(), W_OK) != 0)
+    throw sim::InputError("--out " + out_dir + ": cannot write into " + p.string() + " (" + std::strerror(errno) + ")");
   const fs::space_info si = fs::space(p, ec);
   if (ec) return;  // cannot tell: go on
   if (static_cast<double>(si.available) < 1.1 * bytes) {
@@ -70,7 +78,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     f << text;
     f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp);
+    if (!f) throw std::runtime_error("cannot write " + tmp + " (" + std::strerror(errno) + ")");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);

@@ -1,4 +1,6 @@
 #include "rig/acquisition.hpp"
+#include <cstring>
+#include <cerrno>
 
 #include <algorithm>
 #include <charconv>
@@ -428,7 +430,7 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   sensors::RecordWriter csv(sensors::RecordWriter::Format::CatmanCsv, dir + "/acquisition.csv", nullptr, t, rows, lo, co);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> truth_file(std::fopen((dir + "/truth.csv").c_str(), "w"), std::fclose);
   std::FILE* f = truth_file.get();
-  if (!f) throw std::runtime_error("cannot write " + dir + "/truth.csv");
+  if (!f) throw std::runtime_error("cannot write " + dir + "/truth.csv" + " (" + std::strerror(errno) + ")");
   std::fprintf(f, "time");
   for (const PathChannels& r : result.paths) std::fprintf(f, ",%s_N,%s_kg", r.name.c_str(), r.name.c_str());
   std::fprintf(f, "\n");
@@ -467,11 +469,11 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
       }
       text += '\n';
     }
-    if (std::fwrite(text.data(), 1, text.size(), f) != text.size()) throw std::runtime_error("cannot write " + dir + "/truth.csv");
+    if (std::fwrite(text.data(), 1, text.size(), f) != text.size()) throw std::runtime_error("cannot write " + dir + "/truth.csv" + " (" + std::strerror(errno) + ")");
   }
   lvm.close();
   csv.close();
-  if (std::fclose(truth_file.release()) != 0) throw std::runtime_error("cannot write " + dir + "/truth.csv");
+  if (std::fclose(truth_file.release()) != 0) throw std::runtime_error("cannot write " + dir + "/truth.csv" + " (" + std::strerror(errno) + ")");
 }
 
 void Acquisition::save(sim::StateArchive& a, const std::string& pre) const {

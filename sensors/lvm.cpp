@@ -1,4 +1,5 @@
 #include "sensors/lvm.hpp"
+#include <cstring>
 
 #include <filesystem>
 
@@ -383,7 +384,7 @@ RecordWriter::RecordWriter(Format format, const std::string& path, std::ostream*
     impl_->out = stream;
   } else {
     impl_->file.open(path, std::ios::binary);
-    if (!impl_->file) throw LvmError(path + ": cannot write the file");
+    if (!impl_->file) throw LvmError(path + ": cannot write the file" + " (" + std::strerror(errno) + ")");
     impl_->out = &impl_->file;
   }
   impl_->buf.reserve((1u << 20) + 4096);
@@ -438,7 +439,7 @@ void RecordWriter::close() {
   if (written_ != rows_) throw LvmError(impl_->path + ": " + std::to_string(written_) + " rows written, the header announces " + std::to_string(rows_));
   impl_->flush();
   impl_->out->flush();
-  if (!*impl_->out) throw LvmError(impl_->path + ": write failed");
+  if (!*impl_->out) throw LvmError(impl_->path + ": write failed" + " (" + std::strerror(errno) + ")");
   if (impl_->file.is_open()) impl_->file.close();
 }
 

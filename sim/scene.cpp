@@ -1,4 +1,6 @@
 #include "sim/scene.hpp"
+#include <cstring>
+#include <cerrno>
 
 #include <chrono>
 #include <cmath>
@@ -256,7 +258,7 @@ DemSystem build_system(const Scene& scene, int threads, bool choose_workers) {
 
 void write_scene_state(const Scene& scene, const DemSystem& sys, double duration, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + path);
+  if (!f) throw std::runtime_error("cannot write " + path + " (" + std::strerror(errno) + ")");
   const MaterialTable& mt = scene.materials;
   std::fprintf(f, "# State at t = %.17g s of %s\nscene:\n  duration: %.17g\n", sys.time(), scene.source.c_str(), duration);
   if (scene.timestep) std::fprintf(f, "  timestep: %.17g\n", *scene.timestep);
@@ -312,12 +314,12 @@ RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOp
   std::FILE* wf = nullptr;
   if (scene.trajectory_interval > 0.0) {
     traj = std::fopen((out_dir + "/trajectory.csv").c_str(), "w");
-    if (!traj) throw std::runtime_error("cannot write " + out_dir + "/trajectory.csv");
+    if (!traj) throw std::runtime_error("cannot write " + out_dir + "/trajectory.csv" + " (" + std::strerror(errno) + ")");
     std::fprintf(traj, "time,id,x,y,z,vx,vy,vz,wx,wy,wz\n");
   }
   if (scene.wall_force_interval > 0.0) {
     wf = std::fopen((out_dir + "/wall_forces.csv").c_str(), "w");
-    if (!wf) throw std::runtime_error("cannot write " + out_dir + "/wall_forces.csv");
+    if (!wf) throw std::runtime_error("cannot write " + out_dir + "/wall_forces.csv" + " (" + std::strerror(errno) + ")");
     std::fprintf(wf, "time,wall,fx,fy,fz,tx,ty,tz,contacts\n");
   }
   auto every = [&](double interval) {

@@ -1,4 +1,6 @@
 #include "sim/vtk_output.hpp"
+#include <cstring>
+#include <cerrno>
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +13,7 @@ VtkSeries::VtkSeries(std::string dir, std::string stem) : dir_(std::move(dir)), 
 namespace {
 std::FILE* open_or_throw(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + path);
+  if (!f) throw std::runtime_error("cannot write " + path + " (" + std::strerror(errno) + ")");
   return f;
 }
 }  // namespace

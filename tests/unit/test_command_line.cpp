@@ -3,6 +3,8 @@
 // bounds said plainly, and `rig validate`'s output usable as a file.
 #include <gtest/gtest.h>
 
+#include "sensors/lvm.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -137,6 +139,24 @@ TEST(CommandLine, OneRunPerOutputDirectoryAndForceReplacesItAll) {
   EXPECT_FALSE(fs::exists(dir / "realization_2"));
   EXPECT_TRUE(fs::exists(dir / "realization_1"));
   fs::remove_all(dir);
+}
+
+// A file-system error says its cause: a full device ("No space left on
+// device", from /dev/full) for a log the writers stream, an empty --out.
+TEST(CommandLine, FileSystemErrorsSayTheirCause) {
+  sensors::LvmTable t;
+  t.names = {"wall gauge 1"};
+  t.units = {"kg"};
+  t.columns = {std::vector<double>(200000, 0.5)};
+  try {
+    sensors::write_lvm("/dev/full", t, sensors::LvmWriteOptions{});
+    ADD_FAILURE() << "a write to /dev/full succeeded";
+  } catch (const sensors::LvmError& e) {
+    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+  }
+  const Outcome empty = rig("run " + std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml --out ''");
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_NE(empty.err.find("--out: an empty directory name"), std::string::npos) << empty.err;
 }
 
 // `rig validate > y.yaml` writes an experiment file that validates again; the
