@@ -1,5 +1,6 @@
 #include "run_experiment.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -14,10 +15,12 @@
 #include <fcntl.h>
 #include <omp.h>
 #include <sys/file.h>
+#include <sys/ioctl.h>
 #include <sys/resource.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include "protocols/run_cost.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/checkpoint_file.hpp"
 #include "rig/hdf5_archive.hpp"
@@ -157,6 +160,22 @@ void print_step(const protocols::Experiment& e, const protocols::StepResult& s) 
 
 namespace {
 
+// h:mm:ss, or m:ss under an hour.
+std::string clock_text(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+std::size_t terminal_columns() {
+  struct winsize w {};
+  if (::ioctl(fileno(stderr), TIOCGWINSZ, &w) == 0 && w.ws_col >= 20) return w.ws_col;
+  if (const char* c = std::getenv("COLUMNS"); c && std::atoi(c) >= 20) return static_cast<std::size_t>(std::atoi(c));
+  return 80;
+}
+
 // One run writes into a directory at a time: the lock (flock on
 // DIR/.rig.lock) lasts as long as the run, and a second run is refused.
 class OutputLock {
@@ -232,16 +251,49 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   std::signal(SIGINT, [](int) { protocols::request_stop(); });
   std::signal(SIGTERM, [](int) { protocols::request_stop(); });
   bool interrupted = false;
+  auto last_line = t0;
+  // The share of the run done, weighted by what each step costs (later steps
+  // integrate a deeper bed: protocols::estimate_run_cost), so the time to go
+  // does not shrink with a step count that grows cheap steps first.
+  const protocols::RunCost cost = protocols::estimate_run_cost(e);
+  const double step_time = e.pour_duration() + e.protocol.waiting_time;
+  auto done_fraction = [&](int realization, const protocols::ProgressInfo& p) {
+    if (!(cost.seconds > 0.0)) return (realization + p.sim_time / p.sim_end) / e.realizations;
+    double spent = 0.0;
+    for (int s = 0; s + 1 < p.step && s < static_cast<int>(cost.step_seconds.size()); ++s) spent += cost.step_seconds[s];
+    if (p.step >= 1 && p.step <= static_cast<int>(cost.step_seconds.size())) {
+      // Within a step the DEM runs through the pour and the settling after it (then the quiet window is skipped).
+      const double into = p.sim_time - (p.step - 1) * step_time;
+      spent += cost.step_seconds[p.step - 1] * std::clamp(into / (e.pour_duration() + 0.8), 0.0, 1.0);
+    }
+    return (realization + spent / cost.seconds) / e.realizations;
+  };
   for (int k = 0; k < e.realizations && !interrupted; ++k) {
     auto progress = [&](const protocols::ProgressInfo& p) {
-      if (!tty) return;
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double done = (k + p.sim_time / p.sim_end) / e.realizations;
-      std::fprintf(stderr,
-                   "\r  realization %d/%d, step %d/%d, t = %.3f s of %.3f s, %.0f grains (%.0f asleep, %.0f in flight), "
-                   "dt %.2g s, %d of %d threads, %.0f s elapsed, ETA %.0f s   ",
-                   k + 1, e.realizations, p.step, p.steps, p.sim_time, p.sim_end, p.grains, p.asleep, p.ballistic, p.timestep,
-                   p.workers, p.team, el, el * (1 - done) / done);
+      if (quiet) return;
+      const auto now = std::chrono::steady_clock::now();
+      const double el = std::chrono::duration<double>(now - t0).count();
+      // Not on a terminal: a plain line a minute, so a log shows the run is alive.
+      if (!tty && std::chrono::duration<double>(now - last_line).count() < 60.0) return;
+      last_line = now;
+      const double done = done_fraction(k, p);
+      const std::string eta = done > 0.0 ? clock_text(el * (1.0 - done) / done) : "?";
+      char line[320];
+      std::snprintf(line, sizeof line,
+                    "realization %d/%d, step %d/%d, %s elapsed, about %s to go; t %.2f of %.2f s, %.0f grains (%.0f asleep, "
+                    "%.0f in flight), dt %.2g s, %d/%d threads",
+                    k + 1, e.realizations, p.step, p.steps, clock_text(el).c_str(), eta.c_str(), p.sim_time, p.sim_end, p.grains,
+                    p.asleep, p.ballistic, p.timestep, p.workers, p.team);
+      if (tty) {
+        // One line, cut to the terminal's width, so it updates in place instead of wrapping.
+        std::string text = line;
+        const std::size_t width = terminal_columns();
+        if (text.size() + 3 > width) text = text.substr(0, width > 6 ? width - 6 : 0) + "...";
+        text.resize(width - 1, ' ');
+        std::fprintf(stderr, "\r%s", text.c_str());
+      } else {
+        std::printf("  %s\n", line);
+      }
       if (std::getenv("RIG_PROGRESS_LOG")) std::fprintf(stderr, " sleeps %.0f wakes %.0f\n", p.sleeps, p.wakes);
     };
     const std::string dir = out_dir + "/realization_" + std::to_string(k + 1);

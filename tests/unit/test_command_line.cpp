@@ -159,6 +159,37 @@ TEST(CommandLine, FileSystemErrorsSayTheirCause) {
   EXPECT_NE(empty.err.find("--out: an empty directory name"), std::string::npos) << empty.err;
 }
 
+// On a terminal the progress line fits its width (it updates in place
+// instead of wrapping) and leads with the time to go: run under a 70-column
+// pseudo-terminal (util-linux `script`), every line between carriage returns
+// is at most 69 characters.
+TEST(CommandLine, ProgressFitsTheTerminal) {
+  if (std::system("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` (util-linux) to make a terminal";
+  const fs::path dir = fs::temp_directory_path() / ("rig_cli_tty_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cmd = "script -q -c \"stty cols 70; " + std::string(RIG_BINARY) + " run " + RIG_TEST_DATA +
+                          "/experiments/tiny.yaml -j 1 --set protocol.steps=1 --out " + (dir / "out").string() + "\" " +
+                          (dir / "typescript").string() + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream f(dir / "typescript");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string text = ss.str();
+  for (char& c : text)
+    if (c == '\r') c = '\n';
+  std::stringstream lines(text);
+  int progress = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("realization 1/1, step", 0) != 0) continue;
+    ++progress;
+    EXPECT_LE(line.size(), 69u) << line;
+    EXPECT_NE(line.find("to go"), std::string::npos) << line;
+  }
+  EXPECT_GT(progress, 0) << text.substr(0, 2000);
+  fs::remove_all(dir);
+}
+
 // `rig validate > y.yaml` writes an experiment file that validates again; the
 // verdict "ok" goes to stderr.
 TEST(CommandLine, ValidateOutputIsAnExperimentFile) {
