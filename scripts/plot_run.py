@@ -43,6 +43,21 @@ def envelope(t, y, bins=3000):
     return np.concatenate([tt, t[m:]]), np.concatenate([yy, y[m:]])
 
 
+SIGN = "F_w,z: the grains' force on the wall, positive upward"
+
+
+def sign_note(fig):
+    """The sign convention, under the axes."""
+    fig.text(0.99, 0.01, SIGN, ha="right", va="bottom", fontsize=7, color="0.3")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+
+
+def legend(ax, **kw):
+    """A legend only when something is labelled (matplotlib warns otherwise)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kw)
+
+
 def main(out):
     summary = read_csv(os.path.join(out, "summary.csv"))
     steps = read_csv(os.path.join(out, "steps.csv"))
@@ -55,18 +70,24 @@ def main(out):
     truth = run["observables/wall/truth/value"][:] / 9.81
     t = np.arange(len(lab)) / rate - pre
     fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(*envelope(t, lab * 1000), lw=0.5, color="0.4", label="gauges (wall path)")
-    ax.plot(*envelope(t, truth * 1000), lw=0.8, color="tab:orange", label="DEM truth")
+    ax.plot(*envelope(t, lab), lw=0.5, color="0.4", label="gauges (wall path)")
+    ax.plot(*envelope(t, truth), lw=0.8, color="tab:orange", label="DEM truth")
     st = run["observables/steps"]
     means = st["wall_lab_mean"][:]
     for a, b, m in zip(st["average_from"][:], st["end"][:], means):
-        ax.plot([a, b], [m * 1000, m * 1000], color="tab:red", lw=2.5)
+        ax.plot([a, b], [m, m], color="tab:red", lw=2.5)
     ax.plot([], [], color="tab:red", lw=2.5, label="step means (averaging windows)")
+    # The scale of the gauges' trace and the step means: the DEM's impact
+    # peaks (tens of grams) would squash the means (tenths of a gram).
+    lo = min(np.percentile(lab, 0.5), means.min()) if len(lab) else -1e-3
+    hi = max(np.percentile(lab, 99.5), means.max()) if len(lab) else 1e-3
+    pad = 0.15 * max(hi - lo, 1e-6)
+    ax.set_ylim(lo - pad, hi + pad)
     ax.set_xlabel("time since the first pour (s)")
-    ax.set_ylabel("wall force F_w,z / g (g)")
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title("Wall force, realization 1")
-    fig.tight_layout()
+    ax.set_ylabel("wall force F_w,z / g (kg)")
+    legend(ax, loc="best", fontsize=8)
+    ax.set_title("Wall force, realization 1 (DEM impact peaks off scale)")
+    sign_note(fig)
     fig.savefig(os.path.join(out, "fig1b_trace.png"), dpi=130)
     plt.close(fig)
 
@@ -82,8 +103,8 @@ def main(out):
     ax.set_ylabel("F_w,z / (M g)")
     ax.set_title("Normalised wall force (%s realization%s)" % (summary[0]["realizations"],
                                                              "" if summary[0]["realizations"] == "1" else "s"))
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    legend(ax, fontsize=8)
+    sign_note(fig)
     fig.savefig(os.path.join(out, "fig1c_wall_force.png"), dpi=130)
     plt.close(fig)
 
@@ -92,17 +113,20 @@ def main(out):
         layers = st["layer_z_force"][:]
         dz = float(st["layer_z_force"].attrs["layer_thickness"])
         z = (np.arange(layers.shape[1]) + 0.5) * dz
+        # The grain diameter: fill height over h/d.
+        d = float(steps[0]["fill_height_m"]) / float(steps[0]["h_over_d"]) if steps and float(steps[0]["h_over_d"]) > 0 else dz
         fig, ax = plt.subplots(figsize=(6, 4))
         for k, row in enumerate(layers):
             top = float(steps[k]["fill_height_m"]) if k < len(steps) else z[-1]
             keep = z <= top + dz
-            ax.plot(row[keep] / 9.81 * 1000, z[keep] / dz, label="step %d" % (k + 1))
+            hd = float(steps[k]["h_over_d"]) if k < len(steps) else float("nan")
+            ax.plot(row[keep] / 9.81, z[keep] / d, marker="o", ms=3, label="step %d (h/d %.1f)" % (k + 1, hd))
         ax.axvline(0, color="0.6", lw=0.8)
-        ax.set_xlabel("layer wall z-force / g (g)")
+        ax.set_xlabel("layer wall force F_w,z / g (kg)")
         ax.set_ylabel("z / d")
         ax.set_title("Layer-resolved wall force, realization 1")
-        ax.legend(fontsize=7, ncol=2)
-        fig.tight_layout()
+        legend(ax, fontsize=7, ncol=2)
+        sign_note(fig)
         fig.savefig(os.path.join(out, "fig6_layers.png"), dpi=130)
         plt.close(fig)
     print("wrote %s/fig1b_trace.png, fig1c_wall_force.png, fig6_layers.png" % out)

@@ -190,6 +190,22 @@ TEST(CommandLine, ProgressFitsTheTerminal) {
   fs::remove_all(dir);
 }
 
+// A run's figures are drawn without matplotlib's warnings reaching the user,
+// and each has data (coloured pixels of its lines).
+TEST(CommandLine, FiguresAreDrawnQuietlyWithData) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_cli_figs_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const Outcome r = rig("run " + std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml -q -j 1 --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("Warning"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("No artists"), std::string::npos) << r.err;
+  const std::string coloured = "/usr/bin/python3 -c \"import sys, matplotlib.image as m, numpy as n; a = m.imread(sys.argv[1]); "
+                               "sys.exit(0 if (n.abs(a[..., 0] - a[..., 2]) > 0.2).sum() > 200 else 1)\" ";
+  for (const char* png : {"fig1b_trace.png", "fig1c_wall_force.png", "fig6_layers.png"})
+    EXPECT_EQ(std::system((coloured + (dir / png).string()).c_str()), 0) << png << " has no data";
+  fs::remove_all(dir);
+}
+
 // `rig validate > y.yaml` writes an experiment file that validates again; the
 // verdict "ok" goes to stderr.
 TEST(CommandLine, ValidateOutputIsAnExperimentFile) {
