@@ -1,13 +1,8 @@
-# The embedded default experiment is compiled in from examples/.
-set(RIG_DEFAULT_SCENE ${PROJECT_SOURCE_DIR}/examples/simulation/reference.yaml)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RIG_DEFAULT_SCENE})
-file(READ ${RIG_DEFAULT_SCENE} RIG_DEFAULT_SCENE_TEXT)
-configure_file(embedded_default.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_default.cpp @ONLY)
 
 configure_file(demo_assets.S.in ${CMAKE_CURRENT_BINARY_DIR}/demo_assets.S @ONLY)
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/demo_assets.S PROPERTIES OBJECT_DEPENDS "${RIG_DEMO_BUNDLE};${RIG_DEMO_TEMPLATE}")
 
-add_executable(rig main.cpp run_experiment.cpp sweep.cpp sweep_mpi.cpp campaign_outputs.cpp demo.cpp demo_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/demo_assets.S compare.cpp calibrate.cpp plan.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_default.cpp)
+add_executable(rig main.cpp run_experiment.cpp sweep.cpp sweep_mpi.cpp campaign_outputs.cpp demo.cpp demo_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/demo_assets.S compare.cpp calibrate.cpp plan.cpp)
 target_include_directories(rig PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rig PRIVATE RIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RIG_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rig PRIVATE sim rig_model sensors protocols CLI11::CLI11 MPI::MPI_CXX PkgConfig::HTTPLIB)

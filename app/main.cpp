@@ -11,7 +11,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include "embedded_default.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
@@ -31,13 +30,13 @@
 namespace {
 
 std::string scene_text(const std::string& file) {
-  return file.empty() ? std::string(rig_app::kEmbeddedDefault) : sim::read_text_file(file);
+  return file.empty() ? std::string(protocols::reference_experiment_yaml()) : sim::read_text_file(file);
 }
 
 sim::Scene load(const std::string& file) { return sim::load_scene_file(file); }
 
 protocols::Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
-  if (file.empty()) return protocols::load_experiment_text(rig_app::kEmbeddedDefault, rig_app::kEmbeddedDefaultName, overrides);
+  if (file.empty()) return protocols::load_experiment_text(protocols::reference_experiment_yaml(), protocols::reference_experiment_name(), overrides);
   return protocols::load_experiment_file(file, overrides);
 }
 
@@ -224,9 +223,11 @@ int main(int argc, char** argv) {
   auto* validate = app.add_subcommand("validate", "check a scene, experiment or sweep file and print what would run");
   validate->add_option("file", validate_file, "experiment, scene or sweep YAML file (no file: the embedded default)");
   validate->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
-  auto* reference = app.add_subcommand("reference", "print the paper's reference experiment (an experiment file)");
 
-  auto* show_default = app.add_subcommand("default", "print the embedded default experiment (the paper's reference case)");
+  // One file under two names: what `rig run` runs without a file is the paper's reference case.
+  auto* show_default = app.add_subcommand("default", "print the embedded default experiment: the paper's reference case, "
+                                                     "examples/simulation/reference.yaml (also: rig reference)");
+  show_default->alias("reference");
 
   // A mistyped command is named, with the closest one; `rig help` is --help.
   if (argc > 1 && argv[1][0] != '-') {
@@ -236,7 +237,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     std::vector<std::string> names;
-    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      names.push_back(sub->get_name());
+      for (const std::string& a : sub->get_aliases()) names.push_back(a);
+    }
     if (std::find(names.begin(), names.end(), cmd) == names.end()) {
       std::string list;
       for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
@@ -276,10 +280,6 @@ int main(int argc, char** argv) {
       return rig_app::demo_command(demo_names, demo_out, overrides, quiet);
     }
     if (*show_default) {
-      std::fputs(rig_app::kEmbeddedDefault, stdout);
-      return 0;
-    }
-    if (*reference) {
       std::fputs(protocols::reference_experiment_yaml(), stdout);
       return 0;
     }

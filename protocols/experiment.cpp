@@ -12,53 +12,6 @@ namespace protocols {
 
 namespace {
 
-const char* const kReference = R"(# The paper's reference case (Shah et al., "On the origins of reverse Janssen
-# effect"): 4 mm glass beads poured into the D = 52 mm smooth PMMA tube from the
-# top of the 30 cm simulated column, 0.050 kg per step at 0.01 kg/s, 60 s per
-# step, the step value the mean of its last 20 s. SI units throughout.
-experiment:
-  name: reference
-tube:
-  diameter: 0.052          # m, inner
-  length: 0.30             # m (the simulated column)
-  gap: 0.0005              # m between tube and base
-  roughness: smooth        # smooth | P120 | P40 (particle-wall friction 0.3 | 0.6 | 0.8)
-  material: pmma
-base:
-  material: steel
-particles:
-  diameter: 0.004          # m (mean)
-  diameter_sd: 0.0         # m, normal size distribution truncated at +-2 sd (0: monodisperse)
-  material: glass
-materials:
-  glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
-  steel: {youngs_modulus: 200.0e9, poisson_ratio: 0.3, density: 7800}
-  pmma:  {youngs_modulus: 3.0e9, poisson_ratio: 0.4, density: 1180}
-interactions:
-  - {between: [glass, glass], friction: 0.4, restitution: 0.9}
-  - {between: [glass, steel], friction: 0.45, restitution: 0.8}
-  - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
-hopper:
-  outlet_diameter: 0.0127  # m (Beverloo: ~0.01 kg/s for 4 mm beads)
-  beverloo_c: 0.58
-  beverloo_k: 1.5
-  bulk_density: 1500       # kg/m^3
-  release_radius: 0.0      # m, 0 = the outlet radius
-  exit_velocity: 0.0       # m/s
-  arrivals: poisson        # poisson (the discharge fluctuates) | regular
-protocol:
-  steps: 10
-  step_mass: 0.050         # kg (scaled with D^2 when omitted: 0.050 (D/0.052)^2)
-  waiting_time: 60.0       # s
-  averaging_window: 20.0   # s
-  flux: 0.01               # kg/s (omit for the hopper's Beverloo flux)
-  release_height: 0.30     # m above the base
-  radial_velocity: 0.0     # m/s
-realizations: 1
-seed: 1
-numerics:
-  contact_law: liggghts
-)";
 
 void apply_override(YAML::Node root, const std::string& assignment) {
   const auto eq = assignment.find('=');
@@ -103,7 +56,6 @@ double Experiment::particle_mass() const {
   return materials.material(m).density * 4.0 / 3.0 * M_PI * r * r * r;
 }
 
-const char* reference_experiment_yaml() { return kReference; }
 
 bool has_top_level_key(const std::string& text, const char* key) {
   try {

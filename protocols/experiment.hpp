@@ -86,7 +86,10 @@ struct Experiment {
 };
 
 // The embedded default: the paper's reference case.
+// The paper's reference experiment, examples/simulation/reference.yaml
+// compiled in (the embedded default of `rig run`), and the name it is read under.
 const char* reference_experiment_yaml();
+const char* reference_experiment_name();
 // Reads and validates; `overrides` are "key.path=value" strings (--set).
 Experiment load_experiment_text(const std::string& text, const std::string& name,
                                 const std::vector<std::string>& overrides = {});
