@@ -12,6 +12,8 @@
 #include <unistd.h>
 #include <algorithm>
 
+#include <H5Cpp.h>
+
 #include "sensors/lvm.hpp"
 #include "sensors/step_analysis.hpp"
 
@@ -143,6 +145,54 @@ TEST(LvmDamage, AMissingGaugeValueIsNamedWithItsLineAndTime) {
     EXPECT_NE(m.find("'wall gauge 1' has no value"), std::string::npos) << m;
   }
   std::filesystem::remove(path);
+}
+
+// Every writer through every reader: an emulated run's acquisition.lvm (LVM
+// reader), acquisition.csv (catman reader, layout found from the file) and
+// run.h5 (HDF5) hold the same wall path, row for row, within the LVM's six
+// decimals, with the same comments in both text files.
+TEST(LabFiles, EveryWriterReadsBackThroughEveryReader) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_files_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ASSERT_EQ(std::system((std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml -q -j 1 --set protocol.steps=1 --out " +
+                         dir.string() + " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  const fs::path r = dir / "realization_1";
+  const LvmFile lvm = read_lvm((r / "acquisition.lvm").string());
+  const LvmTable csv = read_catman_csv((r / "acquisition.csv").string());
+  const auto& seg = lvm.segments.at(0);
+  std::size_t lw = 0, cw = 0;
+  for (std::size_t c = 0; c < seg.channels.size(); ++c)
+    if (seg.channels[c].name == "wall") lw = c;
+  for (std::size_t c = 0; c < csv.names.size(); ++c)
+    if (csv.names[c] == "wall") cw = c;
+  ASSERT_EQ(seg.channels[lw].name, "wall");
+  ASSERT_EQ(csv.names[cw], "wall");
+  H5::H5File h5((r / "run.h5").string(), H5F_ACC_RDONLY);
+  H5::DataSet ds = h5.openDataSet("observables/wall/lab/value");
+  hsize_t n = 0;
+  ds.getSpace().getSimpleExtentDims(&n);
+  std::vector<double> h(n);
+  ds.read(h.data(), H5::PredType::NATIVE_DOUBLE);
+  const auto& y = seg.channels[lw].y;
+  ASSERT_EQ(y.size(), csv.columns[cw].size());
+  ASSERT_EQ(y.size(), h.size());
+  ASSERT_GT(y.size(), 1000u);
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    ASSERT_NEAR(y[i], h[i], 5.1e-7) << "row " << i;
+    ASSERT_NEAR(csv.columns[cw][i], h[i], 1e-9 * std::max(1.0, std::fabs(h[i]))) << "row " << i;
+  }
+  ASSERT_EQ(seg.comments.size(), csv.comments.size());
+  std::size_t marks = 0;
+  for (std::size_t i = 0; i < seg.comments.size(); ++i) {
+    ASSERT_EQ(seg.comments[i], csv.comments[i]) << "row " << i;
+    marks += !seg.comments[i].empty();
+  }
+  EXPECT_GE(marks, 3u);  // the tare, the DEM start with the pour, the window and the end (some share a row)
+  EXPECT_NEAR(csv.rate_hz, 2000.0, 1e-6);
+  fs::remove_all(dir);
 }
 
 }  // namespace
