@@ -1,5 +1,7 @@
 #include "sweep.hpp"
 
+#include "protocols/experiment.hpp"
+
 #include <fcntl.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -44,7 +46,9 @@ std::vector<std::string> job_command(const protocols::Sweep& w, const protocols:
   if (fs::exists(dir / "experiment.yaml")) {
     a.insert(a.end(), {"--resume", dir.string()});
   } else {
-    if (!w.experiment_file.empty()) a.push_back(w.experiment_file);
+    // The base experiment as the sweep started with it (prepare_sweep_dir).
+    const fs::path base = dir.parent_path().parent_path().parent_path() / "base_experiment.yaml";
+    if (!w.experiment_file.empty()) a.push_back(fs::exists(base) ? base.string() : w.experiment_file);
     for (const auto& o : j.overrides) a.insert(a.end(), {"--set", o});
     a.insert(a.end(), {"--out", dir.string(), "--force"});
   }
@@ -87,6 +91,22 @@ std::vector<std::size_t> prepare_sweep_dir(const protocols::Sweep& w, const std:
   fs::create_directories(out / "logs");
   fs::create_directories(out / "points");
   fs::copy_file(w.file, out / "sweep.yaml", fs::copy_options::overwrite_existing);
+  // Every job of a campaign runs the same base experiment: a copy taken when
+  // the sweep starts, which a resumed sweep checks against the file (moved
+  // or edited since, its later jobs would run another experiment).
+  if (!w.experiment_file.empty()) {
+    const fs::path base = out / "base_experiment.yaml";
+    auto resolved = [](const std::string& file) {
+      const std::string t = protocols::resolved_yaml(protocols::load_experiment_file(file));
+      return t.substr(std::min(t.size(), t.find('\n')));  // without the line that names the file
+    };
+    if (!fs::exists(base)) {
+      fs::copy_file(w.experiment_file, base);
+    } else if (fs::exists(w.experiment_file) && resolved(w.experiment_file) != resolved(base.string())) {
+      throw sim::InputError(w.experiment_file + ": the experiment changed since the sweep in " + out_dir + " started (" +
+                            base.string() + " holds the one it started with); restore it, or sweep into another --out");
+    }
+  }
   write_points_csv(w, out);
   const auto jobs = w.jobs();
   std::vector<std::size_t> pending;

@@ -206,6 +206,27 @@ TEST(CommandLine, FiguresAreDrawnQuietlyWithData) {
   fs::remove_all(dir);
 }
 
+// A sweep keeps the base experiment it started with (DIR/base_experiment.yaml,
+// which its jobs run): an edit of the file's values since is refused when the
+// sweep is resumed, naming both; an edit of its comments is not a change.
+TEST(CommandLine, ASweepKeepsItsBaseExperiment) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_cli_sweep_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::copy_file(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml", dir / "base.yaml");
+  std::ofstream(dir / "sweep.yaml") << "sweep:\n  experiment: base.yaml\n  axes:\n    - {key: protocol.steps, values: [1, 2]}\n";
+  const std::string cmd = "sweep " + (dir / "sweep.yaml").string() + " --slurm " + (dir / "out").string();
+  ASSERT_EQ(rig(cmd).code, 0);
+  EXPECT_TRUE(fs::exists(dir / "out" / "base_experiment.yaml"));
+  std::ofstream(dir / "base.yaml", std::ios::app) << "# a comment added later\n";
+  EXPECT_EQ(rig(cmd).code, 0);
+  std::ofstream(dir / "base.yaml", std::ios::app) << "numerics: {max_overlap: 0.05}\n";
+  const Outcome changed = rig(cmd);
+  EXPECT_EQ(changed.code, 2);
+  EXPECT_NE(changed.err.find("the experiment changed since the sweep"), std::string::npos) << changed.err;
+  fs::remove_all(dir);
+}
+
 // `rig validate > y.yaml` writes an experiment file that validates again; the
 // verdict "ok" goes to stderr.
 TEST(CommandLine, ValidateOutputIsAnExperimentFile) {
