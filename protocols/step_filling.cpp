@@ -1,17 +1,17 @@
 #include "protocols/step_filling.hpp"
 
 #include <chrono>
-#include <tuple>
 #include <cmath>
 #include <csignal>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
+#include "rig/bed_surface.hpp"
+#include "rig/hanging_tube.hpp"
 #include "sensors/random.hpp"
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
-#include "rig/bed_surface.hpp"
-#include "rig/hanging_tube.hpp"
 #include "sim/vtk_output.hpp"
 #include "sim/yaml_input.hpp"
 
@@ -26,7 +26,8 @@ bool stop_requested() { return g_stop != 0; }
 
 namespace {
 
-// Height of the free surface: the top of the highest grain (0 for an empty tube).
+// The top of the highest grain (0 for an empty tube): how far the bed reaches,
+// for waking and for the fall time (the fill height is rig::bed_surface_height).
 double highest_grain_top(const sim::ParticleArrays& p) {
   double h = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) h = std::max(h, p.z[i] + p.radius[i]);
