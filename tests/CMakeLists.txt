@@ -1,5 +1,7 @@
-# Tests by label: unit (kernels, parsers, neighbour list), physics (verification
-# against theory, benchmarks and the peer engine), regression (golden files).
+# Tests by label: unit (kernels, parsers, models; some end-to-end runs still in
+# mixed files), commands (the rig program run end to end: compare, calibrate,
+# plan, the command line's conventions), physics (verification against theory,
+# benchmarks and the peer engine), stress, browser.
 include(GoogleTest)
 
 function(rig_test name label)
@@ -13,8 +15,10 @@ endfunction()
 
 rig_test(test_unit unit
   unit/test_contact_law.cpp unit/test_neighbor_list.cpp unit/test_scene_input.cpp unit/test_determinism.cpp
-  unit/test_mount.cpp unit/test_sensor_chain.cpp unit/test_lvm.cpp unit/test_log_layouts.cpp unit/test_rig_as_built.cpp unit/test_command_line.cpp unit/test_acquisition.cpp unit/test_protocol.cpp unit/test_checkpoint.cpp unit/test_malformed_inputs.cpp unit/test_step_analysis.cpp unit/test_compare.cpp unit/test_calibration.cpp unit/test_record_streaming.cpp
+  unit/test_mount.cpp unit/test_sensor_chain.cpp unit/test_lvm.cpp unit/test_log_layouts.cpp unit/test_rig_as_built.cpp unit/test_acquisition.cpp unit/test_protocol.cpp unit/test_checkpoint.cpp unit/test_malformed_inputs.cpp unit/test_step_analysis.cpp unit/test_calibration.cpp unit/test_record_streaming.cpp
   unit/test_worker_choice.cpp unit/test_wide_law.cpp unit/test_sweep.cpp unit/test_demo_input.cpp)
+rig_test(test_commands commands unit/test_compare.cpp unit/test_command_line.cpp)
+add_dependencies(test_commands rig)
 rig_test(test_physics physics
   physics/test_hertz_impact.cpp physics/test_restitution.cpp physics/test_chung_ooi.cpp
   physics/test_incline.cpp physics/test_energy.cpp physics/test_static_balance.cpp
