@@ -160,14 +160,6 @@ void print_step(const protocols::Experiment& e, const protocols::StepResult& s) 
 
 namespace {
 
-// h:mm:ss, or m:ss under an hour.
-std::string clock_text(double seconds) {
-  const long s = std::lround(std::max(0.0, seconds));
-  char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  else std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
-  return buf;
-}
 
 std::size_t terminal_columns() {
   struct winsize w {};
@@ -211,6 +203,13 @@ void clear_previous_outputs(const std::string& dir) {
 }
 
 }  // namespace
+
+std::string clock_text(double seconds) {
+  const long t = std::lround(std::max(0.0, seconds));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
+  return buf;
+}
 
 int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int requested_threads, bool quiet, bool resume,
                    double checkpoint_seconds) {

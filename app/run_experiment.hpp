@@ -17,6 +17,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
 // Refuses (sim::InputError) an output directory that exists and is not empty,
 // unless `force`; and one that is a file.
 void check_output_directory(const std::string& out_dir, bool force);
+// A duration as h:mm:ss, for progress lines.
+std::string clock_text(double seconds);
 
 // Bytes the acquisition files of a run will take (LVM, catman CSV, truth CSV,
 // HDF5: about 300 bytes per 2000 Hz sample row, measured), and a refusal

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "campaign_outputs.hpp"
+#include "run_experiment.hpp"
 #include "sim/yaml_input.hpp"
 
 namespace fs = std::filesystem;
@@ -77,12 +78,6 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   _exit(127);
 }
 
-std::string clock_text(double s) {
-  const long t = std::lround(s);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-  return buf;
-}
 
 }  // namespace
 

@@ -164,7 +164,8 @@ TEST(CommandLine, FileSystemErrorsSayTheirCause) {
 // pseudo-terminal (util-linux `script`), every line between carriage returns
 // is at most 69 characters.
 TEST(CommandLine, ProgressFitsTheTerminal) {
-  if (std::system("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` (util-linux) to make a terminal";
+  // util-linux's `script` (Debian's essential bsdutils) makes the terminal.
+  ASSERT_EQ(std::system("command -v script > /dev/null 2>&1"), 0) << "no `script` to make a pseudo-terminal";
   const fs::path dir = fs::temp_directory_path() / ("rig_cli_tty_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
