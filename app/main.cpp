@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "protocols/experiment.hpp"
+#include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
 #include "calibrate.hpp"

@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "protocols/run_cost.hpp"
+#include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/checkpoint_file.hpp"
 #include "rig/hdf5_archive.hpp"

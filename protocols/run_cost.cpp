@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 
 namespace protocols {

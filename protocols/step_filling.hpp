@@ -92,15 +92,4 @@ std::vector<StepResult> checkpoint_steps(const sim::StateArchive& state);
 void request_stop();
 bool stop_requested();
 
-// The DEM time step for the experiment, checked against the stable bound
-// (throws sim::InputError when a given step exceeds it).
-double experiment_timestep(const Experiment& e);
-// The stable bound for the experiment's grains and release speed (the hard
-// bound of the adaptive step).
-double experiment_stable_timestep(const Experiment& e);
-// What an experiment allows but a user should hear about before a run (rig
-// validate and rig run print these on stderr): today an adaptive step whose
-// hard bound shortcuts.max_timestep is above the stable bound.
-std::vector<std::string> experiment_warnings(const Experiment& e);
-
 }  // namespace protocols

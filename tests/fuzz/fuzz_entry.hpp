@@ -7,6 +7,7 @@
 #include <string>
 
 #include "protocols/experiment.hpp"
+#include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "sensors/lvm.hpp"
 #include "sim/scene.hpp"

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "protocols/experiment.hpp"
+#include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/checkpoint_file.hpp"
 #include "sensors/lvm.hpp"

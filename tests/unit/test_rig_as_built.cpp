@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "protocols/experiment.hpp"
+#include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/bed_surface.hpp"
 #include "sim/dem_system.hpp"

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "protocols/run_cost.hpp"
+#include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
 #include "sim/yaml_input.hpp"

@@ -1,0 +1,91 @@
+#include "protocols/experiment_checks.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <tuple>
+
+#include "protocols/hopper.hpp"
+#include "sim/timestep.hpp"
+#include "sim/yaml_input.hpp"
+
+namespace protocols {
+
+namespace {
+
+// The bound for the experiment's smallest grain at the largest release speed.
+sim::TimestepBound experiment_bound(const Experiment& e) {
+  const int pm = e.materials.find(e.particle_material);
+  const std::vector<int> walls = {e.materials.find(e.tube.tube_contact_material()), e.materials.find(e.tube.base_material)};
+  const double drop = e.protocol.pour_height_above_surface ? std::max(*e.protocol.pour_height_above_surface, e.protocol.release_height)
+                                                           : e.protocol.release_height;
+  const double v = std::sqrt(2 * 9.81 * drop) + HopperStream(e.hopper, e.particle_diameter, e.flux(), e.protocol.radial_velocity).largest_speed();
+  const double smallest = 0.5 * (e.particle_diameter - 2.0 * e.particle_diameter_sd);
+  return sim::timestep_bound(e.materials, {{pm, smallest}}, walls, v);
+}
+
+// "SOURCE: KEY: VALUE s VERB the stable bound B s (set by the ...)": one
+// wording for the refusal of a fixed step and the warning on an adaptive cap.
+std::string beyond_bound(const Experiment& e, const char* key, double value, const char* verb,
+                         const sim::TimestepBound& b) {
+  std::ostringstream os;
+  os << e.source << ": " << key << ": " << value << " s " << verb << " the stable bound " << b.stable
+     << " s (set by the " << b.limiting << ")";
+  return os.str();
+}
+
+}  // namespace
+
+double experiment_stable_timestep(const Experiment& e) { return experiment_bound(e).stable; }
+
+std::vector<std::string> experiment_warnings(const Experiment& e) {
+  std::vector<std::string> out;
+  const sim::TimestepBound b = experiment_bound(e);
+  const double cap = e.shortcuts.dem.max_timestep;
+  if (e.shortcuts.dem.adaptive_timestep && cap > b.stable) {
+    // Allowed on purpose (the benchmark measures it), but then only the
+    // adaptive step's oscillation and Hertz bounds keep the run stable.
+    out.push_back(beyond_bound(e, "shortcuts.max_timestep", cap, "is above", b) +
+                  "; the adaptive step may then exceed the bound, kept stable only by "
+                  "shortcuts.oscillation_fraction and shortcuts.hertz_fraction; 0 means the stable bound");
+  }
+  // SI units throughout: a tube or a grain measured in millimetres by mistake
+  // validates (its numbers are consistent), so a size no rig has is said.
+  for (const auto& [key, value, largest] : {std::tuple<const char*, double, double>{"tube.diameter", e.tube.tube_diameter, 0.5},
+                                            {"tube.length", e.tube.tube_length, 5.0},
+                                            {"particles.diameter", e.particle_diameter, 0.05}})
+    if (value > largest) {
+      std::ostringstream os;
+      os << e.source << ": " << key << ": " << value << " m is larger than any such rig (" << largest
+         << " m); lengths are in metres (millimetres by mistake?)";
+      out.push_back(os.str());
+    }
+  if (e.protocol.pour_height_above_surface) {
+    // The surface before each pour at a packing of 0.6 (about where the
+    // paper's beds settle): where the release would rise above the tube.
+    const double area = 0.25 * M_PI * e.tube.tube_diameter * e.tube.tube_diameter;
+    const double density = e.materials.material(e.materials.find(e.particle_material)).density;
+    const double per_step = e.step_mass() / (0.6 * density * area), h = *e.protocol.pour_height_above_surface;
+    const double top = e.tube.gap + e.tube.tube_length - e.particle_diameter;
+    for (int k = 0; k < e.step_count(); ++k)
+      if (k * per_step + h > top) {
+        std::ostringstream os;
+        os << e.source << ": protocol.pour_height_above_surface: " << h << " m above the surface cannot be kept from step " << k + 1
+           << " of " << e.step_count() << " (the surface then near " << k * per_step << " m at a packing of 0.6): the release is held "
+           << "at the tube's top (" << top << " m), so the drop shrinks; steps.csv gives each step's release_height_m. A longer "
+           << "tube.length keeps it";
+        out.push_back(os.str());
+        break;
+      }
+  }
+  return out;
+}
+
+double experiment_timestep(const Experiment& e) {
+  const sim::TimestepBound b = experiment_bound(e);
+  if (e.timestep && *e.timestep > b.stable) {
+    throw sim::InputError(beyond_bound(e, "numerics.timestep", *e.timestep, "exceeds", b));
+  }
+  return e.timestep ? *e.timestep : b.recommended;
+}
+
+}  // namespace protocols
