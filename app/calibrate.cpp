@@ -11,7 +11,7 @@
 #include "sensors/signal.hpp"
 #include "sensors/step_analysis.hpp"
 #include "sensors/strain_gauge.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace rig_app {
 
@@ -24,7 +24,7 @@ int calibrate(const CalibrateOptions& o) {
   for (const auto* cols : {&roles.wall, &roles.base})
     for (int c : *cols)
       if (c < 0 || c >= static_cast<int>(ch.columns.size()))
-        throw sim::InputError(o.log + ": channel " + std::to_string(c + 1) + " does not exist (the file has " +
+        throw common::InputError(o.log + ": channel " + std::to_string(c + 1) + " does not exist (the file has " +
                               std::to_string(ch.columns.size()) + ")");
   const double record_s = ch.columns.empty() ? 0.0 : ch.columns[0].size() / ch.rate;
 
@@ -75,12 +75,12 @@ int calibrate(const CalibrateOptions& o) {
                     "pours, which are not noise. Give --step-mass (the pours are found and the stretch before them used) or "
                     "--quiet-seconds S (the first S seconds are unloaded)",
                     o.log.c_str(), m1 - m0, std::fabs(m1 - m0) / std::max(s0, 1e-12), k / ch.rate);
-      throw sim::InputError(buf);
+      throw common::InputError(buf);
     }
   }
   if (o.quiet_seconds > 0.0) quiet_end = std::min(quiet_end, static_cast<std::size_t>(o.quiet_seconds * ch.rate));
   if (quiet_end < static_cast<std::size_t>(0.25 * ch.rate))
-    throw sim::InputError(o.log + ": the quiet stretch before the first pour is " + std::to_string(quiet_end / ch.rate) +
+    throw common::InputError(o.log + ": the quiet stretch before the first pour is " + std::to_string(quiet_end / ch.rate) +
                           " s; at least 0.25 s is needed (give --quiet-seconds, or a log with an unloaded pre-record)");
 
   std::printf("calibrate: %s, %.1f s at %.0f Hz; noise from the first %.2f s (quiet)\n", o.log.c_str(), record_s, ch.rate,

@@ -10,7 +10,7 @@
 #include <map>
 
 #include "sensors/lvm.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 #include "sweep.hpp"
 
 namespace fs = std::filesystem;
@@ -38,7 +38,7 @@ struct JobSteps {
   const std::vector<double>& column(const std::string& name) const {
     for (std::size_t c = 0; c < columns.size(); ++c)
       if (columns[c] == name) return values[c];
-    throw sim::InputError("steps.csv has no column " + name);
+    throw common::InputError("steps.csv has no column " + name);
   }
 };
 
@@ -129,7 +129,7 @@ void write_summary_csv(const protocols::Sweep& w, const std::vector<SummaryRow>&
       }
       f << "\n";
     }
-    if (!f) throw sim::InputError(tmp.string() + ": cannot write the file");
+    if (!f) throw common::InputError(tmp.string() + ": cannot write the file");
   }
   fs::rename(tmp, path);
 }
@@ -176,7 +176,7 @@ void write_campaign_h5(const protocols::Sweep& w, const std::vector<JobSteps>& j
     text_attribute(sweep, "combine", w.zip ? "zip" : "grid");
     integer_attribute(sweep, "realizations", w.realizations);
     integer_attribute(sweep, "seed", w.seed);
-    text_dataset(sweep, "text", {sim::read_text_file(w.file)});
+    text_dataset(sweep, "text", {common::read_text_file(w.file)});
 
     H5::Group axes = file.createGroup("axes");
     for (std::size_t a = 0; a < w.axes.size(); ++a) {
@@ -241,7 +241,7 @@ void write_campaign_h5(const protocols::Sweep& w, const std::vector<JobSteps>& j
       number_dataset(summary, std::string(kQuantities[k]) + "_se", se);
     }
   } catch (const H5::Exception& e) {
-    throw sim::InputError(tmp.string() + ": cannot write the HDF5 file (" + e.getDetailMsg() + ")");
+    throw common::InputError(tmp.string() + ": cannot write the HDF5 file (" + e.getDetailMsg() + ")");
   }
   fs::rename(tmp, path);
 }
@@ -259,7 +259,7 @@ void write_points_csv(const protocols::Sweep& w, const std::string& out_dir) {
     for (const auto& v : w.point_values(p)) f << "," << csv_field(v);
     f << "\n";
   }
-  if (!f) throw sim::InputError(path.string() + ": cannot write the file");
+  if (!f) throw common::InputError(path.string() + ": cannot write the file");
 }
 
 int write_campaign_outputs(const protocols::Sweep& w, const std::string& out_dir, bool figures) {

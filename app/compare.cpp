@@ -11,7 +11,7 @@
 #include "protocols/experiment.hpp"
 #include "rig/step_noise.hpp"
 #include "sensors/step_analysis.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace rig_app {
 
@@ -55,7 +55,7 @@ Stat over_runs(const Side& s, std::size_t k, bool wall, double step_noise_kg) {
 
 std::vector<double> steps_column(const std::string& csv, const std::string& column) {
   std::ifstream f(csv);
-  if (!f) throw sim::InputError(csv + ": cannot read (is the simulation directory a `rig run` result?)");
+  if (!f) throw common::InputError(csv + ": cannot read (is the simulation directory a `rig run` result?)");
   std::string header, line;
   std::getline(f, header);
   std::vector<std::string> names;
@@ -64,7 +64,7 @@ std::vector<double> steps_column(const std::string& csv, const std::string& colu
     for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
   }
   const auto it = std::find(names.begin(), names.end(), column);
-  if (it == names.end()) throw sim::InputError(csv + ": no column " + column);
+  if (it == names.end()) throw common::InputError(csv + ": no column " + column);
   const std::size_t col = it - names.begin();
   std::map<int, double> by_step;  // realization 1 (the h/d of the others is alike)
   while (std::getline(f, line)) {
@@ -94,10 +94,10 @@ void write_trace(const std::string& path, const sensors::LoadRecord& r, double r
 }  // namespace
 
 int compare(const CompareOptions& o) {
-  if (o.logs.empty()) throw sim::InputError("rig compare: give at least one lab log (LVM or catman CSV)");
-  if (!fs::is_directory(o.sim_dir)) throw sim::InputError("--sim " + o.sim_dir + ": not a directory");
+  if (o.logs.empty()) throw common::InputError("rig compare: give at least one lab log (LVM or catman CSV)");
+  if (!fs::is_directory(o.sim_dir)) throw common::InputError("--sim " + o.sim_dir + ": not a directory");
   const std::string exp_file = o.sim_dir + "/experiment.yaml";
-  if (!fs::is_regular_file(exp_file)) throw sim::InputError("--sim " + o.sim_dir + ": no experiment.yaml (not a `rig run` result)");
+  if (!fs::is_regular_file(exp_file)) throw common::InputError("--sim " + o.sim_dir + ": no experiment.yaml (not a `rig run` result)");
   const protocols::Experiment e = protocols::load_experiment_file(exp_file);
 
   sensors::StepDetection d;
@@ -129,7 +129,7 @@ int compare(const CompareOptions& o) {
       for (int k = 0; k < e.step_count(); ++k) ds.starts.push_back(e.sensors.pre_record + k * d.expected_window_s);
     sim.runs.push_back(sensors::analyse_steps(sim.records.back(), ds));
   }
-  if (sim.runs.empty()) throw sim::InputError("--sim " + o.sim_dir + ": no realization_<k>/acquisition.lvm");
+  if (sim.runs.empty()) throw common::InputError("--sim " + o.sim_dir + ": no realization_<k>/acquisition.lvm");
   const std::vector<double> hd = steps_column(o.sim_dir + "/steps.csv", "h_over_d");
 
   std::size_t steps = 0;
@@ -214,7 +214,7 @@ int compare(const CompareOptions& o) {
   }
   // Complete on disk before the plotting script reads it.
   csv.close();
-  if (!csv) throw sim::InputError(o.out_dir + "/compare.csv: cannot write the file");
+  if (!csv) throw common::InputError(o.out_dir + "/compare.csv: cannot write the file");
   write_trace(o.out_dir + "/trace_lab.csv", lab.records[0], 50.0);
   write_trace(o.out_dir + "/trace_sim.csv", sim.records[0], 50.0);
   std::printf("wrote %s/compare.csv, metrics.csv, trace_lab.csv, trace_sim.csv\n", o.out_dir.c_str());

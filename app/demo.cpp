@@ -16,7 +16,7 @@
 #include "protocols/run_cost.hpp"
 #include "protocols/step_filling.hpp"
 #include "sensors/strain_gauge.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -103,7 +103,7 @@ protocols::Experiment load_demo(const std::string& preset_or_file, const std::ve
         if (!list.empty()) list += ", ";
         list += p;
       }
-      throw sim::InputError("rig demo: '" + preset_or_file + "' is neither a file nor a preset; presets: " + list);
+      throw common::InputError("rig demo: '" + preset_or_file + "' is neither a file nor a preset; presets: " + list);
     }
     file = source_dir() + "/examples/demo/" + preset_or_file + ".yaml";
   }
@@ -122,7 +122,7 @@ void check_demo_size(const protocols::Experiment& e, const std::string& source) 
                   "%s: too large for a demo: %.0f grains, expected about %.0f s on one core (a demo takes at most %.0f "
                   "grains and %.0f s). Make it smaller (fewer steps, a smaller step_mass) or run it with: rig run %s",
                   source.c_str(), cost.grains, seconds, kDemoMaxGrains, kDemoMaxSeconds, source.c_str());
-    throw sim::InputError(buf);
+    throw common::InputError(buf);
   }
 }
 
@@ -145,7 +145,7 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
       position.insert(position.end(), {static_cast<float>(p.x[i]), static_cast<float>(p.y[i]), static_cast<float>(p.z[i])});
       radius.push_back(static_cast<float>(p.radius[i]));
       speed.push_back(static_cast<float>(norm(p.velocity(i))));
-      force.push_back(static_cast<float>(norm(p.force(i) + sim::Vec3{0, 0, g * p.mass[i]})));
+      force.push_back(static_cast<float>(norm(p.force(i) + common::Vec3{0, 0, g * p.mass[i]})));
     }
     frame_time.push_back(sys.time());
     frame_start.push_back(static_cast<std::uint32_t>(radius.size()));
@@ -218,7 +218,7 @@ bool demo_page_built() { return rig_demo_bundle_end - rig_demo_bundle > 16; }
 
 std::string demo_page(const std::vector<DemoRun>& runs, bool live) {
   if (!demo_page_built())
-    throw sim::InputError("rig demo: this build has no browser page (esbuild or web/node_modules were missing when it "
+    throw common::InputError("rig demo: this build has no browser page (esbuild or web/node_modules were missing when it "
                           "was built): run scripts/setup, then build again");
   std::string page(rig_demo_template, rig_demo_template_end);
   std::string bundle(rig_demo_bundle, rig_demo_bundle_end);
@@ -234,7 +234,7 @@ std::string demo_page(const std::vector<DemoRun>& runs, bool live) {
   const std::string config = std::string("{\"live\":") + (live ? "true" : "false") + "}";
   auto put = [&](const std::string& mark, const std::string& text) {
     const auto at = page.find(mark);
-    if (at == std::string::npos) throw sim::InputError("rig demo: the page template lacks " + mark);
+    if (at == std::string::npos) throw common::InputError("rig demo: the page template lacks " + mark);
     page.replace(at, mark.size(), text);
   };
   put("/*RIG_CONFIG*/", escape_script(config));
@@ -246,7 +246,7 @@ std::string demo_page(const std::vector<DemoRun>& runs, bool live) {
 int demo_command(std::vector<std::string> names, const std::string& out_dir, const std::vector<std::string>& overrides,
                  bool quiet) {
   if (names.empty()) names = {"high_pour", "low_pour"};
-  if (names.size() > 2) throw sim::InputError("rig demo: at most two presets or files side by side (given " + std::to_string(names.size()) + ")");
+  if (names.size() > 2) throw common::InputError("rig demo: at most two presets or files side by side (given " + std::to_string(names.size()) + ")");
   if (!demo_page_built()) demo_page({}, false);  // says what is missing
   std::vector<protocols::Experiment> scenes;
   std::vector<std::string> labels(names.size());
@@ -287,13 +287,13 @@ int demo_command(std::vector<std::string> names, const std::string& out_dir, con
   }
   for (auto& t : threads) t.join();
   for (std::size_t k = 0; k < names.size(); ++k)
-    if (!errors[k].empty()) throw sim::InputError("rig demo: " + labels[k] + ": " + errors[k]);
+    if (!errors[k].empty()) throw common::InputError("rig demo: " + labels[k] + ": " + errors[k]);
   fs::create_directories(out_dir);
   const fs::path page = fs::path(out_dir) / "demo.html";
   {
     std::ofstream f(page.string() + ".part", std::ios::binary);
     f << demo_page(runs, false);
-    if (!f) throw sim::InputError(page.string() + ": cannot write the page");
+    if (!f) throw common::InputError(page.string() + ": cannot write the page");
   }
   fs::rename(page.string() + ".part", page);
   if (!quiet)

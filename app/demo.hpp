@@ -30,7 +30,7 @@ struct DemoRun {
 // (protocols/run_cost.hpp) and its grains; larger scenes belong to rig run.
 inline constexpr double kDemoMaxSeconds = 120.0;
 inline constexpr double kDemoMaxGrains = 3000.0;
-// Refuses (sim::InputError) a scene too large for a demo, naming rig run.
+// Refuses (common::InputError) a scene too large for a demo, naming rig run.
 void check_demo_size(const protocols::Experiment& e, const std::string& source);
 
 // Runs one realization on one thread and records it. `progress` gets the

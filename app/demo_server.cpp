@@ -21,7 +21,7 @@
 #include <thread>
 
 #include "demo.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -175,7 +175,7 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
     g_quit = true;
     wake.notify_all();
     worker.join();
-    throw sim::InputError("rig demo --serve: cannot listen on 127.0.0.1:" + std::to_string(port) +
+    throw common::InputError("rig demo --serve: cannot listen on 127.0.0.1:" + std::to_string(port) +
                           " (in use? choose another with --port)");
   }
   std::signal(SIGINT, [](int) { g_quit = true; });

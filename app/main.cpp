@@ -26,12 +26,12 @@
 #include "rig/acquisition.hpp"
 #include "rig/hdf5_archive.hpp"
 #include "sim/scene.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace {
 
 std::string scene_text(const std::string& file) {
-  return file.empty() ? std::string(protocols::reference_experiment_yaml()) : sim::read_text_file(file);
+  return file.empty() ? std::string(protocols::reference_experiment_yaml()) : common::read_text_file(file);
 }
 
 sim::Scene load(const std::string& file) { return sim::load_scene_file(file); }
@@ -44,7 +44,7 @@ protocols::Experiment load_experiment(const std::string& file, const std::vector
 // The acquisition section, checked against the scene's walls before anything runs.
 std::optional<rig::AcquisitionSpec> acquisition_of(const sim::Scene& s) {
   if (!s.has_acquisition) return std::nullopt;
-  const sim::YamlReader r(s.source);
+  const common::YamlReader r(s.source);
   rig::AcquisitionSpec a = rig::read_acquisition(r, s.acquisition);
   for (const auto& ps : a.paths) {
     bool found = false;
@@ -245,7 +245,7 @@ int main(int argc, char** argv) {
     if (std::find(names.begin(), names.end(), cmd) == names.end()) {
       std::string list;
       for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-      const std::string best = sim::did_you_mean(cmd, names);
+      const std::string best = common::did_you_mean(cmd, names);
       std::fprintf(stderr, "rig: unknown command '%s'%s; the commands are %s (rig --help)\n", cmd.c_str(),
                    best.empty() ? "" : (" (did you mean '" + best + "'?)").c_str(), list.c_str());
       return 2;
@@ -265,17 +265,17 @@ int main(int argc, char** argv) {
       return rig_app::plan(e, pl);
     }
     if (*calibrate) {
-      if (cal.wall.empty() != cal.base.empty()) throw sim::InputError("rig calibrate: give both --wall and --base, or neither");
+      if (cal.wall.empty() != cal.base.empty()) throw common::InputError("rig calibrate: give both --wall and --base, or neither");
       return rig_app::calibrate(cal);
     }
     if (*compare) {
-      if (cmp.wall.empty() != cmp.base.empty()) throw sim::InputError("rig compare: give both --wall and --base, or neither");
+      if (cmp.wall.empty() != cmp.base.empty()) throw common::InputError("rig compare: give both --wall and --base, or neither");
       return rig_app::compare(cmp);
     }
     if (*demo) {
       if (demo_serve) {
         if (demo_names.size() > 1 || !overrides.empty())
-          throw sim::InputError("rig demo --serve: give one preset or file and no --set (the page's sliders set the values)");
+          throw common::InputError("rig demo --serve: give one preset or file and no --set (the page's sliders set the values)");
         return rig_app::serve_demo(demo_names.empty() ? "high_pour" : demo_names[0], demo_out, demo_port, quiet);
       }
       return rig_app::demo_command(demo_names, demo_out, overrides, quiet);
@@ -311,7 +311,7 @@ int main(int argc, char** argv) {
       }
       const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
       if (!slurm_dir.empty() + !merge_dir.empty() + (sweep_task >= 0) + sweep_estimate > 1)
-        throw sim::InputError("rig sweep: give one of --estimate, --slurm, --merge and --task");
+        throw common::InputError("rig sweep: give one of --estimate, --slurm, --merge and --task");
       if (sweep_estimate) {
         rig_app::print_sweep_estimate(w, sweep_workers > 0 ? sweep_workers : std::max(1, omp_get_num_procs()));
         return 0;
@@ -342,11 +342,11 @@ int main(int argc, char** argv) {
     }
     if (*run && !resume_dir.empty()) {
       if (!run_file.empty() || !overrides.empty() || brute_force || !law.empty())
-        throw sim::InputError("--resume " + resume_dir + ": the experiment is the one in " + resume_dir +
+        throw common::InputError("--resume " + resume_dir + ": the experiment is the one in " + resume_dir +
                               "/experiment.yaml; give no file, --set, --law or --brute-force");
       const std::string file = resume_dir + "/experiment.yaml";
       if (!std::filesystem::is_regular_file(file))
-        throw sim::InputError("--resume " + resume_dir + ": no " + file + " (not a result directory of rig run)");
+        throw common::InputError("--resume " + resume_dir + ": no " + file + " (not a result directory of rig run)");
       const auto e = protocols::load_experiment_file(file);
       return rig_app::run_experiment(e, resume_dir, threads, quiet, true, checkpoint_every);
     }
@@ -360,7 +360,7 @@ int main(int argc, char** argv) {
       rig_app::check_output_directory(out_dir, force);  // refuse a too-large step before anything runs
       return rig_app::run_experiment(e, out_dir, threads, quiet, false, checkpoint_every);
     }
-    if (!overrides.empty()) throw sim::InputError("--set applies to experiment files (with a protocol section), not to scenes");
+    if (!overrides.empty()) throw common::InputError("--set applies to experiment files (with a protocol section), not to scenes");
     if (*validate) {
       const sim::Scene s = load(validate_file);
       acquisition_of(s);
@@ -439,7 +439,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-  } catch (const sim::InputError& e) {
+  } catch (const common::InputError& e) {
     std::fprintf(stderr, "rig: error: %s\n", e.what());
     return 2;
   } catch (const sensors::LvmError& e) {  // a lab log that cannot be read

@@ -26,21 +26,21 @@
 #include "rig/checkpoint_file.hpp"
 #include "rig/hdf5_archive.hpp"
 #include "sim/vtk_output.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace rig_app {
 
 void check_output_directory(const std::string& out_dir, bool force) {
   namespace fs = std::filesystem;
-  if (out_dir.empty()) throw sim::InputError("--out: an empty directory name");
+  if (out_dir.empty()) throw common::InputError("--out: an empty directory name");
   std::error_code ec;
   if (!fs::exists(out_dir, ec)) return;
   if (!fs::is_directory(out_dir, ec))
-    throw sim::InputError("--out " + out_dir + ": exists and is not a directory");
+    throw common::InputError("--out " + out_dir + ": exists and is not a directory");
   bool holds = false;  // anything but the lock file of an earlier run
   for (const auto& entry : fs::directory_iterator(out_dir, ec)) holds |= entry.path().filename() != ".rig.lock";
   if (!force && holds)
-    throw sim::InputError("--out " + out_dir + ": the directory exists and holds results; choose another --out or add --force to overwrite");
+    throw common::InputError("--out " + out_dir + ": the directory exists and holds results; choose another --out or add --force to overwrite");
 }
 
 double estimated_output_bytes(const protocols::Experiment& e) {
@@ -59,16 +59,16 @@ void check_free_space(const std::string& out_dir, double bytes) {
   // Where the directory would be made: writable, on a writable file system.
   struct statvfs fsinfo {};
   if (::statvfs(p.c_str(), &fsinfo) == 0 && (fsinfo.f_flag & ST_RDONLY))
-    throw sim::InputError("--out " + out_dir + ": " + p.string() + " is on a read-only file system");
+    throw common::InputError("--out " + out_dir + ": " + p.string() + " is on a read-only file system");
   if (::access(p.c_str(), W_OK) != 0)
-    throw sim::InputError("--out " + out_dir + ": cannot write into " + p.string() + " (" + std::strerror(errno) + ")");
+    throw common::InputError("--out " + out_dir + ": cannot write into " + p.string() + " (" + std::strerror(errno) + ")");
   const fs::space_info si = fs::space(p, ec);
   if (ec) return;  // cannot tell: go on
   if (static_cast<double>(si.available) < 1.1 * bytes) {
     char buf[256];
     std::snprintf(buf, sizeof buf, "--out %s: the acquisition files need about %.0f MB but only %.0f MB are free",
                   out_dir.c_str(), bytes / 1e6, si.available / 1e6);
-    throw sim::InputError(buf);
+    throw common::InputError(buf);
   }
 }
 
@@ -175,10 +175,10 @@ class OutputLock {
  public:
   explicit OutputLock(const std::string& dir) {
     fd_ = ::open((dir + "/.rig.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw sim::InputError("--out " + dir + ": cannot create its lock file (" + std::strerror(errno) + ")");
+    if (fd_ < 0) throw common::InputError("--out " + dir + ": cannot create its lock file (" + std::strerror(errno) + ")");
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd_);
-      throw sim::InputError("--out " + dir + ": another rig run is writing into it; wait for it to end or choose another --out");
+      throw common::InputError("--out " + dir + ": another rig run is writing into it; wait for it to end or choose another --out");
     }
   }
   ~OutputLock() { ::close(fd_); }
@@ -308,7 +308,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     control.choose_workers = requested_threads <= 0;
     control.record_dir = dir;  // the load paths' record on disk: memory does not grow with the record
     if (e.snapshot_interval > 0) control.snapshot_dir = dir + "/snapshots";
-    sim::StateArchive state;
+    common::StateArchive state;
     int realization_threads = threads;
     if (resume && fs::exists(checkpoint)) {
       std::map<std::string, std::string> attrs;
@@ -316,7 +316,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       // The first line names the file it was resolved from.
       auto body = [](const std::string& t) { return t.substr(std::min(t.size(), t.find('\n'))); };
       if (body(attrs["experiment"]) != body(resolved))
-        throw sim::InputError(checkpoint + ": the checkpoint is of another experiment than " + out_dir + "/experiment.yaml");
+        throw common::InputError(checkpoint + ": the checkpoint is of another experiment than " + out_dir + "/experiment.yaml");
       const int saved_threads = state.get_value<std::int32_t>("protocol/threads");
       if (requested_threads <= 0) realization_threads = saved_threads;
       if (saved_threads != realization_threads)
@@ -336,7 +336,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     // summary.csv for what is complete, then the checkpoint (so a checkpoint
     // of step n implies step n's outputs are on disk). Each file is written
     // beside its target and renamed over it.
-    control.on_step = [&](const sim::StateArchive& st, const protocols::RealizationResult& r) {
+    control.on_step = [&](const common::StateArchive& st, const protocols::RealizationResult& r) {
       const std::string partial = dir + "/.partial";
       fs::create_directories(partial);
       rig::Acquisition::write(partial, r.acquisition_spec, r.acquisition);
@@ -355,7 +355,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     // A numerical failure: the state at that moment (HDF5 and a ParaView
     // frame) and the diagnostics beside the outputs; the checkpoint of the
     // last completed step stays the one to restart from.
-    control.on_failure = [&](const sim::StateArchive& st, const sim::DemSystem& sys, const std::string& message) {
+    control.on_failure = [&](const common::StateArchive& st, const sim::DemSystem& sys, const std::string& message) {
       try {
         rig::write_checkpoint(dir + "/failure_state.h5", st, {{"creator", "rig run"}, {"failure", message}});
         sim::VtkSeries(dir, "failure").write_frame(sys);
@@ -377,7 +377,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     // Inside a long step: a checkpoint every checkpoint_seconds of run time,
     // and one when Ctrl-C or SIGTERM stops the run.
     control.checkpoint_seconds = checkpoint_seconds;
-    control.on_checkpoint = [&](const sim::StateArchive& st) {
+    control.on_checkpoint = [&](const common::StateArchive& st) {
       rig::write_checkpoint(checkpoint, st, {{"creator", "rig run"}, {"experiment", resolved},
                                              {"realization", std::to_string(k + 1)},
                                              {"steps_completed", std::to_string(protocols::checkpoint_steps(st).size())},

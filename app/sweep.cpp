@@ -20,7 +20,7 @@
 
 #include "campaign_outputs.hpp"
 #include "run_experiment.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -98,7 +98,7 @@ std::vector<std::size_t> prepare_sweep_dir(const protocols::Sweep& w, const std:
     if (!fs::exists(base)) {
       fs::copy_file(w.experiment_file, base);
     } else if (fs::exists(w.experiment_file) && resolved(w.experiment_file) != resolved(base.string())) {
-      throw sim::InputError(w.experiment_file + ": the experiment changed since the sweep in " + out_dir + " started (" +
+      throw common::InputError(w.experiment_file + ": the experiment changed since the sweep in " + out_dir + " started (" +
                             base.string() + " holds the one it started with); restore it, or sweep into another --out");
     }
   }
@@ -117,7 +117,7 @@ pid_t start_job(const protocols::Sweep& w, const protocols::SweepJob& j, const s
   std::string log = job_name(j);
   log[log.find('/')] = '_';
   const pid_t pid = spawn(job_command(w, j, dir, self_exe), out / "logs" / (log + ".txt"));
-  if (pid < 0) throw sim::InputError("rig sweep: cannot start a job (fork failed)");
+  if (pid < 0) throw common::InputError("rig sweep: cannot start a job (fork failed)");
   return pid;
 }
 

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 #include "campaign_outputs.hpp"
 #include "sweep.hpp"
 
@@ -113,7 +113,7 @@ void write_slurm_script(const protocols::Sweep& w, const std::string& out_dir, c
     << "exec '" << self_exe << "' sweep '" << fs::absolute(w.file).string() << "' --out '" << out.string()
     << "' --task \"$SLURM_ARRAY_TASK_ID\"\n";
   f.close();
-  if (!f) throw sim::InputError(script.string() + ": cannot write the file");
+  if (!f) throw common::InputError(script.string() + ": cannot write the file");
   std::printf("wrote %s (%zu array tasks); submit it with\n  sbatch %s\nand merge what has finished with\n  rig sweep %s --merge %s\n",
               script.string().c_str(), pending.size(), script.string().c_str(), w.file.c_str(), out_dir.c_str());
 }
@@ -121,7 +121,7 @@ void write_slurm_script(const protocols::Sweep& w, const std::string& out_dir, c
 int run_sweep_task(const protocols::Sweep& w, const std::string& out_dir, int k, const std::string& self_exe) {
   const auto jobs = w.jobs();
   if (k < 0 || k >= static_cast<int>(jobs.size()))
-    throw sim::InputError("--task " + std::to_string(k) + ": allowed 0 to " + std::to_string(jobs.size() - 1) + " (" +
+    throw common::InputError("--task " + std::to_string(k) + ": allowed 0 to " + std::to_string(jobs.size() - 1) + " (" +
                           std::to_string(jobs.size()) + " jobs)");
   const auto& j = jobs[static_cast<std::size_t>(k)];
   if (std::filesystem::exists(std::filesystem::path(out_dir) / "points" / job_name(j) / "job_done")) return 0;

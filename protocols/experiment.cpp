@@ -6,7 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
+#include "sim/scene_sections.hpp"
 
 namespace protocols {
 
@@ -16,10 +17,10 @@ namespace {
 void apply_override(YAML::Node root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw sim::InputError("--set " + assignment + ": expected key.path=value");
+    throw common::InputError("--set " + assignment + ": expected key.path=value");
   const std::string path = assignment.substr(0, eq), value = assignment.substr(eq + 1);
   if (value.find_first_not_of(" \t") == std::string::npos)
-    throw sim::InputError("--set " + assignment + ": no value (" + path + "=~ restores the default)");
+    throw common::InputError("--set " + assignment + ": no value (" + path + "=~ restores the default)");
   std::vector<std::string> keys;
   std::stringstream ss(path);
   for (std::string k; std::getline(ss, k, '.');) keys.push_back(k);
@@ -27,13 +28,13 @@ void apply_override(YAML::Node root, const std::string& assignment) {
   for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
     if (!node[keys[i]].IsDefined()) node[keys[i]] = YAML::Node(YAML::NodeType::Map);
     node.reset(node[keys[i]]);
-    if (!node.IsMap()) throw sim::InputError("--set " + assignment + ": '" + keys[i] + "' is not a section");
+    if (!node.IsMap()) throw common::InputError("--set " + assignment + ": '" + keys[i] + "' is not a section");
   }
   YAML::Node v;
   try {
     v = YAML::Load(value);
   } catch (const YAML::Exception&) {
-    throw sim::InputError("--set " + assignment + ": the value is not valid YAML");
+    throw common::InputError("--set " + assignment + ": the value is not valid YAML");
   }
   if (v.IsNull()) node.remove(keys.back());  // key=~ : back to the default
   else node[keys.back()] = v;
@@ -70,7 +71,7 @@ bool is_experiment(const std::string& text) { return has_top_level_key(text, "pr
 
 Experiment load_experiment_text(const std::string& text, const std::string& name,
                                 const std::vector<std::string>& overrides) {
-  sim::YamlReader r(name);
+  common::YamlReader r(name);
   YAML::Node root = r.parse(text);
   for (const auto& o : overrides) {
     apply_override(root, o);
@@ -98,9 +99,9 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   const YAML::Node tube = r.require(root, "tube", "");
   r.check_keys(tube, "tube", {"diameter", "length", "gap", "roughness", "wall_friction", "material", "hanging"});
   if (tube["hanging"].IsDefined()) e.tube.hanging = r.boolean(tube["hanging"], "tube.hanging");
-  e.tube.tube_diameter = r.number(r.require(tube, "diameter", "tube"), "tube.diameter", sim::positive("m"));
-  e.tube.tube_length = r.number(tube, "length", "tube", sim::positive("m"), 0.30);
-  e.tube.gap = r.number(tube, "gap", "tube", sim::non_negative("m"), 0.0005);
+  e.tube.tube_diameter = r.number(r.require(tube, "diameter", "tube"), "tube.diameter", common::positive("m"));
+  e.tube.tube_length = r.number(tube, "length", "tube", common::positive("m"), 0.30);
+  e.tube.gap = r.number(tube, "gap", "tube", common::non_negative("m"), 0.0005);
   if (tube["roughness"].IsDefined()) {
     const std::string rough = r.string(tube["roughness"], "tube.roughness");
     try {
@@ -110,7 +111,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
     }
   }
   if (tube["wall_friction"].IsDefined())
-    e.tube.wall_friction = r.number(tube["wall_friction"], "tube.wall_friction", sim::non_negative(""));
+    e.tube.wall_friction = r.number(tube["wall_friction"], "tube.wall_friction", common::non_negative(""));
   if (tube["material"].IsDefined()) e.tube.tube_material = material(tube["material"], "tube.material");
   if (root["base"].IsDefined()) {
     r.check_keys(root["base"], "base", {"material"});
@@ -120,13 +121,13 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   const YAML::Node parts = r.require(root, "particles", "");
   r.check_keys(parts, "particles", {"diameter", "diameter_sd", "material"});
   {
-    sim::Range d;
+    common::Range d;
     d.lo = 0.0; d.hi = e.tube.tube_diameter; d.unit = "m (below the tube diameter)";
     e.particle_diameter = r.number(r.require(parts, "diameter", "particles"), "particles.diameter", d);
   }
   if (parts["material"].IsDefined()) e.particle_material = material(parts["material"], "particles.material");
   {
-    sim::Range sd;
+    common::Range sd;
     sd.lo = 0.0; sd.lo_open = false; sd.hi = 0.25 * e.particle_diameter; sd.unit = "m (below a quarter of the diameter)";
     e.particle_diameter_sd = r.number(parts, "diameter_sd", "particles", sd, 0.0);
   }
@@ -170,7 +171,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
       e.hopper.kind = k == "conical" ? HopperSpec::Kind::Conical : HopperSpec::Kind::Point;
     }
     {
-      sim::Range spread;
+      common::Range spread;
       spread.lo = 0.0; spread.hi = 45.0; spread.lo_open = false; spread.hi_open = false; spread.unit = "deg from the vertical";
       e.hopper.spread_angle = r.number(h, "spread_angle", "hopper", spread, e.hopper.spread_angle);
     }
@@ -179,14 +180,14 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
       if (a != "poisson" && a != "regular") r.fail(h["arrivals"], "hopper.arrivals", "allowed: poisson, regular");
       e.hopper.poisson_arrivals = a == "poisson";
     }
-    sim::Range out;
+    common::Range out;
     out.lo = 0.0; out.hi = e.tube.tube_diameter; out.unit = "m (inside the tube)";
     e.hopper.outlet_diameter = r.number(h, "outlet_diameter", "hopper", out, e.hopper.outlet_diameter);
-    e.hopper.beverloo_c = r.number(h, "beverloo_c", "hopper", sim::positive(""), e.hopper.beverloo_c);
-    e.hopper.beverloo_k = r.number(h, "beverloo_k", "hopper", sim::non_negative(""), e.hopper.beverloo_k);
-    e.hopper.bulk_density = r.number(h, "bulk_density", "hopper", sim::positive("kg/m^3"), e.hopper.bulk_density);
-    e.hopper.release_radius = r.number(h, "release_radius", "hopper", sim::non_negative("m"), e.hopper.release_radius);
-    e.hopper.exit_velocity = r.number(h, "exit_velocity", "hopper", sim::non_negative("m/s"), e.hopper.exit_velocity);
+    e.hopper.beverloo_c = r.number(h, "beverloo_c", "hopper", common::positive(""), e.hopper.beverloo_c);
+    e.hopper.beverloo_k = r.number(h, "beverloo_k", "hopper", common::non_negative(""), e.hopper.beverloo_k);
+    e.hopper.bulk_density = r.number(h, "bulk_density", "hopper", common::positive("kg/m^3"), e.hopper.bulk_density);
+    e.hopper.release_radius = r.number(h, "release_radius", "hopper", common::non_negative("m"), e.hopper.release_radius);
+    e.hopper.exit_velocity = r.number(h, "exit_velocity", "hopper", common::non_negative("m/s"), e.hopper.exit_velocity);
     // Each kind's own keys (the other kind's may stay at their defaults): a
     // conical hopper's exit velocity and release region follow from its
     // outlet and flux; a point source has no cone.
@@ -214,27 +215,27 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   r.check_keys(p, "protocol", {"steps", "step_mass", "loaded_mass", "waiting_time", "averaging_window", "flux",
                                "release_height", "pour_height_above_surface", "radial_velocity"});
   if (p["steps"].IsDefined()) e.protocol.steps = static_cast<int>(r.integer(p["steps"], "protocol.steps", 1, 1000));
-  if (p["step_mass"].IsDefined()) e.protocol.step_mass = r.number(p["step_mass"], "protocol.step_mass", sim::positive("kg"));
+  if (p["step_mass"].IsDefined()) e.protocol.step_mass = r.number(p["step_mass"], "protocol.step_mass", common::positive("kg"));
   if (p["loaded_mass"].IsDefined())
-    e.protocol.loaded_mass = r.number(p["loaded_mass"], "protocol.loaded_mass", sim::positive("kg"));
-  e.protocol.waiting_time = r.number(p, "waiting_time", "protocol", sim::positive("s"), e.protocol.waiting_time);
+    e.protocol.loaded_mass = r.number(p["loaded_mass"], "protocol.loaded_mass", common::positive("kg"));
+  e.protocol.waiting_time = r.number(p, "waiting_time", "protocol", common::positive("s"), e.protocol.waiting_time);
   {
-    sim::Range w;
+    common::Range w;
     w.lo = 0.0; w.hi = e.protocol.waiting_time; w.hi_open = false; w.unit = "s (within the waiting time)";
     e.protocol.averaging_window = r.number(p, "averaging_window", "protocol", w, e.protocol.averaging_window);
   }
-  if (p["flux"].IsDefined()) e.protocol.flux = r.number(p["flux"], "protocol.flux", sim::positive("kg/s"));
+  if (p["flux"].IsDefined()) e.protocol.flux = r.number(p["flux"], "protocol.flux", common::positive("kg/s"));
   else if (!(e.flux() > 0))
     r.fail(root["hopper"], "hopper.outlet_diameter", "the outlet is too small for the grains: Beverloo gives no flow");
   {
-    sim::Range h;
+    common::Range h;
     h.lo = 0.0; h.hi = e.tube.gap + e.tube.tube_length; h.hi_open = false; h.unit = "m (within the tube)";
     e.protocol.release_height = r.number(p, "release_height", "protocol", h, e.protocol.release_height);
   }
   if (p["pour_height_above_surface"].IsDefined())
     e.protocol.pour_height_above_surface =
-        r.number(p["pour_height_above_surface"], "protocol.pour_height_above_surface", sim::positive("m"));
-  e.protocol.radial_velocity = r.number(p, "radial_velocity", "protocol", sim::non_negative("m/s"), 0.0);
+        r.number(p["pour_height_above_surface"], "protocol.pour_height_above_surface", common::positive("m"));
+  e.protocol.radial_velocity = r.number(p, "radial_velocity", "protocol", common::non_negative("m/s"), 0.0);
   // A step mass (and the whole fill) must fit into the tube at a loose packing of 0.55.
   {
     const double area = M_PI * 0.25 * e.tube.tube_diameter * e.tube.tube_diameter;
@@ -255,9 +256,9 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   if (root["numerics"].IsDefined()) {
     const YAML::Node n = root["numerics"];
     r.check_keys(n, "numerics", {"timestep", "contact_law", "max_overlap", "energy_tolerance"});
-    if (n["timestep"].IsDefined()) e.timestep = r.number(n["timestep"], "numerics.timestep", sim::positive("s"));
-    e.max_overlap = r.number(n, "max_overlap", "numerics", sim::Range{0.0, 0.5, true, false, "of the radius"}, e.max_overlap);
-    e.energy_tolerance = r.number(n, "energy_tolerance", "numerics", sim::Range{0.0, 10.0, true, false, ""}, e.energy_tolerance);
+    if (n["timestep"].IsDefined()) e.timestep = r.number(n["timestep"], "numerics.timestep", common::positive("s"));
+    e.max_overlap = r.number(n, "max_overlap", "numerics", common::Range{0.0, 0.5, true, false, "of the radius"}, e.max_overlap);
+    e.energy_tolerance = r.number(n, "energy_tolerance", "numerics", common::Range{0.0, 10.0, true, false, ""}, e.energy_tolerance);
     if (n["contact_law"].IsDefined()) {
       const std::string law = r.string(n["contact_law"], "numerics.contact_law");
       if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
@@ -267,7 +268,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
   }
   if (root["outputs"].IsDefined()) {
     r.check_keys(root["outputs"], "outputs", {"snapshot_interval"});
-    e.snapshot_interval = r.number(root["outputs"], "snapshot_interval", "outputs", sim::non_negative("s"), 0.0);
+    e.snapshot_interval = r.number(root["outputs"], "snapshot_interval", "outputs", common::non_negative("s"), 0.0);
   }
   if (root["shortcuts"].IsDefined()) {
     const YAML::Node n = root["shortcuts"];
@@ -278,7 +279,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
     ShortcutSpec& s = e.shortcuts;
     auto flag = [&](const char* key, bool& v) { if (n[key].IsDefined()) v = r.boolean(n[key], q + "." + key); };
     auto fraction = [](const char* unit) {
-      sim::Range f;
+      common::Range f;
       f.lo = 0.0; f.lo_open = true; f.hi = 1.0; f.hi_open = false; f.unit = unit;
       return f;
     };
@@ -287,15 +288,15 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
     flag("sleeping", s.dem.sleeping);
     flag("ballistic", s.dem.ballistic);
     flag("adaptive_timestep", s.dem.adaptive_timestep);
-    s.quiet_speed = r.number(n, "quiet_speed", q, sim::positive("m/s"), s.quiet_speed);
+    s.quiet_speed = r.number(n, "quiet_speed", q, common::positive("m/s"), s.quiet_speed);
     s.quiet_force_change = r.number(n, "quiet_force_change", q, fraction("(fraction of the loaded weight)"), s.quiet_force_change);
-    s.quiet_confirmation = r.number(n, "quiet_confirmation", q, sim::positive("s"), s.quiet_confirmation);
-    s.dem.sleep_speed = r.number(n, "sleep_speed", q, sim::positive("m/s"), s.dem.sleep_speed);
-    s.dem.sleep_acceleration = r.number(n, "sleep_acceleration", q, sim::positive("(multiple of g)"), s.dem.sleep_acceleration);
-    s.dem.sleep_time = r.number(n, "sleep_time", q, sim::positive("s"), s.dem.sleep_time);
+    s.quiet_confirmation = r.number(n, "quiet_confirmation", q, common::positive("s"), s.quiet_confirmation);
+    s.dem.sleep_speed = r.number(n, "sleep_speed", q, common::positive("m/s"), s.dem.sleep_speed);
+    s.dem.sleep_acceleration = r.number(n, "sleep_acceleration", q, common::positive("(multiple of g)"), s.dem.sleep_acceleration);
+    s.dem.sleep_time = r.number(n, "sleep_time", q, common::positive("s"), s.dem.sleep_time);
     s.dem.wake_force = r.number(n, "wake_force", q, fraction("(fraction of the grain's weight)"), s.dem.wake_force);
-    s.dem.deep_bed_depth = r.number(n, "deep_bed_depth", q, sim::non_negative("m (0: off)"), s.dem.deep_bed_depth);
-    s.dem.max_timestep = r.number(n, "max_timestep", q, sim::non_negative("s (0: the stable bound)"), s.dem.max_timestep);
+    s.dem.deep_bed_depth = r.number(n, "deep_bed_depth", q, common::non_negative("m (0: off)"), s.dem.deep_bed_depth);
+    s.dem.max_timestep = r.number(n, "max_timestep", q, common::non_negative("s (0: the stable bound)"), s.dem.max_timestep);
     s.dem.oscillation_fraction = r.number(n, "oscillation_fraction", q, fraction(""), s.dem.oscillation_fraction);
     s.dem.hertz_fraction = r.number(n, "hertz_fraction", q, fraction(""), s.dem.hertz_fraction);
   }
@@ -305,7 +306,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
 }
 
 Experiment load_experiment_file(const std::string& path, const std::vector<std::string>& overrides) {
-  return load_experiment_text(sim::read_text_file(path), path, overrides);
+  return load_experiment_text(common::read_text_file(path), path, overrides);
 }
 
 std::string resolved_yaml(const Experiment& e) {

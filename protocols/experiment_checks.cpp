@@ -6,7 +6,7 @@
 
 #include "protocols/hopper.hpp"
 #include "sim/timestep.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace protocols {
 
@@ -83,7 +83,7 @@ std::vector<std::string> experiment_warnings(const Experiment& e) {
 double experiment_timestep(const Experiment& e) {
   const sim::TimestepBound b = experiment_bound(e);
   if (e.timestep && *e.timestep > b.stable) {
-    throw sim::InputError(beyond_bound(e, "numerics.timestep", *e.timestep, "exceeds", b));
+    throw common::InputError(beyond_bound(e, "numerics.timestep", *e.timestep, "exceeds", b));
   }
   return e.timestep ? *e.timestep : b.recommended;
 }

@@ -9,7 +9,7 @@
 namespace protocols {
 
 // The DEM time step for the experiment, checked against the stable bound
-// (throws sim::InputError when a given step exceeds it).
+// (throws common::InputError when a given step exceeds it).
 double experiment_timestep(const Experiment& e);
 // The stable bound for the experiment's grains and release speed (the hard
 // bound of the adaptive step).

@@ -23,19 +23,19 @@ HopperStream::HopperStream(const HopperSpec& h, double d, double flux, double ra
   }
 }
 
-sim::Vec3 HopperStream::draw_position(sensors::Xoshiro256& rng) const {
+common::Vec3 HopperStream::draw_position(common::Xoshiro256& rng) const {
   const double rho = release_radius_ * std::sqrt(rng.uniform()), phi = 2 * M_PI * rng.uniform();
   return {rho * std::cos(phi), rho * std::sin(phi), 0.0};
 }
 
-sim::Vec3 HopperStream::draw_velocity(sensors::Xoshiro256& rng) const {
+common::Vec3 HopperStream::draw_velocity(common::Xoshiro256& rng) const {
   const double a = 2 * M_PI * rng.uniform();
-  sim::Vec3 v{radial_velocity_ * std::cos(a), radial_velocity_ * std::sin(a), -exit_speed_};
+  common::Vec3 v{radial_velocity_ * std::cos(a), radial_velocity_ * std::sin(a), -exit_speed_};
   if (kind_ == HopperSpec::Kind::Conical) {
     // A direction uniform in solid angle within the spread cone.
     const double c = 1.0 - (1.0 - cos_spread_) * rng.uniform(), s = std::sqrt(std::max(0.0, 1.0 - c * c));
     const double b = 2 * M_PI * rng.uniform();
-    v += sim::Vec3{exit_speed_ * s * std::cos(b), exit_speed_ * s * std::sin(b), exit_speed_ * (1.0 - c)};
+    v += common::Vec3{exit_speed_ * s * std::cos(b), exit_speed_ * s * std::sin(b), exit_speed_ * (1.0 - c)};
   }
   return v;
 }

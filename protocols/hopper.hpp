@@ -15,8 +15,8 @@
 // widens as it falls: the release region's size, which finding 12 of the
 // paper varies, is the outlet's diameter and this spread.
 #pragma once
-#include "sensors/random.hpp"
-#include "sim/vec3.hpp"
+#include "common/random.hpp"
+#include "common/vec3.hpp"
 
 namespace protocols {
 
@@ -46,8 +46,8 @@ class HopperStream {
   double exit_speed() const { return exit_speed_; }          // m/s, along the stream
   double largest_speed() const { return exit_speed_ + radial_velocity_; }
   // A grain's entry point in the disc, (x, y) about the tube's axis.
-  sim::Vec3 draw_position(sensors::Xoshiro256& rng) const;
-  sim::Vec3 draw_velocity(sensors::Xoshiro256& rng) const;
+  common::Vec3 draw_position(common::Xoshiro256& rng) const;
+  common::Vec3 draw_velocity(common::Xoshiro256& rng) const;
 
  private:
   HopperSpec::Kind kind_;

@@ -14,7 +14,7 @@ double highest_grain_top(const sim::ParticleArrays& p) {
 }
 
 StepPour::StepPour(const Experiment& e, const HopperStream& hopper, int step, double z_release, const sim::DemSystem& sys,
-                   sensors::Xoshiro256& rng)
+                   common::Xoshiro256& rng)
     : e_(e), hopper_(hopper), z_release_(z_release), rate_(e.flux() / e.particle_mass()),
       grains_(std::max(1, static_cast<int>(std::llround(e.step_mass() / e.particle_mass())))),
       material_(e.materials.find(e.particle_material)) {
@@ -22,11 +22,11 @@ StepPour::StepPour(const Experiment& e, const HopperStream& hopper, int step, do
   state.fall_time = std::sqrt(2.0 * std::max(0.0, z_release - highest_grain_top(sys.particles())) / common::kGravity);
 }
 
-double StepPour::interval(sensors::Xoshiro256& rng) const {
+double StepPour::interval(common::Xoshiro256& rng) const {
   return e_.hopper.poisson_arrivals ? -std::log(1.0 - rng.uniform()) / rate_ : 1.0 / rate_;
 }
 
-void StepPour::add_due_grains(sim::DemSystem& sys, sensors::Xoshiro256& rng) {
+void StepPour::add_due_grains(sim::DemSystem& sys, common::Xoshiro256& rng) {
   const double d = e_.particle_diameter;
   while (state.poured < grains_ && sys.time() >= state.next_arrival) {
     // This grain's size: a normal distribution cut at 2 sd (as
@@ -39,8 +39,8 @@ void StepPour::add_due_grains(sim::DemSystem& sys, sensors::Xoshiro256& rng) {
     }
     bool placed = false;
     for (int attempt = 0; attempt < 50 && !placed; ++attempt) {
-      const sim::Vec3 at = hopper_.draw_position(rng);
-      const sim::Vec3 pos{at.x, at.y, z_release_ - d * rng.uniform()};
+      const common::Vec3 at = hopper_.draw_position(rng);
+      const common::Vec3 pos{at.x, at.y, z_release_ - d * rng.uniform()};
       bool free = true;
       const auto& q = sys.particles();
       for (std::size_t j = 0; j < q.size() && free; ++j) {

@@ -7,7 +7,7 @@
 
 #include "protocols/experiment.hpp"
 #include "protocols/hopper.hpp"
-#include "sensors/random.hpp"
+#include "common/random.hpp"
 #include "sim/dem_system.hpp"
 
 namespace protocols {
@@ -32,9 +32,9 @@ class StepPour {
   // The pour of step `step` (0-based) of grains centred at `z_release`; draws
   // the first arrival from `rng`.
   StepPour(const Experiment& e, const HopperStream& hopper, int step, double z_release, const sim::DemSystem& sys,
-           sensors::Xoshiro256& rng);
+           common::Xoshiro256& rng);
   // Adds the grains whose time has come, as many as find room this DEM step.
-  void add_due_grains(sim::DemSystem& sys, sensors::Xoshiro256& rng);
+  void add_due_grains(sim::DemSystem& sys, common::Xoshiro256& rng);
   bool all_added() const { return state.poured >= grains_; }
   // Every grain added, none in flight, and the last one has had the time to
   // fall to the bed: the pour is over.
@@ -44,7 +44,7 @@ class StepPour {
   PourState state;
 
  private:
-  double interval(sensors::Xoshiro256& rng) const;
+  double interval(common::Xoshiro256& rng) const;
 
   const Experiment& e_;
   const HopperStream& hopper_;

@@ -5,7 +5,7 @@
 
 #include "common/units.hpp"
 #include "protocols/experiment_checks.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace protocols {
 
@@ -64,7 +64,7 @@ Realization::Realization(const Experiment& exp, int index_, int threads_, const 
       tube_top(exp.tube.gap + exp.tube.tube_length), sys(exp.materials, dem_settings(exp, threads_, control)),
       layers(install_rig(sys, exp)), acq(acquisition_spec(exp, index_, layers, step_time), sys),
       hopper(exp.hopper, exp.particle_diameter, exp.flux(), exp.protocol.radial_velocity),
-      rng(sensors::Xoshiro256::stream(exp.seed, static_cast<std::uint64_t>(index_), 1u << 20)) {
+      rng(common::Xoshiro256::stream(exp.seed, static_cast<std::uint64_t>(index_), 1u << 20)) {
   out.timestep = sys.settings().timestep;
   out.max_timestep_used = 0.0;
   out.min_timestep_used = 1e300;
@@ -74,7 +74,7 @@ Realization::Realization(const Experiment& exp, int index_, int threads_, const 
   if (e.tube.hanging) {
     for (const rig::PathSensors& ps : acq.spec().paths)
       if (ps.path.name == "wall") hanging.emplace(sys, 1, ps.path.mount);
-    if (!hanging) throw sim::InputError(e.source + ": tube.hanging needs a sensors path named wall (its mount)");
+    if (!hanging) throw common::InputError(e.source + ": tube.hanging needs a sensors path named wall (its mount)");
   }
   if (!control.snapshot_dir.empty() && e.snapshot_interval > 0) {
     vtk.emplace(control.snapshot_dir, "grains");
@@ -82,8 +82,8 @@ Realization::Realization(const Experiment& exp, int index_, int threads_, const 
   }
 }
 
-sim::StateArchive Realization::save(int next_step) const {
-  sim::StateArchive a;
+common::StateArchive Realization::save(int next_step) const {
+  common::StateArchive a;
   sys.save_state(a, "dem/");
   acq.save(a, "acquisition/");
   a.put_value("protocol/next_step", static_cast<std::int32_t>(next_step));
@@ -99,14 +99,14 @@ sim::StateArchive Realization::save(int next_step) const {
   return a;
 }
 
-sim::StateArchive Realization::save(const StepCursor& cursor) const {
-  sim::StateArchive a = save(cursor.step);
+common::StateArchive Realization::save(const StepCursor& cursor) const {
+  common::StateArchive a = save(cursor.step);
   a.put_value("protocol/cursor", cursor);
   a.put("protocol/results", results_so_far);
   return a;
 }
 
-int Realization::load(const sim::StateArchive& a, StepCursor& cursor) {
+int Realization::load(const common::StateArchive& a, StepCursor& cursor) {
   sys.load_state(a, "dem/");
   acq.load(a, "acquisition/");
   const int next_step = a.get_value<std::int32_t>("protocol/next_step");

@@ -26,19 +26,19 @@ struct StepCursor {
   QuietState quiet;
   double seconds_before = 0.0;  // run time of this step before the checkpoint
   std::int64_t steps_t0 = 0;    // the realization's DEM steps when the step began
-  sensors::Xoshiro256 rng{0};
+  common::Xoshiro256 rng{0};
 };
 
 class Realization {
  public:
   Realization(const Experiment& e, int index, int threads, const RealizationControl& control);
   // The state before step `next_step` (0-based).
-  sim::StateArchive save(int next_step) const;
+  common::StateArchive save(int next_step) const;
   // The state inside step `cursor.step`.
-  sim::StateArchive save(const StepCursor& cursor) const;
+  common::StateArchive save(const StepCursor& cursor) const;
   // Restores a saved state; returns the step to run next and sets `cursor`
   // when the state was saved inside that step (its step is -1 otherwise).
-  int load(const sim::StateArchive& a, StepCursor& cursor);
+  int load(const common::StateArchive& a, StepCursor& cursor);
   // The acquisition's clock (its record starts pre_record before the DEM's).
   double clock(double dem_time) const { return e.sensors.pre_record + dem_time; }
 
@@ -52,7 +52,7 @@ class Realization {
   const HopperStream hopper;
   std::optional<rig::HangingTube> hanging;
   std::optional<sim::VtkSeries> vtk;
-  sensors::Xoshiro256 rng;
+  common::Xoshiro256 rng;
   int total = 0;               // grains poured so far
   double loaded_mass = 0.0;    // kg
   double next_snapshot = 0.0;  // s, DEM time of the next ParaView frame

@@ -241,7 +241,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
   return run_realization(e, realization, threads, c);
 }
 
-std::vector<StepResult> checkpoint_steps(const sim::StateArchive& state) {
+std::vector<StepResult> checkpoint_steps(const common::StateArchive& state) {
   std::vector<StepResult> steps;
   state.get("protocol/results", steps);
   return steps;
@@ -260,7 +260,7 @@ RealizationResult run_realization(const Experiment& e, int index, int threads, c
       }
       step.finish();
       if (control.on_step) {
-        sim::StateArchive state = r.save(k + 1);
+        common::StateArchive state = r.save(k + 1);
         RealizationResult so_far = r.out;
         summarise(so_far, r.acq, e.shortcuts.check_fast_forward);
         state.put("protocol/results", so_far.steps);  // with the window means
@@ -270,7 +270,7 @@ RealizationResult run_realization(const Experiment& e, int index, int threads, c
     }
   } catch (const sim::SimulationError& err) {
     if (control.on_failure) {
-      sim::StateArchive state;
+      common::StateArchive state;
       r.sys.save_state(state, "dem/");
       control.on_failure(state, r.sys, err.what());
     }

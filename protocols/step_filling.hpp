@@ -10,7 +10,7 @@
 #include "protocols/experiment.hpp"
 #include "rig/acquisition.hpp"
 #include "sim/dem_system.hpp"
-#include "sim/state_archive.hpp"
+#include "common/state_archive.hpp"
 
 namespace protocols {
 
@@ -65,18 +65,18 @@ struct RealizationControl {
   std::string record_dir;
   // Called after every completed step with the complete state (to write as a
   // checkpoint) and the result so far, acquisition included.
-  std::function<void(const sim::StateArchive& state, const RealizationResult& so_far)> on_step;
+  std::function<void(const common::StateArchive& state, const RealizationResult& so_far)> on_step;
   // Continue from a state given to on_step (by a run of the same experiment,
   // realization and thread count: then bit for bit as if never stopped).
-  const sim::StateArchive* resume = nullptr;
+  const common::StateArchive* resume = nullptr;
   // Checkpoints inside a step: every this many seconds of run time (0 = only
   // at step ends) and when asked to stop, given to on_checkpoint.
   double checkpoint_seconds = 0.0;
-  std::function<void(const sim::StateArchive& state)> on_checkpoint;
+  std::function<void(const common::StateArchive& state)> on_checkpoint;
   // Called when the DEM stops with a SimulationError (before it propagates),
   // with the state at that moment (for inspection; the last on_step state is
   // the one to restart from), the system itself, and the message.
-  std::function<void(const sim::StateArchive& state, const sim::DemSystem& sys, const std::string& message)> on_failure;
+  std::function<void(const common::StateArchive& state, const sim::DemSystem& sys, const std::string& message)> on_failure;
 };
 
 // Runs one realization (seeded by the experiment's seed and the index).
@@ -85,7 +85,7 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
                                   const std::function<void(const ProgressInfo&)>& progress = {},
                                   const std::string& snapshot_dir = "");
 // Completed steps recorded in a state given to on_step.
-std::vector<StepResult> checkpoint_steps(const sim::StateArchive& state);
+std::vector<StepResult> checkpoint_steps(const common::StateArchive& state);
 
 // Asks a running realization to stop after the current DEM step (safe to call
 // from a signal handler); the completed steps are kept.

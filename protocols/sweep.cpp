@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "protocols/run_cost.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace protocols {
 
@@ -29,7 +29,7 @@ std::string flow_text(const YAML::Node& n) {
 
 // A `set:` map (key.path: value) as key=value strings; a value may be any
 // YAML (a scalar, a list, a map), written back in flow style.
-std::vector<std::string> assignments(const sim::YamlReader& r, const YAML::Node& set, const std::string& path) {
+std::vector<std::string> assignments(const common::YamlReader& r, const YAML::Node& set, const std::string& path) {
   r.expect_map(set, path);
   std::vector<std::string> out;
   for (const auto& kv : set) {
@@ -39,7 +39,7 @@ std::vector<std::string> assignments(const sim::YamlReader& r, const YAML::Node&
   return out;
 }
 
-SweepAxis read_cases(const sim::YamlReader& r, const YAML::Node& a, const std::string& path) {
+SweepAxis read_cases(const common::YamlReader& r, const YAML::Node& a, const std::string& path) {
   const YAML::Node c = a["cases"];
   const std::string cp = path + ".cases";
   r.expect_map(c, cp);
@@ -58,7 +58,7 @@ SweepAxis read_cases(const sim::YamlReader& r, const YAML::Node& a, const std::s
   return axis;
 }
 
-SweepAxis read_axis(const sim::YamlReader& r, const YAML::Node& a, const std::string& path) {
+SweepAxis read_axis(const common::YamlReader& r, const YAML::Node& a, const std::string& path) {
   r.expect_map(a, path);
   r.check_keys(a, path, {"key", "values", "range", "cases"});
   if (a["cases"].IsDefined()) {
@@ -84,7 +84,7 @@ SweepAxis read_axis(const sim::YamlReader& r, const YAML::Node& a, const std::st
     r.check_keys(g, gp, {"from", "to", "step"});
     const double from = r.number(r.require(g, "from", gp), gp + ".from", {});
     const double to = r.number(r.require(g, "to", gp), gp + ".to", {});
-    const double step = r.number(r.require(g, "step", gp), gp + ".step", sim::positive(""));
+    const double step = r.number(r.require(g, "step", gp), gp + ".step", common::positive(""));
     if (to < from) r.fail(g, gp, "to (" + number_text(to) + ") is below from (" + number_text(from) + ")");
     const double n = std::floor((to - from) / step * (1.0 + 1e-12) + 1e-9) + 1.0;
     if (n > 10000) r.fail(g, gp, "more than 10000 values; allowed: at most 10000");
@@ -164,8 +164,8 @@ std::vector<std::size_t> Sweep::longest_first(const std::vector<std::size_t>& su
 bool is_sweep(const std::string& text) { return has_top_level_key(text, "sweep"); }
 
 Sweep load_sweep_file(const std::string& path, ExperimentLoader load_base) {
-  const sim::YamlReader r(path);
-  const YAML::Node root = r.parse(sim::read_text_file(path));
+  const common::YamlReader r(path);
+  const YAML::Node root = r.parse(common::read_text_file(path));
   r.expect_map(root, "(top level)");
   r.check_keys(root, "(top level)", {"sweep"});
   const YAML::Node s = r.require(root, "sweep", "(top level)");
@@ -206,14 +206,14 @@ Sweep load_sweep_file(const std::string& path, ExperimentLoader load_base) {
   // range is refused here, at the axis that brings it.
   try {
     load_base(w.experiment_file, w.common);
-  } catch (const sim::InputError& e) {
+  } catch (const common::InputError& e) {
     r.fail(s["set"].IsDefined() ? s["set"] : s, "sweep.set", e.what());
   }
   for (int p = 0; p < w.points(); ++p) {
     const auto values = w.point_values(p);
     try {
       w.point_cpu_seconds.push_back(estimate_run_cost(load_base(w.experiment_file, w.point_overrides(p))).seconds);
-    } catch (const sim::InputError& e) {
+    } catch (const common::InputError& e) {
       // Blamed on the axis the message names (the last such), else on the first.
       const std::string msg = e.what();
       std::size_t a = 0;

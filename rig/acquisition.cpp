@@ -11,7 +11,7 @@
 #include <span>
 #include <stdexcept>
 
-#include "sensors/random.hpp"
+#include "common/random.hpp"
 #include "sensors/signal.hpp"
 
 namespace rig {
@@ -34,18 +34,18 @@ AcquisitionSpec default_acquisition() {
   return a;
 }
 
-AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& node) {
+AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& node) {
   AcquisitionSpec a = default_acquisition();
   if (!node.IsDefined()) return a;
   const std::string p = "acquisition";
   r.check_keys(node, p, {"sample_rate", "seed", "realization", "pre_record", "tare", "decimal_separator", "paths",
                          "steps", "layers"});
-  a.sample_rate = r.number(node, "sample_rate", p, sim::positive("Hz"), a.sample_rate);
+  a.sample_rate = r.number(node, "sample_rate", p, common::positive("Hz"), a.sample_rate);
   if (node["seed"].IsDefined()) a.seed = static_cast<std::uint64_t>(r.integer(node["seed"], p + ".seed", 0, 1LL << 62));
   if (node["realization"].IsDefined())
     a.realization = static_cast<std::uint64_t>(r.integer(node["realization"], p + ".realization", 0, 1 << 30));
-  a.pre_record = r.number(node, "pre_record", p, sim::non_negative("s"), a.pre_record);
-  a.tare = r.number(node, "tare", p, sim::non_negative("s"), a.tare);
+  a.pre_record = r.number(node, "pre_record", p, common::non_negative("s"), a.pre_record);
+  a.tare = r.number(node, "tare", p, common::non_negative("s"), a.tare);
   if (a.tare > a.pre_record) r.fail(node, p + ".tare", "the tare window must lie within the unloaded pre-record");
   if (node["decimal_separator"].IsDefined()) {
     const std::string d = r.string(node["decimal_separator"], p + ".decimal_separator");
@@ -69,12 +69,12 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
         if (d != "up" && d != "down") r.fail(n["direction"], q + ".direction", "allowed: up (load = F_z) or down (load = -F_z)");
         ps.path.sign = d == "up" ? 1.0 : -1.0;
       }
-      ps.resolution_kg = r.number(n, "resolution", q, sim::non_negative("kg"), ps.resolution_kg);
-      ps.path.mount.natural_frequency = r.number(n, "natural_frequency", q, sim::positive("Hz"), ps.path.mount.natural_frequency);
-      sim::Range zeta;
+      ps.resolution_kg = r.number(n, "resolution", q, common::non_negative("kg"), ps.resolution_kg);
+      ps.path.mount.natural_frequency = r.number(n, "natural_frequency", q, common::positive("Hz"), ps.path.mount.natural_frequency);
+      common::Range zeta;
       zeta.lo = 0.0; zeta.lo_open = false; zeta.hi = 1.0; zeta.hi_open = true; zeta.unit = "";
       ps.path.mount.damping_ratio = r.number(n, "damping_ratio", q, zeta, ps.path.mount.damping_ratio);
-      ps.path.mount.effective_mass = r.number(n, "effective_mass", q, sim::positive("kg"), ps.path.mount.effective_mass);
+      ps.path.mount.effective_mass = r.number(n, "effective_mass", q, common::positive("kg"), ps.path.mount.effective_mass);
       if (n["noise"].IsDefined()) {
         // The spectrum of each gauge's noise (its level is `resolution`), as rig calibrate writes it.
         const YAML::Node z = n["noise"];
@@ -82,14 +82,14 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
         r.expect_map(z, qn);
         r.check_keys(z, qn, {"white_share", "pink_share", "hum_share", "mains_hz", "harmonics", "drift_per_second"});
         sensors::NoiseSpec& ns = ps.noise;
-        ns.white_share = r.number(z, "white_share", qn, sim::non_negative(""), ns.white_share);
-        ns.pink_share = r.number(z, "pink_share", qn, sim::non_negative(""), ns.pink_share);
-        ns.hum_share = r.number(z, "hum_share", qn, sim::non_negative(""), ns.hum_share);
+        ns.white_share = r.number(z, "white_share", qn, common::non_negative(""), ns.white_share);
+        ns.pink_share = r.number(z, "pink_share", qn, common::non_negative(""), ns.pink_share);
+        ns.hum_share = r.number(z, "hum_share", qn, common::non_negative(""), ns.hum_share);
         if (!(ns.white_share + ns.pink_share + ns.hum_share > 0.0)) r.fail(z, qn, "the shares must not all be zero");
-        ns.mains_hz = r.number(z, "mains_hz", qn, sim::positive("Hz"), ns.mains_hz);
+        ns.mains_hz = r.number(z, "mains_hz", qn, common::positive("Hz"), ns.mains_hz);
         if (z["harmonics"].IsDefined()) ns.harmonics = static_cast<int>(r.integer(z["harmonics"], qn + ".harmonics", 0, 20));
         // Given in kg/s of mass-force per gauge; the chain works in N.
-        sim::Range any;
+        common::Range any;
         any.unit = "kg/s";
         ns.drift_per_second =
             sensors::kStandardGravity * r.number(z, "drift_per_second", qn, any, ns.drift_per_second / sensors::kStandardGravity);
@@ -110,9 +110,9 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
       const std::string q = p + ".steps[" + std::to_string(k) + "]";
       r.check_keys(n, q, {"start", "average_from", "end"});
       StepWindow w;
-      w.start = r.number(r.require(n, "start", q), q + ".start", sim::non_negative("s"));
-      w.average_from = r.number(r.require(n, "average_from", q), q + ".average_from", sim::non_negative("s"));
-      w.end = r.number(r.require(n, "end", q), q + ".end", sim::positive("s"));
+      w.start = r.number(r.require(n, "start", q), q + ".start", common::non_negative("s"));
+      w.average_from = r.number(r.require(n, "average_from", q), q + ".average_from", common::non_negative("s"));
+      w.end = r.number(r.require(n, "end", q), q + ".end", common::positive("s"));
       if (!(w.start >= previous_end && w.average_from >= w.start && w.end > w.average_from))
         r.fail(n, q, "need previous end <= start <= average_from < end");
       previous_end = w.end;
@@ -124,7 +124,7 @@ AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& nod
     const std::string q = p + ".layers";
     r.check_keys(n, q, {"wall", "thickness", "count"});
     if (n["wall"].IsDefined()) a.layers.wall = r.string(n["wall"], q + ".wall");
-    a.layers.thickness = r.number(r.require(n, "thickness", q), q + ".thickness", sim::positive("m"));
+    a.layers.thickness = r.number(r.require(n, "thickness", q), q + ".thickness", common::positive("m"));
     a.layers.count = static_cast<int>(r.integer(r.require(n, "count", q), q + ".count", 1, 100000));
   }
   return a;
@@ -136,7 +136,7 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
     int idx = -1;
     for (std::size_t w = 0; w < sys.walls().size(); ++w)
       if (sys.walls()[w].name == ps.path.wall) idx = static_cast<int>(w);
-    if (idx < 0) throw sim::InputError("acquisition: load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not have");
+    if (idx < 0) throw common::InputError("acquisition: load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not have");
     wall_index_.push_back(idx);
     recorders_.emplace_back(ps.path, spec_.sample_rate, spec_.filter);
     recorders_.back().reserve(planned_samples());
@@ -146,7 +146,7 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
     for (std::size_t w = 0; w < sys.walls().size(); ++w)
       if (sys.walls()[w].name == spec_.layers.wall) layer_wall_ = static_cast<int>(w);
     if (layer_wall_ < 0 || sys.walls()[layer_wall_].tally.bin_force.size() != static_cast<std::size_t>(spec_.layers.count))
-      throw sim::InputError("acquisition.layers: wall '" + spec_.layers.wall + "' has no height bins enabled");
+      throw common::InputError("acquisition.layers: wall '" + spec_.layers.wall + "' has no height bins enabled");
   }
   layer_z_.assign(spec_.steps.size(), std::vector<double>(spec_.layers.count, 0.0));
   layer_normal_.assign(spec_.steps.size(), std::vector<double>(spec_.layers.count, 0.0));
@@ -292,7 +292,7 @@ AcquisitionResult Acquisition::finish() const {
   int harmonics = 0;
   for (const PathSensors& ps : spec_.paths) harmonics = std::max(harmonics, ps.noise.harmonics);
   const std::vector<double> mains =
-      sensors::mains_phases(sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 1000003), harmonics);
+      sensors::mains_phases(common::Xoshiro256::stream(spec_.seed, spec_.realization, 1000003), harmonics);
   for (std::size_t k = 0; k < recorders_.size(); ++k) {
     const PathSensors& ps = spec_.paths[k];
     PathChannels pc;
@@ -307,7 +307,7 @@ AcquisitionResult Acquisition::finish() const {
       gs.noise = ps.noise;
       // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
       gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
-      pc.rng[g] = sensors::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
+      pc.rng[g] = common::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
       gs.mains_phase = mains;
     }
     result.paths.push_back(std::move(pc));
@@ -476,7 +476,7 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
   if (std::fclose(truth_file.release()) != 0) throw std::runtime_error("cannot write " + dir + "/truth.csv" + " (" + std::strerror(errno) + ")");
 }
 
-void Acquisition::save(sim::StateArchive& a, const std::string& pre) const {
+void Acquisition::save(common::StateArchive& a, const std::string& pre) const {
   a.put_value(pre + "start_time", start_time_);
   a.put(pre + "step_end_samples", step_end_samples_);
   for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].save(a, pre + spec_.paths[k].path.name + "/");
@@ -488,7 +488,7 @@ void Acquisition::save(sim::StateArchive& a, const std::string& pre) const {
   a.put(pre + "layer_time", layer_time_);
 }
 
-void Acquisition::load(const sim::StateArchive& a, const std::string& pre) {
+void Acquisition::load(const common::StateArchive& a, const std::string& pre) {
   a.get_value(pre + "start_time", start_time_);
   a.get(pre + "step_end_samples", step_end_samples_);
   if (step_end_samples_.size() != spec_.steps.size())

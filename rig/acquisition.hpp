@@ -14,7 +14,7 @@
 #include "sensors/lvm.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/dem_system.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace rig {
 
@@ -57,7 +57,7 @@ struct AcquisitionSpec {
 // Defaults: the paper's rig (wall path on wall `tube`, base path on `base`).
 AcquisitionSpec default_acquisition();
 // Reads an `acquisition:` section (missing keys keep the defaults).
-AcquisitionSpec read_acquisition(const sim::YamlReader& r, const YAML::Node& node);
+AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& node);
 
 // A stretch of one load path's record as the files show it.
 struct PathRecord {
@@ -80,7 +80,7 @@ struct PathChannels {
   std::string name;
   std::shared_ptr<const SampleStore> record;  // LoadPathRecorder's columns
   sensors::GaugeSpec gauge[2];
-  sensors::Xoshiro256 rng[2]{sensors::Xoshiro256(0), sensors::Xoshiro256(0)};
+  common::Xoshiro256 rng[2]{common::Xoshiro256(0), common::Xoshiro256(0)};
   sensors::AntiAliasing anti_aliasing;  // the path's filter (its DC gain, the noise's shape)
   double tare_kg[2] = {0, 0};       // set by finish()
   std::size_t clipped[2] = {0, 0};  // over the whole record, set by finish()
@@ -148,8 +148,8 @@ class Acquisition {
   // Samples in the whole planned record (pre-record and every step).
   std::size_t planned_samples() const;
   // The record so far and the layer integrals (for a restart).
-  void save(sim::StateArchive& a, const std::string& prefix) const;
-  void load(const sim::StateArchive& a, const std::string& prefix);
+  void save(common::StateArchive& a, const std::string& prefix) const;
+  void load(const common::StateArchive& a, const std::string& prefix);
 
   // acquisition.lvm, acquisition.csv (catman) and truth.csv in `dir`,
   // streamed from the record; the

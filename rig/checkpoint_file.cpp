@@ -34,7 +34,7 @@ const H5::PredType& h5_type(const std::string& t) {
 }
 
 // Elements as stored: typed arrays by element, bytes for the rest.
-hsize_t stored_count(const sim::StateArchive::Entry& e) {
+hsize_t stored_count(const common::StateArchive::Entry& e) {
   return (e.type == "f8" || e.type == "i4" || e.type == "i8") ? e.count : e.count * e.element_size;
 }
 
@@ -54,7 +54,7 @@ H5::Group parent_group(const H5::Group& root, const std::string& name, std::stri
 
 }  // namespace
 
-void write_checkpoint(const std::string& path, const sim::StateArchive& state,
+void write_checkpoint(const std::string& path, const common::StateArchive& state,
                       const std::map<std::string, std::string>& attributes) {
   const std::string tmp = path + ".partial";
   H5::Exception::dontPrint();
@@ -91,9 +91,9 @@ void write_checkpoint(const std::string& path, const sim::StateArchive& state,
   if (ec) throw std::runtime_error("cannot write the checkpoint " + path + ": " + ec.message());
 }
 
-sim::StateArchive read_checkpoint(const std::string& path, std::map<std::string, std::string>* attributes) {
+common::StateArchive read_checkpoint(const std::string& path, std::map<std::string, std::string>* attributes) {
   H5::Exception::dontPrint();
-  sim::StateArchive state;
+  common::StateArchive state;
   std::string current;
   try {
     if (!H5::H5File::isHdf5(path)) throw std::runtime_error(path + ": not an HDF5 checkpoint");
@@ -112,7 +112,7 @@ sim::StateArchive read_checkpoint(const std::string& path, std::map<std::string,
       std::string leaf;
       H5::Group g = parent_group(root, name, leaf, false);
       H5::DataSet d = g.openDataSet(leaf);
-      sim::StateArchive::Entry e;
+      common::StateArchive::Entry e;
       e.type = read_text_attr(d, "type");
       e.element_size = std::stoul(read_text_attr(d, "element_size"));
       H5::DataSpace space = d.getSpace();

@@ -1,4 +1,4 @@
-// Checkpoint files: a sim::StateArchive as HDF5. Each entry is a dataset under
+// Checkpoint files: a common::StateArchive as HDF5. Each entry is a dataset under
 // /state (doubles as float64, so h5py reads the grain positions directly;
 // other types as int32/int64/bytes with `type` and `element_size` attributes),
 // with the entry list in /state/manifest and free-form text attributes on the
@@ -9,13 +9,13 @@
 #include <map>
 #include <string>
 
-#include "sim/state_archive.hpp"
+#include "common/state_archive.hpp"
 
 namespace rig {
 
-void write_checkpoint(const std::string& path, const sim::StateArchive& state,
+void write_checkpoint(const std::string& path, const common::StateArchive& state,
                       const std::map<std::string, std::string>& attributes);
 // Throws std::runtime_error naming the file on anything unreadable.
-sim::StateArchive read_checkpoint(const std::string& path, std::map<std::string, std::string>* attributes = nullptr);
+common::StateArchive read_checkpoint(const std::string& path, std::map<std::string, std::string>* attributes = nullptr);
 
 }  // namespace rig

@@ -6,7 +6,7 @@ HangingTube::HangingTube(const sim::DemSystem& sys, std::size_t wall, const Moun
     : wall_(wall), mount_(mount), stiffness_(mount.stiffness()), rest_(sys.walls()[wall].point) {}
 
 void HangingTube::place(sim::DemSystem& sys) const {
-  sys.move_wall(wall_, rest_ + sim::Vec3{0, 0, displacement()}, sim::Vec3{0, 0, velocity()});
+  sys.move_wall(wall_, rest_ + common::Vec3{0, 0, displacement()}, common::Vec3{0, 0, velocity()});
 }
 
 void HangingTube::after_step(sim::DemSystem& sys) {

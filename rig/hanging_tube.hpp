@@ -37,7 +37,7 @@ class HangingTube {
   std::size_t wall_;
   MountModel mount_;
   double stiffness_;
-  sim::Vec3 rest_;  // the wall's point at rest
+  common::Vec3 rest_;  // the wall's point at rest
 };
 
 }  // namespace rig

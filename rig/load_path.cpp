@@ -98,7 +98,7 @@ std::vector<double> LoadPathRecorder::column(int c) const {
   return out;
 }
 
-void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const {
+void LoadPathRecorder::save(common::StateArchive& a, const std::string& pre) const {
   record_->save(a, pre);
   a.put(pre + "mount_history", history_);
   a.put_value(pre + "mount_history_base", static_cast<std::int64_t>(history_base_));
@@ -107,7 +107,7 @@ void LoadPathRecorder::save(sim::StateArchive& a, const std::string& pre) const 
   a.put_value(pre + "subs_in_sample", static_cast<std::int32_t>(subs_in_sample_));
 }
 
-void LoadPathRecorder::load(const sim::StateArchive& a, const std::string& pre) {
+void LoadPathRecorder::load(const common::StateArchive& a, const std::string& pre) {
   if (a.has(pre + "record_width")) {
     record_->load(a, pre);
   } else {

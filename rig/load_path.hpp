@@ -14,7 +14,7 @@
 #include "rig/mount.hpp"
 #include "rig/sample_store.hpp"
 #include "sensors/strain_gauge.hpp"
-#include "sim/state_archive.hpp"
+#include "common/state_archive.hpp"
 
 namespace rig {
 
@@ -65,8 +65,8 @@ class LoadPathRecorder {
   const sensors::AntiAliasing& anti_aliasing() const { return aa_; }
   double elapsed() const { return time_; }
   // Everything recorded so far and the partial sample period (for a restart).
-  void save(sim::StateArchive& a, const std::string& prefix) const;
-  void load(const sim::StateArchive& a, const std::string& prefix);
+  void save(common::StateArchive& a, const std::string& prefix) const;
+  void load(const common::StateArchive& a, const std::string& prefix);
 
  private:
   void accumulate(double load, double mount_mean, double dt);

@@ -87,7 +87,7 @@ void SampleStore::reserve(std::size_t rows) {
   if (fd_ < 0) held_.reserve(rows * width_);
 }
 
-void SampleStore::save(sim::StateArchive& a, const std::string& pre) const {
+void SampleStore::save(common::StateArchive& a, const std::string& pre) const {
   a.put_value(pre + "record_width", static_cast<std::int32_t>(width_));
   if (fd_ >= 0) {
     flush();
@@ -110,7 +110,7 @@ void SampleStore::replace(std::vector<double> rows) {
   }
 }
 
-void SampleStore::load(const sim::StateArchive& a, const std::string& pre) {
+void SampleStore::load(const common::StateArchive& a, const std::string& pre) {
   if (a.get_value<std::int32_t>(pre + "record_width") != width_)
     throw std::runtime_error("checkpoint: load-path record has the wrong shape");
   if (a.has(pre + "record")) {

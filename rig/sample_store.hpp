@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/state_archive.hpp"
+#include "common/state_archive.hpp"
 
 namespace rig {
 
@@ -38,8 +38,8 @@ class SampleStore {
   // A checkpoint: in memory the rows themselves (viewed, not copied); on a
   // file the row count, after a flush. Loading a file's count cuts the file
   // back to it (what a restarted run continues from).
-  void save(sim::StateArchive& a, const std::string& prefix) const;
-  void load(const sim::StateArchive& a, const std::string& prefix);
+  void save(common::StateArchive& a, const std::string& prefix) const;
+  void load(const common::StateArchive& a, const std::string& prefix);
 
  private:
   static constexpr std::size_t kHeldRows = 16384;  // 8 s at 2000 Hz

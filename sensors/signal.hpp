@@ -5,9 +5,11 @@
 #include <cstddef>
 #include <vector>
 
-#include "sensors/random.hpp"
+#include "common/random.hpp"
 
 namespace sensors {
+
+using common::Xoshiro256;
 
 // Linear-phase low-pass FIR by the Kaiser window method: gain 1 +- ripple up to
 // `passband_hz`, at most -attenuation_db from `stopband_hz` on, at sample rate

@@ -9,10 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "sensors/random.hpp"
+#include "common/random.hpp"
 #include "sensors/signal.hpp"
 
 namespace sensors {
+
+using common::Xoshiro256;
 
 inline constexpr double kStandardGravity = 9.81;  // m/s^2, as the DEM scenes; converts N to kg mass-force
 

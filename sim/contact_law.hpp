@@ -21,9 +21,11 @@
 #include <cmath>
 
 #include "sim/material.hpp"
-#include "sim/vec3.hpp"
+#include "common/vec3.hpp"
 
 namespace sim {
+
+using common::Vec3;
 
 enum class ContactLaw { Liggghts, Corrected };
 

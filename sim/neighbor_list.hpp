@@ -7,10 +7,13 @@
 #include <vector>
 
 #include "sim/particles.hpp"
-#include "sim/state_archive.hpp"
-#include "sim/vec3.hpp"
+#include "common/state_archive.hpp"
+#include "common/vec3.hpp"
 
 namespace sim {
+
+using common::StateArchive;
+using common::Vec3;
 
 // The skin of every run that does not set its own: a fraction of the largest
 // grain diameter in the run (for a pour, the largest to come). Pairs within

@@ -5,9 +5,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "sim/vec3.hpp"
+#include "common/vec3.hpp"
 
 namespace sim {
+
+using common::Vec3;
 
 struct ParticleArrays {
   std::vector<double> x, y, z;

@@ -1,31 +1,26 @@
 #include "sim/scene.hpp"
-#include <cstring>
-#include <cerrno>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "sim/yaml_input.hpp"
+#include "common/random.hpp"
+#include "common/yaml_reader.hpp"
+#include "sim/scene_sections.hpp"
 
 namespace sim {
 
-namespace {
+using common::non_negative;
+using common::positive;
+using common::Range;
+using common::read_text_file;
 
-// splitmix64: small, portable, seeded generator for scene fills.
-struct SplitMix64 {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return (next() >> 11) * (1.0 / 9007199254740992.0); }
-};
+namespace {
 
 int material_index(const YamlReader& r, const MaterialTable& t, const YAML::Node& n, const std::string& path) {
   const std::string name = r.string(n, path);
@@ -54,7 +49,7 @@ void read_fill(const YamlReader& r, const YAML::Node& fills, Scene& s) {
     const double speed = r.number(f, "speed", path, non_negative("m/s"), 0.0);
     if ((rr / radius) * (rr / radius) > 1e8) r.fail(f, path, "region_radius / radius is too large for a lattice fill (over 1e4)");
     const long long seed = f["seed"].IsDefined() ? r.integer(f["seed"], path + ".seed", 0, (1LL << 62)) : 1;
-    SplitMix64 rng{static_cast<std::uint64_t>(seed)};
+    common::SplitMix64 rng{static_cast<std::uint64_t>(seed)};
     const double a = 2.0 * radius * 1.05;  // lattice spacing leaves room for jitter
     const double jitter = 0.02 * radius;
     std::vector<Vec3> sites;

@@ -5,9 +5,11 @@
 #include <string>
 #include <vector>
 
-#include "sim/vec3.hpp"
+#include "common/vec3.hpp"
 
 namespace sim {
+
+using common::Vec3;
 
 enum class WallShape { Plane, Cylinder };
 

@@ -17,7 +17,7 @@ inline void PrintTo(ContactLaw law, std::ostream* os) { *os << (law == ContactLa
 
 namespace rigtest {
 
-using sim::Vec3;
+using common::Vec3;
 
 struct Reference {
   sim::MaterialTable table;
@@ -47,7 +47,7 @@ inline sim::Wall plane(const std::string& name, Vec3 point, Vec3 normal, int mat
   w.name = name;
   w.shape = sim::WallShape::Plane;
   w.point = point;
-  w.direction = normal * (1.0 / sim::norm(normal));
+  w.direction = normal * (1.0 / common::norm(normal));
   w.material = material;
   return w;
 }

@@ -11,7 +11,7 @@
 #include "protocols/step_filling.hpp"
 #include "sensors/lvm.hpp"
 #include "sim/scene.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace rigfuzz {
 
@@ -38,7 +38,7 @@ inline Outcome feed(const std::string& kind, const std::string& text, std::strin
       return Outcome::Defect;
     }
     return Outcome::Accepted;
-  } catch (const sim::InputError& e) {
+  } catch (const common::InputError& e) {
     say(e.what());
     return Outcome::Refused;
   } catch (const sensors::LvmError& e) {

@@ -208,15 +208,15 @@ TEST(Stress, GrainRestingInTheWallBaseCornerDoesNotCreep) {
   // At rest, touching the wall and the base without overlap.
   sys.add_particle({tube_r - R, 0, R}, {}, {}, R, ref.glass);
   for (int k = 0; k < 100000; ++k) sys.step();
-  const sim::Vec3 x0 = sys.particles().position(0);
+  const common::Vec3 x0 = sys.particles().position(0);
   const double ke0 = sys.kinetic_energy();
   for (int k = 0; k < 200000; ++k) sys.step();
-  const sim::Vec3 x1 = sys.particles().position(0);
+  const common::Vec3 x1 = sys.particles().position(0);
   const double weight = sys.particles().mass[0] * 9.81;
-  std::printf("  corner grain: drift %.3e m over %.3f s, KE %.3e -> %.3e J, base %.6f W, wall %.6f W\n", sim::norm(x1 - x0),
+  std::printf("  corner grain: drift %.3e m over %.3f s, KE %.3e -> %.3e J, base %.6f W, wall %.6f W\n", common::norm(x1 - x0),
               200000 * set.timestep, ke0, sys.kinetic_energy(), -sys.walls()[0].tally.force.z / weight,
               sys.walls()[1].tally.force.z / weight);
-  EXPECT_LT(sim::norm(x1 - x0), 1e-9);
+  EXPECT_LT(common::norm(x1 - x0), 1e-9);
   EXPECT_LE(sys.kinetic_energy(), ke0 + 1e-15);
   EXPECT_NEAR(-sys.walls()[0].tally.force.z - sys.walls()[1].tally.force.z, weight, 1e-6 * weight);
 }

@@ -28,7 +28,7 @@ sensors::GaugeRecord gauge_record(const std::vector<double>& load_os, const sens
   g.name = "test gauge";
   g.noise = noise;
   sensors::FilterSpec f;
-  sensors::Xoshiro256 rng(seed);
+  common::Xoshiro256 rng(seed);
   return sensors::acquire_gauge(g, f, kRate, load_os, rng, 0.5);
 }
 

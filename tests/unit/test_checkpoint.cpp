@@ -60,13 +60,13 @@ void round_trip_continues_bit_for_bit(int threads) {
   a->run(200000);  // 0.1 s: the bed settles and grains fall asleep
   add_droppers(*a, ref);
   a->run(5000);
-  sim::StateArchive saved;
+  common::StateArchive saved;
   a->save_state(saved, "dem/");
   const std::size_t sleeping_at_save = a->diagnostics().asleep;
   const std::string file = (std::filesystem::temp_directory_path() / ("rig_ckpt_" + std::to_string(::getpid()) + ".h5")).string();
   rig::write_checkpoint(file, saved, {{"creator", "test"}});
   std::map<std::string, std::string> attrs;
-  const sim::StateArchive read = rig::read_checkpoint(file, &attrs);
+  const common::StateArchive read = rig::read_checkpoint(file, &attrs);
   std::filesystem::remove(file);
   EXPECT_EQ(attrs["creator"], "test");
   a->run(30000);  // through the landing of both droppers
@@ -98,7 +98,7 @@ TEST(Checkpoint, CorruptFilesAreRefusedNamingTheFile) {
   fs::create_directories(dir);
   const std::string junk = (dir / "junk.h5").string(), trunc = (dir / "trunc.h5").string();
   { std::ofstream(junk) << "this is not HDF5\n"; }
-  sim::StateArchive s;
+  common::StateArchive s;
   s.put("dem/grains/x", std::vector<double>(10000, 1.0));
   rig::write_checkpoint(trunc, s, {});
   fs::resize_file(trunc, fs::file_size(trunc) / 2);

@@ -28,7 +28,7 @@ std::vector<double> pour(int threads, int steps, int sort_every = 0, bool scramb
   sys.add_wall(cylinder("tube", 0.026, ref.pmma));
   std::uint64_t s = 3;
   auto uni = [&] { s = s * 6364136223846793005ULL + 1442695040888963407ULL; return (s >> 11) * (1.0 / 9007199254740992.0) - 0.5; };
-  struct Seed { sim::Vec3 x, v; };
+  struct Seed { common::Vec3 x, v; };
   std::vector<Seed> grains;
   for (int iz = 0; iz < 8; ++iz)
     for (int ix = -5; ix <= 5; ++ix)

@@ -118,7 +118,7 @@ TEST(RigGeometry, TubeHangsAboveTheBaseAsItsOwnLoadPath) {
   EXPECT_EQ(walls[1].name, "tube");
   EXPECT_DOUBLE_EQ(walls[1].radius, 0.026);
   EXPECT_DOUBLE_EQ(walls[1].axial_min, 0.0005);
-  sim::Vec3 n;
+  common::Vec3 n;
   // A grain resting on the base at the wall corner touches the base and the
   // tube; one centred in the gap below the tube's end does not touch the tube.
   EXPECT_LT(walls[1].surface_gap({0.0241, 0, 0.002}, 0.002, n), 0.0);

@@ -15,7 +15,7 @@
 #include "protocols/step_filling.hpp"
 #include "rig/checkpoint_file.hpp"
 #include "sensors/lvm.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 using namespace protocols;
 
@@ -31,7 +31,7 @@ std::string tiny_text() {
 std::string refusal(const std::string& text, const std::vector<std::string>& overrides = {}) {
   try {
     load_experiment_text(text, "exp.yaml", overrides);
-  } catch (const sim::InputError& e) {
+  } catch (const common::InputError& e) {
     return e.what();
   }
   return "";
@@ -109,11 +109,11 @@ TEST(Experiment, RestitutionOutsideItsRangeIsRefusedWithTheLine) {
 
 TEST(Experiment, ATooLargeTimeStepIsRefusedBeforeTheRun) {
   const Experiment e = load_experiment_text(reference_experiment_yaml(), "reference", {"numerics.timestep=1e-5"});
-  EXPECT_THROW(experiment_timestep(e), sim::InputError);
+  EXPECT_THROW(experiment_timestep(e), common::InputError);
   // The message names the source, the key, the value and the bound it exceeds.
   try {
     experiment_timestep(e);
-  } catch (const sim::InputError& err) {
+  } catch (const common::InputError& err) {
     const std::string msg = err.what();
     EXPECT_NE(msg.find("reference: numerics.timestep: 1e-05 s exceeds the stable bound "), std::string::npos) << msg;
     EXPECT_NE(msg.find("(set by the Rayleigh time"), std::string::npos) << msg;

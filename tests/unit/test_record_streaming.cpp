@@ -43,7 +43,7 @@ std::string file_text(const fs::path& p) {
 TEST(SensorChain, StreamedOneOverFNoiseHasItsLevelAcrossTheBand) {
   const std::size_t n = static_cast<std::size_t>(300 * kRate);
   const double f_low = kRate / n, sigma = 1.0, span = std::log(0.5 * kRate / f_low);
-  sensors::Xoshiro256 rng(7);
+  common::Xoshiro256 rng(7);
   sensors::PinkNoise pink(rng, kRate, f_low, sigma);
   std::vector<double> x(n);
   for (double& v : x) v = pink.next(rng);
@@ -78,7 +78,7 @@ TEST(SensorChain, GaugeChainInBlocksEqualsTheWholeRecord) {
   std::vector<double> load(n);
   for (std::size_t i = 0; i < n; ++i) load[i] = (i > 5000 ? 2.0 : 0.0) + 0.1 * std::sin(0.01 * i);
   const sensors::GaugeSpec g = noisy_gauge();
-  sensors::Xoshiro256 rng = sensors::Xoshiro256::stream(3, 0, 1);
+  common::Xoshiro256 rng = common::Xoshiro256::stream(3, 0, 1);
   const sensors::AntiAliasing aa = sensors::anti_aliasing(sensors::FilterSpec{}, kRate);  // shaped noise
   ASSERT_FALSE(aa.noise_shaping.empty());
   sensors::GaugeChain whole(g, kRate, aa, rng), pieces(g, kRate, aa, rng);
@@ -118,7 +118,7 @@ TEST(LoadPath, RecordOnFileEqualsTheRecordInMemoryAndRestarts) {
   EXPECT_EQ(on_file.samples(), memory.samples());
   EXPECT_EQ(on_file.truth(), memory.truth());
   EXPECT_EQ(on_file.mount_filtered(), memory.mount_filtered());
-  sim::StateArchive checkpoint;
+  common::StateArchive checkpoint;
   on_file.save(checkpoint, "wall/");
   const std::size_t saved = on_file.samples();
   const std::vector<double> saved_filtered = on_file.mount_filtered();
@@ -155,9 +155,9 @@ TEST(LoadPath, CheckpointWithTheRecordInsideStillLoads) {
   const sensors::FilterSpec filter;
   rig::LoadPathRecorder original(spec, kRate, filter);
   for (double s = 0.0; s < 3.0; s += 1e-4) original.add_step(2.0 + std::cos(5.0 * s), 1e-4);
-  sim::StateArchive now;
+  common::StateArchive now;
   original.save(now, "wall/");
-  sim::StateArchive legacy;
+  common::StateArchive legacy;
   for (const auto& [name, entry] : now.entries())
     if (name != "wall/record" && name != "wall/record_width") legacy.entries()[name] = entry;
   legacy.put("wall/truth", original.truth());
@@ -195,7 +195,7 @@ rig::AcquisitionResult synthetic_record(std::shared_ptr<rig::SampleStore> wall, 
     pc.anti_aliasing = sensors::anti_aliasing(sensors::FilterSpec{}, kRate);
     for (int g = 0; g < 2; ++g) {
       pc.gauge[g] = noisy_gauge();
-      pc.rng[g] = sensors::Xoshiro256::stream(5, 0, 2 * q + g);
+      pc.rng[g] = common::Xoshiro256::stream(5, 0, 2 * q + g);
     }
     r.paths.push_back(pc);
   }
@@ -222,7 +222,7 @@ TEST(Acquisition, StreamedReadingsEqualTheWholeRecordChain) {
     wall->read(i, 1, row.data());
     half[i] = 0.5 * row[2];
   }
-  sensors::Xoshiro256 rng = in_memory.paths[0].rng[1];
+  common::Xoshiro256 rng = in_memory.paths[0].rng[1];
   const sensors::GaugeRecord whole =
       sensors::acquire_filtered_gauge(in_memory.paths[0].gauge[1], kRate, half, in_memory.paths[0].anti_aliasing, rng, 0.5);
   for (std::size_t block : {8192u, 777u}) {

@@ -14,10 +14,10 @@
 #include "protocols/step_filling.hpp"
 #include "rig/bed_surface.hpp"
 #include "sim/dem_system.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 #include "rig/geometry.hpp"
 #include "rig/hanging_tube.hpp"
-#include "sensors/random.hpp"
+#include "common/random.hpp"
 
 using namespace protocols;
 
@@ -63,7 +63,7 @@ TEST(RigAsBuilt, FillHeightIsWherePackingFallsToHalf) {
   for (double H : {0.016, 0.05, 0.2}) {
     SCOPED_TRACE("H " + std::to_string(H));
     sim::ParticleArrays p;
-    sensors::Xoshiro256 rng(7);
+    common::Xoshiro256 rng(7);
     // Packing 0.6 up to H: N = 0.6 pi R^2 H / (pi d^3 / 6).
     const int n = static_cast<int>(0.6 * R * R * H / (d * d * d / 6.0));
     for (int i = 0; i < n; ++i) {
@@ -114,15 +114,15 @@ TEST(RigAsBuilt, ConicalHopperStreamFollowsItsOutletAndFlux) {
   EXPECT_NEAR(h.exit_speed(), v, 1e-12);
   EXPECT_NEAR(h.exit_speed(), 0.189, 0.001);
   EXPECT_DOUBLE_EQ(h.release_radius(), 0.5 * opening);
-  sensors::Xoshiro256 rng(3);
+  common::Xoshiro256 rng(3);
   const int n = 20000;
   double rho2 = 0.0, vx = 0.0, largest_angle = 0.0, mean_cos = 0.0;
   for (int i = 0; i < n; ++i) {
-    const sim::Vec3 at = h.draw_position(rng), u = h.draw_velocity(rng);
+    const common::Vec3 at = h.draw_position(rng), u = h.draw_velocity(rng);
     ASSERT_LE(std::hypot(at.x, at.y), 0.5 * opening);
     rho2 += (at.x * at.x + at.y * at.y) / n;
-    EXPECT_NEAR(sim::norm(u), v, 1e-12);
-    const double c = -u.z / sim::norm(u);
+    EXPECT_NEAR(common::norm(u), v, 1e-12);
+    const double c = -u.z / common::norm(u);
     mean_cos += c / n;
     largest_angle = std::max(largest_angle, std::acos(std::min(1.0, c)) * 180.0 / M_PI);
     vx += u.x / n;
@@ -136,7 +136,7 @@ TEST(RigAsBuilt, ConicalHopperStreamFollowsItsOutletAndFlux) {
   const Experiment p = load_experiment_text(reference_experiment_yaml(), "reference", {"hopper.exit_velocity=0.5"});
   const HopperStream point(p.hopper, p.particle_diameter, p.flux(), 0.1);
   EXPECT_DOUBLE_EQ(point.release_radius(), 0.5 * 0.0127);
-  const sim::Vec3 u = point.draw_velocity(rng);
+  const common::Vec3 u = point.draw_velocity(rng);
   EXPECT_DOUBLE_EQ(u.z, -0.5);
   EXPECT_NEAR(std::hypot(u.x, u.y), 0.1, 1e-12);
   // Each kind's keys only.
@@ -147,7 +147,7 @@ TEST(RigAsBuilt, ConicalHopperStreamFollowsItsOutletAndFlux) {
     try {
       (void)load_experiment_text(reference_experiment_yaml(), "reference", set);
       ADD_FAILURE() << key << " accepted";
-    } catch (const sim::InputError& err) {
+    } catch (const common::InputError& err) {
       EXPECT_NE(std::string(err.what()).find(key), std::string::npos) << err.what();
     }
   }
@@ -210,7 +210,7 @@ sim::DemSystem settled_bed() {
   g.tube_diameter = 0.010;
   g.tube_length = 0.06;
   for (const sim::Wall& w : rig::rig_walls(g, t)) sys.add_wall(w);
-  sensors::Xoshiro256 rng(11);
+  common::Xoshiro256 rng(11);
   for (int layer = 0; layer < 15; ++layer)
     for (int q = 0; q < 4; ++q) {
       const double a = M_PI / 2 * q + M_PI / 4 * layer + 0.3 * rng.uniform(), b = 2 * M_PI * rng.uniform();

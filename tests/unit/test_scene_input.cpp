@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "sim/scene.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -47,7 +47,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 std::string refusal(const std::string& text) {
   try {
     sim::load_scene_text(text, "bad.yaml");
-  } catch (const sim::InputError& e) {
+  } catch (const common::InputError& e) {
     return e.what();
   }
   return "";

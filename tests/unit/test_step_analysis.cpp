@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <unistd.h>
 
-#include "sensors/random.hpp"
+#include "common/random.hpp"
 #include "sensors/step_analysis.hpp"
 #include "sensors/strain_gauge.hpp"
 
@@ -38,7 +38,7 @@ Synthetic make_record(int steps, double period, double m_s, double sigma, std::u
     s.wall_level.push_back(0.004 * std::sin(0.9 * (k + 1)) * (k + 1) / steps);
     s.base_level.push_back((k + 1) * m_s + s.wall_level.back());
   }
-  sensors::Xoshiro256 rng(seed);
+  common::Xoshiro256 rng(seed);
   for (std::size_t i = 0; i < n; ++i) {
     const double t = i / rate;
     double wall = 0.0, base = 0.0;

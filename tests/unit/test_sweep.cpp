@@ -21,7 +21,7 @@
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
-#include "sim/yaml_input.hpp"
+#include "common/yaml_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -48,7 +48,7 @@ std::string refusal(const std::string& text) {
   const fs::path d = fresh_dir("bad");
   try {
     protocols::load_sweep_file(write(d / "s.yaml", text).string(), load);
-  } catch (const sim::InputError& e) {
+  } catch (const common::InputError& e) {
     fs::remove_all(d);
     return e.what();
   }

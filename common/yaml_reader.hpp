@@ -1,6 +1,6 @@
 // Reading YAML input with precise errors: every refusal names the file, line,
-// column and key path, and states what is allowed. Shared by scenes (sim/) and
-// experiment files (protocols/).
+// column and key path, and states what is allowed. Every input file's reader
+// (scenes, experiments, sweeps) is built on it.
 #pragma once
 #include <limits>
 #include <stdexcept>
@@ -10,11 +10,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "sim/material.hpp"
-#include "sim/vec3.hpp"
-#include "sim/walls.hpp"
+#include "common/vec3.hpp"
 
-namespace sim {
+namespace common {
 
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -68,12 +66,10 @@ class YamlReader {
 // The whole text of a file; InputError "PATH: cannot open the file" if it cannot be read.
 std::string read_text_file(const std::string& path);
 
+// "a, b, c": names listed in a message.
+std::string join_names(const std::vector<std::string>& names);
+
 // Closest candidate by edit distance, or "" if nothing is close.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 
-// The `materials:` and `interactions:` sections (shared with experiment files).
-MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, const YAML::Node& interactions);
-// The `walls:` section; material names resolved against the table.
-std::vector<Wall> read_walls(const YamlReader& r, const YAML::Node& walls, const MaterialTable& materials);
-
-}  // namespace sim
+}  // namespace common

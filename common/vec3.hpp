@@ -3,7 +3,7 @@
 #pragma once
 #include <cmath>
 
-namespace sim {
+namespace common {
 
 struct Vec3 {
   double x = 0.0, y = 0.0, z = 0.0;
@@ -27,4 +27,4 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 
-}  // namespace sim
+}  // namespace common

@@ -11,7 +11,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace sim {
+namespace common {
 
 class StateArchive {
  public:
@@ -102,4 +102,4 @@ class StateArchive {
   std::map<std::string, Entry> entries_;
 };
 
-}  // namespace sim
+}  // namespace common

@@ -1,12 +1,13 @@
-// Reproducible randomness for the sensor chain: xoshiro256** (Blackman &
-// Vigna) seeded through SplitMix64, with its own normal transform (Marsaglia's
+// Reproducible randomness for every part (grain placement, the hopper, the
+// sensor chain, scene fills): xoshiro256** (Blackman & Vigna) seeded through
+// SplitMix64, with its own normal transform (Marsaglia's
 // polar method), so the same seed gives the same noise with any standard
 // library. Streams are derived from (seed, realization, channel).
 #pragma once
 #include <cmath>
 #include <cstdint>
 
-namespace sensors {
+namespace common {
 
 inline std::uint64_t splitmix64(std::uint64_t& state) {
   std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
@@ -14,6 +15,14 @@ inline std::uint64_t splitmix64(std::uint64_t& state) {
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
 }
+
+// SplitMix64 on its own: a small generator for scene fills, where one stream
+// is enough.
+struct SplitMix64 {
+  std::uint64_t state;
+  std::uint64_t next() { return splitmix64(state); }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1), 53 bits
+};
 
 class Xoshiro256 {
  public:
@@ -61,4 +70,4 @@ class Xoshiro256 {
   bool has_spare_ = false;
 };
 
-}  // namespace sensors
+}  // namespace common

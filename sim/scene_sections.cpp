@@ -1,0 +1,105 @@
+#include "sim/scene_sections.hpp"
+
+namespace sim {
+
+using common::Range;
+using common::YamlReader;
+using common::did_you_mean;
+using common::non_negative;
+using common::positive;
+
+MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, const YAML::Node& interactions) {
+  MaterialTable table;
+  r.expect_map(materials, "materials");
+  for (auto it = materials.begin(); it != materials.end(); ++it) {
+    if (!it->first.IsScalar()) r.fail(it->first, "materials", "a material name must be a plain name");
+    const std::string name = it->first.Scalar();
+    const std::string path = "materials." + name;
+    if (table.find(name) >= 0) r.fail(it->first, path, "material defined twice");
+    const YAML::Node m = it->second;
+    r.check_keys(m, path, {"youngs_modulus", "poisson_ratio", "density"});
+    Material mat;
+    mat.name = name;
+    mat.youngs_modulus = r.number(r.require(m, "youngs_modulus", path), path + ".youngs_modulus", positive("Pa"));
+    Range nu;
+    nu.lo = -1.0; nu.hi = 0.5; nu.lo_open = true; nu.hi_open = false;
+    mat.poisson_ratio = r.number(r.require(m, "poisson_ratio", path), path + ".poisson_ratio", nu);
+    mat.density = r.number(r.require(m, "density", path), path + ".density", positive("kg/m^3"));
+    table.add_material(mat);
+  }
+  r.expect_sequence(interactions, "interactions");
+  for (std::size_t k = 0; k < interactions.size(); ++k) {
+    const std::string path = "interactions[" + std::to_string(k) + "]";
+    const YAML::Node in = interactions[k];
+    r.check_keys(in, path, {"between", "friction", "restitution"});
+    const YAML::Node between = r.require(in, "between", path);
+    if (!between.IsSequence() || between.size() != 2) r.fail(between, path + ".between", "expected two material names");
+    int ids[2];
+    for (int s = 0; s < 2; ++s) {
+      const std::string name = r.string(between[s], path + ".between");
+      ids[s] = table.find(name);
+      if (ids[s] < 0) {
+        std::vector<std::string> names;
+        for (int q = 0; q < table.size(); ++q) names.push_back(table.material(q).name);
+        std::string msg = "unknown material '" + name + "'";
+        const std::string g = did_you_mean(name, names);
+        if (!g.empty()) msg += "; did you mean '" + g + "'?";
+        r.fail(between[s], path + ".between", msg + " (defined: " + common::join_names(names) + ")");
+      }
+    }
+    if (table.has_pair(ids[0], ids[1])) r.fail(in, path, "this pair of materials is defined twice");
+    PairInteraction pi;
+    pi.friction = r.number(r.require(in, "friction", path), path + ".friction", non_negative(""));
+    Range e;
+    // Below 1e-3 the clipped law's damping calibration has no solution.
+    e.lo = 1e-3; e.lo_open = false; e.hi = 1.0; e.hi_open = false;
+    pi.restitution = r.number(r.require(in, "restitution", path), path + ".restitution", e);
+    table.set_interaction(ids[0], ids[1], pi);
+  }
+  return table;
+}
+
+std::vector<Wall> read_walls(const YamlReader& r, const YAML::Node& walls, const MaterialTable& table) {
+  std::vector<Wall> out;
+  r.expect_sequence(walls, "walls");
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    const std::string path = "walls[" + std::to_string(k) + "]";
+    const YAML::Node w = walls[k];
+    r.expect_map(w, path);
+    Wall wall;
+    const std::string type = r.string(r.require(w, "type", path), path + ".type");
+    if (type == "plane") {
+      r.check_keys(w, path, {"name", "type", "point", "normal", "material"});
+      wall.shape = WallShape::Plane;
+      wall.direction = r.vec3(r.require(w, "normal", path), path + ".normal");
+    } else if (type == "cylinder") {
+      r.check_keys(w, path, {"name", "type", "point", "axis", "radius", "material", "axial_extent"});
+      wall.shape = WallShape::Cylinder;
+      wall.direction = r.vec3(r.require(w, "axis", path), path + ".axis");
+      wall.radius = r.number(r.require(w, "radius", path), path + ".radius", positive("m"));
+      const YAML::Node ext = w["axial_extent"];
+      if (ext.IsDefined()) {
+        if (!ext.IsSequence() || ext.size() != 2) r.fail(ext, path + ".axial_extent", "expected [min, max] in m along the axis from `point`");
+        wall.axial_min = r.number(ext[0], path + ".axial_extent[0]", Range{});
+        wall.axial_max = r.number(ext[1], path + ".axial_extent[1]", Range{});
+        if (!(wall.axial_max > wall.axial_min)) r.fail(ext, path + ".axial_extent", "max must exceed min");
+      }
+    } else {
+      r.fail(w["type"], path + ".type", "unknown wall type '" + type + "' (allowed: plane, cylinder)");
+    }
+    wall.name = r.string(r.require(w, "name", path), path + ".name");
+    for (const Wall& o : out)
+      if (o.name == wall.name) r.fail(w["name"], path + ".name", "wall name '" + wall.name + "' is used twice");
+    wall.point = r.vec3(r.require(w, "point", path), path + ".point");
+    const double len = norm(wall.direction);
+    if (!(len > 0.0)) r.fail(w, path, "direction vector must be non-zero");
+    wall.direction *= 1.0 / len;
+    const std::string mat = r.string(r.require(w, "material", path), path + ".material");
+    wall.material = table.find(mat);
+    if (wall.material < 0) r.fail(w["material"], path + ".material", "unknown material '" + mat + "'");
+    out.push_back(wall);
+  }
+  return out;
+}
+
+}  // namespace sim

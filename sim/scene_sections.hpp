@@ -1,0 +1,19 @@
+// The sections of an input file that describe the DEM's world: `materials:`,
+// `interactions:` and `walls:` (scenes and experiment files share them).
+#pragma once
+#include <vector>
+
+#include "common/yaml_reader.hpp"
+#include "sim/material.hpp"
+#include "sim/walls.hpp"
+
+namespace sim {
+
+using common::YamlReader;
+
+// The `materials:` and `interactions:` sections (shared with experiment files).
+MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, const YAML::Node& interactions);
+// The `walls:` section; material names resolved against the table.
+std::vector<Wall> read_walls(const YamlReader& r, const YAML::Node& walls, const MaterialTable& materials);
+
+}  // namespace sim
