@@ -6,12 +6,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/yaml_reader.hpp"
 #include "sensors/calibration.hpp"
 #include "sensors/ring_down.hpp"
 #include "sensors/signal.hpp"
 #include "sensors/step_analysis.hpp"
 #include "sensors/strain_gauge.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace rig_app {
 

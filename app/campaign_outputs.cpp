@@ -9,8 +9,8 @@
 #include <fstream>
 #include <map>
 
-#include "sensors/lvm.hpp"
 #include "common/yaml_reader.hpp"
+#include "sensors/lvm.hpp"
 #include "sweep.hpp"
 
 namespace fs = std::filesystem;

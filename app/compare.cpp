@@ -8,10 +8,10 @@
 #include <map>
 #include <sstream>
 
+#include "common/yaml_reader.hpp"
 #include "protocols/experiment.hpp"
 #include "rig/step_noise.hpp"
 #include "sensors/step_analysis.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace rig_app {
 

@@ -13,10 +13,11 @@
 
 #include <unistd.h>
 
+#include "common/units.hpp"
+#include "common/yaml_reader.hpp"
 #include "protocols/run_cost.hpp"
 #include "protocols/step_filling.hpp"
 #include "sensors/strain_gauge.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -132,7 +133,7 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
   std::vector<double> frame_time;
   std::vector<std::uint32_t> frame_start{0};
   std::vector<float> position, radius, speed, force;
-  const double g = 9.81;
+  const double g = common::kGravity;
   protocols::RealizationControl control;
   control.frame_interval = 1.0 / 30.0;
   control.on_frame = [&](const sim::DemSystem& sys) {
@@ -169,7 +170,7 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
       const int q = path.name == "wall" ? 0 : path.name == "base" ? 2 : -1;
       if (q < 0) continue;
       for (double v : path.value_kg) trace[q].push_back(static_cast<float>(v));
-      for (double v : path.truth_n) trace[q + 1].push_back(static_cast<float>(v / sensors::kStandardGravity));
+      for (double v : path.truth_n) trace[q + 1].push_back(static_cast<float>(v / common::kGravity));
     }
 
   Block b;

@@ -20,8 +20,8 @@
 #include <sstream>
 #include <thread>
 
-#include "demo.hpp"
 #include "common/yaml_reader.hpp"
+#include "demo.hpp"
 
 namespace fs = std::filesystem;
 

@@ -12,21 +12,23 @@
 #include <CLI/CLI.hpp>
 
 #include "protocols/experiment.hpp"
-#include "protocols/experiment_checks.hpp"
-#include "protocols/step_filling.hpp"
-#include "protocols/sweep.hpp"
+
 #include "calibrate.hpp"
 #include "campaign_outputs.hpp"
+#include "common/units.hpp"
+#include "common/yaml_reader.hpp"
 #include "compare.hpp"
 #include "demo.hpp"
 #include "plan.hpp"
-#include "sensors/lvm.hpp"
-#include "run_experiment.hpp"
-#include "sweep.hpp"
+#include "protocols/experiment_checks.hpp"
+#include "protocols/step_filling.hpp"
+#include "protocols/sweep.hpp"
 #include "rig/acquisition.hpp"
 #include "rig/hdf5_archive.hpp"
+#include "run_experiment.hpp"
+#include "sensors/lvm.hpp"
 #include "sim/scene.hpp"
-#include "common/yaml_reader.hpp"
+#include "sweep.hpp"
 
 namespace {
 
@@ -34,22 +36,24 @@ std::string scene_text(const std::string& file) {
   return file.empty() ? std::string(protocols::reference_experiment_yaml()) : common::read_text_file(file);
 }
 
-sim::Scene load(const std::string& file) { return sim::load_scene_file(file); }
+// A scene may carry a `sensors:` section, as an experiment does: the rig's acquisition.
+sim::Scene load(const std::string& file) { return sim::load_scene_file(file, {"sensors"}); }
 
 protocols::Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
   if (file.empty()) return protocols::load_experiment_text(protocols::reference_experiment_yaml(), protocols::reference_experiment_name(), overrides);
   return protocols::load_experiment_file(file, overrides);
 }
 
-// The acquisition section, checked against the scene's walls before anything runs.
+// The sensors section, checked against the scene's walls before anything runs.
 std::optional<rig::AcquisitionSpec> acquisition_of(const sim::Scene& s) {
-  if (!s.has_acquisition) return std::nullopt;
+  const auto section = s.other_sections.find("sensors");
+  if (section == s.other_sections.end()) return std::nullopt;
   const common::YamlReader r(s.source);
-  rig::AcquisitionSpec a = rig::read_acquisition(r, s.acquisition);
+  rig::AcquisitionSpec a = rig::read_acquisition(r, section->second);
   for (const auto& ps : a.paths) {
     bool found = false;
     for (const auto& w : s.walls) found = found || w.name == ps.path.wall;
-    if (!found) r.fail(s.acquisition, "acquisition.paths", "load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not define");
+    if (!found) r.fail(section->second, "sensors.paths", "load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not define");
   }
   return a;
 }
@@ -421,7 +425,7 @@ int main(int argc, char** argv) {
             for (std::size_t i = 0; i < block[q].value_kg.size(); ++i)
               if (reader.first_row() + i >= k0) {
                 lab[q] += block[q].value_kg[i];
-                truth[q] += block[q].truth_n[i] / sensors::kStandardGravity;
+                truth[q] += block[q].truth_n[i] / common::kGravity;
               }
         for (std::size_t q = 0; q < records.size(); ++q)
           std::printf("  %-6s gauges %+.5f kg, DEM truth %+.5f kg, clipped samples %zu\n", records[q].name.c_str(),

@@ -8,9 +8,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/units.hpp"
 #include "protocols/step_filling.hpp"
-#include "run_experiment.hpp"
 #include "rig/step_noise.hpp"
+#include "run_experiment.hpp"
 #include "sensors/strain_gauge.hpp"
 
 namespace rig_app {
@@ -205,7 +206,7 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
     // A gauge carries half its path; the base carries the whole fill, the wall
     // at most a fraction of it (take half, beyond the paper's largest).
     const double load_kg = 0.5 * (ps->path.name == "base" ? 1.1 * total_mass : 0.5 * total_mass);
-    const double volts = load_kg * sensors::kStandardGravity * ps->bridge.volts_per_newton();
+    const double volts = load_kg * common::kGravity * ps->bridge.volts_per_newton();
     std::snprintf(buf, sizeof buf, "- %s gauges: up to %.3g kg each, %.3g mV at the ADC against a range of +-%.3g mV: %s.\n",
                   ps->path.name.c_str(), load_kg, volts * 1e3, ps->adc.range * 1e3,
                   volts < ps->adc.range ? "no clipping" : "CLIPS: lower the gain or the bridge excitation");

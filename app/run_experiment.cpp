@@ -20,13 +20,13 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
-#include "protocols/run_cost.hpp"
+#include "common/yaml_reader.hpp"
 #include "protocols/experiment_checks.hpp"
+#include "protocols/run_cost.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/checkpoint_file.hpp"
 #include "rig/hdf5_archive.hpp"
 #include "sim/vtk_output.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace rig_app {
 
@@ -237,7 +237,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     std::string on;
     if (sc.quiet_fast_forward) on += sc.check_fast_forward ? " quiet-window check (integrated)," : " quiet-window fast-forward,";
     if (sc.dem.sleeping) on += " sleeping grains,";
-    if (sc.dem.sleeping && sc.dem.deep_bed_depth > 0) on += " deep-bed rest during the pour,";
+    if (sc.dem.sleeping && sc.deep_bed_depth > 0) on += " deep-bed rest during the pour,";
     if (sc.dem.ballistic) on += " ballistic flight,";
     if (sc.dem.adaptive_timestep) on += " adaptive time step,";
     if (on.empty()) on = " none (brute force),";

@@ -19,8 +19,8 @@
 #include <thread>
 
 #include "campaign_outputs.hpp"
-#include "run_experiment.hpp"
 #include "common/yaml_reader.hpp"
+#include "run_experiment.hpp"
 
 namespace fs = std::filesystem;
 

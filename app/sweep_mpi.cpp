@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "common/yaml_reader.hpp"
 #include "campaign_outputs.hpp"
+#include "common/yaml_reader.hpp"
 #include "sweep.hpp"
 
 namespace rig_app {

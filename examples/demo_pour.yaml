@@ -27,7 +27,7 @@ output:
 # The lab's acquisition: two strain gauges per load path at 2000 Hz, tared on
 # an unloaded pre-record; writes acquisition.lvm (LabVIEW), acquisition.csv
 # (catman) and truth.csv (the DEM force per sample period).
-acquisition:
+sensors:
   sample_rate: 2000     # Hz
   seed: 1
   pre_record: 2.0       # s unloaded before the pour

@@ -1,5 +1,7 @@
 #include "protocols/experiment.hpp"
 
+#include "common/units.hpp"
+
 #include "sensors/strain_gauge.hpp"
 
 #include <cmath>
@@ -295,7 +297,7 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
     s.dem.sleep_acceleration = r.number(n, "sleep_acceleration", q, common::positive("(multiple of g)"), s.dem.sleep_acceleration);
     s.dem.sleep_time = r.number(n, "sleep_time", q, common::positive("s"), s.dem.sleep_time);
     s.dem.wake_force = r.number(n, "wake_force", q, fraction("(fraction of the grain's weight)"), s.dem.wake_force);
-    s.dem.deep_bed_depth = r.number(n, "deep_bed_depth", q, common::non_negative("m (0: off)"), s.dem.deep_bed_depth);
+    s.deep_bed_depth = r.number(n, "deep_bed_depth", q, common::non_negative("m (0: off)"), s.deep_bed_depth);
     s.dem.max_timestep = r.number(n, "max_timestep", q, common::non_negative("s (0: the stable bound)"), s.dem.max_timestep);
     s.dem.oscillation_fraction = r.number(n, "oscillation_fraction", q, fraction(""), s.dem.oscillation_fraction);
     s.dem.hertz_fraction = r.number(n, "hertz_fraction", q, fraction(""), s.dem.hertz_fraction);
@@ -373,7 +375,7 @@ std::string resolved_yaml(const Experiment& e) {
       << "\n  quiet_force_change: " << s.quiet_force_change << "\n  quiet_confirmation: " << s.quiet_confirmation
       << "\n  check_fast_forward: " << b(s.check_fast_forward) << "\n  sleeping: " << b(s.dem.sleeping)
       << "\n  sleep_speed: " << s.dem.sleep_speed << "\n  sleep_acceleration: " << s.dem.sleep_acceleration
-      << "\n  sleep_time: " << s.dem.sleep_time << "\n  wake_force: " << s.dem.wake_force << "\n  deep_bed_depth: " << s.dem.deep_bed_depth << "\n  ballistic: " << b(s.dem.ballistic)
+      << "\n  sleep_time: " << s.dem.sleep_time << "\n  wake_force: " << s.dem.wake_force << "\n  deep_bed_depth: " << s.deep_bed_depth << "\n  ballistic: " << b(s.dem.ballistic)
       << "\n  adaptive_timestep: " << b(s.dem.adaptive_timestep) << "\n  max_timestep: " << s.dem.max_timestep
       << "\n  oscillation_fraction: " << s.dem.oscillation_fraction << "\n  hertz_fraction: " << s.dem.hertz_fraction << "\n";
   }
@@ -385,7 +387,7 @@ std::string resolved_yaml(const Experiment& e) {
       << ", damping_ratio: " << ps.path.mount.damping_ratio << ", effective_mass: " << ps.path.mount.effective_mass
       << ",\n       noise: {white_share: " << ps.noise.white_share << ", pink_share: " << ps.noise.pink_share
       << ", hum_share: " << ps.noise.hum_share << ", mains_hz: " << ps.noise.mains_hz << ", harmonics: " << ps.noise.harmonics
-      << ", drift_per_second: " << ps.noise.drift_per_second / sensors::kStandardGravity << "}}\n";
+      << ", drift_per_second: " << ps.noise.drift_per_second / common::kGravity << "}}\n";
   return o.str();
 }
 

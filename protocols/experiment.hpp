@@ -44,6 +44,12 @@ struct ShortcutSpec {
   // Check mode: detect quiet but integrate the whole window anyway, and report
   // the frozen values against the integrated window means.
   bool check_fast_forward = false;
+  // Deep-bed rest (needs dem.sleeping): while a step pours, a sleeping grain
+  // more than deep_bed_depth below the bed's top ignores wake requests, so the
+  // bed below the impact zone rests (sim::DemSystem::set_wake_floor); when the
+  // pour is over the whole bed wakes. An approximation: the deep bed takes the
+  // pour's load only after the pour.
+  double deep_bed_depth = 0.0;  // m; 0 = off
   // Core shortcuts (sleeping grains, ballistic flight, adaptive dt) with their
   // thresholds; max_timestep 0 = the stable bound.
   sim::Shortcuts dem = [] {
@@ -53,7 +59,7 @@ struct ShortcutSpec {
     s.adaptive_timestep = true;
     return s;
   }();
-  void all_off() { quiet_fast_forward = false; check_fast_forward = false; dem.sleeping = dem.ballistic = dem.adaptive_timestep = false; dem.deep_bed_depth = 0.0; }
+  void all_off() { quiet_fast_forward = false; check_fast_forward = false; dem.sleeping = dem.ballistic = dem.adaptive_timestep = false; deep_bed_depth = 0.0; }
 };
 
 struct Experiment {

@@ -4,9 +4,10 @@
 #include <sstream>
 #include <tuple>
 
+#include "common/units.hpp"
+#include "common/yaml_reader.hpp"
 #include "protocols/hopper.hpp"
 #include "sim/timestep.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace protocols {
 
@@ -18,7 +19,7 @@ sim::TimestepBound experiment_bound(const Experiment& e) {
   const std::vector<int> walls = {e.materials.find(e.tube.tube_contact_material()), e.materials.find(e.tube.base_material)};
   const double drop = e.protocol.pour_height_above_surface ? std::max(*e.protocol.pour_height_above_surface, e.protocol.release_height)
                                                            : e.protocol.release_height;
-  const double v = std::sqrt(2 * 9.81 * drop) + HopperStream(e.hopper, e.particle_diameter, e.flux(), e.protocol.radial_velocity).largest_speed();
+  const double v = std::sqrt(2 * common::kGravity * drop) + HopperStream(e.hopper, e.particle_diameter, e.flux(), e.protocol.radial_velocity).largest_speed();
   const double smallest = 0.5 * (e.particle_diameter - 2.0 * e.particle_diameter_sd);
   return sim::timestep_bound(e.materials, {{pm, smallest}}, walls, v);
 }

@@ -16,6 +16,7 @@
 // paper varies, is the outlet's diameter and this spread.
 #pragma once
 #include "common/random.hpp"
+#include "common/units.hpp"
 #include "common/vec3.hpp"
 
 namespace protocols {
@@ -34,7 +35,7 @@ struct HopperSpec {
 };
 
 // Beverloo's law for a hopper's mass flux: W = C rho_b sqrt(g) (D_o - k d)^(5/2).
-double beverloo_flux(const HopperSpec& h, double particle_diameter, double g = 9.81);
+double beverloo_flux(const HopperSpec& h, double particle_diameter, double g = common::kGravity);
 
 // The stream of one experiment's hopper, at its flux (kg/s; the Beverloo
 // flux or a given one), with an optional random radial velocity added to

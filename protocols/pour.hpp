@@ -5,9 +5,9 @@
 #pragma once
 #include <cstdint>
 
+#include "common/random.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/hopper.hpp"
-#include "common/random.hpp"
 #include "sim/dem_system.hpp"
 
 namespace protocols {

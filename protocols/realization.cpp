@@ -4,8 +4,8 @@
 #include <stdexcept>
 
 #include "common/units.hpp"
-#include "protocols/experiment_checks.hpp"
 #include "common/yaml_reader.hpp"
+#include "protocols/experiment_checks.hpp"
 
 namespace protocols {
 

@@ -67,7 +67,7 @@ class FillingStep {
     sr_.realization = r.index;
     sr_.step = k + 1;
     sr_.release_height_m = pour_.release_height();
-    const double deep = e_.shortcuts.dem.sleeping ? e_.shortcuts.dem.deep_bed_depth : 0.0;
+    const double deep = e_.shortcuts.dem.sleeping ? e_.shortcuts.deep_bed_depth : 0.0;
     if (resume.step == k) {
       // Inside this step: its state as it was, and the random stream after
       // its draws (not after the fresh start's above).

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "common/state_archive.hpp"
 #include "protocols/experiment.hpp"
 #include "rig/acquisition.hpp"
 #include "sim/dem_system.hpp"
-#include "common/state_archive.hpp"
 
 namespace protocols {
 

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "protocols/run_cost.hpp"
 #include "common/yaml_reader.hpp"
+#include "protocols/run_cost.hpp"
 
 namespace protocols {
 

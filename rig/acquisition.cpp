@@ -1,4 +1,6 @@
 #include "rig/acquisition.hpp"
+
+#include "common/units.hpp"
 #include <cstring>
 #include <cerrno>
 
@@ -37,7 +39,7 @@ AcquisitionSpec default_acquisition() {
 AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& node) {
   AcquisitionSpec a = default_acquisition();
   if (!node.IsDefined()) return a;
-  const std::string p = "acquisition";
+  const std::string p = "sensors";
   r.check_keys(node, p, {"sample_rate", "seed", "realization", "pre_record", "tare", "decimal_separator", "paths",
                          "steps", "layers"});
   a.sample_rate = r.number(node, "sample_rate", p, common::positive("Hz"), a.sample_rate);
@@ -92,7 +94,7 @@ AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& 
         common::Range any;
         any.unit = "kg/s";
         ns.drift_per_second =
-            sensors::kStandardGravity * r.number(z, "drift_per_second", qn, any, ns.drift_per_second / sensors::kStandardGravity);
+            common::kGravity * r.number(z, "drift_per_second", qn, any, ns.drift_per_second / common::kGravity);
       }
       for (const PathSensors& other : paths)
         if (other.path.name == ps.path.name) r.fail(n["name"], q + ".name", "'" + name + "' names another load path too; each needs its own name");
@@ -136,7 +138,7 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
     int idx = -1;
     for (std::size_t w = 0; w < sys.walls().size(); ++w)
       if (sys.walls()[w].name == ps.path.wall) idx = static_cast<int>(w);
-    if (idx < 0) throw common::InputError("acquisition: load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not have");
+    if (idx < 0) throw common::InputError("sensors: load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not have");
     wall_index_.push_back(idx);
     recorders_.emplace_back(ps.path, spec_.sample_rate, spec_.filter);
     recorders_.back().reserve(planned_samples());
@@ -146,7 +148,7 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
     for (std::size_t w = 0; w < sys.walls().size(); ++w)
       if (sys.walls()[w].name == spec_.layers.wall) layer_wall_ = static_cast<int>(w);
     if (layer_wall_ < 0 || sys.walls()[layer_wall_].tally.bin_force.size() != static_cast<std::size_t>(spec_.layers.count))
-      throw common::InputError("acquisition.layers: wall '" + spec_.layers.wall + "' has no height bins enabled");
+      throw common::InputError("sensors.layers: wall '" + spec_.layers.wall + "' has no height bins enabled");
   }
   layer_z_.assign(spec_.steps.size(), std::vector<double>(spec_.layers.count, 0.0));
   layer_normal_.assign(spec_.steps.size(), std::vector<double>(spec_.layers.count, 0.0));
@@ -306,7 +308,7 @@ AcquisitionResult Acquisition::finish() const {
       gs.adc = ps.adc;
       gs.noise = ps.noise;
       // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
-      gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
+      gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(2.0);
       pc.rng[g] = common::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
       gs.mains_phase = mains;
     }
@@ -359,7 +361,7 @@ AcquisitionResult Acquisition::finish() const {
       const double m = u.sum / n;
       sum.lab_mean_kg.push_back(e > a ? u.shift + m : 0.0);
       sum.lab_sd_kg.push_back(e > a + 1 ? std::sqrt(std::max(0.0, u.sum2 - n * m * m) / (n - 1)) : 0.0);
-      sum.truth_mean_kg.push_back(u.truth / n / sensors::kStandardGravity);
+      sum.truth_mean_kg.push_back(u.truth / n / common::kGravity);
     }
     if (layer_wall_ >= 0 && layer_time_[s] > 0.0) {
       for (int q = 0; q < spec_.layers.count; ++q) {
@@ -462,7 +464,7 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
       char num[64];
       text.append(num, std::to_chars(num, num + sizeof num, (b0 + i) / spec.sample_rate, std::chars_format::fixed, 6).ptr);
       for (const PathRecord& r : block) {
-        for (double v : {r.truth_n[i], r.truth_n[i] / sensors::kStandardGravity}) {
+        for (double v : {r.truth_n[i], r.truth_n[i] / common::kGravity}) {
           text += ',';
           text.append(num, std::to_chars(num, num + sizeof num, v, std::chars_format::scientific, 9).ptr);
         }

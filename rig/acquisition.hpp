@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "common/yaml_reader.hpp"
 #include "rig/load_path.hpp"
 #include "sensors/lvm.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/dem_system.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace rig {
 

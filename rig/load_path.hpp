@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "common/state_archive.hpp"
 #include "rig/mount.hpp"
 #include "rig/sample_store.hpp"
 #include "sensors/strain_gauge.hpp"
-#include "common/state_archive.hpp"
 
 namespace rig {
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "common/units.hpp"
 #include "sensors/strain_gauge.hpp"
 
 namespace rig {
@@ -19,7 +20,7 @@ double step_noise_sd(const AcquisitionSpec& spec, const PathSensors& ps, int ste
       gs.bridge = ps.bridge;
       gs.adc = ps.adc;
       gs.noise = ps.noise;
-      gs.noise.sigma = ps.resolution_kg * sensors::kStandardGravity / std::sqrt(2.0);
+      gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(2.0);
       common::Xoshiro256 rng = common::Xoshiro256::stream(spec.seed + 1000003, static_cast<std::uint64_t>(rr), g);
       const sensors::GaugeRecord r = sensors::acquire_gauge(gs, spec.filter, rate, zero, rng, spec.tare);
       if (path.empty()) path.assign(r.value.size(), 0.0);

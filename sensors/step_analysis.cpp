@@ -1,5 +1,7 @@
 #include "sensors/step_analysis.hpp"
 
+#include "common/units.hpp"
+
 #include "sensors/strain_gauge.hpp"
 
 #include <algorithm>
@@ -119,7 +121,7 @@ LogChannels read_log_channels(const std::string& path, const CsvReadOptions& csv
 double kg_per_unit(const std::string& unit, double scale, const std::string& path, const std::string& role, int channel) {
   if (scale != 1.0) return scale;
   const std::string u = lower(unit);
-  if (u == "n" || u == "newton" || u == "newtons") return 1.0 / kStandardGravity;
+  if (u == "n" || u == "newton" || u == "newtons") return 1.0 / common::kGravity;
   if (u == "g") return 1e-3;
   if (u.empty() || u == "kg" || u == "-") return 1.0;
   throw LvmError(path + ": " + role + " channel " + std::to_string(channel + 1) + " is in '" + unit +

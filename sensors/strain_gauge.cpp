@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/units.hpp"
 #include "sensors/signal.hpp"
 
 namespace sensors {
@@ -138,7 +139,7 @@ void GaugeChain::process(std::span<const double> load, std::span<std::int32_t> c
     if (c >= max_code_) { c = max_code_; ++clipped_; }
     if (c <= min_code_) { c = min_code_; ++clipped_; }
     code[j] = static_cast<std::int32_t>(c);
-    value[j] = c * lsb_ / vpn_ / kStandardGravity;  // calibrated: kg mass-force
+    value[j] = c * lsb_ / vpn_ / common::kGravity;  // calibrated: kg mass-force
   }
 }
 

@@ -10,13 +10,12 @@
 #include <vector>
 
 #include "common/random.hpp"
+#include "common/units.hpp"
 #include "sensors/signal.hpp"
 
 namespace sensors {
 
 using common::Xoshiro256;
-
-inline constexpr double kStandardGravity = 9.81;  // m/s^2, as the DEM scenes; converts N to kg mass-force
 
 struct BridgeSpec {
   double strain_per_newton = 2.0e-5;  // calibration constant of the mount: 1000 microstrain at 50 N

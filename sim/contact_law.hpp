@@ -20,8 +20,8 @@
 #pragma once
 #include <cmath>
 
-#include "sim/material.hpp"
 #include "common/vec3.hpp"
+#include "sim/material.hpp"
 
 namespace sim {
 

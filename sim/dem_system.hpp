@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/units.hpp"
 #include "sim/contact_law.hpp"
 #include "sim/material.hpp"
 #include "sim/neighbor_list.hpp"
@@ -31,12 +32,6 @@ struct Shortcuts {
   double sleep_acceleration = 0.01; // multiple of |g|; a frozen grain's residual force unbalances the bed by at most this
   double sleep_time = 0.02;         // s
   double wake_force = 0.05;         // of the grain's weight
-  // Deep-bed rest (needs sleeping): while a step pours, a sleeping grain more
-  // than deep_bed_depth below the free surface ignores wake requests, so the
-  // bed below the impact zone rests (DemSystem::set_wake_floor); when the
-  // pour is over the protocol wakes the whole bed. An approximation: the deep
-  // bed takes the pour's load only after the pour.
-  double deep_bed_depth = 0.0;      // m; 0 = off
   // Ballistic free flight: a grain added far from everything moves on its exact
   // parabola outside the neighbour list until it comes within one skin of a
   // grain or a wall (velocity Verlet is exact for a constant force, so the
@@ -53,7 +48,7 @@ struct Shortcuts {
 
 struct SimulationSettings {
   double timestep = 0.0;          // s
-  Vec3 gravity{0.0, 0.0, -9.81};  // m/s^2
+  Vec3 gravity{0.0, 0.0, -common::kGravity};  // m/s^2
   ContactLaw law = ContactLaw::Liggghts;
   double skin = 0.0;              // m; 0 = automatic_skin() of the largest grain at the first list build
   // The team: the force evaluation is cut into this many blocks, and the

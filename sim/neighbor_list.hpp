@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "sim/particles.hpp"
 #include "common/state_archive.hpp"
 #include "common/vec3.hpp"
+#include "sim/particles.hpp"
 
 namespace sim {
 

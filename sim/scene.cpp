@@ -76,14 +76,14 @@ void read_fill(const YamlReader& r, const YAML::Node& fills, Scene& s) {
   }
 }
 
-Scene parse_scene(const YamlReader& r, const YAML::Node& root) {
+Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector<std::string>& other_sections) {
   Scene s;
   s.source = r.file();
-  r.check_keys(root, "", {"scene", "materials", "interactions", "walls", "particles", "fill", "output", "acquisition"});
-  if (root["acquisition"].IsDefined()) {
-    s.acquisition.reset(root["acquisition"]);
-    s.has_acquisition = true;
-  }
+  std::vector<std::string> keys = {"scene", "materials", "interactions", "walls", "particles", "fill", "output"};
+  keys.insert(keys.end(), other_sections.begin(), other_sections.end());
+  r.check_keys(root, "", keys);
+  for (const std::string& name : other_sections)
+    if (root[name].IsDefined()) s.other_sections[name].reset(root[name]);
   const YAML::Node sc = r.require(root, "scene", "");
   r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed",
                               "allowed_initial_overlap", "sort_every", "wide_law"});
@@ -228,12 +228,14 @@ TimestepBound Scene::bound() const {
 
 double Scene::effective_timestep() const { return timestep ? *timestep : bound().recommended; }
 
-Scene load_scene_text(const std::string& text, const std::string& name) {
+Scene load_scene_text(const std::string& text, const std::string& name, const std::vector<std::string>& other_sections) {
   YamlReader r(name);
-  return parse_scene(r, r.parse(text));
+  return parse_scene(r, r.parse(text), other_sections);
 }
 
-Scene load_scene_file(const std::string& path) { return load_scene_text(read_text_file(path), path); }
+Scene load_scene_file(const std::string& path, const std::vector<std::string>& other_sections) {
+  return load_scene_text(read_text_file(path), path, other_sections);
+}
 
 DemSystem build_system(const Scene& scene, int threads, bool choose_workers) {
   SimulationSettings set;

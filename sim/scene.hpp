@@ -3,10 +3,12 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "common/units.hpp"
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
 
@@ -24,7 +26,7 @@ struct Scene {
   std::string source;  // file name (or "<embedded ...>")
   double duration = 0.0;
   std::optional<double> timestep;  // user-given; otherwise the recommended bound
-  Vec3 gravity{0.0, 0.0, -9.81};
+  Vec3 gravity{0.0, 0.0, -common::kGravity};
   ContactLaw law = ContactLaw::Liggghts;
   double skin = 0.0;  // 0 = automatic
   int sort_every = 0;  // list builds between renumberings of the grains in cell order (0 = never)
@@ -39,9 +41,9 @@ struct Scene {
   double trajectory_interval = 0.0;  // 0 = none
   double wall_force_interval = 0.0;  // 0 = none
   bool write_final_state = false;    // out_dir/final_state.yaml: a scene to restart from
-  // Sections read by other layers (the rig's `acquisition:`), kept unparsed.
-  YAML::Node acquisition;
-  bool has_acquisition = false;
+  // Sections the caller named for other layers to read (the rig's
+  // `sensors:`), as given, by name; absent when the file has none.
+  std::map<std::string, YAML::Node> other_sections;
 
   // The time step the run will use, and the bound it was checked against.
   TimestepBound bound() const;
@@ -49,8 +51,9 @@ struct Scene {
 };
 
 // Parse and validate; throws InputError (file:line:col: key: message).
-Scene load_scene_file(const std::string& path);
-Scene load_scene_text(const std::string& text, const std::string& name);
+// `other_sections`: top-level keys the scene may have that sim does not read.
+Scene load_scene_file(const std::string& path, const std::vector<std::string>& other_sections = {});
+Scene load_scene_text(const std::string& text, const std::string& name, const std::vector<std::string>& other_sections = {});
 
 // Creates the system for the scene (validated time step, walls, particles).
 DemSystem build_system(const Scene& scene, int threads, bool choose_workers = false);

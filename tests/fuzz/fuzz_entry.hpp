@@ -6,12 +6,12 @@
 #include <exception>
 #include <string>
 
+#include "common/yaml_reader.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "sensors/lvm.hpp"
 #include "sim/scene.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace rigfuzz {
 

@@ -34,7 +34,7 @@ walls:
   - {name: tube, type: cylinder, point: [0, 0, 0], axis: [0, 0, 1], radius: 0.026, material: pmma, axial_extent: [0.0005, 0.3]}
 fill:
   - {count: 60, radius: 0.002, material: glass, center: [0, 0], region_radius: 0.024, z_min: 0.002, z_max: 0.02, seed: 3}
-acquisition:
+sensors:
   pre_record: 1.0
   tare: 0.5
   paths:
@@ -170,7 +170,7 @@ TEST(Acquisition, RunArchiveHasTheDocumentedLayout) {
   std::string scene_text;
   H5::Attribute s = f.openGroup("parameters").openAttribute("scene");
   s.read(s.getStrType(), scene_text);
-  EXPECT_NE(scene_text.find("acquisition:"), std::string::npos);
+  EXPECT_NE(scene_text.find("sensors:"), std::string::npos);
   fs::remove_all(dir);
 }
 

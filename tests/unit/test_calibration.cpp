@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "rig/mount.hpp"
+
+#include "common/units.hpp"
 #include "sensors/calibration.hpp"
 #include "sensors/ring_down.hpp"
 #include "sensors/strain_gauge.hpp"
@@ -34,13 +36,13 @@ sensors::GaugeRecord gauge_record(const std::vector<double>& load_os, const sens
 
 TEST(Calibration, NoiseOfAGaugeIsRecovered) {
   sensors::NoiseSpec noise;
-  noise.sigma = 0.001 * sensors::kStandardGravity;  // 1 g of mass-force
+  noise.sigma = 0.001 * common::kGravity;  // 1 g of mass-force
   noise.white_share = 0.80;
   noise.pink_share = 0.15;
   noise.hum_share = 0.05;
   noise.mains_hz = 50.0;
   noise.harmonics = 3;
-  noise.drift_per_second = 2e-4 * sensors::kStandardGravity;  // 0.2 g/s
+  noise.drift_per_second = 2e-4 * common::kGravity;  // 0.2 g/s
   const double seconds = 60.0;
   const std::vector<double> unloaded(static_cast<std::size_t>(seconds * kRate * 8), 0.0);
   double pink_mean = 0.0;
@@ -74,11 +76,11 @@ TEST(Calibration, NoiseOfAGaugeIsRecovered) {
 // a 1e-4 kg/s drift is found, within 3 SE.
 TEST(Calibration, DriftIsClaimedOnlyWhenItStandsOutOfTheOneOverFNoise) {
   sensors::NoiseSpec noise;
-  noise.sigma = 0.001 * sensors::kStandardGravity;  // the wall gauges' 1 g
+  noise.sigma = 0.001 * common::kGravity;  // the wall gauges' 1 g
   const double seconds = 30.0;
   const std::vector<double> unloaded(static_cast<std::size_t>(seconds * kRate * 8), 0.0);
   for (double drift : {0.0, 1e-6, 1e-4}) {
-    noise.drift_per_second = drift * sensors::kStandardGravity;
+    noise.drift_per_second = drift * common::kGravity;
     double z2 = 0.0, se_mean = 0.0;
     int claimed = 0;
     const int seeds = 16;
@@ -109,7 +111,7 @@ TEST(Calibration, DriftIsClaimedOnlyWhenItStandsOutOfTheOneOverFNoise) {
 TEST(Calibration, RingDownOfAMountIsRecoveredWithItsUncertainty) {
   const double path_sd = 0.001;  // kg, the wall path's resolution
   sensors::NoiseSpec noise;
-  noise.sigma = path_sd / std::sqrt(2.0) * sensors::kStandardGravity;  // each of the two gauges
+  noise.sigma = path_sd / std::sqrt(2.0) * common::kGravity;  // each of the two gauges
   for (const auto& [fn, zeta] : {std::pair{40.0, 0.05}, std::pair{80.0, 0.02}, std::pair{25.0, 0.1}})
     for (double rings : {4.0, 8.0}) {
       SCOPED_TRACE("f_n " + std::to_string(fn) + " Hz, zeta " + std::to_string(zeta) + ", ring " + std::to_string(rings) + " sd");
@@ -119,7 +121,7 @@ TEST(Calibration, RingDownOfAMountIsRecoveredWithItsUncertainty) {
         rig::MountModel mount(rig::MountSpec{fn, zeta, 0.4});
         // Three pours ending at 1, 4 and 7 s: the load drops by the ring's
         // amplitude (a step leaves a ring of about its own size).
-        const double dt = 1.0 / (8 * kRate), drop = rings * path_sd * sensors::kStandardGravity;
+        const double dt = 1.0 / (8 * kRate), drop = rings * path_sd * common::kGravity;
         std::vector<double> half;
         for (int i = 0; i < static_cast<int>(10.0 / dt); ++i) {
           const double t = i * dt;

@@ -10,12 +10,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/yaml_reader.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/checkpoint_file.hpp"
 #include "sensors/lvm.hpp"
-#include "common/yaml_reader.hpp"
 
 using namespace protocols;
 

@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "rig/acquisition.hpp"
+
+#include "common/units.hpp"
 #include "rig/load_path.hpp"
 #include "rig/sample_store.hpp"
 #include "sensors/signal.hpp"
@@ -66,7 +68,7 @@ TEST(SensorChain, StreamedOneOverFNoiseHasItsLevelAcrossTheBand) {
 sensors::GaugeSpec noisy_gauge() {
   sensors::GaugeSpec g;
   g.name = "test";
-  g.noise.sigma = 0.001 * sensors::kStandardGravity;
+  g.noise.sigma = 0.001 * common::kGravity;
   g.noise.drift_per_second = 1e-4;
   return g;
 }
@@ -259,8 +261,8 @@ TEST(Acquisition, StreamedReadingsEqualTheWholeRecordChain) {
       wall->read(i, 1, w);
       base->read(i, 1, b);
       char expect[256];
-      std::snprintf(expect, sizeof expect, "%.6f,%.9e,%.9e,%.9e,%.9e", i / kRate, w[0], w[0] / sensors::kStandardGravity, b[0],
-                    b[0] / sensors::kStandardGravity);
+      std::snprintf(expect, sizeof expect, "%.6f,%.9e,%.9e,%.9e,%.9e", i / kRate, w[0], w[0] / common::kGravity, b[0],
+                    b[0] / common::kGravity);
       ASSERT_EQ(line, expect) << i;
     }
   }

@@ -9,15 +9,15 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "common/random.hpp"
+#include "common/yaml_reader.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/bed_surface.hpp"
-#include "sim/dem_system.hpp"
-#include "common/yaml_reader.hpp"
 #include "rig/geometry.hpp"
 #include "rig/hanging_tube.hpp"
-#include "common/random.hpp"
+#include "sim/dem_system.hpp"
 
 using namespace protocols;
 

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "sim/scene.hpp"
 #include "common/yaml_reader.hpp"
+#include "sim/scene.hpp"
 
 namespace fs = std::filesystem;
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "common/units.hpp"
 #include "sensors/signal.hpp"
 #include "sensors/strain_gauge.hpp"
 
@@ -16,7 +17,7 @@ constexpr double kRate = 2000.0;
 GaugeSpec gauge(double sigma_kg) {
   GaugeSpec g;
   g.name = "test";
-  g.noise.sigma = sigma_kg * kStandardGravity;
+  g.noise.sigma = sigma_kg * common::kGravity;
   return g;
 }
 
@@ -111,7 +112,7 @@ TEST(SensorChain, AntiAliasingFilterMeetsTheModuleSpecification) {
   for (std::size_t k = 0; k < load.size(); ++k) load[k] = 5.0 * std::sin(2 * M_PI * 1300.0 * k / os);
   Xoshiro256 rng(1);
   const auto rec = acquire_gauge(g, f, kRate, load, rng, 0.0);
-  EXPECT_LT(standard_deviation(rec.value, 200), 1e-5 * 5.0 / kStandardGravity);
+  EXPECT_LT(standard_deviation(rec.value, 200), 1e-5 * 5.0 / common::kGravity);
 }
 
 TEST(SensorChain, ModuleDelayIsTheSpecifiedInputDelay) {
@@ -124,7 +125,7 @@ TEST(SensorChain, ModuleDelayIsTheSpecifiedInputDelay) {
   Xoshiro256 rng(1);
   const auto rec = acquire_gauge(g, f, kRate, load, rng, 0.0);
   std::size_t k = 0;
-  while (rec.value[k] < 0.5 * 10.0 / kStandardGravity) ++k;
+  while (rec.value[k] < 0.5 * 10.0 / common::kGravity) ++k;
   const double delay = k / kRate - 0.5;
   EXPECT_NEAR(delay, 38.4 / kRate + 4.5e-6, 1.0 / kRate);
 }
@@ -132,11 +133,11 @@ TEST(SensorChain, ModuleDelayIsTheSpecifiedInputDelay) {
 TEST(SensorChain, AdcQuantisesToItsStepAndFlagsClipping) {
   GaugeSpec g = gauge(0.0);
   g.noise.offset_sigma = 0.0;
-  const double lsb_kg = g.adc.lsb() / g.bridge.volts_per_newton() / kStandardGravity;
+  const double lsb_kg = g.adc.lsb() / g.bridge.volts_per_newton() / common::kGravity;
   const auto r = acquire_constant(g, 1.2345, 0.5, 1);
   // Constant load: one code, the value is that code times the step.
   EXPECT_EQ(r.code[500], r.code[900]);
-  EXPECT_NEAR(r.code[500] * lsb_kg, 1.2345 / kStandardGravity, 0.5 * lsb_kg);
+  EXPECT_NEAR(r.code[500] * lsb_kg, 1.2345 / common::kGravity, 0.5 * lsb_kg);
   EXPECT_EQ(r.clipped, 0u);
   // Full scale: range / (V per N). Beyond it the ADC clips and says so.
   const double full_scale_n = g.adc.range / g.bridge.volts_per_newton();
@@ -157,7 +158,7 @@ TEST(SensorChain, TwentySecondMeanRecoversAConstantLoad) {
   const double seconds = 80.0;
   std::vector<double> load(static_cast<std::size_t>(seconds * kRate * f.oversampling), 0.0);
   for (std::size_t k = static_cast<std::size_t>(5 * kRate * f.oversampling); k < load.size(); ++k)
-    load[k] = load_kg * kStandardGravity;
+    load[k] = load_kg * common::kGravity;
   const double pink_var = res * res * g.noise.pink_share, white_var = res * res * g.noise.white_share;
   const double n = 20 * kRate, n_tare = 1 * kRate;
   const double pink_low = 2.0 * pink_var * std::log(seconds / 1.0) / std::log(seconds * kRate / 2);

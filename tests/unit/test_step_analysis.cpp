@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include "common/random.hpp"
+
+#include "common/units.hpp"
 #include "sensors/step_analysis.hpp"
 #include "sensors/strain_gauge.hpp"
 
@@ -110,7 +112,7 @@ TEST(StepAnalysis, GivenStartTimesAndAnLvmFileWithNamedChannels) {
   EXPECT_NEAR(r.wall[5000], s.record.wall[5000], 2e-6);  // LabVIEW's 6 decimals
   // The same in newtons: the header's unit converts it (no --scale needed).
   for (auto& col : t.columns)
-    for (double& v : col) v *= sensors::kStandardGravity;
+    for (double& v : col) v *= common::kGravity;
   t.units = {"N", "N", "Newtons", "N"};
   sensors::write_lvm(file, t, sensors::LvmWriteOptions{});
   const sensors::LoadRecord rn = sensors::read_load_record(file, {});

@@ -17,11 +17,11 @@
 #include <sstream>
 #include <thread>
 
-#include "protocols/run_cost.hpp"
+#include "common/yaml_reader.hpp"
 #include "protocols/experiment_checks.hpp"
+#include "protocols/run_cost.hpp"
 #include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
-#include "common/yaml_reader.hpp"
 
 namespace fs = std::filesystem;
 
