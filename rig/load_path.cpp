@@ -22,22 +22,18 @@ void LoadPathRecorder::complete_sub_period(double mount) {
   mount_sum_ += mount;
   if (++subs_in_sample_ < oversampling_) return;
   const long m = static_cast<long>(record_->rows());
-  const long newest = m * oversampling_ - aa_.delay;
-  const long taps = static_cast<long>(aa_.taps.size());
-  double acc = 0.0;
-  for (long k = 0; k < taps; ++k) {
-    const long idx = newest - k;
-    acc += aa_.taps[k] * (idx < 0 ? first_sub_ : history_[idx - history_base_]);
-  }
   double row[kColumns];
   row[kTruth] = truth_sum_ * rate_;
   row[kMount] = mount_sum_ / oversampling_;
-  row[kFiltered] = acc;
+  // Inputs before the record count as its first; the history keeps what the
+  // filter still reaches.
+  row[kFiltered] = aa_.output(m, [&](long i) { return i < history_base_ ? first_sub_ : history_[i - history_base_]; });
   record_->append(row);
   truth_sum_ = 0.0;
   mount_sum_ = 0.0;
   subs_in_sample_ = 0;
   // Forget what the next output no longer reaches (in chunks: amortised O(1)).
+  const long taps = static_cast<long>(aa_.taps.size());
   const long oldest_needed = (m + 1) * oversampling_ - aa_.delay - taps + 1;
   const long drop = oldest_needed - history_base_;
   if (drop > 4 * taps) {

@@ -58,16 +58,7 @@ double AntiAliasing::noise_bandwidth(double rate) const {
 std::vector<double> anti_alias(const AntiAliasing& aa, const std::vector<double>& x) {
   const std::size_t n_out = x.size() / aa.oversampling;
   std::vector<double> y(n_out);
-  const long taps = static_cast<long>(aa.taps.size());
-  for (std::size_t m = 0; m < n_out; ++m) {
-    const long newest = static_cast<long>(m) * aa.oversampling - aa.delay;
-    double acc = 0.0;
-    for (long k = 0; k < taps; ++k) {
-      const long idx = newest - k;
-      acc += aa.taps[k] * x[idx < 0 ? 0 : idx];
-    }
-    y[m] = acc;
-  }
+  for (std::size_t m = 0; m < n_out; ++m) y[m] = aa.output(static_cast<long>(m), [&](long i) { return x[i]; });
   return y;
 }
 

@@ -110,6 +110,19 @@ struct AntiAliasing {
   // Bandwidth (Hz) over which the passband density of that noise integrates
   // to its variance: fs/2 for flat noise, a little less when shaped.
   double noise_bandwidth(double rate_hz) const;
+  // Output sample m, reading the oversampled input as x(i) for i >= 0 (the
+  // whole record at once and the streaming recorder both sum through here,
+  // in the same order, so they agree bit for bit).
+  template <class Input>
+  double output(long m, const Input& x) const {
+    const long newest = m * oversampling - delay;
+    double acc = 0.0;
+    for (std::size_t k = 0; k < taps.size(); ++k) {
+      const long idx = newest - static_cast<long>(k);
+      acc += taps[k] * x(idx < 0 ? 0 : idx);
+    }
+    return acc;
+  }
 };
 AntiAliasing anti_aliasing(const FilterSpec& filter, double rate_hz);
 // The filtered, delayed and decimated signal of an oversampled record.
