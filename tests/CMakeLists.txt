@@ -1,7 +1,11 @@
-# Tests by label: unit (kernels, parsers, models; some end-to-end runs still in
-# mixed files), commands (the rig program run end to end: compare, calibrate,
-# plan, the command line's conventions), physics (verification against theory,
-# benchmarks and the peer engine), stress, browser.
+# Tests by label, one folder each:
+#   unit      the parts alone: kernels, parsers, models, formats (a few read back
+#             one output of the rig program run on a tiny input);
+#   runs      the filling protocol, scenes with sensors and sweeps run end to end;
+#   commands  the rig program's subcommands and conventions (compare, calibrate,
+#             plan, demo, validate on malformed files, the command line);
+#   physics   verification against closed forms, Chung & Ooi and the peer engine;
+#   stress    long stability runs; browser: the demo page in headless Chromium.
 include(GoogleTest)
 
 function(rig_test name label)
@@ -15,18 +19,22 @@ endfunction()
 
 rig_test(test_unit unit
   unit/test_contact_law.cpp unit/test_neighbor_list.cpp unit/test_scene_input.cpp unit/test_determinism.cpp
-  unit/test_mount.cpp unit/test_sensor_chain.cpp unit/test_lvm.cpp unit/test_log_layouts.cpp unit/test_rig_as_built.cpp unit/test_acquisition.cpp unit/test_protocol.cpp unit/test_checkpoint.cpp unit/test_malformed_inputs.cpp unit/test_step_analysis.cpp unit/test_calibration.cpp unit/test_record_streaming.cpp
-  unit/test_worker_choice.cpp unit/test_wide_law.cpp unit/test_sweep.cpp unit/test_demo_input.cpp)
-rig_test(test_commands commands unit/test_compare.cpp unit/test_command_line.cpp)
-add_dependencies(test_commands rig)
+  unit/test_mount.cpp unit/test_geometry.cpp unit/test_sensor_chain.cpp unit/test_lvm.cpp unit/test_log_layouts.cpp
+  unit/test_rig_as_built.cpp unit/test_experiment_file.cpp unit/test_checkpoint.cpp unit/test_step_analysis.cpp
+  unit/test_calibration.cpp unit/test_record_streaming.cpp unit/test_worker_choice.cpp unit/test_wide_law.cpp)
+rig_test(test_runs runs runs/test_filling.cpp runs/test_acquisition.cpp runs/test_sweep.cpp)
+rig_test(test_commands commands
+  commands/test_compare.cpp commands/test_command_line.cpp commands/test_demo_input.cpp commands/test_malformed_inputs.cpp)
 rig_test(test_physics physics
   physics/test_hertz_impact.cpp physics/test_restitution.cpp physics/test_chung_ooi.cpp
   physics/test_incline.cpp physics/test_energy.cpp physics/test_static_balance.cpp
   physics/test_liggghts_peer.cpp physics/test_shortcuts.cpp)
 rig_test(test_stress stress stress/test_stability.cpp)
-add_dependencies(test_unit rig)
-target_include_directories(test_unit PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(test_unit PRIVATE ${HDF5_CXX_LIBRARIES})
+foreach(t test_unit test_runs test_commands)
+  add_dependencies(${t} rig)
+  target_include_directories(${t} PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(${t} PRIVATE ${HDF5_CXX_LIBRARIES})
+endforeach()
 
 # The demo page in Debian's headless Chromium through playwright-core (web/node_modules
 # and chromium from scripts/setup): the page, its view and trace, live mode and the server.
