@@ -92,8 +92,6 @@ TEST(StepFilling, SameSeedSameNumbersAndFixedHeightAboveTheSurface) {
   EXPECT_NEAR(a.steps[1].release_height_m, a.steps[0].fill_height_m + 0.02 + 0.001, 2e-3);
 }
 
-
-
 // `rig run EXPERIMENT.yaml` end to end: every output parses.
 TEST(StepFilling, EndToEndRunWritesOutputsThatParse) {
   namespace fs = std::filesystem;
