@@ -238,7 +238,16 @@ int main(int argc, char** argv) {
   if (argc > 1 && argv[1][0] != '-') {
     const std::string cmd = argv[1];
     if (cmd == "help") {
-      std::fputs(app.help().c_str(), stdout);
+      // `rig help COMMAND` is `rig COMMAND --help`.
+      const CLI::App* sub = nullptr;
+      if (argc > 2)
+        for (const CLI::App* s : app.get_subcommands({}))
+          if (s->check_name(argv[2])) sub = s;
+      if (argc > 2 && !sub) {
+        std::fprintf(stderr, "rig: no command '%s' to help with (rig help lists them)\n", argv[2]);
+        return 2;
+      }
+      std::fputs(sub ? sub->help().c_str() : app.help().c_str(), stdout);
       return 0;
     }
     std::vector<std::string> names;

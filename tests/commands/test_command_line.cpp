@@ -52,6 +52,10 @@ TEST(CommandLine, FollowsTheUsualConventions) {
   const Outcome h = rig("help");
   EXPECT_EQ(h.code, 0);
   EXPECT_NE(h.out.find("validate"), std::string::npos);
+  const Outcome hr = rig("help run");  // a command's own options
+  EXPECT_EQ(hr.code, 0);
+  EXPECT_NE(hr.out.find("--resume"), std::string::npos) << hr.out;
+  EXPECT_EQ(rig("help rn").code, 2);
   // CLI11's own errors (a missing argument, a bad value) exit with 2 too,
   // and a bound reads as a bound, not as the largest double in full.
   EXPECT_EQ(rig("sweep").code, 2);
