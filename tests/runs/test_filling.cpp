@@ -27,12 +27,7 @@ using namespace protocols;
 
 namespace {
 
-std::string tiny_text() {
-  std::ifstream in(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string tiny_text() { return common::read_text_file(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml"); }
 
 // The protocol end to end (one thread, noise off so the ADC step is the only
 // error of the chain): poured mass per step, step windows spaced by the pour

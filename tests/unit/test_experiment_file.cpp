@@ -14,12 +14,7 @@ using namespace protocols;
 
 namespace {
 
-std::string tiny_text() {
-  std::ifstream in(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string tiny_text() { return common::read_text_file(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml"); }
 
 std::string refusal(const std::string& text, const std::vector<std::string>& overrides = {}) {
   try {
