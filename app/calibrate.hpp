@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 
 namespace rig_app {
 
@@ -13,7 +13,7 @@ struct CalibrateOptions {
   std::string out = "calibration.yaml";
   std::vector<int> wall, base;    // 1-based channels (empty: from the names)
   double scale = 1.0;             // kg per unit
-  sensors::CsvReadOptions csv;    // a catman CSV's separators (0: found from the file)
+  formats::CsvReadOptions csv;    // a catman CSV's separators (0: found from the file)
   double step_mass = 0.0;         // kg; >0: find the pours (quiet pre-record, ring-downs)
   double quiet_seconds = 0.0;     // >0: the quiet stretch is the first this many seconds
   double step_seconds = 65.0;     // a filling step's length (pour + wait), for finding the pours

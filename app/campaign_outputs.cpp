@@ -10,7 +10,7 @@
 #include <map>
 
 #include "common/yaml_reader.hpp"
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 #include "sweep.hpp"
 
 namespace fs = std::filesystem;
@@ -52,10 +52,10 @@ std::vector<JobSteps> read_finished_jobs(const protocols::Sweep& w, const fs::pa
     if (!std::getline(f, line)) continue;
     JobSteps s;
     s.job = j;
-    s.columns = sensors::split_csv_fields(line, ',');
+    s.columns = formats::split_csv_fields(line, ',');
     s.values.resize(s.columns.size());
     while (std::getline(f, line)) {
-      const auto row = sensors::split_csv_fields(line, ',');
+      const auto row = formats::split_csv_fields(line, ',');
       for (std::size_t c = 0; c < s.columns.size(); ++c)
         s.values[c].push_back(c < row.size() && !row[c].empty() ? std::strtod(row[c].c_str(), nullptr) : std::nan(""));
     }

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 
 namespace rig_app {
 
@@ -14,7 +14,7 @@ struct CompareOptions {
   std::string out_dir;            // where compare.csv, traces and figures go
   std::vector<int> wall, base;    // 1-based channel numbers of the lab logs (empty: from the names)
   double scale = 1.0;             // kg per unit of the lab channels
-  sensors::CsvReadOptions csv;    // a catman CSV's separators (0: found from the file)
+  formats::CsvReadOptions csv;    // a catman CSV's separators (0: found from the file)
   double tare_seconds = 0.0;      // >0: tare the lab channels over the first seconds
   double step_mass = 0.0;         // kg; 0: the simulation's
   double averaging = 0.0;         // s; 0: the simulation's

@@ -24,9 +24,9 @@
 #include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
 #include "rig/acquisition.hpp"
-#include "rig/hdf5_archive.hpp"
+#include "formats/run_archive.hpp"
 #include "run_experiment.hpp"
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 #include "sim/scene.hpp"
 #include "sweep.hpp"
 
@@ -93,7 +93,7 @@ const CLI::Validator kPositive = bound_check(true), kNonNegative = bound_check(f
 
 // Which channels of a lab log are the gauges, and their unit (compare, calibrate).
 void add_channel_options(CLI::App* cmd, std::vector<int>& wall, std::vector<int>& base, double& scale,
-                         sensors::CsvReadOptions& csv) {
+                         formats::CsvReadOptions& csv) {
   cmd->add_option("--wall", wall, "1-based channel numbers of the wall gauges (default: from the channel names)")
       ->delimiter(',')->check(kPositive);
   cmd->add_option("--base", base, "1-based channel numbers of the base gauges (default: from the channel names)")
@@ -422,7 +422,7 @@ int main(int argc, char** argv) {
         const auto& records = result.paths;
         const std::size_t n = result.rows;
         rig::Acquisition::write(out_dir, *acq_spec, result);
-        rig::write_run_archive(out_dir + "/run.h5", *acq_spec, result, scene_text(run_file), r.timestep);
+        formats::write_run_archive(out_dir + "/run.h5", *acq_spec, result, scene_text(run_file), r.timestep);
         std::printf("acquisition at %g Hz (%zu samples per channel), last 0.1 s mean as the lab reads it:\n",
                     acq_spec->sample_rate, n);
         const std::size_t k0 = n > 200 ? n - 200 : 0;
@@ -455,7 +455,7 @@ int main(int argc, char** argv) {
   } catch (const common::InputError& e) {
     std::fprintf(stderr, "rig: error: %s\n", e.what());
     return 2;
-  } catch (const sensors::LvmError& e) {  // a lab log that cannot be read
+  } catch (const formats::LvmError& e) {  // a lab log that cannot be read
     std::fprintf(stderr, "rig: error: %s\n", e.what());
     return 2;
   } catch (const sim::SimulationError& e) {

@@ -24,9 +24,9 @@
 #include "protocols/experiment_checks.hpp"
 #include "protocols/run_cost.hpp"
 #include "protocols/step_filling.hpp"
-#include "rig/checkpoint_file.hpp"
-#include "rig/hdf5_archive.hpp"
-#include "sim/vtk_output.hpp"
+#include "formats/checkpoint_file.hpp"
+#include "formats/run_archive.hpp"
+#include "formats/vtk_output.hpp"
 
 namespace rig_app {
 
@@ -312,7 +312,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     int realization_threads = threads;
     if (resume && fs::exists(checkpoint)) {
       std::map<std::string, std::string> attrs;
-      state = rig::read_checkpoint(checkpoint, &attrs);
+      state = formats::read_checkpoint(checkpoint, &attrs);
       // The first line names the file it was resolved from.
       auto body = [](const std::string& t) { return t.substr(std::min(t.size(), t.find('\n'))); };
       if (body(attrs["experiment"]) != body(resolved))
@@ -340,13 +340,13 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       const std::string partial = dir + "/.partial";
       fs::create_directories(partial);
       rig::Acquisition::write(partial, r.acquisition_spec, r.acquisition);
-      rig::write_run_archive(partial + "/run.h5", r.acquisition_spec, r.acquisition, resolved, r.timestep);
+      formats::write_run_archive(partial + "/run.h5", r.acquisition_spec, r.acquisition, resolved, r.timestep);
       for (const auto& f : fs::directory_iterator(partial)) fs::rename(f.path(), dir + "/" + f.path().filename().string());
       fs::remove(partial);
       all[k] = r.steps;
       write_file_atomically(out_dir + "/steps.csv", steps_csv(all));
       write_file_atomically(out_dir + "/summary.csv", summary_csv(all));
-      rig::write_checkpoint(checkpoint, st, {{"creator", "rig run"}, {"experiment", resolved},
+      formats::write_checkpoint(checkpoint, st, {{"creator", "rig run"}, {"experiment", resolved},
                                              {"realization", std::to_string(k + 1)},
                                              {"steps_completed", std::to_string(r.steps.size())}});
       if (tty) std::fprintf(stderr, "\n");
@@ -357,8 +357,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     // last completed step stays the one to restart from.
     control.on_failure = [&](const common::StateArchive& st, const sim::DemSystem& sys, const std::string& message) {
       try {
-        rig::write_checkpoint(dir + "/failure_state.h5", st, {{"creator", "rig run"}, {"failure", message}});
-        sim::VtkSeries(dir, "failure").write_frame(sys);
+        formats::write_checkpoint(dir + "/failure_state.h5", st, {{"creator", "rig run"}, {"failure", message}});
+        formats::VtkSeries(dir, "failure").write_frame(sys);
         const auto& d = sys.diagnostics();
         std::ostringstream os;
         os << "rig run stopped: " << message << "\n"
@@ -378,7 +378,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     // and one when Ctrl-C or SIGTERM stops the run.
     control.checkpoint_seconds = checkpoint_seconds;
     control.on_checkpoint = [&](const common::StateArchive& st) {
-      rig::write_checkpoint(checkpoint, st, {{"creator", "rig run"}, {"experiment", resolved},
+      formats::write_checkpoint(checkpoint, st, {{"creator", "rig run"}, {"experiment", resolved},
                                              {"realization", std::to_string(k + 1)},
                                              {"steps_completed", std::to_string(protocols::checkpoint_steps(st).size())},
                                              {"inside_step", "yes"}});

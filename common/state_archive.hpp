@@ -1,6 +1,6 @@
 // A named collection of arrays holding the complete state of a run (DEM core,
 // rig, protocol), so that a restarted run continues bit for bit. It knows no
-// file format: rig/checkpoint_file writes it as HDF5 (arrays of doubles as
+// file format: formats/checkpoint_file writes it as HDF5 (arrays of doubles as
 // float64 datasets h5py reads directly; everything else as typed bytes).
 #pragma once
 #include <cstdint>

@@ -9,4 +9,4 @@ add_library(protocols experiment.cpp experiment_checks.cpp hopper.cpp pour.cpp q
             run_cost.cpp step_filling.cpp sweep.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/reference_experiment.cpp)
 target_include_directories(protocols PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(protocols PUBLIC rig_model common)
+target_link_libraries(protocols PUBLIC rig_model formats common)

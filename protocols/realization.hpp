@@ -13,7 +13,7 @@
 #include "protocols/step_filling.hpp"
 #include "rig/acquisition.hpp"
 #include "rig/hanging_tube.hpp"
-#include "sim/vtk_output.hpp"
+#include "formats/vtk_output.hpp"
 
 namespace protocols {
 
@@ -51,7 +51,7 @@ class Realization {
   rig::Acquisition acq;
   const HopperStream hopper;
   std::optional<rig::HangingTube> hanging;
-  std::optional<sim::VtkSeries> vtk;
+  std::optional<formats::VtkSeries> vtk;
   common::Xoshiro256 rng;
   int total = 0;               // grains poured so far
   double loaded_mass = 0.0;    // kg

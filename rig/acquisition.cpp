@@ -397,7 +397,7 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
     mark(result.sample_of(s.window.average_from), buf);
     mark(b - 1, "step " + std::to_string(s.index) + ": ends");
   }
-  sensors::LvmColumns t;
+  formats::LvmColumns t;
   t.rate_hz = spec.sample_rate;
   for (const PathChannels& r : result.paths) {
     for (int g = 0; g < 2; ++g) {
@@ -412,7 +412,7 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
     t.units.push_back("-");
   }
   t.comments = std::move(comments);
-  sensors::LvmWriteOptions lo;
+  formats::LvmWriteOptions lo;
   lo.decimal_separator = spec.decimal_separator;
   {  // the record's start, as LabVIEW stamps it (local time)
     // When the record started (the realization's start; now if not set).
@@ -425,11 +425,11 @@ void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, con
     std::strftime(tb, sizeof tb, "%H:%M:%S", &tm);
     lo.time = std::string(tb) + spec.decimal_separator + "000000";
   }
-  sensors::CsvOptions co;
+  formats::CsvOptions co;
   co.separator = spec.csv_separator;
   co.decimal_separator = spec.decimal_separator;
-  sensors::RecordWriter lvm(sensors::RecordWriter::Format::Lvm, dir + "/acquisition.lvm", nullptr, t, rows, lo, co);
-  sensors::RecordWriter csv(sensors::RecordWriter::Format::CatmanCsv, dir + "/acquisition.csv", nullptr, t, rows, lo, co);
+  formats::RecordWriter lvm(formats::RecordWriter::Format::Lvm, dir + "/acquisition.lvm", nullptr, t, rows, lo, co);
+  formats::RecordWriter csv(formats::RecordWriter::Format::CatmanCsv, dir + "/acquisition.csv", nullptr, t, rows, lo, co);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> truth_file(std::fopen((dir + "/truth.csv").c_str(), "w"), std::fclose);
   std::FILE* f = truth_file.get();
   if (!f) throw std::runtime_error("cannot write " + dir + "/truth.csv" + " (" + std::strerror(errno) + ")");

@@ -12,7 +12,7 @@
 
 #include "common/yaml_reader.hpp"
 #include "rig/load_path.hpp"
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/dem_system.hpp"
 

@@ -60,7 +60,7 @@ ChannelRoles roles_from_names(const std::vector<std::string>& names, const std::
     else if (has(n, "base")) r.base.push_back(static_cast<int>(c));
   }
   if (r.wall.empty() || r.base.empty())
-    throw LvmError(source + ": cannot tell the wall and base gauges from the channel names (" + describe(names) +
+    throw formats::LvmError(source + ": cannot tell the wall and base gauges from the channel names (" + describe(names) +
                    "); give them, e.g. --wall 1,2 --base 4,5");
   return r;
 }
@@ -80,41 +80,41 @@ void require_values(const LogChannels& ch, const std::vector<int>& cols, const s
     const auto& v = ch.columns[c];
     for (std::size_t i = 0; i < v.size(); ++i)
       if (!std::isfinite(v[i]))
-        throw LvmError(path + ": " + ch.where(i) + ": channel " + std::to_string(c + 1) + " '" + ch.names[c] + "' has " +
+        throw formats::LvmError(path + ": " + ch.where(i) + ": channel " + std::to_string(c + 1) + " '" + ch.names[c] + "' has " +
                        (std::isnan(v[i]) ? "no value (an empty or NaN field: a cut or damaged log?)" : "an infinite value"));
     if (v.size() < ch.columns[0].size())
-      throw LvmError(path + ": channel " + std::to_string(c + 1) + " '" + ch.names[c] + "' ends at " + ch.where(v.size()) +
+      throw formats::LvmError(path + ": channel " + std::to_string(c + 1) + " '" + ch.names[c] + "' ends at " + ch.where(v.size()) +
                      ", before the others");
   }
 }
 
-LogChannels read_log_channels(const std::string& path, const CsvReadOptions& csv) {
+LogChannels read_log_channels(const std::string& path, const formats::CsvReadOptions& csv) {
   LogChannels out;
   const std::string ext = lower(path.size() > 4 ? path.substr(path.size() - 4) : path);
   if (ext == ".csv") {
-    const LvmTable t = read_catman_csv(path, csv);
+    const formats::LvmTable t = formats::read_catman_csv(path, csv);
     out.names = t.names;
     out.units = t.units;
     out.columns = t.columns;
     out.rate = t.rate_hz;
     out.line_of_row.emplace_back(0, t.first_data_line);
   } else {
-    const LvmFile f = read_lvm(path);
-    if (f.segments.empty() || f.segments[0].channels.empty()) throw LvmError(path + ": no data segment");
+    const formats::LvmFile f = formats::read_lvm(path);
+    if (f.segments.empty() || f.segments[0].channels.empty()) throw formats::LvmError(path + ": no data segment");
     for (std::size_t c = 0; c < f.segments[0].channels.size(); ++c) {
       out.names.push_back(f.segments[0].channels[c].name);
       out.units.push_back(f.segments[0].channels[c].unit);
       out.columns.push_back(f.column(c));
     }
     std::size_t row = 0;
-    for (const LvmSegment& seg : f.segments) {
+    for (const formats::LvmSegment& seg : f.segments) {
       out.line_of_row.emplace_back(row, seg.first_data_line);
       row += seg.comments.size();
     }
     const double dx = f.segments[0].channels[0].delta_x;
     out.rate = dx > 0.0 ? 1.0 / dx : 0.0;
   }
-  if (!(out.rate > 0.0) || !std::isfinite(out.rate)) throw LvmError(path + ": no sample interval (Delta_X or the time column)");
+  if (!(out.rate > 0.0) || !std::isfinite(out.rate)) throw formats::LvmError(path + ": no sample interval (Delta_X or the time column)");
   return out;
 }
 
@@ -124,7 +124,7 @@ double kg_per_unit(const std::string& unit, double scale, const std::string& pat
   if (u == "n" || u == "newton" || u == "newtons") return 1.0 / common::kGravity;
   if (u == "g") return 1e-3;
   if (u.empty() || u == "kg" || u == "-") return 1.0;
-  throw LvmError(path + ": " + role + " channel " + std::to_string(channel + 1) + " is in '" + unit +
+  throw formats::LvmError(path + ": " + role + " channel " + std::to_string(channel + 1) + " is in '" + unit +
                  "'; give --scale (kg per unit)");
 }
 
@@ -146,11 +146,11 @@ LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
   r.source = path;
   r.rate = rate;
   auto path_sum = [&](const std::vector<int>& cols, const char* role) {
-    if (cols.empty()) throw LvmError(path + ": no " + std::string(role) + " channel given");
+    if (cols.empty()) throw formats::LvmError(path + ": no " + std::string(role) + " channel given");
     std::vector<double> v;
     for (int c : cols) {
       if (c < 0 || c >= static_cast<int>(columns.size()))
-        throw LvmError(path + ": " + role + " channel " + std::to_string(c + 1) + " does not exist (the file has " +
+        throw formats::LvmError(path + ": " + role + " channel " + std::to_string(c + 1) + " does not exist (the file has " +
                        std::to_string(columns.size()) + ": " + describe(names) + ")");
       if (v.empty()) v.assign(columns[c].size(), 0.0);
       const double factor = kg_per_unit(c < static_cast<int>(ch.units.size()) ? ch.units[c] : "", roles.scale, path, role, c);
@@ -171,8 +171,8 @@ LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
 
 std::vector<DetectedStep> analyse_steps(const LoadRecord& r, const StepDetection& d) {
   const std::size_t n = std::min(r.wall.size(), r.base.size());
-  if (n == 0) throw LvmError(r.source + ": the record is empty");
-  if (!(d.step_mass_kg > 0.0)) throw LvmError(r.source + ": the step mass must be positive to find the steps");
+  if (n == 0) throw formats::LvmError(r.source + ": the record is empty");
+  if (!(d.step_mass_kg > 0.0)) throw formats::LvmError(r.source + ": the step mass must be positive to find the steps");
   auto t_of = [&](std::size_t i) { return static_cast<double>(i) / r.rate; };
   auto i_of = [&](double t) { return std::min(n, static_cast<std::size_t>(std::max(0.0, std::round(t * r.rate)))); };
   std::vector<DetectedStep> steps;
@@ -245,7 +245,7 @@ std::vector<DetectedStep> analyse_steps(const LoadRecord& r, const StepDetection
     if (!steps.empty() && plateaus.back().b + min_len >= n) steps.back().end = t_of(n);
   }
   if (steps.empty())
-    throw LvmError(r.source + ": no filling step found (the loaded mass, base minus wall, never settled half a step mass " +
+    throw formats::LvmError(r.source + ": no filling step found (the loaded mass, base minus wall, never settled half a step mass " +
                    std::to_string(d.step_mass_kg) + " kg above its previous level)");
   for (std::size_t k = 0; k < steps.size(); ++k) {
     DetectedStep& s = steps[k];

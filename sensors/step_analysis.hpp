@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 
 namespace sensors {
 
@@ -19,7 +19,7 @@ struct ChannelRoles {
   // decides: kg (or none) as is, g / 1000, N (Newton, Newtons) / g.
   double scale = 1.0;
   double tare_seconds = 0.0; // >0: subtract the mean of the first tare_seconds (else: the log is tared)
-  CsvReadOptions csv;        // a catman CSV's separators (0: found from the file)
+  formats::CsvReadOptions csv;        // a catman CSV's separators (0: found from the file)
 };
 
 // A load record: both paths in kg, at `rate` Hz, from t = 0 at the first sample.
@@ -38,7 +38,7 @@ struct LogChannels {
   // "line L (t = T s)" of a row, for messages.
   std::string where(std::size_t row) const;
 };
-LogChannels read_log_channels(const std::string& path, const CsvReadOptions& csv = {});
+LogChannels read_log_channels(const std::string& path, const formats::CsvReadOptions& csv = {});
 // Throws LvmError naming the file, the line, the time and the channel when a
 // channel in `cols` holds an empty or non-finite value (a cut or damaged log).
 void require_values(const LogChannels& ch, const std::vector<int>& cols, const std::string& path);

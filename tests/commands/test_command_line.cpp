@@ -3,7 +3,7 @@
 // bounds said plainly, and `rig validate`'s output usable as a file.
 #include <gtest/gtest.h>
 
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -148,14 +148,14 @@ TEST(CommandLine, OneRunPerOutputDirectoryAndForceReplacesItAll) {
 // A file-system error says its cause: a full device ("No space left on
 // device", from /dev/full) for a log the writers stream, an empty --out.
 TEST(CommandLine, FileSystemErrorsSayTheirCause) {
-  sensors::LvmTable t;
+  formats::LvmTable t;
   t.names = {"wall gauge 1"};
   t.units = {"kg"};
   t.columns = {std::vector<double>(200000, 0.5)};
   try {
-    sensors::write_lvm("/dev/full", t, sensors::LvmWriteOptions{});
+    formats::write_lvm("/dev/full", t, formats::LvmWriteOptions{});
     ADD_FAILURE() << "a write to /dev/full succeeded";
-  } catch (const sensors::LvmError& e) {
+  } catch (const formats::LvmError& e) {
     EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
   }
   const Outcome empty = rig("run " + std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml --out ''");

@@ -4,7 +4,7 @@
 // differs by exactly zero, and bad input is refused with exit code 2.
 #include <gtest/gtest.h>
 
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -121,8 +121,8 @@ TEST(Compare, OneRealizationIsJudgedByTheSensorsStepNoise) {
                          " --set protocol.waiting_time=25 --set protocol.averaging_window=20 > /dev/null 2>&1")
                             .c_str()),
             0);
-  const auto log = sensors::read_lvm((dir / "sim" / "realization_1" / "acquisition.lvm").string());
-  sensors::LvmTable lab;
+  const auto log = formats::read_lvm((dir / "sim" / "realization_1" / "acquisition.lvm").string());
+  formats::LvmTable lab;
   lab.rate_hz = 2000.0;
   for (const auto& c : log.segments.at(0).channels) {
     lab.names.push_back(c.name);
@@ -131,7 +131,7 @@ TEST(Compare, OneRealizationIsJudgedByTheSensorsStepNoise) {
     if (c.name.find("wall gauge") != std::string::npos)
       for (double& v : lab.columns.back()) v += 0.0005;  // 0.5 g on each of the two wall gauges
   }
-  sensors::write_lvm((dir / "lab.lvm").string(), lab, sensors::LvmWriteOptions{});
+  formats::write_lvm((dir / "lab.lvm").string(), lab, formats::LvmWriteOptions{});
   // The tiny fill's 0.4 g steps are below these gauges' noise: the pours' starts are given.
   const std::string cmp = std::string(RIG_BINARY) + " compare " + (dir / "lab.lvm").string() + " --sim " + (dir / "sim").string() +
                           " --step-starts 0.5,25.542 --out " + (dir / "cmp").string() + " > " + (dir / "out.txt").string() + " 2>&1";
@@ -178,8 +178,8 @@ TEST(Acquisition, AStepsReadingDoesNotDependOnTheStepsPlannedAfterIt) {
   ASSERT_EQ(two.size(), 3u);
   for (const char* key : {"wall_force_kg", "base_force_kg", "dem_wall_force_kg"})
     EXPECT_EQ(one[1][column(one[0], key)], two[1][column(two[0], key)]) << key;
-  const auto a = sensors::read_lvm((dir / "1" / "realization_1" / "acquisition.lvm").string());
-  const auto b = sensors::read_lvm((dir / "2" / "realization_1" / "acquisition.lvm").string());
+  const auto a = formats::read_lvm((dir / "1" / "realization_1" / "acquisition.lvm").string());
+  const auto b = formats::read_lvm((dir / "2" / "realization_1" / "acquisition.lvm").string());
   ASSERT_EQ(a.segments.at(0).channels.size(), b.segments.at(0).channels.size());
   for (std::size_t c = 0; c < a.segments[0].channels.size(); ++c) {
     const auto& ya = a.segments[0].channels[c].y;
@@ -246,9 +246,9 @@ TEST(Calibrate, EmulatedLogGivesBackItsNoise) {
 
   // The same log in newtons and in grams (units in the header) calibrates to
   // the same resolution in kg, as rig compare reads them.
-  const auto log = sensors::read_lvm((dir / "sim" / "realization_1" / "acquisition.lvm").string());
+  const auto log = formats::read_lvm((dir / "sim" / "realization_1" / "acquisition.lvm").string());
   for (const auto& [unit, per_kg] : {std::pair<std::string, double>{"N", 9.81}, {"g", 1000.0}}) {
-    sensors::LvmTable t2;
+    formats::LvmTable t2;
     t2.rate_hz = 2000.0;
     for (const auto& c : log.segments.at(0).channels) {
       t2.names.push_back(c.name);
@@ -259,7 +259,7 @@ TEST(Calibrate, EmulatedLogGivesBackItsNoise) {
         for (double& v : t2.columns.back()) v *= per_kg;
     }
     const fs::path other = dir / ("log_" + unit + ".lvm");
-    sensors::write_lvm(other.string(), t2, sensors::LvmWriteOptions{});
+    formats::write_lvm(other.string(), t2, formats::LvmWriteOptions{});
     const fs::path frag2 = dir / ("cal_" + unit + ".yaml");
     ASSERT_EQ(std::system((std::string(RIG_BINARY) + " calibrate " + other.string() + " --quiet-seconds 19 --out " + frag2.string() +
                            " > /dev/null 2>&1").c_str()),

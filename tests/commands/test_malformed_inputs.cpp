@@ -63,10 +63,10 @@ TEST(MalformedInputs, LogThatIsADirectory) {
   const fs::path m = fs::path(RIG_TEST_DATA) / "malformed";
   for (const fs::path& d : {m / "lvm" / "a_directory.lvm", m / "csv" / "a_directory.csv"}) {
     try {
-      if (d.extension() == ".lvm") (void)sensors::read_lvm(d.string());
-      else (void)sensors::read_catman_csv(d.string());
+      if (d.extension() == ".lvm") (void)formats::read_lvm(d.string());
+      else (void)formats::read_catman_csv(d.string());
       ADD_FAILURE() << d << " was read";
-    } catch (const sensors::LvmError& e) {
+    } catch (const formats::LvmError& e) {
       EXPECT_NE(std::string(e.what()).find(d.filename().string()), std::string::npos) << e.what();
     }
   }

@@ -10,7 +10,7 @@
 #include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 #include "sim/scene.hpp"
 
 namespace rigfuzz {
@@ -30,9 +30,9 @@ inline Outcome feed(const std::string& kind, const std::string& text, std::strin
     } else if (kind == "scene") {
       (void)sim::load_scene_text(text, name);
     } else if (kind == "lvm") {
-      (void)sensors::parse_lvm(text, name);
+      (void)formats::parse_lvm(text, name);
     } else if (kind == "csv") {
-      (void)sensors::parse_catman_csv(text, name);
+      (void)formats::parse_catman_csv(text, name);
     } else {
       say("unknown input kind " + kind);
       return Outcome::Defect;
@@ -41,7 +41,7 @@ inline Outcome feed(const std::string& kind, const std::string& text, std::strin
   } catch (const common::InputError& e) {
     say(e.what());
     return Outcome::Refused;
-  } catch (const sensors::LvmError& e) {
+  } catch (const formats::LvmError& e) {
     say(e.what());
     return Outcome::Refused;
   } catch (const std::exception& e) {

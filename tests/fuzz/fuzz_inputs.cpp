@@ -1,7 +1,7 @@
 // libFuzzer targets for everything the program reads from users: experiment
 // files, scene files and LabVIEW measurement logs. The contract under test:
 // any input either parses or is refused with the input error of its parser
-// (common::InputError, sensors::LvmError); any other exception, a crash, a hang
+// (common::InputError, formats::LvmError); any other exception, a crash, a hang
 // or a sanitizer report is a defect. Built by scripts/fuzz (clang, libFuzzer,
 // AddressSanitizer, UndefinedBehaviorSanitizer); one binary per target,
 // selected by RIG_FUZZ_TARGET at compile time.

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 #include "sensors/signal.hpp"
 
 namespace fs = std::filesystem;
@@ -62,7 +62,7 @@ fs::path run(const std::string& text, const std::string& tag) {
 
 TEST(Acquisition, SettledBaseReadsTheBedMassThroughTheWholeChain) {
   const fs::path dir = run(scene(0.0, 0.0), "exact");
-  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto lvm = formats::read_lvm((dir / "out" / "acquisition.lvm").string());
   ASSERT_EQ(lvm.segments.size(), 1u);
   const auto& ch = lvm.segments[0].channels;
   ASSERT_EQ(ch.size(), 6u);
@@ -82,7 +82,7 @@ TEST(Acquisition, SettledBaseReadsTheBedMassThroughTheWholeChain) {
 
 TEST(Acquisition, UnloadedPathsShowTheConfiguredResolution) {
   const fs::path dir = run(scene(0.001, 0.0023), "noise");
-  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto lvm = formats::read_lvm((dir / "out" / "acquisition.lvm").string());
   const auto& ch = lvm.segments.at(0).channels;
   const double wall = sensors::standard_deviation(ch[2].y, 0, 2000), base = sensors::standard_deviation(ch[5].y, 0, 2000);
   std::printf("unloaded 1 s: wall std %.5f kg (0.001), base std %.5f kg (0.0023)\n", wall, base);
@@ -97,7 +97,7 @@ TEST(Acquisition, UnloadedPathsShowTheConfiguredResolution) {
 // line's amplitude (about 1.9e-4 kg) by about 2e-5 kg, its phase by 0.1 rad.
 TEST(Acquisition, EveryGaugeHearsTheSameMains) {
   const fs::path dir = run(scene(0.001, 0.0023), "mains");
-  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto lvm = formats::read_lvm((dir / "out" / "acquisition.lvm").string());
   const auto& ch = lvm.segments.at(0).channels;
   auto line = [&](std::size_t c) {  // the 50 Hz component of channel c over samples [0, 2000)
     double re = 0.0, im = 0.0;
@@ -148,7 +148,7 @@ TEST(Acquisition, RunArchiveHasTheDocumentedLayout) {
   int v[2] = {0, 0};
   version.read(H5::PredType::NATIVE_INT, v);
   EXPECT_EQ(v[0], 1);
-  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto lvm = formats::read_lvm((dir / "out" / "acquisition.lvm").string());
   const auto& ch = lvm.segments.at(0).channels;
   for (const char* path : {"wall", "base"}) {
     for (const char* obs : {"truth", "mount", "gauge_1", "gauge_2", "lab"}) {
@@ -187,7 +187,7 @@ TEST(Acquisition, StepsAreMarkedSummarisedAndResolvedByLayer) {
   swap("radius: 0.026", "radius: 0.012");
   swap("region_radius: 0.024, z_min: 0.002, z_max: 0.02", "region_radius: 0.0098, z_min: 0.002, z_max: 0.05");
   const fs::path dir = run(text, "steps");
-  const auto lvm = sensors::read_lvm((dir / "out" / "acquisition.lvm").string());
+  const auto lvm = formats::read_lvm((dir / "out" / "acquisition.lvm").string());
   const auto& seg = lvm.segments.at(0);
   ASSERT_EQ(seg.channels.size(), 7u);
   EXPECT_EQ(seg.channels[6].name, "step");

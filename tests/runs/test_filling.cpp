@@ -19,9 +19,9 @@
 #include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
-#include "rig/checkpoint_file.hpp"
-#include "sensors/lvm.hpp"
-#include "sim/vtk_output.hpp"
+#include "formats/checkpoint_file.hpp"
+#include "formats/lvm.hpp"
+#include "formats/vtk_output.hpp"
 
 using namespace protocols;
 
@@ -107,7 +107,7 @@ TEST(StepFilling, EndToEndRunWritesOutputsThatParse) {
   EXPECT_TRUE(fs::exists(dir / "summary.csv"));
   // The stored resolved experiment is itself a valid experiment.
   EXPECT_NO_THROW(load_experiment_file((dir / "experiment.yaml").string()));
-  const auto lvm = sensors::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
+  const auto lvm = formats::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
   EXPECT_EQ(lvm.segments.at(0).channels.back().name, "step");
   H5::H5File f((dir / "realization_1" / "run.h5").string(), H5F_ACC_RDONLY);
   EXPECT_NO_THROW(f.openDataSet("observables/steps/layer_z_force"));
@@ -136,7 +136,7 @@ TEST(Snapshots, SeriesListsEveryFrameWithItsPointData) {
   base.material = g;
   sys.add_wall(base);
   for (int k = 0; k < 5; ++k) sys.add_particle({0.005 * k, 0, 0.01}, {0, 0, -0.1}, {}, 0.002, g);
-  sim::VtkSeries vtk(dir.string(), "grains");
+  formats::VtkSeries vtk(dir.string(), "grains");
   vtk.write_walls(sys, 0.03, 0.0, 0.1);
   for (int f = 0; f < 3; ++f) {
     sys.run(10);
@@ -298,7 +298,7 @@ TEST(StepFilling, TerminatedRunKeepsCompletedSteps) {
   EXPECT_GE(rows, 1);
   EXPECT_LT(rows, 50);  // it really stopped early
   EXPECT_TRUE(fs::exists(dir / "summary.csv"));
-  const auto lvm = sensors::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
+  const auto lvm = formats::read_lvm((dir / "realization_1" / "acquisition.lvm").string());
   EXPECT_FALSE(lvm.segments.empty());
   fs::remove_all(dir);
 }
@@ -333,9 +333,9 @@ TEST(StepFilling, KilledRunResumesBitForBit) {
     EXPECT_LT(done, 5) << "the run finished before the signal: the test shows nothing";
 
     // What is on disk is valid: the completed steps, readable, already final.
-    const auto lvm = sensors::read_lvm((killed / "realization_1" / "acquisition.lvm").string());
+    const auto lvm = formats::read_lvm((killed / "realization_1" / "acquisition.lvm").string());
     EXPECT_FALSE(lvm.segments.empty());
-    const auto ck = rig::read_checkpoint((killed / "realization_1" / "checkpoint.h5").string());
+    const auto ck = formats::read_checkpoint((killed / "realization_1" / "checkpoint.h5").string());
     // The checkpoint is written last after a step, so a kill between the two
     // leaves it one step behind steps.csv (the resume then redoes that part).
     const int saved = static_cast<int>(checkpoint_steps(ck).size());
@@ -396,7 +396,7 @@ TEST(StepFilling, NumericalFailureLeavesStateAndDiagnostics) {
   EXPECT_NE(msg.find("limit 0.2%"), std::string::npos) << msg;
   const fs::path r = dir / "realization_1";
   EXPECT_NE(read_text(r / "failure.txt").find("DEM step"), std::string::npos);
-  const auto state = rig::read_checkpoint((r / "failure_state.h5").string());
+  const auto state = formats::read_checkpoint((r / "failure_state.h5").string());
   EXPECT_TRUE(state.has("dem/grains/x"));
   EXPECT_TRUE(fs::exists(r / "failure_0.vtp"));
   fs::remove_all(dir);

@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 #include "../support.hpp"
-#include "rig/checkpoint_file.hpp"
+#include "formats/checkpoint_file.hpp"
 
 using namespace rigtest;
 
@@ -64,9 +64,9 @@ void round_trip_continues_bit_for_bit(int threads) {
   a->save_state(saved, "dem/");
   const std::size_t sleeping_at_save = a->diagnostics().asleep;
   const std::string file = (std::filesystem::temp_directory_path() / ("rig_ckpt_" + std::to_string(::getpid()) + ".h5")).string();
-  rig::write_checkpoint(file, saved, {{"creator", "test"}});
+  formats::write_checkpoint(file, saved, {{"creator", "test"}});
   std::map<std::string, std::string> attrs;
-  const common::StateArchive read = rig::read_checkpoint(file, &attrs);
+  const common::StateArchive read = formats::read_checkpoint(file, &attrs);
   std::filesystem::remove(file);
   EXPECT_EQ(attrs["creator"], "test");
   a->run(30000);  // through the landing of both droppers
@@ -100,11 +100,11 @@ TEST(Checkpoint, CorruptFilesAreRefusedNamingTheFile) {
   { std::ofstream(junk) << "this is not HDF5\n"; }
   common::StateArchive s;
   s.put("dem/grains/x", std::vector<double>(10000, 1.0));
-  rig::write_checkpoint(trunc, s, {});
+  formats::write_checkpoint(trunc, s, {});
   fs::resize_file(trunc, fs::file_size(trunc) / 2);
   for (const std::string& f : {junk, trunc, (dir / "absent.h5").string(), dir.string()}) {
     try {
-      (void)rig::read_checkpoint(f);
+      (void)formats::read_checkpoint(f);
       ADD_FAILURE() << f << " was accepted";
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();

@@ -14,17 +14,17 @@
 
 #include <H5Cpp.h>
 
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 #include "sensors/step_analysis.hpp"
 
 using namespace sensors;
 
 namespace {
 
-std::string refusal(const std::string& text, const std::string& name, const CsvReadOptions& o = {}) {
+std::string refusal(const std::string& text, const std::string& name, const formats::CsvReadOptions& o = {}) {
   try {
-    (void)parse_catman_csv(text, name, o);
-  } catch (const LvmError& e) {
+    (void)formats::parse_catman_csv(text, name, o);
+  } catch (const formats::LvmError& e) {
     return e.what();
   }
   return "(accepted)";
@@ -32,8 +32,8 @@ std::string refusal(const std::string& text, const std::string& name, const CsvR
 
 std::string lvm_refusal(const std::string& text, const std::string& name) {
   try {
-    (void)parse_lvm(text, name);
-  } catch (const LvmError& e) {
+    (void)formats::parse_lvm(text, name);
+  } catch (const formats::LvmError& e) {
     return e.what();
   }
   return "(accepted)";
@@ -58,7 +58,7 @@ TEST(CatmanLayouts, EachVariantIsReadWhole) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
-    const LvmTable t = parse_catman_csv(c.text, "variant.csv");
+    const formats::LvmTable t = formats::parse_catman_csv(c.text, "variant.csv");
     ASSERT_EQ(t.names, (std::vector<std::string>{"wall 1", "wall 2"}));
     EXPECT_EQ(t.units, c.units);
     ASSERT_EQ(t.columns.size(), 2u);
@@ -69,8 +69,8 @@ TEST(CatmanLayouts, EachVariantIsReadWhole) {
     EXPECT_NEAR(t.rate_hz, 2000.0, 1e-9);
   }
   // Given separators override what the file suggests.
-  CsvReadOptions semicolon_point{';', '.'};
-  const LvmTable t = parse_catman_csv("Time;a\ns;kg\n0;1.5\n0.5;2\n", "given.csv", semicolon_point);
+  formats::CsvReadOptions semicolon_point{';', '.'};
+  const formats::LvmTable t = formats::parse_catman_csv("Time;a\ns;kg\n0;1.5\n0.5;2\n", "given.csv", semicolon_point);
   EXPECT_EQ(t.columns[0][1], 2.0);
   EXPECT_NEAR(t.rate_hz, 2.0, 1e-12);
 }
@@ -100,13 +100,13 @@ TEST(CatmanLayouts, DamagedOrAmbiguousFilesAreRefusedWithLineAndReason) {
 // An LVM whose last row is cut, and one whose header says '.' with numbers in
 // ',': the line and the cause, not a NaN read on.
 TEST(LvmDamage, CutRowsAndAMismatchedDecimalSeparatorNameTheLine) {
-  LvmTable t;
+  formats::LvmTable t;
   t.names = {"wall gauge 1", "base gauge 1"};
   t.units = {"kg", "kg"};
   t.columns = {{0.5, 0.25, 0.125, 1.5}, {1.0, 2.0, 3.0, 4.0}};
-  LvmWriteOptions o;
+  formats::LvmWriteOptions o;
   o.decimal_separator = '.';
-  const std::string whole = format_lvm(t, o);
+  const std::string whole = formats::format_lvm(t, o);
   // Cut inside the last row's first channel: "0.001500\t1.5" (a cut inside
   // the last field leaves a shorter number, which no reader can tell).
   std::string cut = whole.substr(0, whole.rfind("\t1.500000") + 4);
@@ -128,18 +128,18 @@ TEST(LvmDamage, CutRowsAndAMismatchedDecimalSeparatorNameTheLine) {
 // An empty field inside a gauge channel (LabVIEW writes one for a missing
 // value) is named with its line and time when the channel is used as a gauge.
 TEST(LvmDamage, AMissingGaugeValueIsNamedWithItsLineAndTime) {
-  LvmTable t;
+  formats::LvmTable t;
   t.names = {"wall gauge 1", "base gauge 1"};
   t.units = {"kg", "kg"};
   t.columns = {{0.5, 0.25, std::nan(""), 1.5}, {1.0, 2.0, 3.0, 4.0}};
   const std::string path = (std::filesystem::temp_directory_path() / ("rig_missing_" + std::to_string(::getpid()) + ".lvm")).string();
-  write_lvm(path, t, LvmWriteOptions{});
-  const LvmFile f = read_lvm(path);
+  formats::write_lvm(path, t, formats::LvmWriteOptions{});
+  const formats::LvmFile f = formats::read_lvm(path);
   const std::size_t line = f.segments.at(0).first_data_line + 2;
   try {
     (void)read_load_record(path, ChannelRoles{});
     ADD_FAILURE() << "read";
-  } catch (const LvmError& e) {
+  } catch (const formats::LvmError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("line " + std::to_string(line) + " (t = 0.0010 s)"), std::string::npos) << m;
     EXPECT_NE(m.find("'wall gauge 1' has no value"), std::string::npos) << m;
@@ -160,8 +160,8 @@ TEST(LabFiles, EveryWriterReadsBackThroughEveryReader) {
                             .c_str()),
             0);
   const fs::path r = dir / "realization_1";
-  const LvmFile lvm = read_lvm((r / "acquisition.lvm").string());
-  const LvmTable csv = read_catman_csv((r / "acquisition.csv").string());
+  const formats::LvmFile lvm = formats::read_lvm((r / "acquisition.lvm").string());
+  const formats::LvmTable csv = formats::read_catman_csv((r / "acquisition.csv").string());
   const auto& seg = lvm.segments.at(0);
   std::size_t lw = 0, cw = 0;
   for (std::size_t c = 0; c < seg.channels.size(); ++c)

@@ -10,9 +10,9 @@
 
 #include <unistd.h>
 
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 
-using namespace sensors;
+using namespace formats;
 namespace fs = std::filesystem;
 
 namespace {
@@ -20,7 +20,7 @@ namespace {
 std::string data(const std::string& f) { return std::string(RIG_TEST_DATA) + "/lvm/" + f; }
 
 TEST(Lvm, ReadsADecimalCommaFileWithoutXColumns) {
-  const LvmFile f = read_lvm(data("short.lvm"));
+  const formats::LvmFile f = formats::read_lvm(data("short.lvm"));
   EXPECT_EQ(f.decimal_separator, ',');
   ASSERT_EQ(f.segments.size(), 1u);
   const auto& s = f.segments[0];
@@ -34,7 +34,7 @@ TEST(Lvm, ReadsADecimalCommaFileWithoutXColumns) {
 }
 
 TEST(Lvm, ReadsMultipleXColumnsAndAShortBlock) {
-  const LvmFile f = read_lvm(data("multi_time_column.lvm"));
+  const formats::LvmFile f = formats::read_lvm(data("multi_time_column.lvm"));
   const auto& s = f.segments.at(0);
   ASSERT_EQ(s.channels.size(), 2u);
   EXPECT_EQ(s.channels[1].name, "Acceleration");
@@ -45,7 +45,7 @@ TEST(Lvm, ReadsMultipleXColumnsAndAShortBlock) {
 }
 
 TEST(Lvm, ReadsWriterVersion092WithoutDecimalSeparator) {
-  const LvmFile f = read_lvm(data("no_decimal_separator.lvm"));
+  const formats::LvmFile f = formats::read_lvm(data("no_decimal_separator.lvm"));
   EXPECT_EQ(f.header.at("Writer_Version"), "0.92");
   EXPECT_EQ(f.decimal_separator, '.');
   const auto& s = f.segments.at(0);
@@ -56,12 +56,12 @@ TEST(Lvm, ReadsWriterVersion092WithoutDecimalSeparator) {
 }
 
 TEST(Lvm, ReadsCommentsAndEmptyFields) {
-  const LvmFile c = read_lvm(data("with_comments.lvm"));
+  const formats::LvmFile c = formats::read_lvm(data("with_comments.lvm"));
   ASSERT_EQ(c.segments.at(0).comments.size(), 9u);
   EXPECT_EQ(c.segments[0].comments[0], "LOST COMMUNICATION");
   EXPECT_EQ(c.segments[0].comments[1], "OK");
   EXPECT_DOUBLE_EQ(c.segments[0].channels[2].y[1], 89.8214);
-  const LvmFile e = read_lvm(data("with_empty_fields.lvm"));
+  const formats::LvmFile e = formats::read_lvm(data("with_empty_fields.lvm"));
   const auto& s = e.segments.at(0);
   ASSERT_EQ(s.channels.size(), 7u);
   EXPECT_EQ(s.channels[6].name, "Dev0/Ai0 1");
@@ -71,15 +71,15 @@ TEST(Lvm, ReadsCommentsAndEmptyFields) {
 }
 
 TEST(Lvm, NumbersAreFormattedAsLabviewDoes) {
-  EXPECT_EQ(lvm_number(0.0, ','), "0,000000");
-  EXPECT_EQ(lvm_number(3.90625e-5, ','), "3,906250E-5");
-  EXPECT_EQ(lvm_number(0.00025, '.'), "0.000250");
-  EXPECT_EQ(lvm_number(-1.5, '.'), "-1.500000");
-  EXPECT_EQ(lvm_number(-2.5e-7, '.'), "-2.500000E-7");
+  EXPECT_EQ(formats::lvm_number(0.0, ','), "0,000000");
+  EXPECT_EQ(formats::lvm_number(3.90625e-5, ','), "3,906250E-5");
+  EXPECT_EQ(formats::lvm_number(0.00025, '.'), "0.000250");
+  EXPECT_EQ(formats::lvm_number(-1.5, '.'), "-1.500000");
+  EXPECT_EQ(formats::lvm_number(-2.5e-7, '.'), "-2.500000E-7");
 }
 
-LvmTable sample_table() {
-  LvmTable t;
+formats::LvmTable sample_table() {
+  formats::LvmTable t;
   t.names = {"Wall gauge 1", "Wall gauge 2", "Step"};
   t.units = {"kg", "kg", "-"};
   t.rate_hz = 2000.0;
@@ -124,13 +124,13 @@ TEST(Lvm, FastFormattingGivesPrintfsCharacters) {
   };
   std::vector<double> values = {0.0, -0.0, 1e-4, -1e-4, 9.9999995e-5, 0.0000005, -0.0000004999, 0.5e-6, 1.0, 2.5e-7};
   for (int k = 0; k < 20000; ++k) values.push_back((next() < 0.5 ? -1.0 : 1.0) * std::pow(10.0, -12.0 + 18.0 * next()));
-  LvmTable t;
+  formats::LvmTable t;
   t.names = {"x"};
   t.units = {"kg"};
   t.columns = {values};
   t.rate_hz = 2000.0;
   const fs::path csv = fs::temp_directory_path() / ("rig_fmt_" + std::to_string(::getpid()) + ".csv");
-  write_catman_csv(csv.string(), t, CsvOptions{});
+  formats::write_catman_csv(csv.string(), t, formats::CsvOptions{});
   std::ifstream in(csv, std::ios::binary);
   std::string line;
   std::getline(in, line);
@@ -138,8 +138,8 @@ TEST(Lvm, FastFormattingGivesPrintfsCharacters) {
   int mismatches = 0;
   for (std::size_t r = 0; r < values.size(); ++r) {
     for (char dec : {',', '.'})
-      if (lvm_number(values[r], dec) != reference(values[r], dec) && ++mismatches < 5)
-        ADD_FAILURE() << values[r] << ": " << lvm_number(values[r], dec) << " against printf's " << reference(values[r], dec);
+      if (formats::lvm_number(values[r], dec) != reference(values[r], dec) && ++mismatches < 5)
+        ADD_FAILURE() << values[r] << ": " << formats::lvm_number(values[r], dec) << " against printf's " << reference(values[r], dec);
     char expect[160], a[64], b[64];
     std::snprintf(a, sizeof a, "%.9g", r / 2000.0);
     std::snprintf(b, sizeof b, "%.9g", values[r]);
@@ -155,10 +155,10 @@ TEST(Lvm, FastFormattingGivesPrintfsCharacters) {
 
 TEST(Lvm, WriteThenReadIsLosslessToTheWrittenPrecision) {
   for (char dec : {',', '.'}) {
-    const LvmTable t = sample_table();
-    LvmWriteOptions o;
+    const formats::LvmTable t = sample_table();
+    formats::LvmWriteOptions o;
     o.decimal_separator = dec;
-    const LvmFile f = parse_lvm(format_lvm(t, o), "roundtrip.lvm");
+    const formats::LvmFile f = formats::parse_lvm(formats::format_lvm(t, o), "roundtrip.lvm");
     EXPECT_EQ(f.decimal_separator, dec);
     ASSERT_EQ(f.segments.size(), 1u);
     const auto& s = f.segments[0];
@@ -180,21 +180,21 @@ TEST(Lvm, WriteThenReadIsLosslessToTheWrittenPrecision) {
 
 TEST(Lvm, CorruptFilesAreRefusedWithTheLine) {
   try {
-    parse_lvm("LabVIEW Measurement\t\nWriter_Version\t2\n***End_of_Header***\t\n\t\nChannels\t1\t\nX0\t0\t\n"
+    formats::parse_lvm("LabVIEW Measurement\t\nWriter_Version\t2\n***End_of_Header***\t\n\t\nChannels\t1\t\nX0\t0\t\n"
               "***End_of_Header***\t\t\nX_Value\ta\tComment\n0.0\t1.5\n0.1\t1,x\n",
               "bad.lvm");
     FAIL() << "accepted";
-  } catch (const LvmError& e) {
+  } catch (const formats::LvmError& e) {
     EXPECT_NE(std::string(e.what()).find("bad.lvm:10:"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(parse_lvm("not an lvm\n", "x.lvm"), LvmError);
+  EXPECT_THROW(formats::parse_lvm("not an lvm\n", "x.lvm"), formats::LvmError);
 }
 
 TEST(CatmanCsv, WriteThenReadRoundTrips) {
-  const LvmTable t = sample_table();
+  const formats::LvmTable t = sample_table();
   const std::string path = (std::filesystem::temp_directory_path() / "rig_catman_test.csv").string();
-  write_catman_csv(path, t, CsvOptions{});
-  const LvmTable r = read_catman_csv(path);
+  formats::write_catman_csv(path, t, formats::CsvOptions{});
+  const formats::LvmTable r = formats::read_catman_csv(path);
   EXPECT_EQ(r.names, t.names);
   EXPECT_EQ(r.units, t.units);
   EXPECT_NEAR(r.rate_hz, 2000.0, 1e-6);
@@ -209,8 +209,8 @@ TEST(CatmanCsv, WriteThenReadRoundTrips) {
 // the common Python reader lvm_read builds one array of all rows and fails on
 // rows of two widths ("inhomogeneous shape").
 TEST(Lvm, EveryDataRowHasTheHeaderWidth) {
-  const LvmTable t = sample_table();
-  const std::string text = format_lvm(t, LvmWriteOptions{});
+  const formats::LvmTable t = sample_table();
+  const std::string text = formats::format_lvm(t, formats::LvmWriteOptions{});
   std::istringstream in(text);
   std::string line;
   std::size_t width = 0, rows = 0, commented = 0;
@@ -235,12 +235,12 @@ TEST(Lvm, EveryDataRowHasTheHeaderWidth) {
 
 // A comment holding the separator, a quote and a decimal comma comes back as it was written.
 TEST(CatmanCsv, ACommentWithTheSeparatorRoundTrips) {
-  LvmTable t = sample_table();
+  formats::LvmTable t = sample_table();
   const std::string note = "step 1: pour starts; 0,050 kg \"reference\"";
   t.comments[10] = note;
   const std::string path = (std::filesystem::temp_directory_path() / "rig_catman_sep_test.csv").string();
-  write_catman_csv(path, t, CsvOptions{});
-  const LvmTable r = read_catman_csv(path);
+  formats::write_catman_csv(path, t, formats::CsvOptions{});
+  const formats::LvmTable r = formats::read_catman_csv(path);
   ASSERT_EQ(r.comments.size(), t.columns[0].size());
   EXPECT_EQ(r.comments[10], note);
   EXPECT_EQ(r.comments[2000], "step 1: pour starts");
@@ -256,19 +256,19 @@ namespace {
 // A continuously logged file: a second segment (its own channel header) after
 // the first block; `Samples` describes each block only.
 TEST(Lvm, ReadsSeveralSegments) {
-  LvmTable t;
+  formats::LvmTable t;
   t.names = {"a"};
   t.units = {"kg"};
   t.columns = {{1.0, 2.0, 3.0}};
-  LvmWriteOptions o;
+  formats::LvmWriteOptions o;
   o.decimal_separator = '.';
-  std::string text = format_lvm(t, o);
+  std::string text = formats::format_lvm(t, o);
   const std::string header_end = "***End_of_Header***\t\r\n\t\r\n";
   const std::string second = text.substr(text.find(header_end) + header_end.size());  // channel header + data
   std::string again = second;
   again.replace(again.find("1.000000\t\r\n"), 11, "4.000000\t\r\n");
   text += again;
-  const LvmFile f = parse_lvm(text, "segments.lvm");
+  const formats::LvmFile f = formats::parse_lvm(text, "segments.lvm");
   ASSERT_EQ(f.segments.size(), 2u);
   const auto all = f.column(0);
   ASSERT_EQ(all.size(), 6u);

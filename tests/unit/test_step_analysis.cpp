@@ -94,7 +94,7 @@ TEST(StepAnalysis, GivenStartTimesAndAnLvmFileWithNamedChannels) {
   const double m_s = 0.05;
   const Synthetic s = make_record(3, 6.0, m_s, 0.0005, 11);
   // As the lab writes it: two gauges per path, half the load each.
-  sensors::LvmTable t;
+  formats::LvmTable t;
   t.names = {"wall gauge 1", "wall gauge 2", "base gauge 1", "base gauge 2"};
   t.units = {"kg", "kg", "kg", "kg"};
   t.rate_hz = s.record.rate;
@@ -106,7 +106,7 @@ TEST(StepAnalysis, GivenStartTimesAndAnLvmFileWithNamedChannels) {
     t.columns[3].push_back(0.5 * s.record.base[i]);
   }
   const std::string file = (std::filesystem::temp_directory_path() / ("rig_steps_" + std::to_string(::getpid()) + ".lvm")).string();
-  sensors::write_lvm(file, t, sensors::LvmWriteOptions{});
+  formats::write_lvm(file, t, formats::LvmWriteOptions{});
   const sensors::LoadRecord r = sensors::read_load_record(file, {});
   ASSERT_EQ(r.wall.size(), s.record.wall.size());
   EXPECT_NEAR(r.wall[5000], s.record.wall[5000], 2e-6);  // LabVIEW's 6 decimals
@@ -114,11 +114,11 @@ TEST(StepAnalysis, GivenStartTimesAndAnLvmFileWithNamedChannels) {
   for (auto& col : t.columns)
     for (double& v : col) v *= common::kGravity;
   t.units = {"N", "N", "Newtons", "N"};
-  sensors::write_lvm(file, t, sensors::LvmWriteOptions{});
+  formats::write_lvm(file, t, formats::LvmWriteOptions{});
   const sensors::LoadRecord rn = sensors::read_load_record(file, {});
   t.units = {"N", "N", "psi", "N"};
-  sensors::write_lvm(file, t, sensors::LvmWriteOptions{});
-  EXPECT_THROW((void)sensors::read_load_record(file, {}), sensors::LvmError);  // a unit it cannot convert
+  formats::write_lvm(file, t, formats::LvmWriteOptions{});
+  EXPECT_THROW((void)sensors::read_load_record(file, {}), formats::LvmError);  // a unit it cannot convert
   std::filesystem::remove(file);
   EXPECT_NEAR(rn.wall[5000], r.wall[5000], 2e-6);
   EXPECT_NEAR(rn.base[5000], r.base[5000], 2e-6);
@@ -138,10 +138,10 @@ TEST(StepAnalysis, RefusesARecordWithoutSteps) {
   try {
     (void)sensors::analyse_steps(s.record, d);
     ADD_FAILURE() << "accepted";
-  } catch (const sensors::LvmError& e) {
+  } catch (const formats::LvmError& e) {
     EXPECT_NE(std::string(e.what()).find("no filling step"), std::string::npos) << e.what();
   }
-  EXPECT_THROW((void)sensors::roles_from_names({"Excitation", "Response"}, "x.lvm"), sensors::LvmError);
+  EXPECT_THROW((void)sensors::roles_from_names({"Excitation", "Response"}, "x.lvm"), formats::LvmError);
 }
 
 }  // namespace

@@ -1,8 +1,15 @@
-#include "rig/hdf5_archive.hpp"
+#include "formats/run_archive.hpp"
 
 #include <H5Cpp.h>
 
-namespace rig {
+namespace formats {
+
+using rig::AcquisitionResult;
+using rig::AcquisitionSpec;
+using rig::PathChannels;
+using rig::PathSensors;
+using rig::RecordReader;
+using rig::PathRecord;
 
 namespace {
 
@@ -189,4 +196,4 @@ void write_run_archive(const std::string& path, const AcquisitionSpec& spec, con
   }
 }
 
-}  // namespace rig
+}  // namespace formats

@@ -11,11 +11,11 @@
 
 #include "common/state_archive.hpp"
 
-namespace rig {
+namespace formats {
 
 void write_checkpoint(const std::string& path, const common::StateArchive& state,
                       const std::map<std::string, std::string>& attributes);
 // Throws std::runtime_error naming the file on anything unreadable.
 common::StateArchive read_checkpoint(const std::string& path, std::map<std::string, std::string>* attributes = nullptr);
 
-}  // namespace rig
+}  // namespace formats

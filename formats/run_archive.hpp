@@ -19,9 +19,9 @@
 
 #include "rig/acquisition.hpp"
 
-namespace rig {
+namespace formats {
 
-void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const AcquisitionResult& result,
+void write_run_archive(const std::string& path, const rig::AcquisitionSpec& spec, const rig::AcquisitionResult& result,
                        const std::string& scene_text, double dem_timestep);
 
-}  // namespace rig
+}  // namespace formats

@@ -7,7 +7,9 @@
 
 #include "sim/dem_system.hpp"
 
-namespace sim {
+namespace formats {
+
+using sim::DemSystem;
 
 class VtkSeries {
  public:
@@ -34,4 +36,4 @@ class VtkSeries {
   std::size_t files_ = 0;
 };
 
-}  // namespace sim
+}  // namespace formats

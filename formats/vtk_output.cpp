@@ -1,4 +1,4 @@
-#include "sim/vtk_output.hpp"
+#include "formats/vtk_output.hpp"
 #include <cstring>
 #include <cerrno>
 
@@ -6,7 +6,13 @@
 #include <cstdio>
 #include <stdexcept>
 
-namespace sim {
+namespace formats {
+
+using common::Vec3;
+using sim::GrainState;
+using sim::ParticleArrays;
+using sim::Wall;
+using sim::WallShape;
 
 VtkSeries::VtkSeries(std::string dir, std::string stem) : dir_(std::move(dir)), stem_(std::move(stem)) {}
 
@@ -132,4 +138,4 @@ void VtkSeries::write_walls(const DemSystem& sys, double extent, double z_lo, do
   std::fclose(f);
 }
 
-}  // namespace sim
+}  // namespace formats

@@ -1,4 +1,4 @@
-#include "rig/checkpoint_file.hpp"
+#include "formats/checkpoint_file.hpp"
 
 #include <H5Cpp.h>
 
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace rig {
+namespace formats {
 
 namespace {
 
@@ -141,4 +141,4 @@ common::StateArchive read_checkpoint(const std::string& path, std::map<std::stri
   return state;
 }
 
-}  // namespace rig
+}  // namespace formats

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace sensors {
+namespace formats {
 
 struct LvmError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -135,4 +135,4 @@ LvmTable parse_catman_csv(const std::string& text, const std::string& name, cons
 // inside it stands for one quote; the quotes are taken off.
 std::vector<std::string> split_csv_fields(const std::string& line, char separator);
 
-}  // namespace sensors
+}  // namespace formats

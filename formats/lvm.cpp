@@ -1,4 +1,4 @@
-#include "sensors/lvm.hpp"
+#include "formats/lvm.hpp"
 #include <cstring>
 
 #include <filesystem>
@@ -15,7 +15,7 @@
 #include <limits>
 #include <sstream>
 
-namespace sensors {
+namespace formats {
 
 namespace {
 
@@ -621,4 +621,4 @@ LvmTable parse_catman_csv(const std::string& text, const std::string& path, cons
   return t;
 }
 
-}  // namespace sensors
+}  // namespace formats
