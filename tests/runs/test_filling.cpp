@@ -313,7 +313,8 @@ TEST(StepFilling, KilledRunResumesBitForBit) {
   fs::remove_all(base);
   const std::string args = std::string(" run ") + RIG_TEST_DATA +
                            "/experiments/tiny.yaml -q -j 1 --set protocol.steps=5 --set protocol.waiting_time=0.05"
-                           " --set protocol.averaging_window=0.01 --checkpoint-every 0.2";
+                           " --set protocol.averaging_window=0.01 --checkpoint-every 0.2"
+                           " --set protocol.pour_height_above_surface=0.02";  // a resumed pour keeps its step's height
   const fs::path whole = base / "whole";
   ASSERT_EQ(std::system((std::string(RIG_BINARY) + args + " --out " + whole.string() + " > /dev/null 2>&1").c_str()), 0);
   const std::string whole_steps = steps_without_timing(whole / "steps.csv");
