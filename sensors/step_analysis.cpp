@@ -1,13 +1,13 @@
 #include "sensors/step_analysis.hpp"
 
-#include "common/units.hpp"
-
-#include "sensors/strain_gauge.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+
+#include "common/units.hpp"
+#include "sensors/signal.hpp"
+#include "sensors/strain_gauge.hpp"
 
 namespace sensors {
 
@@ -34,13 +34,8 @@ std::vector<double> moving_average(const std::vector<double>& x, std::size_t wid
 }
 
 void mean_sd(const std::vector<double>& x, std::size_t a, std::size_t b, double& m, double& sd) {
-  m = 0.0;
-  sd = 0.0;
-  if (b <= a) return;
-  for (std::size_t i = a; i < b; ++i) m += x[i];
-  m /= static_cast<double>(b - a);
-  for (std::size_t i = a; i < b; ++i) sd += (x[i] - m) * (x[i] - m);
-  sd = b - a > 1 ? std::sqrt(sd / static_cast<double>(b - a - 1)) : 0.0;
+  m = mean(x, a, b);
+  sd = standard_deviation(x, a, b);
 }
 
 std::string describe(const std::vector<std::string>& names) {
