@@ -1,7 +1,5 @@
 #include "sweep.hpp"
 
-#include "protocols/experiment.hpp"
-
 #include <fcntl.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -20,6 +18,7 @@
 
 #include "campaign_outputs.hpp"
 #include "common/yaml_reader.hpp"
+#include "protocols/experiment.hpp"
 #include "run_experiment.hpp"
 
 namespace fs = std::filesystem;

@@ -1,14 +1,12 @@
 #include "protocols/experiment.hpp"
 
-#include "common/units.hpp"
-
-#include "sensors/strain_gauge.hpp"
-
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include "common/units.hpp"
 #include "common/yaml_reader.hpp"
+#include "sensors/strain_gauge.hpp"
 #include "sim/scene_sections.hpp"
 
 namespace protocols {

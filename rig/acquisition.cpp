@@ -1,19 +1,18 @@
 #include "rig/acquisition.hpp"
 
-#include "common/units.hpp"
-#include <cstring>
-#include <cerrno>
-
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <map>
 #include <span>
 #include <stdexcept>
 
 #include "common/random.hpp"
+#include "common/units.hpp"
 #include "sensors/signal.hpp"
 
 namespace rig {
