@@ -19,6 +19,7 @@ PAPER = {
     # bench/sweep/as_built.yaml: the paper finds the experiment's effect weaker than the simulation's (finding 4).
     "lab_60cm": ("?", "the lab's 60 cm fall: twice the kinetic energy at the base"),
     "conical": ("?", "the lab's hopper: an exit velocity and a spreading stream"),
+    "hanging": ("?", "the tube moving on its 40 Hz wall mount instead of rigid"),
 }
 
 
