@@ -421,8 +421,7 @@ int main(int argc, char** argv) {
         const rig::AcquisitionResult result = acq->finish();
         const auto& records = result.paths;
         const std::size_t n = result.rows;
-        rig::Acquisition::write(out_dir, *acq_spec, result);
-        formats::write_run_archive(out_dir + "/run.h5", *acq_spec, result, scene_text(run_file), r.timestep);
+        formats::write_run_files(out_dir, *acq_spec, result, scene_text(run_file), r.timestep);
         std::printf("acquisition at %g Hz (%zu samples per channel), last 0.1 s mean as the lab reads it:\n",
                     acq_spec->sample_rate, n);
         const std::size_t k0 = n > 200 ? n - 200 : 0;

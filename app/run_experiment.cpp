@@ -339,8 +339,7 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
     control.on_step = [&](const common::StateArchive& st, const protocols::RealizationResult& r) {
       const std::string partial = dir + "/.partial";
       fs::create_directories(partial);
-      rig::Acquisition::write(partial, r.acquisition_spec, r.acquisition);
-      formats::write_run_archive(partial + "/run.h5", r.acquisition_spec, r.acquisition, resolved, r.timestep);
+      formats::write_run_files(partial, r.acquisition_spec, r.acquisition, resolved, r.timestep);
       for (const auto& f : fs::directory_iterator(partial)) fs::rename(f.path(), dir + "/" + f.path().filename().string());
       fs::remove(partial);
       all[k] = r.steps;
