@@ -70,10 +70,11 @@ Realization::Realization(const Experiment& exp, int index_, int threads_, const 
   out.min_timestep_used = 1e300;
   out.acquisition_spec = acq.spec();
   if (!control.record_dir.empty()) acq.record_to(control.record_dir, control.resume != nullptr);
-  // The tube on its wall mount (tube.hanging): wall 1 of rig_walls, the wall path's mount.
+  // The tube on its wall mount (tube.hanging): the wall the wall path reads, on that path's mount.
   if (e.tube.hanging) {
     for (const rig::PathSensors& ps : acq.spec().paths)
-      if (ps.path.name == "wall") hanging.emplace(sys, 1, ps.path.mount);
+      for (std::size_t w = 0; w < sys.walls().size(); ++w)
+        if (ps.path.name == "wall" && sys.walls()[w].name == ps.path.wall) hanging.emplace(sys, w, ps.path.mount);
     if (!hanging) throw common::InputError(e.source + ": tube.hanging needs a sensors path named wall (its mount)");
   }
   if (!control.snapshot_dir.empty() && e.snapshot_interval > 0) {
