@@ -8,12 +8,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
-#include <fcntl.h>
 #include <omp.h>
+#include <sstream>
 #include <sys/file.h>
 #include <sys/ioctl.h>
 #include <sys/resource.h>
@@ -21,12 +21,12 @@
 #include <unistd.h>
 
 #include "common/yaml_reader.hpp"
-#include "protocols/experiment_checks.hpp"
-#include "protocols/run_cost.hpp"
-#include "protocols/step_filling.hpp"
 #include "formats/checkpoint_file.hpp"
 #include "formats/run_archive.hpp"
 #include "formats/vtk_output.hpp"
+#include "protocols/experiment_checks.hpp"
+#include "protocols/run_cost.hpp"
+#include "protocols/step_filling.hpp"
 
 namespace rig_app {
 
@@ -328,8 +328,8 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
         rig::Acquisition::remove_record_files(dir, e.sensors);
         continue;
       }
-      std::printf("  realization %d: resuming %s step %zu\n", k + 1, state.has("protocol/cursor") ? "inside" : "after",
-                  all[k].size() + (state.has("protocol/cursor") ? 1 : 0));
+      std::printf("  realization %d: resuming %s step %zu\n", k + 1, protocols::checkpoint_inside_step(state) ? "inside" : "after",
+                  all[k].size() + (protocols::checkpoint_inside_step(state) ? 1 : 0));
       control.resume = &state;
     }
     // After every step: the acquisition files, run.h5, steps.csv and

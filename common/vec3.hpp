@@ -1,5 +1,5 @@
-// Small 3-vector for contact kernels. Storage of particle state is structure of
-// arrays (see particles.hpp); Vec3 only lives in registers inside kernels.
+// A small 3-vector (positions, velocities, forces). The DEM keeps particle
+// state as structure of arrays (sim/particles.hpp); Vec3 is for single values.
 #pragma once
 #include <cmath>
 

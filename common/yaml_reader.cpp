@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <cmath>
 #include <fstream>
 #include <sstream>
 

@@ -3,8 +3,8 @@
 // (scenes, experiments, sweeps) is built on it.
 #pragma once
 #include <limits>
-#include <stdexcept>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 

@@ -102,7 +102,7 @@ common::StateArchive Realization::save(int next_step) const {
 
 common::StateArchive Realization::save(const StepCursor& cursor) const {
   common::StateArchive a = save(cursor.step);
-  a.put_value("protocol/cursor", cursor);
+  a.put_value(kStepCursorKey, cursor);
   a.put("protocol/results", results_so_far);
   return a;
 }
@@ -133,7 +133,11 @@ int Realization::load(const common::StateArchive& a, StepCursor& cursor) {
   if (a.has("protocol/snapshot_files")) a.get("protocol/snapshot_files", files);
   if (vtk) vtk->resume(times, files);
   cursor = StepCursor{};
-  if (a.has("protocol/cursor")) a.get_value("protocol/cursor", cursor);
+  if (a.has("protocol/cursor"))
+    throw std::runtime_error("checkpoint: taken inside step " + std::to_string(next_step + 1) +
+                             " by an earlier build of rig, whose record of a step's place this build does not read; "
+                             "resume it with that build, or run the realization again");
+  if (a.has(kStepCursorKey)) a.get_value(kStepCursorKey, cursor);
   if (a.has("protocol/results")) a.get("protocol/results", results_so_far);
   return next_step;
 }

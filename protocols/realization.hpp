@@ -8,12 +8,12 @@
 #include <optional>
 #include <vector>
 
+#include "formats/vtk_output.hpp"
 #include "protocols/pour.hpp"
 #include "protocols/quiet_detector.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/acquisition.hpp"
 #include "rig/hanging_tube.hpp"
-#include "formats/vtk_output.hpp"
 
 namespace protocols {
 
@@ -28,6 +28,9 @@ struct StepCursor {
   std::int64_t steps_t0 = 0;    // the realization's DEM steps when the step began
   common::Xoshiro256 rng{0};
 };
+
+// Where a checkpoint keeps the StepCursor.
+inline constexpr const char* kStepCursorKey = "protocol/step_cursor";
 
 class Realization {
  public:
@@ -56,6 +59,7 @@ class Realization {
   int total = 0;               // grains poured so far
   double loaded_mass = 0.0;    // kg
   double next_snapshot = 0.0;  // s, DEM time of the next ParaView frame
+  double next_frame = 0.0;     // s, DEM time of the next picture (control.on_frame); not kept in checkpoints
   RealizationResult out;
   std::vector<StepResult> results_so_far;  // completed steps with their window means
 };

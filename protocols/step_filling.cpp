@@ -92,7 +92,7 @@ class FillingStep {
     while (sys_.time() < t_end_ - 0.5 * dt) {
       if (!pour_.all_added()) pour_.add_due_grains(sys_, r_.rng);
       const Phase phase = !pour_.all_added() ? Phase::pour : sys_.time() < window_start_ ? Phase::settle : Phase::average;
-      if (deep_bed_resting() && (pour_.fallen(sys_) || phase == Phase::average)) {
+      if (deep_bed_resting() && (pour_.fallen(sys_) || sys_.time() >= window_start_)) {
         // The pour is over (or the averaging window begins): the whole bed
         // wakes and takes the new load; wake requests dropped under the floor
         // (a contact let go, a light new contact) are not raised again.
@@ -188,9 +188,9 @@ class FillingStep {
       r_.vtk->write_frame(sys_, r_.clock(sys_.time()));
       r_.next_snapshot += e_.snapshot_interval;
     }
-    if (control_.on_frame && control_.frame_interval > 0 && sys_.time() >= next_frame_) {
+    if (control_.on_frame && control_.frame_interval > 0 && sys_.time() >= r_.next_frame) {
       control_.on_frame(sys_);
-      next_frame_ = (std::floor(sys_.time() / control_.frame_interval) + 1.0) * control_.frame_interval;
+      r_.next_frame = (std::floor(sys_.time() / control_.frame_interval) + 1.0) * control_.frame_interval;
     }
     if (control_.progress && (r_.out.dem_steps % 20000) == 0) {
       const sim::StepDiagnostics& dg = sys_.diagnostics();
@@ -227,7 +227,6 @@ class FillingStep {
   Clock::time_point t0_;
   double seconds_before_ = 0.0;
   long long steps_t0_;
-  double next_frame_ = 0.0;
 };
 
 }  // namespace
@@ -247,12 +246,18 @@ std::vector<StepResult> checkpoint_steps(const common::StateArchive& state) {
   return steps;
 }
 
+bool checkpoint_inside_step(const common::StateArchive& state) { return state.has(kStepCursorKey) || state.has("protocol/cursor"); }
+
 RealizationResult run_realization(const Experiment& e, int index, int threads, const RealizationControl& control) {
   Realization r(e, index, threads, control);
   StepCursor cursor;
   const int first_step = control.resume ? r.load(*control.resume, cursor) : 0;
   try {
     for (int k = first_step; k < e.step_count(); ++k) {
+      if (stop_requested()) {
+        r.out.interrupted = true;  // asked between steps: the next one does not begin
+        break;
+      }
       FillingStep step(r, k, control, cursor);
       if (!step.run()) {
         r.out.interrupted = true;  // this step is incomplete: not reported

@@ -86,9 +86,12 @@ RealizationResult run_realization(const Experiment& e, int realization, int thre
                                   const std::string& snapshot_dir = "");
 // Completed steps recorded in a state given to on_step.
 std::vector<StepResult> checkpoint_steps(const common::StateArchive& state);
+// Whether a checkpoint was taken inside a step (else at a step's end).
+bool checkpoint_inside_step(const common::StateArchive& state);
 
-// Asks a running realization to stop after the current DEM step (safe to call
-// from a signal handler); the completed steps are kept.
+// Asks a running realization to stop (safe to call from a signal handler):
+// within 1024 DEM steps, with a checkpoint of the step's place, or before the
+// next step begins; the completed steps are kept.
 void request_stop();
 bool stop_requested();
 

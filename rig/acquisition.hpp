@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "common/yaml_reader.hpp"
-#include "rig/load_path.hpp"
 #include "formats/lvm.hpp"
+#include "rig/load_path.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/dem_system.hpp"
 
@@ -56,7 +56,7 @@ struct AcquisitionSpec {
 
 // Defaults: the paper's rig (wall path on wall `tube`, base path on `base`).
 AcquisitionSpec default_acquisition();
-// Reads an `acquisition:` section (missing keys keep the defaults).
+// Reads a `sensors:` section (missing keys keep the defaults).
 AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& node);
 
 // A stretch of one load path's record as the files show it.

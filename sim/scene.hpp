@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "common/units.hpp"
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
-
-#include <yaml-cpp/yaml.h>
 
 namespace sim {
 

@@ -3,16 +3,16 @@
 // bounds said plainly, and `rig validate`'s output usable as a file.
 #include <gtest/gtest.h>
 
-#include "formats/lvm.hpp"
-
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <fcntl.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include "formats/lvm.hpp"
 
 namespace {
 

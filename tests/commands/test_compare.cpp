@@ -4,14 +4,14 @@
 // differs by exactly zero, and bad input is refused with exit code 2.
 #include <gtest/gtest.h>
 
-#include "formats/lvm.hpp"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include "formats/lvm.hpp"
 
 namespace {
 

@@ -7,10 +7,11 @@
 #include <string>
 
 #include "common/yaml_reader.hpp"
+#include "formats/lvm.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
-#include "formats/lvm.hpp"
+#include "rig/acquisition.hpp"
 #include "sim/scene.hpp"
 
 namespace rigfuzz {
@@ -28,7 +29,9 @@ inline Outcome feed(const std::string& kind, const std::string& text, std::strin
       (void)protocols::resolved_yaml(e);          // what a run would write
       (void)protocols::experiment_timestep(e);    // and the step it would take
     } else if (kind == "scene") {
-      (void)sim::load_scene_text(text, name);
+      const sim::Scene s = sim::load_scene_text(text, name, {"sensors"});  // as rig run reads a scene
+      const auto sensors = s.other_sections.find("sensors");
+      if (sensors != s.other_sections.end()) (void)rig::read_acquisition(common::YamlReader(name), sensors->second);
     } else if (kind == "lvm") {
       (void)formats::parse_lvm(text, name);
     } else if (kind == "csv") {

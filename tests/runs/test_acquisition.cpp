@@ -1,13 +1,15 @@
 // End to end through `rig run`: a small pour recorded by the virtual lab. The
 // LabVIEW file reads back, the base path's settled value is the DEM's (the
 // chain's calibration is right), and the unloaded noise has the set resolution.
-#include <complex>
 #include <gtest/gtest.h>
 
+#include <complex>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <H5Cpp.h>
 
 #include "formats/lvm.hpp"
 #include "sensors/signal.hpp"
@@ -135,8 +137,6 @@ TEST(Acquisition, AWrongWallNameIsRefusedBeforeTheRun) {
 }
 
 }  // namespace
-
-#include <H5Cpp.h>
 
 namespace {
 

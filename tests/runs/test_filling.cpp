@@ -9,19 +9,19 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <thread>
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
 
 #include <H5Cpp.h>
 
 #include "common/yaml_reader.hpp"
-#include "protocols/experiment.hpp"
-#include "protocols/experiment_checks.hpp"
-#include "protocols/step_filling.hpp"
 #include "formats/checkpoint_file.hpp"
 #include "formats/lvm.hpp"
 #include "formats/vtk_output.hpp"
+#include "protocols/experiment.hpp"
+#include "protocols/experiment_checks.hpp"
+#include "protocols/step_filling.hpp"
 
 using namespace protocols;
 
