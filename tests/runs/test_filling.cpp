@@ -379,6 +379,30 @@ TEST(StepFilling, ResumeRefusesWhatIsNotAResultDirectory) {
   fs::remove_all(dir);
 }
 
+// A checkpoint taken inside a step by an earlier build keeps the step's place
+// in a layout this build does not read: it is refused, never misread.
+TEST(StepFilling, AnEarlierBuildsMidStepCheckpointIsRefused) {
+  const Experiment e = load_experiment_text(tiny_text(), "tiny.yaml", {"protocol.steps=2", "protocol.waiting_time=0.05",
+                                                                       "protocol.averaging_window=0.01"});
+  common::StateArchive after_step_1;
+  RealizationControl c;
+  c.on_step = [&](const common::StateArchive& state, const RealizationResult& so_far) {
+    if (so_far.steps.size() == 1) after_step_1 = state;
+  };
+  run_realization(e, 0, 1, c);
+  ASSERT_FALSE(checkpoint_inside_step(after_step_1));
+  after_step_1.put_value("protocol/cursor", std::int32_t{1});  // where an earlier build kept it
+  EXPECT_TRUE(checkpoint_inside_step(after_step_1));
+  RealizationControl resume;
+  resume.resume = &after_step_1;
+  try {
+    run_realization(e, 0, 1, resume);
+    ADD_FAILURE() << "resumed";
+  } catch (const std::runtime_error& err) {
+    EXPECT_NE(std::string(err.what()).find("earlier build"), std::string::npos) << err.what();
+  }
+}
+
 // A numerical failure (here the overlap guard, set strict) stops the run with
 // exit code 3, a message naming the contact, and the state and diagnostics
 // beside the outputs.
