@@ -109,7 +109,12 @@ const browser = await chromium.launch({
 
 // --- live mode ---
 {
-  const port = 18000 + (process.pid % 1000);
+  // A port the system says is free (a fixed or pid-derived one can be taken).
+  const port = await new Promise((resolve, reject) => {
+    const probe = net.createServer();
+    probe.on("error", reject);
+    probe.listen(0, "127.0.0.1", () => { const p = probe.address().port; probe.close(() => resolve(p)); });
+  });
   const server = spawn(rig, ["demo", scene, "--serve", "--port", String(port), "--out", work], { stdio: ["ignore", "pipe", "inherit"] });
   let out = "";
   server.stdout.on("data", (d) => { out += d; });
