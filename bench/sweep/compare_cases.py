@@ -34,8 +34,8 @@ def main(out, ref):
     for r in rows:
         if r["case"] not in cases:
             cases.append(r["case"])
-    print("| case | step | n | DEM wall/Mg case | reference | difference | in SE | gauges difference | in SE | paper |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    print("| case | step | n | DEM wall/Mg case | reference | difference | SE | in SE | gauges difference | SE | in SE | paper |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for c in cases:
         if c == ref:
             continue
@@ -51,8 +51,8 @@ def main(out, ref):
             (d, se, a, b), (gd, gse, _, _) = cells
             n = "%s/%s" % (r["realizations"], q["realizations"])
             paper = PAPER.get(c, ("", ""))[0]
-            print("| %s | %d | %s | %+.4f | %+.4f | %+.4f | %+.1f | %+.4f | %+.1f | %s |" %
-                  (c, step, n, a, b, d, d / se if se > 0 else math.nan, gd, gd / gse if gse > 0 else math.nan, paper))
+            print("| %s | %d | %s | %+.4f | %+.4f | %+.4f | %.4f | %+.1f | %+.4f | %.4f | %+.1f | %s |" %
+                  (c, step, n, a, b, d, se, d / se if se > 0 else math.nan, gd, gse, gd / gse if gse > 0 else math.nan, paper))
 
 
 if __name__ == "__main__":
