@@ -71,17 +71,19 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
   if (!(mains_hz > 0.0)) harmonics = 0;
   harmonics = std::max(0, harmonics);
   std::vector<Window> wins;
+  wins.reserve(ranges.size());
   for (auto [a, b] : ranges) {
     b = std::min(b, x.size());
     if (b < a + 64) continue;
-    Window w;
+    // Built in place, in room reserved before: a Window is never moved, since
+    // moving an LDLT not yet computed reads its unset status (undefined).
+    Window& w = wins.emplace_back();
     w.y.resize(static_cast<long>(b - a));
     w.t.resize(static_cast<long>(b - a));
     for (std::size_t i = a; i < b; ++i) {
       w.y[static_cast<long>(i - a)] = x[i];
       w.t[static_cast<long>(i - a)] = static_cast<double>(i - a) / rate;
     }
-    wins.push_back(std::move(w));
   }
   if (wins.empty()) return fit;
 
