@@ -384,12 +384,15 @@ TEST(StepFilling, ResumeRefusesWhatIsNotAResultDirectory) {
 TEST(StepFilling, AnEarlierBuildsMidStepCheckpointIsRefused) {
   const Experiment e = load_experiment_text(tiny_text(), "tiny.yaml", {"protocol.steps=2", "protocol.waiting_time=0.05",
                                                                        "protocol.averaging_window=0.01"});
-  common::StateArchive after_step_1;
+  // The state given to on_step refers to the live record: kept through a file, as rig run keeps it.
+  const std::string file = (std::filesystem::temp_directory_path() / ("rig_old_cursor_" + std::to_string(::getpid()) + ".h5")).string();
   RealizationControl c;
   c.on_step = [&](const common::StateArchive& state, const RealizationResult& so_far) {
-    if (so_far.steps.size() == 1) after_step_1 = state;
+    if (so_far.steps.size() == 1) formats::write_checkpoint(file, state, {});
   };
   run_realization(e, 0, 1, c);
+  common::StateArchive after_step_1 = formats::read_checkpoint(file);
+  std::filesystem::remove(file);
   ASSERT_FALSE(checkpoint_inside_step(after_step_1));
   after_step_1.put_value("protocol/cursor", std::int32_t{1});  // where an earlier build kept it
   EXPECT_TRUE(checkpoint_inside_step(after_step_1));
