@@ -78,12 +78,7 @@ LvmTable parse_catman_csv(const std::string& text, const std::string& path, cons
   std::istringstream in(text);
   std::string line;
   std::size_t ln = 0;
-  auto next = [&](std::string& l) {
-    if (!std::getline(in, l)) return false;
-    ++ln;
-    if (!l.empty() && l.back() == '\r') l.pop_back();
-    return true;
-  };
+  auto next = [&](std::string& l) { return detail::next_line(in, l, ln); };
   if (!next(line) || line.empty()) fail(path, 1, "empty file (expected a row of channel names)");
   char sep = o.separator;
   if (!sep) {

@@ -114,12 +114,7 @@ LvmFile parse_lvm(const std::string& text, const std::string& name) {
   std::istringstream in(text);
   std::string line;
   std::size_t ln = 0;
-  auto next = [&](std::string& l) {
-    if (!std::getline(in, l)) return false;
-    ++ln;
-    if (!l.empty() && l.back() == '\r') l.pop_back();
-    return true;
-  };
+  auto next = [&](std::string& l) { return detail::next_line(in, l, ln); };
   if (!next(line) || line.rfind("LabVIEW Measurement", 0) != 0)
     fail(name, 1, "not a LabVIEW Measurement File (first line must start with 'LabVIEW Measurement')");
   // File header: tab-separated key/value pairs (the separator is not known yet).
