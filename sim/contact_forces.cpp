@@ -11,7 +11,6 @@
 #ifdef __AVX2__
 #include <immintrin.h>
 #endif
-#include <omp.h>
 #include <type_traits>
 
 #include "sim/contact_law_x4.hpp"
@@ -514,24 +513,21 @@ void DemSystem::compute_forces(bool update_history) {
   } else {
     // split_team_was is read before the team, so every thread takes the same branch.
     const int split_team_was = split_.team;
-#pragma omp parallel num_threads(workers)
-    {
-      // The runtime may give fewer threads than asked (OMP_THREAD_LIMIT,
-      // nesting): the workers we really have share the blocks.
-      const int nw = omp_get_num_threads(), w = omp_get_thread_num();
+    team_.run(workers, [&](int w, int nw) {
       if (repack)
         for (int b = w; b < team; b += nw) pack_block(b);
-      // The split is made again after a list build; the single's barrier also
-      // ends the packing. Otherwise the threads go on: each reads the others'
-      // rows, which the kick-drift pass wrote before this team began.
+      // The split is made again after a list build (from the list alone,
+      // while the others pack); the barrier after it also ends the packing.
+      // Otherwise the threads go on: each reads the others' rows, which the
+      // kick-drift pass wrote before this team began.
       if (repack || split_team_was != team) {
-#pragma omp single
-        make_split();
+        if (w == 0) make_split();
+        team_.barrier();
       }
       for (int b = w; b < team; b += nw) forces_block(b);
-#pragma omp barrier
+      team_.barrier();
       for (int b = w; b < team; b += nw) seam_block(b);
-    }
+    });
   }
 
   // Wall tallies: a team of one summed them into the walls in candidate

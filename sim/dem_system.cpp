@@ -9,7 +9,6 @@
 #ifdef __AVX2__
 #include <immintrin.h>
 #endif
-#include <omp.h>
 #include <sstream>
 #include <type_traits>
 
@@ -117,7 +116,7 @@ void DemSystem::rebuild_neighbors() {
   if (settings_.sort_every > 0 && diag_.neighbor_rebuilds % settings_.sort_every == 0) sort_grains_by_cell();
   const bool mask = settings_.shortcuts.ballistic;
   try {
-    list_.build(p_, settings_.skin, workers(), mask ? in_list_.data() : nullptr);
+    list_.build(p_, settings_.skin, team_, workers(), mask ? in_list_.data() : nullptr);
     note_one_material();
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
@@ -226,11 +225,11 @@ void DemSystem::step() {
       const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_rows_.data(), packed_rows_.data() + detail::kVelocityRow,
                            packed_rows_.data() + detail::kSpinRow,
                            packed_sums_.data(), packed_sums_.data() + detail::kTorqueRow, settings_.gravity};
-      moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
+      moved = parallel_blocks_max(team_, n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
       rows_packed_ = true;
     } else
 #endif
-    moved = parallel_blocks_max(n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); }, owners);
+    moved = parallel_blocks_max(team_, n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); }, owners);
   } else {
     const bool clock = sc.ballistic && x_at_forget_.size() == p_.size();
     const DriftOutputs* pack = nullptr;
@@ -245,7 +244,7 @@ void DemSystem::step() {
       pack = &o;
     }
 #endif
-    const auto m2 = parallel_blocks_max2(n, nt, [&](int b, int e) {
+    const auto m2 = parallel_blocks_max2(team_, n, nt, [&](int b, int e) {
       return kick_drift_states_block(p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
                                      p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(),
                                      p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(),
@@ -282,18 +281,17 @@ void DemSystem::step() {
     if (nt <= 1) {
       kick(0, n);
     } else {
-#pragma omp parallel num_threads(nt)
-      {
+      team_.run(nt, [&](int tid, int nw) {
         int b, e;
-        owner_block(n, omp_get_thread_num(), omp_get_num_threads(), b, e);
+        owner_block(n, tid, nw, b, e);
         kick(b, e);
-      }
+      });
     }
   } else {
     // Second half kick, the sleep test and the largest speed in one pass.
     const double g = norm(settings_.gravity);
     const double vs2 = sc.sleep_speed * sc.sleep_speed, as = sc.sleep_acceleration * g;
-    const auto [v2max, quiet_max] = parallel_blocks_max2(n, nt, [&](int b, int e) {
+    const auto [v2max, quiet_max] = parallel_blocks_max2(team_, n, nt, [&](int b, int e) {
       return kick_sleep_test_block(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
                                    p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(),
                                    p_.inv_mass.data(), p_.inv_inertia.data(), p_.mass.data(), p_.radius.data(),

@@ -13,6 +13,7 @@
 #include "sim/neighbor_list.hpp"
 #include "sim/packed_rows.hpp"
 #include "sim/particles.hpp"
+#include "sim/thread_team.hpp"
 #include "sim/walls.hpp"
 #include "sim/wide_law.hpp"
 #include "sim/worker_choice.hpp"
@@ -328,6 +329,7 @@ class DemSystem {
   std::int64_t steps_ = 0;
   int workers_ = 1;
   WorkerChoice worker_choice_;
+  ThreadTeam team_;  // the threads that run the passes (workers_ of them)
   bool need_rebuild_ = true;
   bool forces_valid_ = false;
 };

@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <omp.h>
 
 #include "sim/parallel.hpp"
 
 namespace sim {
 
-void NeighborList::build(const ParticleArrays& p, double skin, int threads, const char* include) {
+void NeighborList::build(const ParticleArrays& p, double skin, ThreadTeam& threads_team, int threads, const char* include) {
   const int n = static_cast<int>(p.size());
   old_offset_.swap(offset);
   old_neighbor_.swap(neighbor);
@@ -75,9 +74,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads, cons
   const int nt = std::max(1, threads);
   thread_j_.resize(nt);
   row_count_.assign(n, 0);
-  parallel_region(nt, [&] {
-    const int team = omp_get_num_threads();  // may be fewer than asked
-    const int tid = omp_get_thread_num();
+  threads_team.run(nt, [&](int tid, int team) {
     int begin, end;
     thread_range(n, tid, team, begin, end);
     std::vector<int>& out = thread_j_[tid];
@@ -116,9 +113,8 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads, cons
       }
       row_count_[i] = count;
     }
-#pragma omp barrier
-#pragma omp single
-    {
+    threads_team.barrier();
+    if (tid == 0) {
       for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + row_count_[i];
       neighbor.resize(offset[n]);
       row.resize(offset[n]);
@@ -126,6 +122,7 @@ void NeighborList::build(const ParticleArrays& p, double skin, int threads, cons
       touching.assign(offset[n], 0);
       normal_ref.assign(offset[n], 0.0);
     }
+    threads_team.barrier();
     // Each thread copies its rows (contiguous) and carries the history over.
     std::copy(out.begin(), out.end(), neighbor.begin() + offset[begin]);
     for (int i = begin; i < end; ++i) std::fill(row.begin() + offset[i], row.begin() + offset[i + 1], i);

@@ -9,6 +9,7 @@
 #include "common/state_archive.hpp"
 #include "common/vec3.hpp"
 #include "sim/particles.hpp"
+#include "sim/thread_team.hpp"
 
 namespace sim {
 
@@ -35,7 +36,12 @@ class NeighborList {
 
   // Builds the list for all pairs with |xi - xj| < ri + rj + skin. With a mask,
   // only grains with include[i] != 0 take part (their rows; others get none).
-  void build(const ParticleArrays& p, double skin, int threads, const char* include = nullptr);
+  // The rows are cut among `threads` threads of `team`; the list is the same for any.
+  void build(const ParticleArrays& p, double skin, ThreadTeam& team, int threads, const char* include = nullptr);
+  void build(const ParticleArrays& p, double skin, int threads, const char* include = nullptr) {
+    ThreadTeam team;
+    build(p, skin, team, threads, include);
+  }
   std::size_t pairs() const { return neighbor.size(); }
   // The grains were renumbered (grain i is now new_of_old[i]): rewrites the
   // pairs in contact, with their history, in the new numbering, so that the
