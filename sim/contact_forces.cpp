@@ -35,38 +35,6 @@ void DemSystem::compute_forces(bool update_history) {
   }
 }
 
-void DemSystem::clear_tally(WallTally& tally) {
-  tally.force = Vec3{};
-  tally.torque = Vec3{};
-  tally.contacts = 0;
-  for (auto& b : tally.bin_force) b = Vec3{};
-  for (auto& b : tally.bin_normal_force) b = 0.0;
-}
-
-// The touching contacts among wall w's candidates [cb, ce), summed into tally
-// in candidate order (cleared first; its bins as the wall's).
-void DemSystem::tally_hits(std::size_t w, int cb, int ce, WallTally& tally) const {
-  const Wall& wall = walls_[w];
-  const auto& cand = wall_candidates_[w];
-  const auto& hits = wall_hits_[w];
-  clear_tally(tally);
-  const int nbins = static_cast<int>(tally.bin_force.size());
-  for (int c = cb; c < ce; ++c) {
-    const WallHit& h = hits[c];
-    if (!h.touching) continue;
-    tally.force += h.force;
-    tally.torque += cross(h.point - wall.point, h.force);
-    ++tally.contacts;
-    if (nbins > 0) {
-      const int b = static_cast<int>(std::floor((p_.z[cand[c]] - tally.bin_z0) / tally.bin_dz));
-      if (b >= 0 && b < nbins) {
-        tally.bin_force[b] += h.force;
-        tally.bin_normal_force[b] -= dot(h.force, h.normal);
-      }
-    }
-  }
-}
-
 // Shortcut = sleeping or adaptive dt: the variant that skips frozen pairs,
 // raises wake requests and tracks the stiffest contact. The brute-force
 // variant carries none of that in its loop.
@@ -127,129 +95,6 @@ void DemSystem::compute_forces(bool update_history) {
   thread_omega2_.assign(nt, 0.0);
   auto request_wake = [&](int i) { std::atomic_ref<char>(wake_[i]).store(1, std::memory_order_relaxed); };
 
-  // Particle-wall contact c of wall w; returns its overlap ratio. Each particle
-  // appears once per wall, so a wall's loop is race-free.
-  auto wall_contact = [&](std::size_t w, int c, double& omega2) -> double {
-    const Wall& wall = walls_[w];
-    const auto& cand = wall_candidates_[w];
-    auto& shear_hist = wall_shear_[w];
-    auto& hits = wall_hits_[w];
-    const int i = cand[c];
-    const double ri = p_.radius[i];
-    const bool frozen = sleeping && state[i] == kAsleep;
-    // A sleeping grain's wall contact is frozen: reuse it (after a rebuild it
-    // is recomputed once, without advancing its history).
-    if (frozen && hits[c].valid) return 0.0;
-    Vec3 nrm;
-    const double gap = wall.surface_gap(p_.position(i), ri, nrm);
-    if (gap >= 0.0) {
-      shear_hist[i] = Vec3{};
-      hits[c].touching = false;
-      hits[c].valid = true;
-      return 0.0;
-    }
-    const double overlap = -gap;
-    ContactState s;
-    s.normal = nrm;
-    s.overlap = overlap;
-    s.v_rel = p_.velocity(i) - wall.velocity;
-    const double ci = ri - 0.5 * overlap;
-    s.w_lever = p_.angular_velocity(i) * ci;
-    s.r_eff = ri;
-    s.m_eff = p_.mass[i];
-    const PairCoefficients& pc = materials_.pair(p_.material[i], wall.material);
-    const ContactForce cf = hertz_history<Law>(pc, s, dt, shear_hist[i], update_history && !frozen);
-    if (adaptive) {
-      const double sq = std::sqrt(s.r_eff * overlap);
-      omega2 = std::max(omega2, pc.step_stiffness * sq / s.m_eff);
-    }
-    const Vec3 tq = cross(s.normal, cf.tangential);
-    p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
-    p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
-    hits[c] = {-cf.force, p_.position(i) - nrm * (ri - 0.5 * overlap), nrm, true, true};
-    return overlap / ri;
-  };
-  // Wall candidates [cb, ce) of wall w; returns the largest overlap ratio.
-  // Four-wide: a first pass finds each candidate's gap (a sleeping grain's
-  // contact goes to wall_contact as it is), and the touching ones go through
-  // hertz_law_x4 four at a time with R* = r_i and m* = m_i, the operations of
-  // wall_contact's hertz_history() lane by lane (so the results are its own).
-  auto wall_block = [&](std::size_t w, int cb, int ce, int tid, double& omega2) -> double {
-    double ratio = 0.0;
-#ifdef __AVX2__
-    if (four_wide) {
-      const Wall& wall = walls_[w];
-      const auto& cand = wall_candidates_[w];
-      auto& shear_hist = wall_shear_[w];
-      auto& hits = wall_hits_[w];
-      detail::WallTouchScratch& t = wall_touch_[tid];
-      t.start(ce - cb);
-      for (int c = cb; c < ce; ++c) {
-        const int i = cand[c];
-        if (sleeping && state[i] == kAsleep) {
-          ratio = std::max(ratio, wall_contact(w, c, omega2));
-          continue;
-        }
-        Vec3 nrm;
-        const double gap = wall.surface_gap(p_.position(i), p_.radius[i], nrm);
-        if (gap >= 0.0) {
-          shear_hist[i] = Vec3{};
-          hits[c].touching = false;
-          hits[c].valid = true;
-          continue;
-        }
-        t.push(c, nrm, -gap);
-      }
-      const int nc = t.size;
-      if (nc == 0) return ratio;
-      t.pad();  // spare lanes repeat the last contact; only real ones are applied
-      const double *xr = packed_rows_.data(), *vm = xr + kVelocityRow, *wq = xr + kSpinRow;
-      const PairCoefficients* wall_kind = one_material_ >= 0 ? &materials_.pair(one_material_, wall.material) : nullptr;
-      for (int q = 0; q < nc; q += 4) {
-        const int lanes = std::min(4, nc - q);
-        int ii[4];
-        const PairCoefficients* pcs[4];
-        for (int l = 0; l < 4; ++l) {
-          ii[l] = cand[t.c[q + l]];
-          pcs[l] = wall_kind ? wall_kind : &materials_.pair(p_.material[ii[l]], wall.material);
-        }
-        V4 a[4], va[4], wa[4];
-        load_columns(xr, ii, a); load_columns(vm, ii, va); load_columns(wq, ii, wa);
-        const V4 overlap = _mm256_loadu_pd(t.overlap.data() + q);
-        const V4 ci = a[3] - v4(0.5) * overlap;
-        const FourStates st{_mm256_loadu_pd(t.nx.data() + q), _mm256_loadu_pd(t.ny.data() + q),
-                            _mm256_loadu_pd(t.nz.data() + q), overlap, va[0] - v4(wall.velocity.x),
-                            va[1] - v4(wall.velocity.y), va[2] - v4(wall.velocity.z), wa[0] * ci, wa[1] * ci,
-                            wa[2] * ci, a[3], va[3]};
-        FourContacts o;
-        const Vec3 &s0 = shear_hist[ii[0]], &s1 = shear_hist[ii[1]], &s2 = shear_hist[ii[2]], &s3 = shear_hist[ii[3]];
-        o.sx = _mm256_set_pd(s3.x, s2.x, s1.x, s0.x);
-        o.sy = _mm256_set_pd(s3.y, s2.y, s1.y, s0.y);
-        o.sz = _mm256_set_pd(s3.z, s2.z, s1.z, s0.z);
-        V4 sqrt_rd, stiffness;
-        hertz_law_x4<Law>(st, pcs, wall_kind, dt, update_history, o, sqrt_rd, stiffness);
-        if (adaptive) {
-          const V4 w2 = stiffness * sqrt_rd / va[3];  // spare lanes repeat a real contact
-          omega2 = std::max(omega2, std::max(std::max(w2[0], w2[1]), std::max(w2[2], w2[3])));
-        }
-        for (int l = 0; l < lanes; ++l) {
-          const int c = t.c[q + l], i = ii[l];
-          const double overlap_l = t.overlap[q + l], ri = p_.radius[i];
-          const double ci_l = ri - 0.5 * overlap_l;
-          shear_hist[i] = Vec3{o.sx[l], o.sy[l], o.sz[l]};
-          p_.fx[i] += o.fx[l]; p_.fy[i] += o.fy[l]; p_.fz[i] += o.fz[l];
-          p_.tx[i] -= ci_l * o.qx[l]; p_.ty[i] -= ci_l * o.qy[l]; p_.tz[i] -= ci_l * o.qz[l];
-          const Vec3 nrm{t.nx[q + l], t.ny[q + l], t.nz[q + l]};
-          hits[c] = {Vec3{-o.fx[l], -o.fy[l], -o.fz[l]}, p_.position(i) - nrm * (ri - 0.5 * overlap_l), nrm, true, true};
-          ratio = std::max(ratio, overlap_l / ri);
-        }
-      }
-      return ratio;
-    }
-#endif
-    for (int c = cb; c < ce; ++c) ratio = std::max(ratio, wall_contact(w, c, omega2));
-    return ratio;
-  };
   // Particle-particle contacts: each block owns a contiguous range of rows
   // (and their grains, see TeamSplit); what reaches other blocks' grains is
   // summed in block order, so the result is bit-identical for a given team.
@@ -470,8 +315,7 @@ void DemSystem::compute_forces(bool update_history) {
         cb = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), begin) - cand.begin());
         ce = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), own_end) - cand.begin());
       }
-      wall_ratio = std::max(wall_ratio, wall_block(w, cb, ce, tid, wall_w2));
-      // While the contacts are in this core's cache: its share of the tally.
+      // Its share of the tally is made in the same pass.
       WallTally& tally = direct ? walls_[w].tally : thread_tallies_[tid][w];
       if (!direct) {
         tally.bin_z0 = walls_[w].tally.bin_z0;
@@ -479,7 +323,7 @@ void DemSystem::compute_forces(bool update_history) {
         tally.bin_force.resize(walls_[w].tally.bin_force.size());
         tally.bin_normal_force.resize(walls_[w].tally.bin_normal_force.size());
       }
-      tally_hits(w, cb, ce, tally);
+      wall_ratio = std::max(wall_ratio, wall_contacts<Law, Shortcut>(w, cb, ce, tid, update_history, wall_w2, tally));
     }
     thread_max_overlap_[tid] = std::max(thread_max_overlap_[tid], wall_ratio);
     thread_omega2_[tid] = std::max(thread_omega2_[tid], wall_w2);

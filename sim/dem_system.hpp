@@ -254,7 +254,13 @@ class DemSystem {
   std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N (zero outside a step)
   std::vector<std::vector<WallTally>> thread_tallies_;  // per thread and wall: its grains' share of the tally
   static void clear_tally(WallTally& tally);
-  void tally_hits(std::size_t w, int cb, int ce, WallTally& tally) const;
+  // Wall w's contacts with its candidates [cb, ce) (sim/wall_contacts.cpp),
+  // added to their grains, and their share of the wall's tally (cleared
+  // first); returns the largest overlap ratio.
+  template <ContactLaw Law, bool Shortcut>
+  double wall_contacts(std::size_t w, int cb, int ce, int tid, bool update_history, double& omega2, WallTally& tally);
+  template <ContactLaw Law, bool Shortcut>
+  double wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, WallTally& tally);
   // How a team of two or more splits a force evaluation. Thread t owns the
   // grains [own[t], own[t+1]) (the last one up to the grain count): their
   // forces start at the weight (in the kick-drift pass, on the same blocks),

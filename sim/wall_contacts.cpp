@@ -1,0 +1,233 @@
+// The grain-wall contacts of a block of one wall's candidates, and that
+// block's share of the wall's tally (force, torque, contacts, height bins),
+// made in the same pass while the contacts are in cache.
+//
+// The candidates come from the list build (grains within a skin of the wall).
+// A first pass finds each one's gap with the wall's own formula (a plane:
+// the signed distance; the tube: R - |r_xy| - r), with no branch on the shape
+// inside the loop; the touching ones then go through the contact law four at
+// a time. A sleeping grain's contact is frozen: its stored force still loads
+// the wall.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#ifdef __AVX2__
+#include <immintrin.h>
+#endif
+
+#include "sim/contact_law_x4.hpp"
+#include "sim/dem_system.hpp"
+#include "sim/simd4.hpp"
+
+namespace sim {
+
+using namespace detail;
+
+void DemSystem::clear_tally(WallTally& tally) {
+  tally.force = Vec3{};
+  tally.torque = Vec3{};
+  tally.contacts = 0;
+  for (auto& b : tally.bin_force) b = Vec3{};
+  for (auto& b : tally.bin_normal_force) b = 0.0;
+}
+
+namespace {
+
+// One contact's share of a tally: f is the force on the wall, at `point`,
+// with `normal` from the wall into the grain whose centre is at height z.
+[[gnu::always_inline]] inline void add_to_tally(WallTally& tally, const Vec3& wall_point, const Vec3& f, const Vec3& point,
+                                                const Vec3& normal, double z) {
+  tally.force += f;
+  tally.torque += cross(point - wall_point, f);
+  ++tally.contacts;
+  const int nbins = static_cast<int>(tally.bin_force.size());
+  if (nbins > 0) {
+    const int b = static_cast<int>(std::floor((z - tally.bin_z0) / tally.bin_dz));
+    if (b >= 0 && b < nbins) {
+      tally.bin_force[b] += f;
+      tally.bin_normal_force[b] -= dot(f, normal);
+    }
+  }
+}
+
+}  // namespace
+
+// One contact, one at a time (no AVX2; a sleeping grain's contact after a
+// list build, computed once without advancing its history).
+template <ContactLaw Law, bool Shortcut>
+double DemSystem::wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, WallTally& tally) {
+  const Wall& wall = walls_[w];
+  const int i = wall_candidates_[w][c];
+  WallHit& hit = wall_hits_[w][c];
+  const bool frozen = Shortcut && settings_.shortcuts.sleeping && state_[i] == static_cast<char>(GrainState::Asleep);
+  const double ri = p_.radius[i];
+  Vec3 nrm;
+  const double gap = wall.surface_gap(p_.position(i), ri, nrm);
+  if (gap >= 0.0) {
+    wall_shear_[w][i] = Vec3{};
+    hit.touching = false;
+    hit.valid = true;
+    return 0.0;
+  }
+  const double overlap = -gap;
+  ContactState s;
+  s.normal = nrm;
+  s.overlap = overlap;
+  s.v_rel = p_.velocity(i) - wall.velocity;
+  const double ci = ri - 0.5 * overlap;
+  s.w_lever = p_.angular_velocity(i) * ci;
+  s.r_eff = ri;
+  s.m_eff = p_.mass[i];
+  const PairCoefficients& pc = materials_.pair(p_.material[i], wall.material);
+  const ContactForce cf = hertz_history<Law>(pc, s, last_dt_, wall_shear_[w][i], update_history && !frozen);
+  if (Shortcut && settings_.shortcuts.adaptive_timestep)
+    omega2 = std::max(omega2, pc.step_stiffness * std::sqrt(s.r_eff * overlap) / s.m_eff);
+  const Vec3 tq = cross(s.normal, cf.tangential);
+  p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
+  p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
+  const Vec3 f = -cf.force, point = p_.position(i) - nrm * ci;
+  hit.force = f;
+  hit.point = point;
+  hit.normal = nrm;
+  hit.touching = true;
+  hit.valid = true;
+  add_to_tally(tally, wall.point, f, point, nrm, p_.z[i]);
+  return overlap / ri;
+}
+
+template <ContactLaw Law, bool Shortcut>
+double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool update_history, double& omega2,
+                                WallTally& tally) {
+  const Wall& wall = walls_[w];
+  const std::vector<int>& cand = wall_candidates_[w];
+  std::vector<Vec3>& shear = wall_shear_[w];
+  std::vector<WallHit>& hits = wall_hits_[w];
+  const bool sleeping = Shortcut && settings_.shortcuts.sleeping;
+  const char* state = state_.data();
+  constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
+  clear_tally(tally);
+  double ratio = 0.0;
+  // Frozen contacts of sleeping grains: the stored force, in the tally.
+  auto frozen = [&](int c) {
+    const WallHit& h = hits[c];
+    if (!h.valid) return false;
+    if (h.touching) add_to_tally(tally, wall.point, h.force, h.point, h.normal, p_.z[cand[c]]);
+    return true;
+  };
+#ifdef __AVX2__
+  if (settings_.four_wide_contacts) {
+    WallTouchScratch& t = wall_touch_[tid];
+    t.start(ce - cb);
+    const double* xr = packed_rows_.data();
+    // The gaps, the shape's formula hoisted out of the loop (surface_gap's
+    // operations, so a contact is found exactly as one at a time).
+    auto find_gaps = [&](auto gap_of) {
+      for (int c = cb; c < ce; ++c) {
+        const int i = cand[c];
+        if (sleeping && state[i] == kAsleep) {
+          if (!frozen(c)) ratio = std::max(ratio, wall_contact_one<Law, Shortcut>(w, c, update_history, omega2, tally));
+          continue;
+        }
+        const double* g = xr + kRecord * i;
+        Vec3 nrm;
+        const double gap = gap_of(Vec3{g[0], g[1], g[2]}, g[3], nrm);
+        if (gap >= 0.0) {
+          shear[i] = Vec3{};
+          hits[c].touching = false;
+          hits[c].valid = true;
+          continue;
+        }
+        t.push(c, nrm, -gap);
+      }
+    };
+    if (wall.shape == WallShape::Plane) {
+      const Vec3 p0 = wall.point, n = wall.direction;
+      find_gaps([&](const Vec3& x, double r, Vec3& nrm) {
+        nrm = n;
+        return dot(x - p0, n) - r;
+      });
+    } else {
+      const Vec3 p0 = wall.point, axis = wall.direction;
+      const double lo = wall.axial_min, hi = wall.axial_max, R = wall.radius;
+      find_gaps([&](const Vec3& x, double r, Vec3& nrm) {
+        const Vec3 d = x - p0;
+        const double a = dot(d, axis);
+        if (a < lo || a > hi) { nrm = Vec3{}; return 1e300; }
+        const Vec3 radial = d - a * axis;
+        const double rho = norm(radial);
+        nrm = rho > 0.0 ? radial * (-1.0 / rho) : Vec3{1, 0, 0};
+        return R - rho - r;
+      });
+    }
+    const int nc = t.size;
+    if (nc == 0) return ratio;
+    t.pad();  // spare lanes repeat the last contact; only real ones are applied
+    const double *vm = xr + kVelocityRow, *wq = xr + kSpinRow;
+    const PairCoefficients* wall_kind = one_material_ >= 0 ? &materials_.pair(one_material_, wall.material) : nullptr;
+    const bool adaptive = Shortcut && settings_.shortcuts.adaptive_timestep;
+    for (int q = 0; q < nc; q += 4) {
+      const int lanes = std::min(4, nc - q);
+      int ii[4];
+      const PairCoefficients* pcs[4];
+      for (int l = 0; l < 4; ++l) {
+        ii[l] = cand[t.c[q + l]];
+        pcs[l] = wall_kind ? wall_kind : &materials_.pair(p_.material[ii[l]], wall.material);
+      }
+      V4 a[4], va[4], wa[4];
+      load_columns(xr, ii, a); load_columns(vm, ii, va); load_columns(wq, ii, wa);
+      const V4 overlap = _mm256_loadu_pd(t.overlap.data() + q);
+      const V4 ci = a[3] - v4(0.5) * overlap;
+      const FourStates st{_mm256_loadu_pd(t.nx.data() + q), _mm256_loadu_pd(t.ny.data() + q),
+                          _mm256_loadu_pd(t.nz.data() + q), overlap, va[0] - v4(wall.velocity.x),
+                          va[1] - v4(wall.velocity.y), va[2] - v4(wall.velocity.z), wa[0] * ci, wa[1] * ci,
+                          wa[2] * ci, a[3], va[3]};
+      FourContacts o;
+      const Vec3 &s0 = shear[ii[0]], &s1 = shear[ii[1]], &s2 = shear[ii[2]], &s3 = shear[ii[3]];
+      o.sx = _mm256_set_pd(s3.x, s2.x, s1.x, s0.x);
+      o.sy = _mm256_set_pd(s3.y, s2.y, s1.y, s0.y);
+      o.sz = _mm256_set_pd(s3.z, s2.z, s1.z, s0.z);
+      V4 sqrt_rd, stiffness;
+      hertz_law_x4<Law>(st, pcs, wall_kind, last_dt_, update_history, o, sqrt_rd, stiffness);
+      if (adaptive) {
+        const V4 w2 = stiffness * sqrt_rd / va[3];  // spare lanes repeat a real contact
+        omega2 = std::max(omega2, std::max(std::max(w2[0], w2[1]), std::max(w2[2], w2[3])));
+      }
+      for (int l = 0; l < lanes; ++l) {
+        const int c = t.c[q + l], i = ii[l];
+        const double overlap_l = t.overlap[q + l], ri = p_.radius[i];
+        const double ci_l = ri - 0.5 * overlap_l;
+        shear[i] = Vec3{o.sx[l], o.sy[l], o.sz[l]};
+        p_.fx[i] += o.fx[l]; p_.fy[i] += o.fy[l]; p_.fz[i] += o.fz[l];
+        p_.tx[i] -= ci_l * o.qx[l]; p_.ty[i] -= ci_l * o.qy[l]; p_.tz[i] -= ci_l * o.qz[l];
+        const Vec3 nrm{t.nx[q + l], t.ny[q + l], t.nz[q + l]};
+        // Stored field by field and tallied from the values in registers: an
+        // aggregate written through a temporary, or a field read back right
+        // after its store, costs a store-forwarding stall per contact.
+        const Vec3 f{-o.fx[l], -o.fy[l], -o.fz[l]};
+        const Vec3 point = p_.position(i) - nrm * ci_l;
+        WallHit& h = hits[c];
+        h.force = f;
+        h.point = point;
+        h.normal = nrm;
+        h.touching = true;
+        h.valid = true;
+        add_to_tally(tally, wall.point, f, point, nrm, p_.z[i]);
+        ratio = std::max(ratio, overlap_l / ri);
+      }
+    }
+    return ratio;
+  }
+#endif
+  for (int c = cb; c < ce; ++c) {
+    if (sleeping && state[cand[c]] == kAsleep && frozen(c)) continue;
+    ratio = std::max(ratio, wall_contact_one<Law, Shortcut>(w, c, update_history, omega2, tally));
+  }
+  return ratio;
+}
+
+template double DemSystem::wall_contacts<ContactLaw::Liggghts, false>(std::size_t, int, int, int, bool, double&, WallTally&);
+template double DemSystem::wall_contacts<ContactLaw::Liggghts, true>(std::size_t, int, int, int, bool, double&, WallTally&);
+template double DemSystem::wall_contacts<ContactLaw::Corrected, false>(std::size_t, int, int, int, bool, double&, WallTally&);
+template double DemSystem::wall_contacts<ContactLaw::Corrected, true>(std::size_t, int, int, int, bool, double&, WallTally&);
+
+}  // namespace sim
