@@ -108,8 +108,10 @@ struct StepDiagnostics {
 
 namespace detail {
 // Scratch of the brute-force pair kernel, per thread: the touching entries of a
-// chunk of rows.
-struct PairScratch {
+// chunk of rows. (Per-thread scratch is aligned to a cache line: two threads'
+// objects side by side in a vector would share one, and each write of one
+// would cost the other a transfer between cores.)
+struct alignas(64) PairScratch {
   std::vector<int> k;
   bool use_wide = false;  // the law through wide_law() (SimulationSettings::wide_law)
   void reserve(std::size_t n) {
@@ -119,7 +121,7 @@ struct PairScratch {
 // The touching wall contacts of a thread's candidates (the four-wide wall
 // loop): candidate index, normal and overlap. Sized once per wall block and
 // written by index, so a contact costs five stores and no capacity tests.
-struct WallTouchScratch {
+struct alignas(64) WallTouchScratch {
   std::vector<int> c;
   std::vector<double> nx, ny, nz, overlap;
   int size = 0;
@@ -139,6 +141,12 @@ struct WallTouchScratch {
     const int last = size - 1;
     for (int l = 0; l < 3; ++l) push(c[last], Vec3{nx[last], ny[last], nz[last]}, overlap[last]);
   }
+};
+// A block's share of a wall tally's sums, kept in registers and stored once
+// (a thread's tally may share a cache line with another's).
+struct TallySums {
+  Vec3 force, torque;
+  int contacts = 0;
 };
 }  // namespace detail
 
@@ -260,7 +268,8 @@ class DemSystem {
   template <ContactLaw Law, bool Shortcut>
   double wall_contacts(std::size_t w, int cb, int ce, int tid, bool update_history, double& omega2, WallTally& tally);
   template <ContactLaw Law, bool Shortcut>
-  double wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, WallTally& tally);
+  double wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, detail::TallySums& sums,
+                          WallTally& tally);
   // How a team of two or more splits a force evaluation. Thread t owns the
   // grains [own[t], own[t+1]) (the last one up to the grain count): their
   // forces start at the weight (in the kick-drift pass, on the same blocks),

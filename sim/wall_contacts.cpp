@@ -35,11 +35,11 @@ namespace {
 
 // One contact's share of a tally: f is the force on the wall, at `point`,
 // with `normal` from the wall into the grain whose centre is at height z.
-[[gnu::always_inline]] inline void add_to_tally(WallTally& tally, const Vec3& wall_point, const Vec3& f, const Vec3& point,
-                                                const Vec3& normal, double z) {
-  tally.force += f;
-  tally.torque += cross(point - wall_point, f);
-  ++tally.contacts;
+[[gnu::always_inline]] inline void add_to_tally(TallySums& sums, WallTally& tally, const Vec3& wall_point, const Vec3& f,
+                                                const Vec3& point, const Vec3& normal, double z) {
+  sums.force += f;
+  sums.torque += cross(point - wall_point, f);
+  ++sums.contacts;
   const int nbins = static_cast<int>(tally.bin_force.size());
   if (nbins > 0) {
     const int b = static_cast<int>(std::floor((z - tally.bin_z0) / tally.bin_dz));
@@ -55,7 +55,8 @@ namespace {
 // One contact, one at a time (no AVX2; a sleeping grain's contact after a
 // list build, computed once without advancing its history).
 template <ContactLaw Law, bool Shortcut>
-double DemSystem::wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, WallTally& tally) {
+double DemSystem::wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, TallySums& sums,
+                                   WallTally& tally) {
   const Wall& wall = walls_[w];
   const int i = wall_candidates_[w][c];
   WallHit& hit = wall_hits_[w][c];
@@ -91,7 +92,7 @@ double DemSystem::wall_contact_one(std::size_t w, int c, bool update_history, do
   hit.normal = nrm;
   hit.touching = true;
   hit.valid = true;
-  add_to_tally(tally, wall.point, f, point, nrm, p_.z[i]);
+  add_to_tally(sums, tally, wall.point, f, point, nrm, p_.z[i]);
   return overlap / ri;
 }
 
@@ -106,12 +107,19 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
   const char* state = state_.data();
   constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
   clear_tally(tally);
+  TallySums sums;
+  auto store = [&](double r) {
+    tally.force = sums.force;
+    tally.torque = sums.torque;
+    tally.contacts = sums.contacts;
+    return r;
+  };
   double ratio = 0.0;
   // Frozen contacts of sleeping grains: the stored force, in the tally.
   auto frozen = [&](int c) {
     const WallHit& h = hits[c];
     if (!h.valid) return false;
-    if (h.touching) add_to_tally(tally, wall.point, h.force, h.point, h.normal, p_.z[cand[c]]);
+    if (h.touching) add_to_tally(sums, tally, wall.point, h.force, h.point, h.normal, p_.z[cand[c]]);
     return true;
   };
 #ifdef __AVX2__
@@ -125,7 +133,7 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
       for (int c = cb; c < ce; ++c) {
         const int i = cand[c];
         if (sleeping && state[i] == kAsleep) {
-          if (!frozen(c)) ratio = std::max(ratio, wall_contact_one<Law, Shortcut>(w, c, update_history, omega2, tally));
+          if (!frozen(c)) ratio = std::max(ratio, wall_contact_one<Law, Shortcut>(w, c, update_history, omega2, sums, tally));
           continue;
         }
         const double* g = xr + kRecord * i;
@@ -160,7 +168,7 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
       });
     }
     const int nc = t.size;
-    if (nc == 0) return ratio;
+    if (nc == 0) return store(ratio);
     t.pad();  // spare lanes repeat the last contact; only real ones are applied
     const double *vm = xr + kVelocityRow, *wq = xr + kSpinRow;
     const PairCoefficients* wall_kind = one_material_ >= 0 ? &materials_.pair(one_material_, wall.material) : nullptr;
@@ -211,18 +219,18 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
         h.normal = nrm;
         h.touching = true;
         h.valid = true;
-        add_to_tally(tally, wall.point, f, point, nrm, p_.z[i]);
+        add_to_tally(sums, tally, wall.point, f, point, nrm, p_.z[i]);
         ratio = std::max(ratio, overlap_l / ri);
       }
     }
-    return ratio;
+    return store(ratio);
   }
 #endif
   for (int c = cb; c < ce; ++c) {
     if (sleeping && state[cand[c]] == kAsleep && frozen(c)) continue;
-    ratio = std::max(ratio, wall_contact_one<Law, Shortcut>(w, c, update_history, omega2, tally));
+    ratio = std::max(ratio, wall_contact_one<Law, Shortcut>(w, c, update_history, omega2, sums, tally));
   }
-  return ratio;
+  return store(ratio);
 }
 
 template double DemSystem::wall_contacts<ContactLaw::Liggghts, false>(std::size_t, int, int, int, bool, double&, WallTally&);

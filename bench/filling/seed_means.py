@@ -27,7 +27,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 RIG = os.environ.get("RIG", os.path.join(ROOT, "build", "app", "rig"))
-EXPERIMENT = os.path.join(ROOT, "examples", "reference.yaml")
+EXPERIMENT = os.path.join(ROOT, "examples", "simulation", "reference.yaml")
 RESULTS = os.path.join(HERE, "results")
 BRUTE = [os.path.join(RESULTS, f) for f in
          ("4step_3s_brute_seed1_steps.csv", "4step_3s_brute_seed2_steps.csv", "3step_3s_brute_seed3_steps.csv")]
