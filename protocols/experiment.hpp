@@ -29,7 +29,7 @@ struct ProtocolSpec {
   double radial_velocity = 0.0;         // m/s: random radial release speed (the paper's 0.1 m/s case)
 };
 
-// The shortcuts of a run (all on by default; --brute-force turns them off).
+// The shortcuts of a run (all but sleeping on by default; --brute-force turns them off).
 struct ShortcutSpec {
   // Quiet-window fast-forward: once every grain of the step has landed and,
   // for `quiet_confirmation`, no grain is faster than `quiet_speed` and neither
@@ -51,10 +51,14 @@ struct ShortcutSpec {
   // pour's load only after the pour.
   double deep_bed_depth = 0.0;  // m; 0 = off
   // Core shortcuts (sleeping grains, ballistic flight, adaptive dt) with their
-  // thresholds; max_timestep 0 = the stable bound.
+  // thresholds; max_timestep 0 = the stable bound. Sleeping is off: a sleeping
+  // grain's wall contact keeps the friction it had when it fell asleep while
+  // the load above it grows, and that biased the step-1 wall force by +0.008
+  // of M g (3.8 standard errors, 4 seeds each; docs/performance.md), for no
+  // gain in run time once the quiet window is fast-forwarded.
   sim::Shortcuts dem = [] {
     sim::Shortcuts s;
-    s.sleeping = true;
+    s.sleeping = false;
     s.ballistic = true;
     s.adaptive_timestep = true;
     return s;

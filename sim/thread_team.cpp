@@ -29,7 +29,7 @@ using Clock = std::chrono::steady_clock;
 constexpr auto kSpinBeforeBlocking = std::chrono::microseconds(300);
 // How long a waiting thread spins before it yields its core at every turn
 // (a worker descheduled behind another job: the waiter lets it run).
-constexpr auto kSpinBeforeYielding = std::chrono::microseconds(50);
+constexpr auto kSpinBeforeYielding = std::chrono::microseconds(1000);
 
 }  // namespace
 

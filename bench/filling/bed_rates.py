@@ -5,8 +5,11 @@ reference itself has poured (make_beds.sh), for one or two builds, interleaved.
     bench/filling/bed_rates.py --beds DIR --rig A [--rig B] [--threads 1,2]
                                [--seconds 40] [--repeats 3] [--perf]
 
-For each DIR/bed_after_step_K.h5 (a checkpoint after step K), each build and
-thread count resumes a copy for --seconds of wall time (SIGTERM then makes rig
+For each DIR/bed_after_step_K.h5 (a checkpoint after step K), the same
+realization --into seconds into the next pour is made once with the first build
+(bed_after_step_K_pour.h5: during the pour the impacts keep the whole bed
+awake, which is where a filling step spends its time). Each build and thread
+count resumes a copy of that for --seconds of wall time (SIGTERM then makes rig
 write its checkpoint), and the two checkpoints give the DEM steps, simulated
 time, grains awake, list builds and contacts covered. The printed cost is
 nanoseconds of wall time per awake grain-step (grains neither asleep nor in
@@ -98,6 +101,32 @@ def resume(rig, beds, bed, threads, seconds, prefix=()):
                 "ns": 1e9 * wall / (steps * awake), "us_per_step": 1e6 * wall / steps}
 
 
+def make_pour_beds(rig, beds, into):
+    """For each bed_after_step_K.h5, the same realization INTO seconds into step K + 1's pour
+    (bed_after_step_K_pour.h5): the cost of a filling step is that of its pour, when the impacts
+    keep the whole bed awake, and a resume right after a step measures the bed still asleep."""
+    for bed in sorted(f for f in os.listdir(beds) if f.startswith("bed_after_step_") and f.endswith(".h5")
+                      and "_pour" not in f):
+        out = os.path.join(beds, bed[:-3] + "_pour.h5")
+        if os.path.exists(out):
+            continue
+        with tempfile.TemporaryDirectory() as work:
+            run = prepare(beds, bed, work)
+            ck = os.path.join(run, "realization_1", "checkpoint.h5")
+            target = probe(ck)["time"] + into
+            while probe(ck)["time"] < target:
+                p = subprocess.Popen([rig, "run", "--resume", run, "-j", "1", "-q"], stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.DEVNULL)
+                try:
+                    p.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    p.terminate()
+                    p.wait()
+            shutil.copy(ck, out + ".part")
+            os.replace(out + ".part", out)
+            print(f"# made {out} ({probe(out)['grains']} grains, t = {probe(out)['time']:.3f} s)", flush=True)
+
+
 def perf_split(rig, beds, bed, seconds, out):
     data = os.path.join(out, f"perf_{bed}.data")
     resume(rig, beds, bed, 1, seconds, prefix=("perf", "record", "-F", "499", "-g", "-q", "-o", data, "--"))
@@ -116,12 +145,19 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--only", default="", help="comma-separated step numbers K of bed_after_step_K.h5")
     ap.add_argument("--perf", action="store_true")
+    ap.add_argument("--at-step-start", action="store_true",
+                    help="resume right after step K (the bed still asleep) instead of INTO s into the next pour")
+    ap.add_argument("--into", type=float, default=2.5, help="seconds into the pour of the measured beds")
     a = ap.parse_args()
-    beds = sorted((f for f in os.listdir(a.beds) if f.startswith("bed_after_step_") and f.endswith(".h5")),
-                  key=lambda f: int(f[len("bed_after_step_"):-3]))
+    if not a.at_step_start:
+        make_pour_beds(a.rig[0], a.beds, a.into)
+    suffix = ".h5" if a.at_step_start else "_pour.h5"
+    step_of = lambda f: int(f[len("bed_after_step_"):-len(suffix)])
+    beds = sorted((f for f in os.listdir(a.beds) if f.startswith("bed_after_step_") and f.endswith(suffix)
+                   and (a.at_step_start == ("_pour" not in f))), key=step_of)
     if a.only:
         keep = {int(k) for k in a.only.split(",")}
-        beds = [b for b in beds if int(b[len("bed_after_step_"):-3]) in keep]
+        beds = [b for b in beds if step_of(b) in keep]
     threads = [int(t) for t in a.threads.split(",")]
     print(f"# {subprocess.run(['lscpu'], capture_output=True, text=True).stdout.splitlines()[7:9]}")
     print(f"# builds: {a.rig}; {a.seconds} s per resume, median of {a.repeats}")

@@ -177,9 +177,12 @@ TEST(StepFilling, PolydisperseGrainsFromAFluctuatingDischarge) {
 // The quiet-window fast-forward on the tiny experiment: once the bed is at
 // rest the DEM stops, and the step values equal those of the fully integrated
 // window (same trajectory up to the quiet point) within 1e-3 of the weight.
+// Sleeping is on in both: the bed then rests with v = 0 in both runs, so the
+// second step starts from the same state (without it the skipped 0.03 s of
+// slow creep makes step 2 another realization, as docs/performance.md says).
 TEST(StepFilling, FastForwardMatchesTheIntegratedWindow) {
   const std::vector<std::string> set = {
-      "protocol.steps=2", "protocol.waiting_time=0.6", "protocol.averaging_window=0.2",
+      "protocol.steps=2", "protocol.waiting_time=0.6", "protocol.averaging_window=0.2", "shortcuts.sleeping=true",
       "sensors.paths=[{name: wall, wall: tube, direction: up, resolution: 0}, {name: base, wall: base, direction: down, resolution: 0}]"};
   Experiment ff = load_experiment_text(tiny_text(), "tiny.yaml", set);
   Experiment brute = ff;  // the other shortcuts on in both: same trajectory up to the quiet point

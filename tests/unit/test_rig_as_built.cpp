@@ -304,7 +304,8 @@ TEST(RigAsBuilt, SnapshotsFollowTheRecordsClockAndShowSleepingGrainsLoaded) {
   const fs::path dir = fs::temp_directory_path() / ("rig_snap_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   ASSERT_EQ(std::system((std::string(RIG_BINARY) + " run " + RIG_TEST_DATA + "/experiments/tiny.yaml -q -j 1 --out " + dir.string() +
-                         " --set protocol.steps=1 --set protocol.waiting_time=10 --set outputs.snapshot_interval=0.5 > /dev/null 2>&1")
+                         " --set protocol.steps=1 --set protocol.waiting_time=10 --set outputs.snapshot_interval=0.5"
+                         " --set shortcuts.sleeping=true > /dev/null 2>&1")
                             .c_str()),
             0);
   const fs::path snaps = dir / "realization_1" / "snapshots";
