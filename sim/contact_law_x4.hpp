@@ -90,15 +90,23 @@ template <ContactLaw Law>
   const V4 spring2 = kt * kt * (sx * sx + sy * sy + sz * sz);
   const V4 cap = Law == ContactLaw::Liggghts ? friction * _mm256_andnot_pd(v4(-0.0), fn) : friction * fn;
   const V4 slip = greater(spring2, cap * cap);
-  // Slip: the spring cut back to the cap, no damping (and the history with it).
-  const V4 cut = cap / _mm256_sqrt_pd(select(slip, spring2, v4(1.0)));
-  const V4 cx = ftx * cut, cy = fty * cut, cz = ftz * cut;
-  ftx = select(slip, cx, ftx - gamma_t * vtrx);
-  fty = select(slip, cy, fty - gamma_t * vtry);
-  ftz = select(slip, cz, ftz - gamma_t * vtrz);
-  if (update_history) {
-    const V4 back = v4(-1.0) / kt;
-    sx = select(slip, ftx * back, sx); sy = select(slip, fty * back, sy); sz = select(slip, ftz * back, sz);
+  if (_mm256_movemask_pd(slip) == 0) {
+    // No lane slips (most groups in a resting or slowly loaded bed): the
+    // square root and the two divisions below would only feed slipping lanes.
+    ftx = ftx - gamma_t * vtrx;
+    fty = fty - gamma_t * vtry;
+    ftz = ftz - gamma_t * vtrz;
+  } else {
+    // Slip: the spring cut back to the cap, no damping (and the history with it).
+    const V4 cut = cap / _mm256_sqrt_pd(select(slip, spring2, v4(1.0)));
+    const V4 cx = ftx * cut, cy = fty * cut, cz = ftz * cut;
+    ftx = select(slip, cx, ftx - gamma_t * vtrx);
+    fty = select(slip, cy, fty - gamma_t * vtry);
+    ftz = select(slip, cz, ftz - gamma_t * vtrz);
+    if (update_history) {
+      const V4 back = v4(-1.0) / kt;
+      sx = select(slip, ftx * back, sx); sy = select(slip, fty * back, sy); sz = select(slip, ftz * back, sz);
+    }
   }
   if constexpr (Law == ContactLaw::Corrected) {
     // Sticking: spring + damping capped as well.
