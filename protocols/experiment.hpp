@@ -54,7 +54,7 @@ struct ShortcutSpec {
   // thresholds; max_timestep 0 = the stable bound. Sleeping is off: a sleeping
   // grain's wall contact keeps the friction it had when it fell asleep while
   // the load above it grows, and that biased the step-1 wall force by +0.008
-  // of M g (3.8 standard errors, 4 seeds each; docs/performance.md), for no
+  // of M g (3.7 standard errors, 4 seeds each; docs/performance.md), for no
   // gain in run time once the quiet window is fast-forwarded.
   sim::Shortcuts dem = [] {
     sim::Shortcuts s;
