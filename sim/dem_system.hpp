@@ -236,6 +236,16 @@ class DemSystem {
   double choose_timestep();
   std::string describe_overlap(double worst_ratio) const;
   template <class Self, class F> static void visit_state_arrays(Self& self, F&& f);
+  // The passes of step() (sim/step_passes.cpp).
+  struct Drift {
+    double moved = 0.0;           // largest squared displacement of an awake grain since the list build
+    double spring_clock = 1e300;  // ... of a grain not asleep since the last spring forget
+    bool have_reference = false;  // the list's reference positions are those of these grains
+  };
+  Drift first_half_kick_and_drift(double dt);
+  void forces_after_drift(const Drift& d);
+  double second_half_kick(double dt);
+  void sleep_transitions(double quiet_max);
   void check_ballistic_joins();
   void return_isolated_to_flight();
   void forget_separated_springs();
