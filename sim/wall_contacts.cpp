@@ -50,6 +50,21 @@ namespace {
   }
 }
 
+// A touching contact's hit, stored field by field, and its share of the
+// tally from the values in registers: an aggregate written through a
+// temporary, or a field read back right after its store, cost a
+// store-forwarding stall per contact.
+template <class Hit>
+[[gnu::always_inline]] inline void touch(Hit& h, TallySums& sums, WallTally& tally, const Vec3& wall_point, const Vec3& f,
+                                         const Vec3& point, const Vec3& normal, double z) {
+  h.force = f;
+  h.point = point;
+  h.normal = normal;
+  h.touching = true;
+  h.valid = true;
+  add_to_tally(sums, tally, wall_point, f, point, normal, z);
+}
+
 }  // namespace
 
 // One contact, one at a time (no AVX2; a sleeping grain's contact after a
@@ -86,13 +101,7 @@ double DemSystem::wall_contact_one(std::size_t w, int c, bool update_history, do
   const Vec3 tq = cross(s.normal, cf.tangential);
   p_.fx[i] += cf.force.x; p_.fy[i] += cf.force.y; p_.fz[i] += cf.force.z;
   p_.tx[i] -= ci * tq.x; p_.ty[i] -= ci * tq.y; p_.tz[i] -= ci * tq.z;
-  const Vec3 f = -cf.force, point = p_.position(i) - nrm * ci;
-  hit.force = f;
-  hit.point = point;
-  hit.normal = nrm;
-  hit.touching = true;
-  hit.valid = true;
-  add_to_tally(sums, tally, wall.point, f, point, nrm, p_.z[i]);
+  touch(hit, sums, tally, wall.point, -cf.force, p_.position(i) - nrm * ci, nrm, p_.z[i]);
   return overlap / ri;
 }
 
@@ -127,8 +136,8 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
     WallTouchScratch& t = wall_touch_[tid];
     t.start(ce - cb);
     const double* xr = packed_rows_.data();
-    // The gaps, the shape's formula hoisted out of the loop (surface_gap's
-    // operations, so a contact is found exactly as one at a time).
+    // The gaps, the shape's formula chosen once for the loop (surface_gap's
+    // own, so a contact is found exactly as one at a time).
     auto find_gaps = [&](auto gap_of) {
       for (int c = cb; c < ce; ++c) {
         const int i = cand[c];
@@ -148,25 +157,8 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
         t.push(c, nrm, -gap);
       }
     };
-    if (wall.shape == WallShape::Plane) {
-      const Vec3 p0 = wall.point, n = wall.direction;
-      find_gaps([&](const Vec3& x, double r, Vec3& nrm) {
-        nrm = n;
-        return dot(x - p0, n) - r;
-      });
-    } else {
-      const Vec3 p0 = wall.point, axis = wall.direction;
-      const double lo = wall.axial_min, hi = wall.axial_max, R = wall.radius;
-      find_gaps([&](const Vec3& x, double r, Vec3& nrm) {
-        const Vec3 d = x - p0;
-        const double a = dot(d, axis);
-        if (a < lo || a > hi) { nrm = Vec3{}; return 1e300; }
-        const Vec3 radial = d - a * axis;
-        const double rho = norm(radial);
-        nrm = rho > 0.0 ? radial * (-1.0 / rho) : Vec3{1, 0, 0};
-        return R - rho - r;
-      });
-    }
+    if (wall.shape == WallShape::Plane) find_gaps([&](const Vec3& x, double r, Vec3& nrm) { return wall.plane_gap(x, r, nrm); });
+    else find_gaps([&](const Vec3& x, double r, Vec3& nrm) { return wall.cylinder_gap(x, r, nrm); });
     const int nc = t.size;
     if (nc == 0) return store(ratio);
     t.pad();  // spare lanes repeat the last contact; only real ones are applied
@@ -208,18 +200,8 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
         p_.fx[i] += o.fx[l]; p_.fy[i] += o.fy[l]; p_.fz[i] += o.fz[l];
         p_.tx[i] -= ci_l * o.qx[l]; p_.ty[i] -= ci_l * o.qy[l]; p_.tz[i] -= ci_l * o.qz[l];
         const Vec3 nrm{t.nx[q + l], t.ny[q + l], t.nz[q + l]};
-        // Stored field by field and tallied from the values in registers: an
-        // aggregate written through a temporary, or a field read back right
-        // after its store, costs a store-forwarding stall per contact.
-        const Vec3 f{-o.fx[l], -o.fy[l], -o.fz[l]};
-        const Vec3 point = p_.position(i) - nrm * ci_l;
-        WallHit& h = hits[c];
-        h.force = f;
-        h.point = point;
-        h.normal = nrm;
-        h.touching = true;
-        h.valid = true;
-        add_to_tally(sums, tally, wall.point, f, point, nrm, p_.z[i]);
+        touch(hits[c], sums, tally, wall.point, Vec3{-o.fx[l], -o.fy[l], -o.fz[l]}, p_.position(i) - nrm * ci_l, nrm,
+              p_.z[i]);
         ratio = std::max(ratio, overlap_l / ri);
       }
     }

@@ -44,6 +44,9 @@ struct Wall {
   // Signed gap between the sphere surface and the wall; contact when < 0.
   // Writes the unit normal from the wall towards the particle centre.
   inline double surface_gap(const Vec3& c, double r, Vec3& n_out) const;
+  // The same for a known shape (a loop over one wall's grains need not branch on it).
+  inline double plane_gap(const Vec3& c, double r, Vec3& n_out) const;
+  inline double cylinder_gap(const Vec3& c, double r, Vec3& n_out) const;
 
   // Gap used to pick contact candidates at list builds: for a cylinder of
   // finite extent the axial window is widened by r + skin, so a grain about to
@@ -56,12 +59,13 @@ struct Wall {
   }
 };
 
-[[gnu::always_inline]] inline double Wall::surface_gap(const Vec3& c, double r, Vec3& n_out) const {
+[[gnu::always_inline]] inline double Wall::plane_gap(const Vec3& c, double r, Vec3& n_out) const {
+  n_out = direction;
+  return dot(c - point, direction) - r;
+}
+
+[[gnu::always_inline]] inline double Wall::cylinder_gap(const Vec3& c, double r, Vec3& n_out) const {
   const Vec3 d = c - point;
-  if (shape == WallShape::Plane) {
-    n_out = direction;
-    return dot(d, direction) - r;
-  }
   const double a = dot(d, direction);
   if (a < axial_min || a > axial_max) { n_out = Vec3{}; return 1e300; }
   const Vec3 radial = d - a * direction;
@@ -69,6 +73,10 @@ struct Wall {
   // Inward normal: from the wall towards the axis. On the axis any is valid.
   n_out = rho > 0.0 ? radial * (-1.0 / rho) : Vec3{1, 0, 0};
   return radius - rho - r;
+}
+
+[[gnu::always_inline]] inline double Wall::surface_gap(const Vec3& c, double r, Vec3& n_out) const {
+  return shape == WallShape::Plane ? plane_gap(c, r, n_out) : cylinder_gap(c, r, n_out);
 }
 
 inline double Wall::candidate_gap(const Vec3& c, double r, double skin) const {
