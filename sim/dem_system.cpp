@@ -1,20 +1,11 @@
 #include "sim/dem_system.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
-#ifdef __AVX2__
-#include <immintrin.h>
-#endif
 #include <sstream>
 #include <type_traits>
 
-#include "sim/grain_passes.hpp"
-#include "sim/parallel.hpp"
-#include "sim/simd4.hpp"
 #include "sim/timestep.hpp"
 
 namespace sim {

@@ -143,7 +143,7 @@ struct alignas(64) WallTouchScratch {
   }
 };
 // A block's share of a wall tally's sums, kept in registers and stored once
-// (a thread's tally may share a cache line with another's).
+// at the block's end (not a load and store of the tally per contact).
 struct TallySums {
   Vec3 force, torque;
   int contacts = 0;

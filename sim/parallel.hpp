@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <type_traits>
 #include <utility>
-#include <vector>
 
 #include "sim/thread_team.hpp"
 
@@ -20,10 +19,8 @@ inline void thread_range(int n, int tid, int nt, int& begin, int& end) {
 
 namespace sim {
 
-// Threaded loops on a persistent team (thread_team.hpp); one thread calls
-// the body directly.
-
-// How the blocks below are cut: equal shares (thread_range) by default, or
+// Threaded loops on a persistent team (thread_team.hpp); on one thread the
+// body is called directly. How the blocks below are cut: equal shares (thread_range) by default, or
 // range(tid, team, b, e), for loops that should follow another loop's split
 // so that each core finds its grains' data in its own cache.
 struct EqualBlocks {};
@@ -33,25 +30,10 @@ void block_of(const Range& range, int n, int tid, int team, int& b, int& e) {
   else range(tid, team, b, e);
 }
 
-// The largest of block(b, e) over the contiguous blocks [b, e) of [0, n) that
-// nt threads take (one block on one thread); the maximum does not depend on
-// the order, so the result is deterministic.
-template <class F, class Range = EqualBlocks>
-double parallel_blocks_max(ThreadTeam& team, int n, int nt, F&& block, Range&& range = Range{}) {
-  if (nt <= 1) return block(0, n);
-  double part[64];
-  nt = std::min(nt, 64);
-  team.run(nt, [&](int tid, int nw) {
-    int b, e;
-    block_of(range, n, tid, nw, b, e);
-    part[tid] = block(b, e);
-  });
-  double m = 0.0;
-  for (int t = 0; t < nt; ++t) m = std::max(m, part[t]);
-  return m;
-}
-
-// The same for two maxima found in one pass (block returns both).
+// block(b, e) returns two values; this returns the largest first and the
+// largest second over the contiguous blocks [b, e) of [0, n) that nt threads
+// take (one block on one thread). A maximum does not depend on the order, so
+// the result is deterministic.
 template <class F, class Range = EqualBlocks>
 std::pair<double, double> parallel_blocks_max2(ThreadTeam& team, int n, int nt, F&& block, Range&& range = Range{}) {
   if (nt <= 1) return block(0, n);
@@ -65,6 +47,15 @@ std::pair<double, double> parallel_blocks_max2(ThreadTeam& team, int n, int nt, 
   double m0 = 0.0, m1 = 0.0;
   for (int t = 0; t < nt; ++t) { m0 = std::max(m0, part[t].first); m1 = std::max(m1, part[t].second); }
   return {m0, m1};
+}
+
+// The same for one maximum.
+template <class F, class Range = EqualBlocks>
+double parallel_blocks_max(ThreadTeam& team, int n, int nt, F&& block, Range&& range = Range{}) {
+  return parallel_blocks_max2(
+             team, n, nt, [&](int b, int e) { return std::pair<double, double>{block(b, e), 0.0}; },
+             std::forward<Range>(range))
+      .first;
 }
 
 }  // namespace sim

@@ -53,6 +53,17 @@ DemSystem::Drift DemSystem::first_half_kick_and_drift(double dt) {
   d.have_reference = !need_rebuild_ && x_at_build_.size() == p_.size();
   const bool have_reference = d.have_reference;
   const auto owners = [&](int tid, int team, int& b, int& e) { owner_block(n, tid, team, b, e); };
+#ifdef __AVX2__
+  // With the four-wide contacts the pass also packs the rows and starts the
+  // packed sums at the weight, each grain by the thread that owns it in the
+  // force split (see compute_forces).
+  auto packing = [&] {
+    size_packed_rows();
+    return DriftOutputs{p_.radius.data(), p_.mass.data(), packed_rows_.data(), packed_rows_.data() + kVelocityRow,
+                        packed_rows_.data() + kSpinRow, packed_sums_.data(), packed_sums_.data() + kTorqueRow,
+                        settings_.gravity};
+  };
+#endif
   if (!sc.sleeping && !sc.ballistic) {
     // Brute force: every grain awake; contiguous SIMD loops per thread block
     // (a free function with restrict parameters: a lambda's captured pointers
@@ -63,12 +74,7 @@ DemSystem::Drift DemSystem::first_half_kick_and_drift(double dt) {
                       x_at_build_.data(), y_at_build_.data(), z_at_build_.data()};
 #ifdef __AVX2__
     if (settings_.four_wide_contacts) {
-      size_packed_rows();
-      // The packed sums are started at the weight here (see compute_forces),
-      // each grain by the thread that owns it in the force split.
-      const DriftOutputs o{p_.radius.data(), p_.mass.data(), packed_rows_.data(), packed_rows_.data() + kVelocityRow,
-                           packed_rows_.data() + kSpinRow, packed_sums_.data(), packed_sums_.data() + kTorqueRow,
-                           settings_.gravity};
+      const DriftOutputs o = packing();
       d.moved = parallel_blocks_max(team_, n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
       rows_packed_ = true;
       return d;
@@ -80,12 +86,9 @@ DemSystem::Drift DemSystem::first_half_kick_and_drift(double dt) {
   const bool clock = sc.ballistic && x_at_forget_.size() == p_.size();
   const DriftOutputs* pack = nullptr;
 #ifdef __AVX2__
-  // As brute force: the rows packed and f started at the weight here.
   DriftOutputs o{};
   if (settings_.four_wide_contacts) {
-    size_packed_rows();
-    o = DriftOutputs{p_.radius.data(), p_.mass.data(), packed_rows_.data(), packed_rows_.data() + kVelocityRow,
-                     packed_rows_.data() + kSpinRow, packed_sums_.data(), packed_sums_.data() + kTorqueRow, settings_.gravity};
+    o = packing();
     pack = &o;
   }
 #endif

@@ -40,8 +40,8 @@ struct ThreadTeam::Impl {
   std::atomic<std::uint64_t> generation{0};
   std::atomic<int> remaining{0};
   std::atomic<bool> stop{false};
-  const std::function<void(int, int)>* body = nullptr;
-  int nw = 1;  // threads of the current run, for barrier()
+  void* body = nullptr;  // the current run's body, called as call(body, w, nw)
+  void (*call)(void*, int, int) = nullptr;
   std::atomic<int> barrier_count{0};
   std::atomic<std::uint32_t> barrier_phase{0};
   std::mutex error_mutex;
@@ -59,8 +59,9 @@ struct ThreadTeam::Impl {
     if (!error) error = std::current_exception();
   }
 
-  void worker_loop(int w) {
-    std::uint64_t seen = 0;
+  // Worker w, started when the generation was `seen` (runs before its start
+  // are not its own).
+  void worker_loop(int w, std::uint64_t seen) {
     for (;;) {
       std::uint64_t g = generation.load(std::memory_order_acquire);
       const Clock::time_point start = Clock::now();
@@ -76,7 +77,7 @@ struct ThreadTeam::Impl {
       const int run_nw = static_cast<int>(g & 0xffffffffu);
       if (w < run_nw) {
         try {
-          (*body)(w, run_nw);
+          call(body, w, run_nw);
         } catch (...) {
           note_error();
         }
@@ -108,27 +109,24 @@ ThreadTeam& ThreadTeam::operator=(const ThreadTeam&) { return *this; }
 ThreadTeam::ThreadTeam(ThreadTeam&&) noexcept = default;
 ThreadTeam& ThreadTeam::operator=(ThreadTeam&&) noexcept = default;
 
-void ThreadTeam::run(int nw, const std::function<void(int, int)>& body) {
+void ThreadTeam::run_on_workers(int nw, void* body, void (*call)(void*, int, int)) {
   if (!impl_) impl_ = std::make_unique<Impl>();
   Impl& t = *impl_;
-  if (nw <= 1) {
-    t.nw = 1;
-    body(0, 1);
-    return;
-  }
   while (static_cast<int>(t.workers.size()) < nw - 1) {
     const int w = static_cast<int>(t.workers.size()) + 1;
-    t.workers.emplace_back([&t, w] { t.worker_loop(w); });
+    const std::uint64_t now = t.generation.load(std::memory_order_relaxed);
+    t.workers.emplace_back([&t, w, now] { t.worker_loop(w, now); });
   }
-  t.body = &body;
-  t.nw = nw;
+  t.body = body;
+  t.call = call;
   t.error = nullptr;
   t.remaining.store(nw - 1, std::memory_order_relaxed);
   const std::uint64_t g = t.generation.load(std::memory_order_relaxed);
-  t.generation.store(((g >> 32) + 1) << 32 | static_cast<std::uint32_t>(nw), std::memory_order_release);  // publishes body
+  // Publishes the body, and nw_ for barrier().
+  t.generation.store(((g >> 32) + 1) << 32 | static_cast<std::uint32_t>(nw), std::memory_order_release);
   t.generation.notify_all();  // a system call only when a worker has blocked
   try {
-    body(0, nw);
+    call(body, 0, nw);
   } catch (...) {
     t.note_error();
   }
@@ -137,11 +135,10 @@ void ThreadTeam::run(int nw, const std::function<void(int, int)>& body) {
 }
 
 void ThreadTeam::barrier() {
-  if (!impl_) return;
+  if (nw_ <= 1) return;
   Impl& t = *impl_;
-  if (t.nw <= 1) return;
   const std::uint32_t phase = t.barrier_phase.load(std::memory_order_acquire);
-  if (t.barrier_count.fetch_add(1, std::memory_order_acq_rel) + 1 == t.nw) {
+  if (t.barrier_count.fetch_add(1, std::memory_order_acq_rel) + 1 == nw_) {
     t.barrier_count.store(0, std::memory_order_relaxed);
     t.barrier_phase.store(phase + 1, std::memory_order_release);
   } else {

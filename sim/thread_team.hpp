@@ -11,8 +11,8 @@
 // Which thread runs which block never changes a result: the callers cut the
 // work into blocks that fix every sum's order (see DemSystem::TeamSplit).
 #pragma once
-#include <functional>
 #include <memory>
+#include <type_traits>
 
 namespace sim {
 
@@ -28,14 +28,30 @@ class ThreadTeam {
 
   // Runs body(w, nw) for w = 0 .. nw - 1, w = 0 on the calling thread, and
   // returns when all have returned. An exception thrown by a body is
-  // rethrown here (the first one). nw <= 1 calls body(0, 1) directly.
-  void run(int nw, const std::function<void(int, int)>& body);
+  // rethrown here (the first one); a body that calls barrier() must not throw
+  // before it (the others would wait there). nw <= 1 calls body(0, 1)
+  // directly. The body is called through a plain function pointer: a pass
+  // costs no allocation.
+  template <class F>
+  void run(int nw, F&& body) {
+    if (nw <= 1) {
+      nw_ = 1;
+      body(0, 1);
+      return;
+    }
+    nw_ = nw;
+    using Body = std::remove_reference_t<F>;
+    run_on_workers(nw, const_cast<void*>(static_cast<const void*>(&body)),
+                   [](void* b, int w, int n) { (*static_cast<Body*>(b))(w, n); });
+  }
   // Inside run(): returns once all nw threads of the run have reached it.
   void barrier();
 
  private:
   struct Impl;
+  void run_on_workers(int nw, void* body, void (*call)(void*, int, int));
   std::unique_ptr<Impl> impl_;
+  int nw_ = 1;  // threads of the current run (read by barrier(); published to the workers with the run)
 };
 
 }  // namespace sim

@@ -10,7 +10,6 @@
 // the wall.
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #ifdef __AVX2__
 #include <immintrin.h>
 #endif
@@ -117,12 +116,6 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
   constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
   clear_tally(tally);
   TallySums sums;
-  auto store = [&](double r) {
-    tally.force = sums.force;
-    tally.torque = sums.torque;
-    tally.contacts = sums.contacts;
-    return r;
-  };
   double ratio = 0.0;
   // Frozen contacts of sleeping grains: the stored force, in the tally.
   auto frozen = [&](int c) {
@@ -160,8 +153,7 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
     if (wall.shape == WallShape::Plane) find_gaps([&](const Vec3& x, double r, Vec3& nrm) { return wall.plane_gap(x, r, nrm); });
     else find_gaps([&](const Vec3& x, double r, Vec3& nrm) { return wall.cylinder_gap(x, r, nrm); });
     const int nc = t.size;
-    if (nc == 0) return store(ratio);
-    t.pad();  // spare lanes repeat the last contact; only real ones are applied
+    if (nc > 0) t.pad();  // spare lanes repeat the last contact; only real ones are applied
     const double *vm = xr + kVelocityRow, *wq = xr + kSpinRow;
     const PairCoefficients* wall_kind = one_material_ >= 0 ? &materials_.pair(one_material_, wall.material) : nullptr;
     const bool adaptive = Shortcut && settings_.shortcuts.adaptive_timestep;
@@ -205,14 +197,18 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
         ratio = std::max(ratio, overlap_l / ri);
       }
     }
-    return store(ratio);
-  }
+  } else
 #endif
-  for (int c = cb; c < ce; ++c) {
-    if (sleeping && state[cand[c]] == kAsleep && frozen(c)) continue;
-    ratio = std::max(ratio, wall_contact_one<Law, Shortcut>(w, c, update_history, omega2, sums, tally));
+  {
+    for (int c = cb; c < ce; ++c) {
+      if (sleeping && state[cand[c]] == kAsleep && frozen(c)) continue;
+      ratio = std::max(ratio, wall_contact_one<Law, Shortcut>(w, c, update_history, omega2, sums, tally));
+    }
   }
-  return store(ratio);
+  tally.force = sums.force;
+  tally.torque = sums.torque;
+  tally.contacts = sums.contacts;
+  return ratio;
 }
 
 template double DemSystem::wall_contacts<ContactLaw::Liggghts, false>(std::size_t, int, int, int, bool, double&, WallTally&);

@@ -159,7 +159,9 @@ def main():
         keep = {int(k) for k in a.only.split(",")}
         beds = [b for b in beds if step_of(b) in keep]
     threads = [int(t) for t in a.threads.split(",")]
-    print(f"# {subprocess.run(['lscpu'], capture_output=True, text=True).stdout.splitlines()[7:9]}")
+    cpu = [l.split(":", 1)[1].strip() for l in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines()
+           if l.startswith(("Model name:", "CPU family:", "Model:"))]
+    print(f"# CPU: {', '.join(cpu)}")
     print(f"# builds: {a.rig}; {a.seconds} s per resume, median of {a.repeats}")
     print("bed,build,threads,grains,awake,dem_steps,sim_s,us_per_step,ns_per_awake_grain_step,list_builds,"
           "contacts_per_grain,ratio_to_first")

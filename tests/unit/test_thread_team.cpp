@@ -49,6 +49,21 @@ TEST(ThreadTeam, ABarrierSeparatesWhatComesBeforeFromWhatComesAfter) {
   EXPECT_EQ(wrong, 0);
 }
 
+TEST(ThreadTeam, ABarrierInARunOfOneThreadReturnsAfterARunOfTwo) {
+  sim::ThreadTeam team;
+  int calls = 0;
+  team.run(2, [&](int w, int) {
+    team.barrier();
+    if (w == 0) ++calls;
+  });
+  team.run(1, [&](int, int n) {
+    EXPECT_EQ(n, 1);
+    team.barrier();  // must not wait for the second thread of the last run
+    ++calls;
+  });
+  EXPECT_EQ(calls, 2);
+}
+
 TEST(ThreadTeam, AnExceptionInAWorkerReachesTheCaller) {
   sim::ThreadTeam team;
   EXPECT_THROW(team.run(2, [](int w, int) { if (w == 1) throw std::runtime_error("worker"); }), std::runtime_error);
