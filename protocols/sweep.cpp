@@ -157,7 +157,10 @@ std::vector<SweepJob> Sweep::jobs() const {
 std::vector<std::size_t> Sweep::longest_first(const std::vector<std::size_t>& subset) const {
   const auto all = jobs();
   std::vector<std::size_t> out = subset;
-  std::stable_sort(out.begin(), out.end(), [&](std::size_t a, std::size_t b) { return all[a].cpu_seconds > all[b].cpu_seconds; });
+  std::stable_sort(out.begin(), out.end(), [&](std::size_t a, std::size_t b) {
+    if (all[a].cpu_seconds != all[b].cpu_seconds) return all[a].cpu_seconds > all[b].cpu_seconds;
+    return all[a].realization < all[b].realization;
+  });
   return out;
 }
 

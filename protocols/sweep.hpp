@@ -62,8 +62,9 @@ struct Sweep {
   // Every job, point by point and realization by realization; the seed of a
   // job depends on its realization alone, never on who runs it.
   std::vector<SweepJob> jobs() const;
-  // Indices into jobs(): the longest expected first (ties in job order), so
-  // that the last jobs to start are short ones.
+  // Indices into jobs(): the longest expected first, so that the last jobs to
+  // start are short ones. Among equal costs realization 1 of every point goes
+  // first, then realization 2: a campaign stopped early has every point.
   std::vector<std::size_t> longest_first(const std::vector<std::size_t>& subset) const;
 };
 

@@ -157,6 +157,12 @@ TEST(SweepFile, ExpectedCpuTimeFollowsTheGrainsAndTheTimeStep) {
       "  realizations: 2\n");
   EXPECT_EQ(w.longest_first({0, 1, 2, 3}), (std::vector<std::size_t>{2, 3, 0, 1}));
   EXPECT_GT(w.jobs()[2].cpu_seconds, 7.0 * w.jobs()[0].cpu_seconds);
+  // Equal costs: every point's first realization before any second one.
+  const auto cases = sweep_from("equal",
+      "sweep:\n  set: {protocol.steps: 2}\n  axes:\n    - {key: protocol.pour_height_above_surface, values: [0.035, 0.085]}\n"
+      "  realizations: 2\n");
+  ASSERT_EQ(cases.jobs()[0].cpu_seconds, cases.jobs()[2].cpu_seconds);
+  EXPECT_EQ(cases.longest_first({0, 1, 2, 3}), (std::vector<std::size_t>{0, 2, 1, 3}));
 }
 
 struct BadSweep { const char* text; const char* where; const char* what; };
