@@ -192,7 +192,11 @@ int main(int argc, char** argv) {
   plan->add_option("--power", pl.power, "probability of resolving the effect")->check(CLI::Range(0.5, 0.9999))->capture_default_str();
   plan->add_option("--difference", pl.difference, "resolve this difference of wall force / M g between two configurations")
       ->check(kPositive);
-  plan->add_option("--threads,-j", pl.threads, "OpenMP threads")->check(kPositive);
+  plan->add_option("--threads,-j", pl.threads, "threads of the emulation")->check(kPositive);
+  plan->add_option("--campaign", pl.campaign,
+                   "plan from a finished campaign instead of an emulation: a rig sweep --out directory, its summary.csv or "
+                   "campaign.h5 (seed scatter per step, realizations needed; the sensors from FILE, else the campaign's "
+                   "base_experiment.yaml, else the default)");
 
   std::string sweep_file, sweep_out = "out/sweep";
   int sweep_workers = 0;
@@ -272,6 +276,13 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
   try {
+    if (*plan && !pl.campaign.empty()) {
+      namespace fs = std::filesystem;
+      const fs::path dir = fs::is_directory(pl.campaign) ? fs::path(pl.campaign) : fs::path(pl.campaign).parent_path();
+      const std::string base = (dir / "base_experiment.yaml").string();
+      const auto e = load_experiment(plan_file.empty() && fs::exists(base) ? base : plan_file, plan_overrides);
+      return rig_app::plan_campaign(pl.campaign, e, pl);
+    }
     if (*plan) {
       const auto e = load_experiment(plan_file, plan_overrides);
       protocols::experiment_timestep(e);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/statistics.hpp"
 #include "common/units.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/step_noise.hpp"
@@ -15,31 +16,6 @@
 #include "sensors/strain_gauge.hpp"
 
 namespace rig_app {
-
-namespace {
-
-// Inverse of the standard normal distribution function (Acklam's rational
-// approximation, relative error below 1.2e-9).
-double normal_quantile(double p) {
-  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
-                             1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
-  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                             6.680131188771972e+01, -1.328068155288572e+01};
-  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
-                             -2.549671348583410e+00, 4.374664141464968e+00, 2.938163982698783e+00};
-  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00};
-  const double lo = 0.02425;
-  if (p < lo) {
-    const double q = std::sqrt(-2 * std::log(p));
-    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
-  }
-  if (p > 1 - lo) return -normal_quantile(1 - p);
-  const double q = p - 0.5, r = q * q;
-  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
-         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
-}
-
-}  // namespace
 
 int plan(const protocols::Experiment& full, const PlanOptions& o) {
   namespace fs = std::filesystem;
@@ -137,7 +113,7 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
 
   // 3. Realizations needed: n = ((z_conf + z_power) sigma / effect)^2 for a
   // one-sample test of the effect (or a two-sample test of a difference).
-  const double z = normal_quantile(0.5 + 0.5 * o.confidence) + normal_quantile(o.power);
+  const double z = common::normal_quantile(0.5 + 0.5 * o.confidence) + common::normal_quantile(o.power);
   const double sigma = std::sqrt(peak_sd * peak_sd + peak_noise * peak_noise);
   both("## Realizations needed\n\n");
   if (o.difference > 0.0) {

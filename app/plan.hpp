@@ -15,8 +15,14 @@ struct PlanOptions {
   double difference = 0.0;        // >0: resolve this difference of the normalised wall force (else: the peak)
   int threads = 1;
   std::string out_dir = "out/plan";
+  std::string campaign;           // non-empty: plan from this campaign's summary
 };
 
 int plan(const protocols::Experiment& e, const PlanOptions& o);
+
+// From a finished campaign (a `rig sweep` output directory, its summary.csv
+// or its campaign.h5) instead of an emulation: the seed scatter per step and
+// the realizations needed; `e` gives the sensors' noise and the step mass.
+int plan_campaign(const std::string& campaign, const protocols::Experiment& e, const PlanOptions& o);
 
 }  // namespace rig_app
