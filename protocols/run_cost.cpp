@@ -33,12 +33,13 @@ RunCost estimate_run_cost(const Experiment& e) {
   const double moving = e.shortcuts.quiet_fast_forward ? pour + std::min(kSettling, e.protocol.waiting_time)
                                                        : pour + e.protocol.waiting_time;
   const double scale = kReferenceTimestep / experiment_timestep(e);
-  for (int k = 1; k <= e.protocol.steps; ++k) {
+  const int steps = e.step_count();
+  for (int k = 1; k <= steps; ++k) {
     const double own = n * (moving - 0.5 * pour), bed = n * (k - 1) * moving;
     c.step_seconds.push_back(scale * (kOwnSecondsPerGrainSecond * own + kBedSecondsPerGrainSecond * bed));
     c.seconds += c.step_seconds.back();
   }
-  c.grains = n * e.protocol.steps;
+  c.grains = n * steps;
   return c;
 }
 

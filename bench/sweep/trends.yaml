@@ -7,7 +7,7 @@ sweep:
   axes:
     - cases:
         reference: {}
-        rough_P40: {tube.roughness: P40}                           # finding 3: about double the peak
+        rough_P40: {tube.roughness: P40}                           # finding 3 (experiment: about double; friction assumed)
         pour_3.5cm: {protocol.pour_height_above_surface: 0.035}    # finding 6: an order of magnitude weaker
         radial_0.1: {protocol.radial_velocity: 0.1}                # finding 7: strongly weaker
         restitution_0.5:                                           # finding 10: weaker
