@@ -207,8 +207,11 @@ void clear_previous_outputs(const std::string& dir) {
 
 std::string clock_text(double seconds) {
   const long t = std::lround(std::max(0.0, seconds));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
+  char buf[40];
+  if (t >= 48 * 3600)  // "536:37:14" reads as a clock, not as three weeks
+    std::snprintf(buf, sizeof buf, "%ld d %ld h", t / 86400, t / 3600 % 24);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
   return buf;
 }
 
