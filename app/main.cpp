@@ -203,7 +203,9 @@ int main(int argc, char** argv) {
   auto* sweep = app.add_subcommand("sweep", "run a campaign: an experiment varied along axes, several realizations per "
                                             "point, jobs side by side on this machine (resumable)");
   sweep->add_option("file", sweep_file, "sweep YAML file (a top-level sweep: section)")->required();
-  sweep->add_option("--out,-o", sweep_out, "output directory (rerun the same command to resume)")->capture_default_str();
+  auto* sweep_out_option =
+      sweep->add_option("--out,-o", sweep_out, "output directory (rerun the same command to resume; with --estimate: scale by its finished jobs)")
+          ->capture_default_str();
   sweep->add_option("--jobs,-n", sweep_workers, "jobs at once, one thread each (default: one per core)")
       ->check(CLI::Range(1, 1024));
   sweep->add_flag("--quiet,-q", quiet, "no progress lines");
@@ -337,7 +339,8 @@ int main(int argc, char** argv) {
       if (!slurm_dir.empty() + !merge_dir.empty() + (sweep_task >= 0) + sweep_estimate > 1)
         throw common::InputError("rig sweep: give one of --estimate, --slurm, --merge and --task");
       if (sweep_estimate) {
-        rig_app::print_sweep_estimate(w, sweep_workers > 0 ? sweep_workers : std::max(1, omp_get_num_procs()));
+        rig_app::print_sweep_estimate(w, sweep_workers > 0 ? sweep_workers : std::max(1, omp_get_num_procs()),
+                                      sweep_out_option->count() > 0 ? sweep_out : "");
         return 0;
       }
       if (!slurm_dir.empty()) {

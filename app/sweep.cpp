@@ -20,6 +20,7 @@
 #include "common/yaml_reader.hpp"
 #include "protocols/experiment.hpp"
 #include "run_experiment.hpp"
+#include "speed_probe.hpp"
 
 namespace fs = std::filesystem;
 
@@ -124,17 +125,54 @@ void mark_job_done(const protocols::SweepJob& j, const std::string& out_dir, dou
   std::ofstream(fs::path(out_dir) / "points" / job_name(j) / "job_done") << "finished in " << seconds << " s\n";
 }
 
-void print_sweep_estimate(const protocols::Sweep& w, int workers) {
+namespace {
+
+// Measured over expected CPU time of the finished jobs in out_dir (0: none).
+double finished_jobs_ratio(const protocols::Sweep& w, const fs::path& out, int& count) {
+  double measured = 0.0, expected = 0.0;
+  count = 0;
+  for (const auto& j : w.jobs()) {
+    std::ifstream f(out / "points" / job_name(j) / "job_done");
+    std::string word1, word2;
+    double seconds = 0.0;
+    if (!(f >> word1 >> word2 >> seconds) || word1 != "finished" || seconds <= 0.0) continue;  // taken in, not run here
+    measured += seconds;
+    expected += j.cpu_seconds;
+    ++count;
+  }
+  return expected > 0.0 ? measured / expected : 0.0;
+}
+
+}  // namespace
+
+void print_sweep_estimate(const protocols::Sweep& w, int workers, const std::string& out_dir) {
   const auto jobs = w.jobs();
   std::vector<std::size_t> all(jobs.size());
   for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  // The rates are the calibration machine's: scaled by this sweep's finished
+  // jobs if it has some, else by this machine's speed probe.
+  int finished = 0;
+  double scale = out_dir.empty() ? 0.0 : finished_jobs_ratio(w, out_dir, finished);
+  std::string basis;
+  char buf[300];
+  if (scale > 0.0) {
+    std::snprintf(buf, sizeof buf, "scaled by the %d finished job(s) in %s, which took %.2f of their expected time", finished,
+                  out_dir.c_str(), scale);
+    basis = buf;
+  } else {
+    const SpeedRatio probe = machine_speed_ratio();
+    scale = probe.ratio;
+    std::snprintf(buf, sizeof buf, "scaled by this machine's speed probe: %.2f of the calibration machine's time%s", scale,
+                  probe.cached ? " (cached)" : "");
+    basis = buf;
+  }
   std::printf("%s: %d points x %d realizations = %zu jobs; expected CPU time on one thread per job, from the rates\n"
-              "measured on the reference (docs/campaigns.md), with the default shortcuts:\n",
-              w.file.c_str(), w.points(), w.realizations, jobs.size());
+              "measured on the reference (docs/campaigns.md) with the default shortcuts, %s:\n",
+              w.file.c_str(), w.points(), w.realizations, jobs.size(), basis.c_str());
   std::printf("  point  per job   jobs  CPU hours  values\n");
   double total = 0.0;
   for (int p = 0; p < w.points(); ++p) {
-    const double each = w.point_cpu_seconds.at(static_cast<std::size_t>(p)) / 3600.0;
+    const double each = scale * w.point_cpu_seconds.at(static_cast<std::size_t>(p)) / 3600.0;
     total += each * w.realizations;
     std::string values;
     const auto v = w.point_values(p);
@@ -149,7 +187,7 @@ void print_sweep_estimate(const protocols::Sweep& w, int workers) {
   std::vector<double> free_at(static_cast<std::size_t>(std::max(1, workers)), 0.0);
   for (std::size_t k : w.longest_first(all)) {
     auto it = std::min_element(free_at.begin(), free_at.end());
-    *it += jobs[k].cpu_seconds;
+    *it += scale * jobs[k].cpu_seconds;
   }
   std::printf("total %.2f CPU-hours; on %d workers about %s of wall time (longest jobs first)\n", total, workers,
               clock_text(*std::max_element(free_at.begin(), free_at.end())).c_str());
@@ -178,13 +216,14 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
   // The time to go: the expected CPU time of what is left (protocols/run_cost.hpp),
   // scaled by how the finished jobs' times compared with their expectation.
   double job_seconds = 0.0, job_expected = 0.0;
+  const double probe_ratio = cached_machine_speed_ratio();  // 1 with no probe cached
   const auto t0 = std::chrono::steady_clock::now();
   auto last_line = t0;
   auto progress = [&](bool force) {
     const auto now = std::chrono::steady_clock::now();
     if (quiet || (!force && now - last_line < std::chrono::seconds(30))) return;
     last_line = now;
-    const double ratio = job_expected > 0.0 ? job_seconds / job_expected : 1.0;
+    const double ratio = job_expected > 0.0 ? job_seconds / job_expected : probe_ratio;
     double left = 0.0;
     for (std::size_t i = next; i < pending.size(); ++i) left += ratio * jobs[pending[i]].cpu_seconds;
     for (const auto& [pid, r] : running)

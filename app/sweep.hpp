@@ -37,7 +37,7 @@ void write_slurm_script(const protocols::Sweep& w, const std::string& out_dir, c
 int run_sweep_task(const protocols::Sweep& w, const std::string& out_dir, int k, const std::string& self_exe);
 
 // Prints each point's expected CPU time per job and the campaign's on `workers`.
-void print_sweep_estimate(const protocols::Sweep& w, int workers);
+void print_sweep_estimate(const protocols::Sweep& w, int workers, const std::string& out_dir = "");
 
 
 // The parts both ways of running share.

@@ -8,8 +8,9 @@
 // with n grains per step and a pour of P seconds. Run time is that over the
 // time step, times a cost per grain-step measured on the reference (separate
 // rates for a step's own grains, mostly in flight or in a thin layer, and for
-// a bed's, in a dense packing with about six contacts each). The rates are
-// the ones docs/campaigns.md reports with the command that measures them.
+// a bed's, rising with its depth as its grains gain contacts). The rates are
+// the calibration machine's (docs/campaigns.md); app/speed_probe scales them
+// to the machine at hand.
 #pragma once
 #include <vector>
 
@@ -18,7 +19,7 @@
 namespace protocols {
 
 struct RunCost {
-  std::vector<double> step_seconds;  // CPU seconds of each step, one thread
+  std::vector<double> step_seconds;  // CPU seconds of each step, one thread, on the calibration machine
   double seconds = 0.0;              // of one realization
   double grains = 0.0;               // in the tube at the end
 };

@@ -137,20 +137,29 @@ TEST(SweepFile, CasesBringTheirOwnOverrides) {
 // The expected run time: the reference's first step from the rates measured
 // on it (about 330 s on one thread of the 2-core Xeon; see docs/campaigns.md),
 // a deeper step costs more by the bed below it, and a grain 2x smaller costs
-// 8x the grains at about half the time step.
+// The calibration machine's measured reference steps (47, 192 and 361 s,
+// docs/campaigns.md), a bed's cost rising with its depth, and 8x the grains
+// at about half the time step.
 TEST(SweepFile, ExpectedCpuTimeFollowsTheGrainsAndTheTimeStep) {
   auto ref = load("", {"protocol.steps=3"});
   const auto c = protocols::estimate_run_cost(ref);
   ASSERT_EQ(c.step_seconds.size(), 3u);
-  EXPECT_NEAR(c.step_seconds[0], 330.0, 35.0);
-  EXPECT_NEAR(c.step_seconds[1], 1470.0, 150.0);
-  EXPECT_NEAR(c.step_seconds[2] - c.step_seconds[1], c.step_seconds[1] - c.step_seconds[0], 1e-6);  // linear in the bed
+  EXPECT_NEAR(c.step_seconds[0], 47.0, 5.0);
+  EXPECT_NEAR(c.step_seconds[1], 192.0, 20.0);
+  EXPECT_NEAR(c.step_seconds[2], 361.0, 36.0);
+  EXPECT_GT(c.step_seconds[2] - c.step_seconds[1], c.step_seconds[1] - c.step_seconds[0]);  // a deeper bed costs more per grain
   EXPECT_NEAR(c.grains, 3 * 596.83, 0.1);
   const auto small = protocols::estimate_run_cost(load("", {"protocol.steps=3", "particles.diameter=0.002"}));
   const double dt_ratio = protocols::experiment_timestep(ref) /
                           protocols::experiment_timestep(load("", {"protocol.steps=3", "particles.diameter=0.002"}));
-  EXPECT_NEAR(small.seconds / c.seconds, 8.0 * dt_ratio, 1e-9);
+  EXPECT_GT(small.seconds / c.seconds, 0.8 * 8.0 * dt_ratio);
+  EXPECT_LT(small.seconds / c.seconds, 1.25 * 8.0 * dt_ratio);
   EXPECT_GT(dt_ratio, 1.5);
+  // A loaded mass sets the steps: 0.5 kg in steps of 0.025 kg is 20 steps,
+  // dearer than 10 of 0.050 kg (the same grains, each step's pour over a bed).
+  const auto fine = protocols::estimate_run_cost(load("", {"protocol.loaded_mass=0.5", "protocol.step_mass=0.025"}));
+  EXPECT_EQ(fine.step_seconds.size(), 20u);
+  EXPECT_GT(fine.seconds, protocols::estimate_run_cost(load("", {})).seconds);
   // Longest first: the larger-grain point is the cheaper, so the smaller's jobs go first.
   const auto w = sweep_from("estimate",
       "sweep:\n  set: {protocol.steps: 2}\n  axes:\n    - {key: particles.diameter, values: [0.004, 0.002]}\n"
@@ -326,6 +335,56 @@ TEST(SweepFile, EveryShippedSweepValidates) {
       ++files;
       points += w.points();
     }
-  EXPECT_GE(files, 13);
+  EXPECT_GE(files, 15);
   EXPECT_GE(points, 30);
+}
+
+namespace {
+
+std::string command_output(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = popen((cmd + " 2>&1").c_str(), "r")) {
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    pclose(p);
+  }
+  return out;
+}
+
+// The wall time of `rig sweep --estimate`'s last line ("about H:MM:SS of wall time").
+double estimated_wall_seconds(const std::string& text) {
+  const std::size_t at = text.rfind("about ");
+  int h = 0, m = 0, s = 0;
+  if (at == std::string::npos || std::sscanf(text.c_str() + at, "about %d:%d:%d", &h, &m, &s) != 3) return -1.0;
+  return 3600.0 * h + 60.0 * m + s;
+}
+
+}  // namespace
+
+// The estimate follows the machine: on the demo's sweep (two realizations of
+// the high pour, one worker) the probe-scaled estimate is within 1.5x of the
+// time the sweep takes, and once the jobs are done the estimate scaled by
+// them is within 1.2x. The probe is run afresh (an empty cache), in the same
+// conditions as the sweep.
+TEST(SweepEstimate, FollowsTheMachineOnTheDemoSweep) {
+  const fs::path d = fresh_dir("estimate");
+  const std::string rig = "RIG_CACHE_DIR=" + (d / "cache").string() + " " + RIG_BINARY;
+  const std::string file = std::string(RIG_TEST_DATA) + "/sweeps/demo_sweep.yaml";
+  const std::string before = command_output(rig + " sweep --estimate " + file + " -n 1");
+  ASSERT_NE(before.find("speed probe"), std::string::npos) << before;
+  const double expected = estimated_wall_seconds(before);
+  ASSERT_GT(expected, 0.0) << before;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(std::system((rig + " sweep " + file + " -n 1 -q --out " + (d / "s").string() + " > /dev/null").c_str()), 0);
+  const double measured = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(expected, 1.5 * measured) << before;
+  EXPECT_GT(expected, measured / 1.5) << before;
+  const std::string after = command_output(rig + " sweep --estimate " + file + " -n 1 --out " + (d / "s").string());
+  EXPECT_NE(after.find("the 2 finished job(s)"), std::string::npos) << after;
+  const double rescaled = estimated_wall_seconds(after);
+  EXPECT_LT(rescaled, 1.2 * measured) << after;
+  EXPECT_GT(rescaled, measured / 1.2) << after;
+  // A second estimate reads the cached probe.
+  EXPECT_NE(command_output(rig + " sweep --estimate " + file).find("(cached)"), std::string::npos);
+  fs::remove_all(d);
 }
