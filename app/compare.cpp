@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
 #include "common/yaml_reader.hpp"
+#include "formats/lvm.hpp"
 #include "protocols/experiment.hpp"
 #include "rig/step_noise.hpp"
 #include "sensors/step_analysis.hpp"
@@ -53,6 +55,30 @@ Stat over_runs(const Side& s, std::size_t k, bool wall, double step_noise_kg) {
   return st;
 }
 
+// A steps.csv column per realization and step: [realization - 1][step - 1].
+std::vector<std::vector<double>> steps_table(const std::string& csv, const std::string& column) {
+  std::ifstream f(csv);
+  if (!f) throw common::InputError(csv + ": cannot read (is the simulation directory a `rig run` result?)");
+  std::string header, line;
+  std::getline(f, header);
+  const auto names = formats::split_csv_fields(header, ',');
+  const auto it = std::find(names.begin(), names.end(), column);
+  if (it == names.end()) throw common::InputError(csv + ": no column " + column);
+  const std::size_t col = static_cast<std::size_t>(it - names.begin());
+  std::vector<std::vector<double>> out;
+  while (std::getline(f, line)) {
+    const auto cells = formats::split_csv_fields(line, ',');
+    if (cells.size() <= col) continue;
+    const int r = std::stoi(cells[0]), k = std::stoi(cells[1]);
+    if (r < 1 || k < 1) continue;
+    if (out.size() < static_cast<std::size_t>(r)) out.resize(static_cast<std::size_t>(r));
+    auto& row = out[static_cast<std::size_t>(r - 1)];
+    if (row.size() < static_cast<std::size_t>(k)) row.resize(static_cast<std::size_t>(k), std::nan(""));
+    row[static_cast<std::size_t>(k - 1)] = std::stod(cells[col]);
+  }
+  return out;
+}
+
 std::vector<double> steps_column(const std::string& csv, const std::string& column) {
   std::ifstream f(csv);
   if (!f) throw common::InputError(csv + ": cannot read (is the simulation directory a `rig run` result?)");
@@ -77,6 +103,35 @@ std::vector<double> steps_column(const std::string& csv, const std::string& colu
   std::vector<double> out;
   for (const auto& [k, v] : by_step) out.push_back(v);
   return out;
+}
+
+// Refuses (exit 2) a side whose steps do not follow the protocol compared
+// against: each step's loaded mass (base minus wall) must rise by the step
+// mass, and each window but the last must last the protocol's pour and wait,
+// within a fifth of a step mass plus 3 sensor noise sd, and a tenth of the
+// window. Found otherwise, the two are different experiments (or the steps
+// were found wrong), and a table of differences would mislead.
+void check_protocol(const Side& s, const sensors::StepDetection& d, double noise_kg, const std::string& source,
+                    const std::string& remedy) {
+  for (std::size_t r = 0; r < s.runs.size(); ++r) {
+    const auto& steps = s.runs[r];
+    std::ostringstream found;
+    bool wrong = false;
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      const double rise = steps[k].measured_mass - (k > 0 ? steps[k - 1].measured_mass : 0.0);
+      const double length = steps[k].end - steps[k].start;
+      found << (k ? ", " : "") << std::setprecision(3) << rise << " kg in " << length << " s";
+      wrong |= std::fabs(rise - d.step_mass_kg) > 0.2 * d.step_mass_kg + 3.0 * noise_kg;
+      wrong |= d.starts.empty() && k + 1 < steps.size() && d.expected_window_s > 0.0 &&
+               std::fabs(length - d.expected_window_s) > 0.1 * d.expected_window_s;
+    }
+    if (!wrong) continue;
+    std::ostringstream m;
+    m << (s.records.size() > r ? s.records[r].source : source) << ": " << steps.size() << " step(s) found, loading "
+      << found.str() << "; the protocol compared against pours " << d.step_mass_kg << " kg per step every "
+      << d.expected_window_s << " s. These are different experiments, or the steps were found wrong: " << remedy;
+    throw common::InputError(m.str());
+  }
 }
 
 // A trace of the path forces (kg), decimated to `rate` Hz, for the figures.
@@ -130,6 +185,13 @@ int compare(const CompareOptions& o) {
     sim.runs.push_back(sensors::analyse_steps(sim.records.back(), ds));
   }
   if (sim.runs.empty()) throw common::InputError("--sim " + o.sim_dir + ": no realization_<k>/acquisition.lvm");
+  // The simulation poured whole grains: its forces are over the mass it
+  // loaded (steps.csv), as its own steps.csv gives them; the lab's over the
+  // step mass (--step-mass, else the protocol's) times the step.
+  const auto loaded = steps_table(o.sim_dir + "/steps.csv", "loaded_mass_kg");
+  for (std::size_t r = 0; r < sim.runs.size() && r < loaded.size(); ++r)
+    for (std::size_t k = 0; k < sim.runs[r].size() && k < loaded[r].size(); ++k)
+      if (loaded[r][k] > 0.0) sim.runs[r][k].loaded_mass = loaded[r][k];
   const std::vector<double> hd = steps_column(o.sim_dir + "/steps.csv", "h_over_d");
 
   std::size_t steps = 0;
@@ -142,6 +204,16 @@ int compare(const CompareOptions& o) {
     for (int q = 0; q < 2; ++q)
       if (ps.path.name == (q == 0 ? "wall" : "base"))
         noise_kg[q] = rig::step_noise_sd(e.sensors, ps, static_cast<int>(steps), d.expected_window_s, d.averaging_s, 4);
+  const double mass_noise = std::hypot(noise_kg[0], noise_kg[1]);
+  char given[160];
+  std::snprintf(given, sizeof given, "%.4g kg per step", e.step_mass());
+  check_protocol(sim, d, mass_noise, o.sim_dir,
+                 o.step_mass > 0 ? "the simulation pours " + std::string(given) +
+                                       "; compare a log poured like it (drop --step-mass), or run a simulation of the log's protocol"
+                                 : "the simulation's own log should follow its protocol; rerun it");
+  check_protocol(lab, d, mass_noise, o.logs[0],
+                 "give the log's own step mass (--step-mass KG) or its pour start times (--step-starts T1,T2,...) if the steps "
+                 "were found wrong, or compare with a simulation of the log's protocol");
   auto basis = [](const Side& s) {
     std::size_t n = s.runs.size();
     return n > 1 ? "spread over " + std::to_string(n) + " realizations" : std::string("sensor noise of one step (n = 1)");
@@ -171,6 +243,8 @@ int compare(const CompareOptions& o) {
   };
   double sum2 = 0.0, lab_peak = -1e300, sim_peak = -1e300, lab_peak_hd = 0, sim_peak_hd = 0;
   int compared = 0, same_sign = 0;
+  std::vector<std::string> legend;  // what each * marks
+  bool any_extrapolated = false;
   for (std::size_t k = 0; k < steps; ++k) {
     const Stat lw = over_runs(lab, k, true, noise_kg[0]), sw = over_runs(sim, k, true, noise_kg[0]);
     const Stat lb = over_runs(lab, k, false, noise_kg[1]), sb = over_runs(sim, k, false, noise_kg[1]);
@@ -202,7 +276,12 @@ int compare(const CompareOptions& o) {
     std::snprintf(hs, sizeof hs, "%s%.1f", extrapolated ? "~" : "", h);
     std::printf("%4zu %6s %+10.4f %s %+10.4f %s %+10.4f %8.2f %+9.4f %+9.4f%s\n", k + 1, hs, lw.mean, spread(lw).c_str(), sw.mean,
                 spread(sw).c_str(), diff, z, lb.mean, sb.mean, notes.empty() ? "" : "  *");
+    if (!notes.empty()) legend.push_back("  * step " + std::to_string(k + 1) + ": " + notes);
+    any_extrapolated |= extrapolated;
   }
+  if (any_extrapolated)
+    std::printf("  ~ h/d extrapolated from the simulation's last two steps (the log has more steps than the simulation)\n");
+  for (const auto& line : legend) std::printf("%s\n", line.c_str());
   if (compared > 0) {
     std::printf("overall: RMS difference %.4f over %d steps; peak wall/Mg lab %+.4f at h/d %.1f, simulation %+.4f at h/d %.1f; "
                 "sign agrees in %d of %d steps\n",

@@ -161,6 +161,18 @@ LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
   };
   r.wall = path_sum(roles.wall, "wall");
   r.base = path_sum(roles.base, "base");
+  for (std::size_t c = 0; c < names.size() && c < columns.size(); ++c) {
+    if (names[c] != "step") continue;
+    const std::vector<double>& m = columns[c];
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const bool inside = m[i] >= 0.5, began = inside && (i == 0 || std::lround(m[i - 1]) != std::lround(m[i]));
+      if (began) r.marked_steps.emplace_back(i / rate, m.size() / rate);
+      if (!r.marked_steps.empty() && !inside && i > 0 && m[i - 1] >= 0.5) r.marked_steps.back().second = i / rate;
+      if (began && r.marked_steps.size() > 1 && r.marked_steps[r.marked_steps.size() - 2].second > i / rate)
+        r.marked_steps[r.marked_steps.size() - 2].second = i / rate;
+    }
+    break;
+  }
   return r;
 }
 
@@ -176,7 +188,17 @@ std::vector<DetectedStep> analyse_steps(const LoadRecord& r, const StepDetection
   // Smoothing well below a step's length (short test fills have sub-second steps).
   const double smoothing = d.expected_window_s > 0.0 ? std::min(d.smoothing_s, 0.05 * d.expected_window_s) : d.smoothing_s;
   const std::vector<double> smooth = moving_average(mass, std::max<std::size_t>(1, static_cast<std::size_t>(smoothing * r.rate)));
-  if (!d.starts.empty()) {
+  const bool marked = d.starts.empty() && d.use_marks && !r.marked_steps.empty();
+  if (marked) {
+    for (std::size_t k = 0; k < r.marked_steps.size(); ++k) {
+      DetectedStep s;
+      s.index = static_cast<int>(k) + 1;
+      s.start = r.marked_steps[k].first;
+      s.end = r.marked_steps[k].second;
+      s.filled = s.start;
+      steps.push_back(s);
+    }
+  } else if (!d.starts.empty()) {
     for (std::size_t k = 0; k < d.starts.size(); ++k) {
       DetectedStep s;
       s.index = static_cast<int>(k) + 1;

@@ -27,6 +27,10 @@ struct LoadRecord {
   std::string source;
   double rate = 0.0;
   std::vector<double> wall, base;
+  // [start, end) of each step, s, from a channel named "step" that holds the
+  // step's index inside it and 0 outside (the emulator's logs carry one; a
+  // lab's acquisition may mark its pours the same way). Empty without one.
+  std::vector<std::pair<double, double>> marked_steps;
 };
 
 // Every data channel of an LVM file or a catman CSV file (by extension).
@@ -60,7 +64,8 @@ struct StepDetection {
   double averaging_s = 20.0;     // the step's value: mean over the last averaging_s of its window
   double expected_window_s = 0;  // >0: warn when a window (pour start to next pour start) differs by > 10%
   double smoothing_s = 0.25;     // moving average used to find the pours
-  std::vector<double> starts;    // given pour start times (s from the record start); empty: detect
+  std::vector<double> starts;    // given pour start times (s from the record start); empty: the record's marks, else detect
+  bool use_marks = true;         // take the steps from the record's step channel when it has one
 };
 
 struct DetectedStep {

@@ -58,8 +58,11 @@ TEST(Compare, EmulatedLogsGiveBackTheirStepValues) {
   for (int k = 1; k <= 2; ++k) {
     SCOPED_TRACE("step " + std::to_string(k));
     EXPECT_EQ(c[k][n], "2");
-    EXPECT_EQ(std::stod(c[k][diff]), 0.0);  // the same logs on both sides: identical processing
-    EXPECT_EQ(c[k][lab], c[k][sim]);
+    // The same logs on both sides, the same windows: they differ only by
+    // the normalisation (the simulation's whole grains, the lab's nominal
+    // step mass), well below 1e-4 of M g here.
+    EXPECT_NEAR(std::stod(c[k][diff]), 0.0, 1e-4);
+    EXPECT_NEAR(std::stod(c[k][lab]), std::stod(c[k][sim]), 1e-4);
     // The emulator's own window means (its exact windows) against the
     // detected windows: the noise bound for 1e-5 kg gauges over a 0.5 s
     // window of 0.4-0.8 g is about 7e-4 of the loaded weight; allow 3x.
