@@ -15,6 +15,44 @@
 
 namespace rig_app {
 
+namespace {
+
+// What a quiet stretch and a ring can settle: the noise shares need a few
+// seconds of low frequencies, a drift against the 1/f noise tens of
+// seconds, a ring-down a free decay of several times the noise that lasts
+// a few cycles.
+constexpr double kShareSeconds = 4.0;
+constexpr double kDriftSeconds = 10.0;
+constexpr double kRingSnr = 5.0;
+constexpr double kRingCycles = 3.0;
+
+// A path's values, each either determined or refused with its reason.
+struct Determined {
+  std::vector<std::pair<std::string, double>> values;
+  std::vector<std::pair<std::string, std::string>> refused;
+  std::vector<std::string> notes;
+  void set(const std::string& k, double v) { values.emplace_back(k, v); }
+  void refuse(const std::string& k, const std::string& why) { refused.emplace_back(k, why); }
+  void note(const std::string& s) { notes.push_back(s); }
+  bool has(const std::string& k) const {
+    for (const auto& [key, v] : values)
+      if (key == k) return true;
+    return false;
+  }
+  double get(const std::string& k) const {
+    for (const auto& [key, v] : values)
+      if (key == k) return v;
+    return 0.0;
+  }
+  std::string text(const std::string& k) const {
+    std::ostringstream s;
+    s << get(k);
+    return s.str();
+  }
+};
+
+}  // namespace
+
 int calibrate(const CalibrateOptions& o) {
   const sensors::LogChannels ch = sensors::read_log_channels(o.log, o.csv);
   sensors::ChannelRoles roles;
@@ -94,6 +132,8 @@ int calibrate(const CalibrateOptions& o) {
   sensors::NoiseModelBasis basis;
   basis.pink_low_hz = sensors::NoiseSpec{}.pink_low_hz;
   basis.white_bandwidth_hz = sensors::anti_aliasing(sensors::FilterSpec{}, ch.rate).noise_bandwidth(ch.rate);
+  const double quiet_s = quiet_end / ch.rate;
+  std::vector<std::string> missing;  // required fields not determined, as path.field
   for (const auto& [name, cols] : {std::pair<std::string, std::vector<int>>{"wall", roles.wall}, {"base", roles.base}}) {
     double var = 0.0, white = 0.0, pink = 0.0, hum = 0.0, drift = 0.0, drift_var = 0.0, mains = 0.0;
     int harmonics = 0;
@@ -118,53 +158,95 @@ int calibrate(const CalibrateOptions& o) {
     }
     // The path value is the sum of its gauges, whose noise is independent.
     const double resolution = std::sqrt(var);
-    // The mount's ring-down: one fit over the free decays after every pour,
-    // from where the mass settled, for at most 2 s or half the window.
-    sensors::RingDownFit rd;
-    if (!steps.empty()) {
-      const std::vector<double>& path = name == "wall" ? rec.wall : rec.base;
-      std::vector<std::pair<std::size_t, std::size_t>> windows;
-      for (const auto& s : steps) {
-        const double to = std::min(s.end, s.filled + std::min(2.0, 0.5 * (s.end - s.filled)));
-        windows.emplace_back(static_cast<std::size_t>(s.filled * ch.rate), static_cast<std::size_t>(to * ch.rate));
-      }
-      rd = sensors::fit_ring_down(path, windows, ch.rate, mains, harmonics);
+    Determined values;
+    values.set("resolution", resolution);
+    char why[240];
+    if (quiet_s >= kShareSeconds) {
+      values.set("white_share", white);
+      values.set("pink_share", pink);
+      values.set("hum_share", hum);
+      if (mains > 0) values.set("mains_hz", mains);
+      values.set("harmonics", mains > 0 ? harmonics : 0);
+    } else {
+      std::snprintf(why, sizeof why, "the quiet stretch is %.2f s; telling 1/f noise and mains from white takes %.0f s", quiet_s,
+                    kShareSeconds);
+      for (const char* k : {"white_share", "pink_share", "hum_share", "mains_hz"}) values.refuse(k, why);
     }
     // A slope within 3 standard errors of zero is the 1/f noise, not a drift:
-    // an emulation given it would read a load that is not there.
+    // an emulation given it would read a load that is not there. Over a short
+    // stretch the 1/f level itself is unknown, and with it the slope's error.
     const double drift_se = std::sqrt(drift_var);
     const bool drifts = drift * drift > 9.0 * drift_var;
-    char drift_note[200];
-    std::snprintf(drift_note, sizeof drift_note, "%s drift %+.2g +- %.2g kg/s (1/f noise model over %.1f s): %s", name.c_str(),
-                  drift, drift_se, quiet_end / ch.rate, drifts ? "significant, written" : "not significant, written as 0");
-    std::printf("  %s\n", drift_note);
-    yaml << "    # " << drift_note << "\n";
-    const bool found = rd.found;
-    std::printf("  %s path: resolution %.3g kg", name.c_str(), resolution);
-    char ring_note[240] = "";
-    if (found) {
-      const auto [lo, hi] = std::minmax_element(rd.amplitudes.begin(), rd.amplitudes.end());
-      std::snprintf(ring_note, sizeof ring_note,
-                    "mount ring-down %.2f +- %.2f Hz, damping ratio %.4f +- %.4f (one fit over %zu pours; ring %.1f to %.1f "
-                    "times the residual sd)",
-                    rd.frequency_hz, rd.frequency_se, rd.damping_ratio, rd.damping_se, rd.amplitudes.size(), *lo / rd.noise_sd,
-                    *hi / rd.noise_sd);
-      std::printf("; %s", ring_note);
-    } else if (!steps.empty()) {
-      std::printf("; no ring-down stood out of the noise (frequency and damping not determined to 50 %%)");
+    if (quiet_s >= kDriftSeconds) {
+      values.set("drift_per_second", drifts ? drift : 0.0);
+      std::snprintf(why, sizeof why, "drift %+.2g +- %.2g kg/s (1/f noise model over %.1f s): %s", drift, drift_se, quiet_s,
+                    drifts ? "significant, written" : "not significant, written as 0");
+      values.note(why);
+    } else {
+      std::snprintf(why, sizeof why, "the quiet stretch is %.2f s; a drift against the 1/f noise takes %.0f s", quiet_s, kDriftSeconds);
+      values.refuse("drift_per_second", why);
     }
-    std::printf("\n");
-    if (found) yaml << "    # " << name << " " << ring_note << "\n";
+    // The mount's ring-down: one fit over the free decays after every pour,
+    // each from the last impact that rang the mount (located in the record).
+    if (!steps.empty()) {
+      const std::vector<double>& path = name == "wall" ? rec.wall : rec.base;
+      std::vector<std::pair<std::size_t, std::size_t>> ranges;
+      for (const auto& st : steps)
+        ranges.emplace_back(static_cast<std::size_t>(st.start * ch.rate), static_cast<std::size_t>(st.end * ch.rate));
+      sensors::FreeDecays fd = sensors::locate_free_decays(path, ranges, ch.rate, quiet_end, kRingSnr);
+      sensors::start_after_last_impact(path, fd, ch.rate, quiet_end, kRingSnr, mains, harmonics);
+      const sensors::RingDownFit rd = fd.windows.empty() ? sensors::RingDownFit{}
+                                                          : sensors::fit_ring_down(path, fd.windows, ch.rate, mains, harmonics);
+      // Cycles the ring stays above the noise: ln(snr) / (2 pi zeta).
+      const double best = fd.snr.empty() ? 0.0 : *std::max_element(fd.snr.begin(), fd.snr.end());
+      const double cycles = rd.damping_ratio > 0 ? std::log(best) / (2 * M_PI * rd.damping_ratio) : 0.0;
+      if (fd.windows.empty())
+        std::snprintf(why, sizeof why, "no pour's last impact rang the mount to %.0f times the noise (the largest ring: %.1f times)",
+                      kRingSnr, fd.best_snr);
+      else if (!rd.found)
+        std::snprintf(why, sizeof why, "the fit over %zu free decay(s) did not settle the frequency and damping to 50 %%",
+                      fd.windows.size());
+      else if (cycles < kRingCycles)
+        std::snprintf(why, sizeof why, "the ring stays above the noise for %.1f cycles, fewer than %.0f", cycles, kRingCycles);
+      if (fd.windows.empty() || !rd.found || cycles < kRingCycles) {
+        values.refuse("natural_frequency", why);
+        values.refuse("damping_ratio", why);
+      } else {
+        values.set("natural_frequency", rd.frequency_hz);
+        values.set("damping_ratio", rd.damping_ratio);
+        std::snprintf(why, sizeof why,
+                      "mount ring-down %.2f +- %.2f Hz, damping ratio %.4f +- %.4f (one fit over %zu free decays, each from a "
+                      "pour's last impact; ring %.1f to %.1f times the noise)",
+                      rd.frequency_hz, rd.frequency_se, rd.damping_ratio, rd.damping_se, fd.windows.size(),
+                      *std::min_element(fd.snr.begin(), fd.snr.end()), best);
+        values.note(why);
+      }
+    }
+    std::printf("  %s path: resolution %.3g kg\n", name.c_str(), resolution);
+    for (const auto& line : values.notes) std::printf("    %s\n", line.c_str());
+    for (const auto& [key, reason] : values.refused) std::printf("    %s: not determined (%s)\n", key.c_str(), reason.c_str());
+    for (const auto& line : values.notes) yaml << "    # " << name << " " << line << "\n";
+    for (const auto& [key, reason] : values.refused) yaml << "    # " << name << " " << key << ": not determined (" << reason << ")\n";
     yaml << "    - {name: " << name << ", wall: " << (name == "wall" ? "tube" : "base") << ", direction: "
          << (name == "wall" ? "up" : "down") << ", resolution: " << resolution;
-    if (found) yaml << ", natural_frequency: " << rd.frequency_hz << ", damping_ratio: " << rd.damping_ratio;
-    yaml << ",\n       noise: {white_share: " << white << ", pink_share: " << pink << ", hum_share: " << hum;
-    if (mains > 0) yaml << ", mains_hz: " << mains << ", harmonics: " << harmonics;
-    else yaml << ", harmonics: 0";
-    yaml << ", drift_per_second: " << (drifts ? drift : 0.0) << "}}\n";
+    for (const char* k : {"natural_frequency", "damping_ratio"})
+      if (values.has(k)) yaml << ", " << k << ": " << values.get(k);
+    std::string noise;
+    for (const char* k : {"white_share", "pink_share", "hum_share", "mains_hz", "harmonics", "drift_per_second"})
+      if (values.has(k)) noise += std::string(noise.empty() ? "" : ", ") + k + ": " + values.text(k);
+    if (!noise.empty()) yaml << ",\n       noise: {" << noise << "}";
+    yaml << "}\n";
+    for (const auto& r : o.require)
+      if (!values.has(r)) missing.push_back(name + "." + r);
   }
   std::ofstream(o.out) << yaml.str();
   std::printf("wrote %s\n", o.out.c_str());
+  if (!missing.empty()) {
+    std::string list;
+    for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+    std::fprintf(stderr, "rig calibrate: required but not determined: %s (see the reasons above)\n", list.c_str());
+    return 3;
+  }
   return 0;
 }
 

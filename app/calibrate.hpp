@@ -17,6 +17,7 @@ struct CalibrateOptions {
   double step_mass = 0.0;         // kg; >0: find the pours (quiet pre-record, ring-downs)
   double quiet_seconds = 0.0;     // >0: the quiet stretch is the first this many seconds
   double step_seconds = 65.0;     // a filling step's length (pour + wait), for finding the pours
+  std::vector<std::string> require;  // fields that must be determined (else exit 3), e.g. damping_ratio
 };
 
 int calibrate(const CalibrateOptions& o);

@@ -176,6 +176,12 @@ int main(int argc, char** argv) {
   calibrate->add_option("--step-seconds", cal.step_seconds, "length of a filling step, pour and wait (s)")
       ->check(kPositive)->capture_default_str();
   calibrate->add_option("--quiet-seconds", cal.quiet_seconds, "take the noise from the first SECONDS only")->check(kPositive);
+  calibrate->add_option("--require", cal.require,
+                        "fields that must be determined on both paths, else exit 3 (resolution, white_share, pink_share, "
+                        "hum_share, mains_hz, drift_per_second, natural_frequency, damping_ratio)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"resolution", "white_share", "pink_share", "hum_share", "mains_hz", "drift_per_second",
+                             "natural_frequency", "damping_ratio"}));
 
   rig_app::PlanOptions pl;
   std::string plan_file;

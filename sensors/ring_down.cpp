@@ -65,6 +65,86 @@ Solved solve(const MatrixXd& phi, const VectorXd& y) {
 
 }  // namespace
 
+FreeDecays locate_free_decays(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& ranges,
+                              double rate, std::size_t quiet_end, double min_snr, double max_seconds) {
+  FreeDecays out;
+  const std::size_t n = x.size();
+  if (n == 0) return out;
+  // Centred moving averages by prefix sums.
+  auto moving_average = [n](const std::vector<double>& v, std::size_t half) {
+    std::vector<double> sum(n + 1, 0.0), m(n);
+    for (std::size_t i = 0; i < n; ++i) sum[i + 1] = sum[i] + v[i];
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t a = i > half ? i - half : 0, b = std::min(n, i + half + 1);
+      m[i] = (sum[b] - sum[a]) / static_cast<double>(b - a);
+    }
+    return m;
+  };
+  const std::size_t trend = std::max<std::size_t>(1, static_cast<std::size_t>(0.02 * rate));  // half of 40 ms
+  const std::size_t rms = std::max<std::size_t>(1, static_cast<std::size_t>(0.0125 * rate));   // half of 25 ms
+  const std::vector<double> level = moving_average(x, trend);
+  std::vector<double> d2(n);
+  for (std::size_t i = 0; i < n; ++i) d2[i] = (x[i] - level[i]) * (x[i] - level[i]);
+  std::vector<double> env = moving_average(d2, rms);
+  for (double& v : env) v = std::sqrt(v);
+  {
+    std::vector<double> quiet(env.begin(), env.begin() + static_cast<long>(std::min(quiet_end, n)));
+    if (quiet.empty()) return out;
+    std::nth_element(quiet.begin(), quiet.begin() + static_cast<long>(quiet.size() / 2), quiet.end());
+    out.quiet_level = quiet[quiet.size() / 2];
+  }
+  if (!(out.quiet_level > 0.0)) return out;
+  const std::size_t lag = 2 * rms;  // a rise: the envelope up by 30 % over 25 ms
+  for (auto [a, b] : ranges) {
+    b = std::min(b, n);
+    std::size_t start = b;
+    double start_env = 0.0;
+    for (std::size_t i = a + lag; i + rms < b; ++i) {
+      const bool peak = env[i] >= env[i - 1] && env[i] > env[i + 1] && env[i] >= 1.3 * env[i - lag];
+      if (!peak) continue;
+      const double snr = env[i] / out.quiet_level;
+      out.best_snr = std::max(out.best_snr, snr);
+      if (snr >= min_snr) { start = i; start_env = env[i]; }
+    }
+    if (start >= b) continue;
+    std::size_t end = start + 1;
+    const std::size_t cap = std::min(b, start + static_cast<std::size_t>(max_seconds * rate));
+    while (end < cap && env[end] > 2.0 * out.quiet_level) ++end;
+    end = std::min(cap, end + 2 * rms);  // the envelope lags the ring by its smoothing
+    if (end < start + 64) continue;
+    out.windows.emplace_back(start, end);
+    out.snr.push_back(start_env / out.quiet_level);
+  }
+  return out;
+}
+
+void start_after_last_impact(const std::vector<double>& x, FreeDecays& fd, double rate, std::size_t quiet_end, double min_snr,
+                             double mains_hz, int harmonics) {
+  // The record's noise variance about a line, from the quiet stretch.
+  const std::size_t nq = std::min(quiet_end, x.size());
+  if (nq < 16) return;
+  double mean = 0.0;
+  for (std::size_t i = 0; i < nq; ++i) mean += x[i] / nq;
+  double var = 0.0;
+  for (std::size_t i = 0; i < nq; ++i) var += (x[i] - mean) * (x[i] - mean) / (nq - 1);
+  const std::size_t step = std::max<std::size_t>(1, static_cast<std::size_t>(0.005 * rate));
+  for (std::size_t k = 0; k < fd.windows.size(); ++k) {
+    auto& [a, b] = fd.windows[k];
+    std::size_t best = a;
+    double best_ratio = std::numeric_limits<double>::infinity();
+    // Later starts while the fitted ring still stands min_snr over the noise.
+    for (std::size_t t = a; t + 64 < b; t += step) {
+      const RingDownFit f = fit_ring_down(x, {{t, b}}, rate, mains_hz, harmonics);
+      if (!(f.noise_sd > 0.0) || f.amplitudes.empty()) break;
+      if (f.amplitudes[0] < min_snr * std::sqrt(var)) break;
+      const double ratio = f.noise_sd * f.noise_sd / var;
+      if (ratio < best_ratio) { best_ratio = ratio; best = t; }
+      if (ratio < 1.2) break;
+    }
+    a = best;
+  }
+}
+
 RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& ranges,
                           double rate, double mains_hz, int harmonics) {
   RingDownFit fit;

@@ -25,6 +25,31 @@ struct RingDownFit {
 // the total squared residual, the linear terms solved exactly at each trial
 // (variable projection), and the best of the three kept. The standard errors treat the residual as white,
 // which it nearly is near the mount's mode.
+// The free decays of a path's record x after its pours, located from x
+// itself: a decay starts where the last impact of a pour rang the mount,
+// and only after it is the response free. Per range [a, b) (a step, pour
+// included) it is the last rise of the ring's envelope (x less its 40 ms
+// moving average, RMS over 25 ms) to at least min_snr times the envelope's
+// quiet level (its median over [0, quiet_end)); it runs until the envelope
+// falls to twice that level, at most max_seconds. A range with no such rise
+// gives no window.
+struct FreeDecays {
+  std::vector<std::pair<std::size_t, std::size_t>> windows;
+  std::vector<double> snr;  // each window's starting envelope over the quiet level
+  double quiet_level = 0.0;
+  double best_snr = 0.0;    // the largest rise found in any range (below min_snr: no window)
+};
+FreeDecays locate_free_decays(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& ranges,
+                              double rate_hz, std::size_t quiet_end, double min_snr = 5.0, double max_seconds = 2.0);
+
+// Moves each window's start later, 5 ms at a time, to the first start from
+// which one free decay fits the window to within 1.2 times the quiet
+// record's noise variance (a window that still holds impacts fits worse),
+// while the ring's fitted amplitude stays min_snr times the noise sd (else
+// the start that fits best).
+void start_after_last_impact(const std::vector<double>& x, FreeDecays& fd, double rate_hz, std::size_t quiet_end,
+                             double min_snr = 5.0, double mains_hz = 0.0, int harmonics = 0);
+
 RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& windows,
                           double rate_hz, double mains_hz = 0.0, int harmonics = 0);
 

@@ -155,3 +155,63 @@ TEST(Calibration, RingDownOfAMountIsRecoveredWithItsUncertainty) {
 }
 
 }  // namespace
+
+namespace {
+
+// The free decays of a mount rung by a pour: random impulses during each of
+// three 1 s pours, then none. The envelope finds each pour's end only
+// roughly (an impulse that adds a ring of random phase to a ring of the same
+// size barely moves it); the start then moves on to where one free decay
+// fits to the noise, which is after the last impulse. The fit over those
+// windows gives the mount's frequency within 1 % and damping within 10 %
+// (issue 40's bar: 5 % and 35 % for rings of 5 times the noise).
+TEST(Calibration, FreeDecaysAreLocatedAfterEachPoursLastImpact) {
+  const double path_sd = 0.001;  // kg
+  sensors::NoiseSpec noise;
+  noise.sigma = path_sd / std::sqrt(2.0) * common::kGravity;
+  for (const auto& [fn, zeta] : {std::pair{40.0, 0.05}, std::pair{80.0, 0.05}, std::pair{25.0, 0.1}, std::pair{100.0, 0.02}}) {
+    SCOPED_TRACE("f_n " + std::to_string(fn) + " Hz, zeta " + std::to_string(zeta));
+    rig::MountModel mount(rig::MountSpec{fn, zeta, 0.4});
+    common::Xoshiro256 rng(7);
+    const double dt = 1.0 / (8 * kRate);
+    // An impulse: the force held for one step; its ring is omega J / (m g) kg.
+    const double ring_kg = 15.0 * path_sd, impulse = ring_kg * common::kGravity / (2 * M_PI * fn);
+    std::vector<double> last_impulse;
+    std::vector<double> half;
+    for (int i = 0; i < static_cast<int>(9.0 / dt); ++i) {
+      const double t = i * dt;
+      const bool pouring = (t > 1.0 && t < 2.0) || (t > 4.0 && t < 5.0) || (t > 7.0 && t < 8.0);
+      double f = 0.0;
+      if (pouring && rng.uniform() < dt / 0.01) {  // one impulse per 10 ms on average
+        f = impulse * (0.5 + rng.uniform()) / dt;
+        if (last_impulse.empty() || t - last_impulse.back() > 1.5) last_impulse.push_back(t); else last_impulse.back() = t;
+      }
+      half.push_back(0.5 * mount.advance(f, dt));
+    }
+    const auto g1 = gauge_record(half, noise, 11), g2 = gauge_record(half, noise, 12);
+    std::vector<double> path(g1.value.size());
+    for (std::size_t i = 0; i < path.size(); ++i) path[i] = g1.value[i] + g2.value[i];
+    const std::vector<std::pair<std::size_t, std::size_t>> steps = {{static_cast<std::size_t>(0.9 * kRate), static_cast<std::size_t>(3.9 * kRate)},
+                                                                    {static_cast<std::size_t>(3.9 * kRate), static_cast<std::size_t>(6.9 * kRate)},
+                                                                    {static_cast<std::size_t>(6.9 * kRate), path.size()}};
+    sensors::FreeDecays fd = sensors::locate_free_decays(path, steps, kRate, static_cast<std::size_t>(0.9 * kRate));
+    sensors::start_after_last_impact(path, fd, kRate, static_cast<std::size_t>(0.9 * kRate), 5.0, noise.mains_hz, noise.harmonics);
+    ASSERT_EQ(fd.windows.size(), 3u);
+    ASSERT_EQ(last_impulse.size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+      // The recorded path lags the load by the module's 19 ms filter delay.
+      const double start = fd.windows[k].first / kRate - 0.019;
+      EXPECT_GT(start, last_impulse[k] - 0.005) << "pour " << k + 1;
+      EXPECT_LT(start, last_impulse[k] + 0.1) << "pour " << k + 1;
+      EXPECT_GE(fd.snr[k], 5.0);
+    }
+    const sensors::RingDownFit rd = sensors::fit_ring_down(path, fd.windows, kRate, noise.mains_hz, noise.harmonics);
+    ASSERT_TRUE(rd.found);
+    std::printf("  f_n %3.0f Hz, zeta %.2f: found %.2f +- %.2f Hz, zeta %.4f +- %.4f\n", fn, zeta, rd.frequency_hz, rd.frequency_se,
+                rd.damping_ratio, rd.damping_se);
+    EXPECT_NEAR(rd.frequency_hz, fn, 0.01 * fn);
+    EXPECT_NEAR(rd.damping_ratio, zeta, 0.1 * zeta);
+  }
+}
+
+}  // namespace
