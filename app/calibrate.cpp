@@ -25,6 +25,7 @@ constexpr double kShareSeconds = 4.0;
 constexpr double kDriftSeconds = 10.0;
 constexpr double kRingSnr = 5.0;
 constexpr double kRingCycles = 3.0;
+constexpr double kFreeDecayFit = 1.5;  // a free decay's residual variance over the quiet noise's, at most
 
 // A path's values, each either determined or refused with its reason.
 struct Determined {
@@ -195,30 +196,76 @@ int calibrate(const CalibrateOptions& o) {
         ranges.emplace_back(static_cast<std::size_t>(st.start * ch.rate), static_cast<std::size_t>(st.end * ch.rate));
       sensors::FreeDecays fd = sensors::locate_free_decays(path, ranges, ch.rate, quiet_end, kRingSnr);
       sensors::start_after_last_impact(path, fd, ch.rate, quiet_end, kRingSnr, mains, harmonics);
-      const sensors::RingDownFit rd = fd.windows.empty() ? sensors::RingDownFit{}
-                                                          : sensors::fit_ring_down(path, fd.windows, ch.rate, mains, harmonics);
+      // Only decays that fit a free ring to the noise: in the others the bed still moved.
+      const std::size_t located = fd.windows.size();
+      double worst = 0.0;
+      {
+        sensors::FreeDecays kept = fd;
+        kept.windows.clear();
+        kept.snr.clear();
+        kept.fit_ratio.clear();
+        for (std::size_t k = 0; k < fd.windows.size(); ++k) {
+          worst = std::max(worst, fd.fit_ratio[k]);
+          if (fd.fit_ratio[k] < kFreeDecayFit) {
+            kept.windows.push_back(fd.windows[k]);
+            kept.snr.push_back(fd.snr[k]);
+            kept.fit_ratio.push_back(fd.fit_ratio[k]);
+          }
+        }
+        fd = kept;
+      }
+      sensors::RingDownFit rd = fd.windows.size() < 2 ? sensors::RingDownFit{}
+                                                       : sensors::fit_ring_down(path, fd.windows, ch.rate, mains, harmonics);
+      // The decays one by one: their scatter against their own errors checks
+      // the joint fit's (a decay the bed still disturbed scatters more), and
+      // widens its errors by the Birge ratio sqrt(chi^2 / (K - 1)) when larger.
+      double birge = 1.0;
+      if (rd.found) {
+        double cf = 0.0, cz = 0.0;
+        int k_used = 0;
+        for (const auto& w : fd.windows) {
+          const sensors::RingDownFit one = sensors::fit_ring_down(path, {w}, ch.rate, mains, harmonics);
+          if (!(one.frequency_se > 0.0) || !(one.damping_se > 0.0)) continue;
+          cf += std::pow((one.frequency_hz - rd.frequency_hz) / one.frequency_se, 2);
+          cz += std::pow((one.damping_ratio - rd.damping_ratio) / one.damping_se, 2);
+          ++k_used;
+        }
+        if (k_used >= 2) birge = std::sqrt(std::max({1.0, cf / (k_used - 1), cz / (k_used - 1)}));
+        rd.frequency_se *= birge;
+        rd.damping_se *= birge;
+        rd.found = rd.frequency_se < 0.5 * rd.frequency_hz && rd.damping_se < 0.5 * rd.damping_ratio;
+      }
       // Cycles the ring stays above the noise: ln(snr) / (2 pi zeta).
       const double best = fd.snr.empty() ? 0.0 : *std::max_element(fd.snr.begin(), fd.snr.end());
       const double cycles = rd.damping_ratio > 0 ? std::log(best) / (2 * M_PI * rd.damping_ratio) : 0.0;
-      if (fd.windows.empty())
+      if (located == 0)
         std::snprintf(why, sizeof why, "no pour's last impact rang the mount to %.0f times the noise (the largest ring: %.1f times)",
                       kRingSnr, fd.best_snr);
+      else if (fd.windows.empty())
+        std::snprintf(why, sizeof why,
+                      "none of the %zu decays after a pour's last impact fits a free ring to the noise (residual %.2f times the "
+                      "noise variance at best): the bed still moved while the ring decayed",
+                      located, worst);
+      else if (fd.windows.size() < 2)
+        std::snprintf(why, sizeof why,
+                      "one decay after a pour's last impact fits a free ring to the noise; its error can only be checked "
+                      "against another (log more pours)");
       else if (!rd.found)
         std::snprintf(why, sizeof why, "the fit over %zu free decay(s) did not settle the frequency and damping to 50 %%",
                       fd.windows.size());
       else if (cycles < kRingCycles)
         std::snprintf(why, sizeof why, "the ring stays above the noise for %.1f cycles, fewer than %.0f", cycles, kRingCycles);
-      if (fd.windows.empty() || !rd.found || cycles < kRingCycles) {
+      if (fd.windows.size() < 2 || !rd.found || cycles < kRingCycles) {
         values.refuse("natural_frequency", why);
         values.refuse("damping_ratio", why);
       } else {
         values.set("natural_frequency", rd.frequency_hz);
         values.set("damping_ratio", rd.damping_ratio);
         std::snprintf(why, sizeof why,
-                      "mount ring-down %.2f +- %.2f Hz, damping ratio %.4f +- %.4f (one fit over %zu free decays, each from a "
-                      "pour's last impact; ring %.1f to %.1f times the noise)",
-                      rd.frequency_hz, rd.frequency_se, rd.damping_ratio, rd.damping_se, fd.windows.size(),
-                      *std::min_element(fd.snr.begin(), fd.snr.end()), best);
+                      "mount ring-down %.3f +- %.2g Hz, damping ratio %.4f +- %.2g (one fit over %zu of %zu free decays, each "
+                      "from a pour's last impact; ring %.1f to %.1f times the noise; errors widened %.2fx by their scatter)",
+                      rd.frequency_hz, rd.frequency_se, rd.damping_ratio, rd.damping_se, fd.windows.size(), located,
+                      *std::min_element(fd.snr.begin(), fd.snr.end()), best, birge);
         values.note(why);
       }
     }

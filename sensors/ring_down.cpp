@@ -128,6 +128,7 @@ void start_after_last_impact(const std::vector<double>& x, FreeDecays& fd, doubl
   double var = 0.0;
   for (std::size_t i = 0; i < nq; ++i) var += (x[i] - mean) * (x[i] - mean) / (nq - 1);
   const std::size_t step = std::max<std::size_t>(1, static_cast<std::size_t>(0.005 * rate));
+  fd.fit_ratio.assign(fd.windows.size(), std::numeric_limits<double>::infinity());
   for (std::size_t k = 0; k < fd.windows.size(); ++k) {
     auto& [a, b] = fd.windows[k];
     std::size_t best = a;
@@ -142,6 +143,7 @@ void start_after_last_impact(const std::vector<double>& x, FreeDecays& fd, doubl
       if (ratio < 1.2) break;
     }
     a = best;
+    fd.fit_ratio[k] = best_ratio;
   }
 }
 

@@ -36,6 +36,7 @@ struct RingDownFit {
 struct FreeDecays {
   std::vector<std::pair<std::size_t, std::size_t>> windows;
   std::vector<double> snr;  // each window's starting envelope over the quiet level
+  std::vector<double> fit_ratio;  // start_after_last_impact: each window's residual variance over the noise's
   double quiet_level = 0.0;
   double best_snr = 0.0;    // the largest rise found in any range (below min_snr: no window)
 };

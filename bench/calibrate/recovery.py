@@ -67,7 +67,7 @@ def parse(text):
             continue
         if path is None:
             continue
-        m = re.search(r"mount ring-down ([0-9.]+) \+- ([0-9.]+) Hz, damping ratio ([0-9.]+) \+- ([0-9.]+)", line)
+        m = re.search(r"mount ring-down ([0-9.]+) \+- ([0-9.e+-]+) Hz, damping ratio ([0-9.]+) \+- ([0-9.e+-]+) ", line)
         if m:
             found[path]["natural_frequency"] = (float(m.group(1)), float(m.group(2)))
             found[path]["damping_ratio"] = (float(m.group(3)), float(m.group(4)))

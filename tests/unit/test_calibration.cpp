@@ -204,6 +204,8 @@ TEST(Calibration, FreeDecaysAreLocatedAfterEachPoursLastImpact) {
       EXPECT_GT(start, last_impulse[k] - 0.005) << "pour " << k + 1;
       EXPECT_LT(start, last_impulse[k] + 0.1) << "pour " << k + 1;
       EXPECT_GE(fd.snr[k], 5.0);
+      std::printf("    pour %zu: start %+.1f ms from the last impulse, fit ratio %.3f\n", k + 1, 1e3 * (start - last_impulse[k]),
+                  fd.fit_ratio[k]);
     }
     const sensors::RingDownFit rd = sensors::fit_ring_down(path, fd.windows, kRate, noise.mains_hz, noise.harmonics);
     ASSERT_TRUE(rd.found);
