@@ -171,12 +171,19 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
     res.set_content(ss.str(), want.extension() == ".html" ? "text/html" : "application/octet-stream");
   });
 
+  // SO_REUSEADDR alone (a restart may take the port from a closing
+  // connection), never cpp-httplib's default SO_REUSEPORT, with which a
+  // second server on the same port starts too and takes half the requests.
+  svr.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
+  });
   if (!svr.bind_to_port("127.0.0.1", port)) {
     g_quit = true;
     wake.notify_all();
     worker.join();
-    throw common::InputError("rig demo --serve: cannot listen on 127.0.0.1:" + std::to_string(port) +
-                          " (in use? choose another with --port)");
+    throw common::InputError("rig demo --serve: port " + std::to_string(port) + " on 127.0.0.1 is in use (another server?); "
+                             "stop it, or choose another with --port");
   }
   std::signal(SIGINT, [](int) { g_quit = true; });
   std::signal(SIGTERM, [](int) { g_quit = true; });

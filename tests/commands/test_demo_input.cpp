@@ -13,6 +13,10 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
 
 namespace fs = std::filesystem;
 
@@ -106,3 +110,40 @@ TEST(DemoInput, ThePageHoldsTheRunOfRigRun) {
   EXPECT_EQ(rows, 2);
   fs::remove_all(d);
 }
+
+namespace {
+
+// A second `rig demo --serve` on a port one already serves is refused (exit
+// 2, the port named), not started beside it to take half the requests.
+TEST(DemoInput, ABusyPortIsRefused) {
+  const int port = 20000 + static_cast<int>(getpid() % 20000);
+  const fs::path log = fs::temp_directory_path() / ("rig_test_serve_" + std::to_string(getpid()) + ".txt");
+  const pid_t first = fork();
+  ASSERT_GE(first, 0);
+  if (first == 0) {
+    const std::string p = std::to_string(port), out = (fs::temp_directory_path() / ("rig_serve_out_" + std::to_string(getpid()))).string();
+    freopen(log.c_str(), "w", stdout);
+    execl(RIG_BINARY, RIG_BINARY, "demo", "--serve", "--port", p.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Until the first one says it serves (it first runs its preset: seconds).
+  bool serving = false;
+  for (int i = 0; i < 600 && !serving; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::ifstream f(log);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    serving = ss.str().find("serving") != std::string::npos;
+  }
+  ASSERT_TRUE(serving);
+  const auto o = run("--serve --port " + std::to_string(port) + " --out /tmp/rig_demo_never_served");
+  kill(first, SIGTERM);
+  int st = 0;
+  waitpid(first, &st, 0);
+  EXPECT_EQ(o.status, 2) << o.output;
+  EXPECT_NE(o.output.find("port " + std::to_string(port)), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("in use"), std::string::npos) << o.output;
+  fs::remove(log);
+}
+
+}  // namespace
