@@ -195,7 +195,11 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
              ",\"h_over_d\":" + num(s.h_over_d) + ",\"wall_norm\":" + num(s.wall_force_kg / m) +
              ",\"base_norm\":" + num(s.base_force_kg / m) + ",\"dem_wall_norm\":" + num(s.dem_wall_force_kg / m) +
              ",\"dem_base_norm\":" + num(s.dem_base_force_kg / m) + ",\"wall_gauge\":" + num(s.wall_force_kg) +
-             ",\"dem_wall\":" + num(s.dem_wall_force_kg) + "}";
+             ",\"dem_wall\":" + num(s.dem_wall_force_kg) + ",\"poured_share\":" +
+             num(static_cast<double>(s.grains) / e.grains_per_step()) + ",\"short_pour\":" + json_string(e.short_pour_note(s.grains)) +
+             "}";
+    if (const std::string note = e.short_pour_note(s.grains); !note.empty())
+      std::fprintf(stderr, "rig demo: warning: %s, step %d: %s\n", name.c_str(), s.step, note.c_str());
   }
   const int pm = e.materials.find(e.particle_material);
   DemoRun run;

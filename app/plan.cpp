@@ -50,6 +50,13 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
     runs.push_back(protocols::run_realization(e, r, o.threads).steps);
   }
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const auto& r : runs)
+    for (const auto& st : r)
+      if (const std::string note = e.short_pour_note(st.grains); !note.empty()) {
+        std::snprintf(buf, sizeof buf, "**Warning:** emulated realization %d, step %d: %s.\n\n", st.realization + 1, st.step, note.c_str());
+        both(buf);
+        std::fprintf(stderr, "rig plan: warning: realization %d step %d: %s\n", st.realization + 1, st.step, note.c_str());
+      }
   std::snprintf(buf, sizeof buf, "Emulated: %d step(s) x %d realization(s), all shortcuts on, %.0f s of run time.\n\n", e.protocol.steps,
                 e.realizations, run_s);
   both(buf);

@@ -154,6 +154,8 @@ void print_step(const protocols::Experiment& e, const protocols::StepResult& s) 
                     : "");
   else
     std::printf("      never quiet; %lld DEM steps in %.1f s\n", s.dem_steps, s.wall_seconds);
+  if (const std::string note = e.short_pour_note(s.grains); !note.empty())
+    std::fprintf(stderr, "rig: warning: realization %d step %d: %s\n", s.realization + 1, s.step, note.c_str());
   std::fflush(stdout);
 }
 

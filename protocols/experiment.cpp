@@ -1,6 +1,7 @@
 #include "protocols/experiment.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -51,6 +52,19 @@ int Experiment::step_count() const {
   if (protocol.loaded_mass) return static_cast<int>(std::ceil(*protocol.loaded_mass / step_mass() - 1e-9));
   return protocol.steps;
 }
+int Experiment::grains_per_step() const { return std::max(1, static_cast<int>(std::llround(step_mass() / particle_mass()))); }
+
+std::string Experiment::short_pour_note(int poured) const {
+  const int planned = grains_per_step();
+  if (poured >= kShortPourShare * planned) return "";
+  char buf[240];
+  std::snprintf(buf, sizeof buf,
+                "only %d of %d grains poured (%.0f %% of the step mass): the release region had no room for the rest before "
+                "the step ended (the heap under it reached it: release higher, or over a wider region, hopper.release_radius)",
+                poured, planned, 100.0 * poured / planned);
+  return buf;
+}
+
 double Experiment::particle_mass() const {
   const int m = materials.find(particle_material);
   const double r = 0.5 * particle_diameter;

@@ -90,6 +90,11 @@ struct Experiment {
   double flux() const;                  // kg/s
   int step_count() const;
   double particle_mass() const;         // kg
+  int grains_per_step() const;          // the grains one step pours, step_mass / particle_mass rounded
+  // A step that ended having poured fewer than this share of its grains (the
+  // release region had no room for the rest in time) is reported as short.
+  static constexpr double kShortPourShare = 0.98;
+  std::string short_pour_note(int poured) const;  // "" when the step poured its grains
   // The largest diameter a pour can draw (the distribution is cut at +2 sd).
   double largest_particle_diameter() const { return particle_diameter + 2.0 * particle_diameter_sd; }
   double pour_duration() const { return step_mass() / flux(); }

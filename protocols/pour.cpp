@@ -16,7 +16,7 @@ double highest_grain_top(const sim::ParticleArrays& p) {
 StepPour::StepPour(const Experiment& e, const HopperStream& hopper, int step, double z_release, const sim::DemSystem& sys,
                    common::Xoshiro256& rng)
     : e_(e), hopper_(hopper), z_release_(z_release), rate_(e.flux() / e.particle_mass()),
-      grains_(std::max(1, static_cast<int>(std::llround(e.step_mass() / e.particle_mass())))),
+      grains_(e.grains_per_step()),
       material_(e.materials.find(e.particle_material)) {
   state.next_arrival = step * (e.pour_duration() + e.protocol.waiting_time) + interval(rng);
   state.fall_time = std::sqrt(2.0 * std::max(0.0, z_release - highest_grain_top(sys.particles())) / common::kGravity);

@@ -117,7 +117,9 @@ class Panel {
     const sign = (v) => (v >= 0 ? "+" : "") + v.toFixed(3);
     this.el.querySelector(".steps").innerHTML = "<tr><th>step</th><th>loaded mass (g)</th><th>h/d</th>" +
       "<th>F<sub>w,z</sub> / (M g), gauges</th><th>F<sub>w,z</sub> / (M g), DEM</th></tr>" +
-      run.steps.map((s) => `<tr><td>${s.index}</td><td>${(s.loaded_mass * 1000).toFixed(1)}</td><td>${s.h_over_d.toFixed(1)}</td>` +
+      run.steps.map((s) => `<tr><td>${s.index}</td><td>${(s.loaded_mass * 1000).toFixed(1)}` +
+        (s.short_pour ? ` <span class="warn" title="${s.short_pour}">(${Math.round(100 * s.poured_share)} % poured)</span>` : "") +
+        `</td><td>${s.h_over_d.toFixed(1)}</td>` +
         `<td>${sign(s.wall_norm)}</td><td>${sign(s.dem_wall_norm)}</td></tr>`).join("");
   }
 
