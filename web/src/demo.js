@@ -62,8 +62,19 @@ class Panel {
     this.caption = this.el.querySelector(".caption");
     this.view = this.el.querySelector(".view");
     this.traceCanvas = this.el.querySelector(".trace");
-    this.renderer = new THREE.WebGLRenderer({ canvas: this.view, antialias: true, preserveDrawingBuffer: true });
-    this.renderer.localClippingEnabled = true;
+    // Without WebGL the 3D view gives way to a message; the traces and the table still show.
+    try {
+      this.renderer = new THREE.WebGLRenderer({ canvas: this.view, antialias: true, preserveDrawingBuffer: true });
+      this.renderer.localClippingEnabled = true;
+    } catch (e) {
+      this.renderer = null;
+      const note = document.createElement("div");
+      note.className = "no-webgl";
+      note.textContent = "3D view needs WebGL, which this browser does not offer (" + (e && e.message ? e.message : e) +
+        "). The traces and the table below show the run.";
+      this.view.replaceWith(note);
+      this.view = note;
+    }
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0xfafafa);
     this.camera = new THREE.PerspectiveCamera(35, 1, 0.1, 1000);
@@ -140,6 +151,7 @@ class Panel {
     for (const c of [this.view, this.traceCanvas]) {
       const w = c.clientWidth, h = c.clientHeight, dpr = window.devicePixelRatio || 1;
       if (c === this.view) {
+        if (!this.renderer) continue;
         this.renderer.setPixelRatio(dpr);
         this.renderer.setSize(w, h, false);
         this.camera.aspect = w / h;
@@ -215,7 +227,8 @@ class Panel {
     }
     const a = this.a;
     const f = lastAtOrBefore(a.frame_time, t);
-    if (f !== this.drawnFrame || this.clock.colourChanged) {
+    if (!this.renderer) this.grainsShown = f >= 0 ? a.frame_start[f + 1] - a.frame_start[f] : 0;
+    else if (f !== this.drawnFrame || this.clock.colourChanged) {
       const m = new THREE.Matrix4(), col = new THREE.Color();
       const first = f >= 0 ? a.frame_start[f] : 0, n = f >= 0 ? a.frame_start[f + 1] - first : 0;
       for (let i = 0; i < n; i++) {
@@ -235,13 +248,15 @@ class Panel {
       this.drawnFrame = f;
       this.grainsShown = n;
     }
-    // The cut-away keeps the half of the tube away from the camera.
-    const dir = new THREE.Vector3().subVectors(this.controls.target, this.camera.position);
-    dir.y = 0;
-    if (dir.lengthSq() > 0) this.cutPlane.normal.copy(dir.normalize());
-    this.tubeMat.clippingPlanes = this.clock.cut ? [this.cutPlane] : [];
-    this.tubeMat.needsUpdate = true;
-    this.renderer.render(this.scene, this.camera);
+    if (this.renderer) {
+      // The cut-away keeps the half of the tube away from the camera.
+      const dir = new THREE.Vector3().subVectors(this.controls.target, this.camera.position);
+      dir.y = 0;
+      if (dir.lengthSq() > 0) this.cutPlane.normal.copy(dir.normalize());
+      this.tubeMat.clippingPlanes = this.clock.cut ? [this.cutPlane] : [];
+      this.tubeMat.needsUpdate = true;
+      this.renderer.render(this.scene, this.camera);
+    }
 
     const c = this.traceCanvas, g = c.getContext("2d");
     if (this.traceBg) g.drawImage(this.traceBg, 0, 0);

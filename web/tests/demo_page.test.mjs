@@ -175,5 +175,32 @@ const browser = await chromium.launch({
 }
 
 await browser.close();
+
+// --- the same page in a browser without WebGL: a message instead of the 3D view, the traces and the table still drawn ---
+{
+  const bare = await chromium.launch({
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    args: ["--no-sandbox", "--disable-webgl", "--disable-webgl2", "--disable-3d-apis", "--disable-gpu"],
+  });
+  const page = await bare.newPage({ viewport: { width: 1100, height: 900 } });
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(String(e)));
+  await page.goto("file://" + path.join(work, "demo.html"));
+  await waitFor(page, () => window.rigDemo && window.rigDemo.panels().length === 1, null, 20000, "without WebGL: the page starts");
+  const note = await page.evaluate(() => (document.querySelector(".panel .no-webgl") || {}).textContent || "");
+  check(note.includes("3D view needs WebGL"), "without WebGL: the message stands in the 3D view's place", note.slice(0, 80));
+  const rows = await page.evaluate(() => document.querySelectorAll(".panel .steps tr").length);
+  check(rows >= 2, "without WebGL: the step table is drawn", `${rows} rows`);
+  const traced = await page.evaluate(() => {
+    const c = document.querySelector(".panel .trace"), d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && Math.abs(d[i] - d[i + 2]) > 40) n++;
+    return n;
+  });
+  check(traced > 200, "without WebGL: the traces are drawn", `${traced} coloured pixels`);
+  check(errors.length === 0, "without WebGL: no uncaught errors", errors.join(" | "));
+  await bare.close();
+}
+
 console.log(failures ? `${failures} check(s) failed` : "all checks passed");
 process.exit(failures ? 1 : 0);
