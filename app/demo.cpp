@@ -132,7 +132,7 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<double> frame_time;
   std::vector<std::uint32_t> frame_start{0};
-  std::vector<float> position, radius, speed, force;
+  std::vector<float> position, radius, speed, load;
   const double g = common::kGravity;
   protocols::RealizationControl control;
   control.frame_interval = 1.0 / 30.0;
@@ -142,11 +142,14 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
     std::vector<std::size_t> order(p.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+    // The load a grain carries, in its own weights: it grows with depth, and
+    // the wall contacts show (the net force of a grain at rest is its weight alone).
+    const std::vector<double> carried = sys.contact_load();
     for (std::size_t i : order) {
       position.insert(position.end(), {static_cast<float>(p.x[i]), static_cast<float>(p.y[i]), static_cast<float>(p.z[i])});
       radius.push_back(static_cast<float>(p.radius[i]));
       speed.push_back(static_cast<float>(norm(p.velocity(i))));
-      force.push_back(static_cast<float>(norm(p.force(i) + common::Vec3{0, 0, g * p.mass[i]})));
+      load.push_back(static_cast<float>(carried[i] / (g * p.mass[i])));
     }
     frame_time.push_back(sys.time());
     frame_start.push_back(static_cast<std::uint32_t>(radius.size()));
@@ -179,7 +182,7 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
   b.add("position", position, "f32");
   b.add("radius", radius, "f32");
   b.add("speed", speed, "f32");
-  b.add("force", force, "f32");
+  b.add("load", load, "f32");
   b.add("wall_gauge", trace[0], "f32");
   b.add("wall_truth", trace[1], "f32");
   b.add("base_gauge", trace[2], "f32");

@@ -90,6 +90,30 @@ double DemSystem::elastic_energy() const {
   return e;
 }
 
+std::vector<double> DemSystem::contact_load() const {
+  std::vector<double> load(p_.size(), 0.0);
+  const int rows = static_cast<int>(list_.offset.size()) - 1;
+  for (int i = 0; i < rows; ++i)
+    for (int k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+      const int j = list_.neighbor[k];
+      const double rsum = p_.radius[i] + p_.radius[j], r = norm(p_.position(i) - p_.position(j));
+      if (r >= rsum) continue;
+      const double delta = rsum - r, r_eff = p_.radius[i] * p_.radius[j] / rsum;
+      const double f = (4.0 / 3.0) * materials_.pair(p_.material[i], p_.material[j]).effective_youngs * std::sqrt(r_eff * delta) * delta;
+      load[i] += f;
+      load[j] += f;
+    }
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (int i : wall_candidates_[w]) {
+      Vec3 n;
+      const double gap = walls_[w].surface_gap(p_.position(i), p_.radius[i], n);
+      if (gap >= 0.0) continue;
+      const double delta = -gap;
+      load[i] += (4.0 / 3.0) * materials_.pair(p_.material[i], walls_[w].material).effective_youngs * std::sqrt(p_.radius[i] * delta) * delta;
+    }
+  return load;
+}
+
 void DemSystem::check_energy() {
   const double kinetic = kinetic_energy(), elastic = elastic_energy();
   const double e = kinetic + potential_energy() + elastic;

@@ -212,6 +212,10 @@ class DemSystem {
   // Elastic energy stored in the touching contacts (normal Hertz and
   // tangential springs), J.
   double elastic_energy() const;
+  // The load each grain carries (N): the sum of its contacts' elastic normal
+  // forces, 4/3 E* sqrt(R* delta) delta, with grains and walls. A grain at
+  // rest under n layers carries a few times n of its weights; one in flight 0.
+  std::vector<double> contact_load() const;
   // The energy guard (see SimulationSettings::energy_check_interval); step()
   // calls it at that interval, callers may call it at any time.
   void check_energy();

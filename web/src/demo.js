@@ -27,6 +27,33 @@ function ramp(v, out) {
   return out;
 }
 
+// Colour by load: log10(1 + load) over log10(1 + LOAD_MAX), the load in the grain's own weights.
+const LOAD_MAX = 50;
+
+// The colour scale of the colouring chosen, with its units.
+function drawColourBar(canvas, by, vmax) {
+  const g = canvas.getContext("2d"), W = canvas.width, H = canvas.height, bar = 14, c = [0, 0, 0];
+  g.clearRect(0, 0, W, H);
+  for (let x = 0; x < W; x++) {
+    ramp(x / (W - 1), c);
+    g.fillStyle = `rgb(${255 * c[0]},${255 * c[1]},${255 * c[2]})`;
+    g.fillRect(x, 0, 1, bar);
+  }
+  g.fillStyle = "#333";
+  g.font = "11px sans-serif";
+  const label = (v, text) => {
+    const x = Math.min(W - g.measureText(text).width, Math.max(0, v * (W - 1) - g.measureText(text).width / 2));
+    g.fillText(text, x, H - 4);
+  };
+  if (by === "load") {
+    for (const w of [0, 1, 5, 20]) label(Math.log10(1 + w) / Math.log10(1 + LOAD_MAX), String(w));
+    label(1, LOAD_MAX + " own weights");
+  } else {
+    for (const f of [0, 0.5]) label(f, (f * vmax).toFixed(1));
+    label(1, vmax.toFixed(1) + " m/s");
+  }
+}
+
 // The mean of each run of n values ending at i (shorter at the start).
 function movingMean(a, n) {
   const out = new Float32Array(a.length);
@@ -236,9 +263,7 @@ class Panel {
         m.makeScale(r, r, r);
         m.setPosition(a.position[3 * k] * CM, a.position[3 * k + 2] * CM, -a.position[3 * k + 1] * CM);
         this.grains.setMatrixAt(i, m);
-        const v = this.clock.colourBy === "force"
-          ? Math.log10(1 + a.force[k] / (this.mass * G)) / Math.log10(51)
-          : a.speed[k] / this.vmax;
+        const v = this.clock.colourBy === "load" ? Math.log10(1 + a.load[k]) / Math.log10(1 + LOAD_MAX) : a.speed[k] / this.vmax;
         ramp(v, this.colour);
         this.grains.setColorAt(i, col.setRGB(this.colour[0], this.colour[1], this.colour[2]));
       }
@@ -302,7 +327,10 @@ function main() {
   if (panels.length === 0) holder.textContent = "waiting for the first run...";
   play.onclick = () => { clock.playing = !clock.playing; play.textContent = clock.playing ? "Pause" : "Play"; };
   document.getElementById("speed").onchange = (e) => { clock.speed = +e.target.value; };
-  document.getElementById("colour").onchange = (e) => { clock.colourBy = e.target.value; clock.colourChanged = true; };
+  const bar = document.getElementById("colourbar");
+  const redrawBar = () => { if (bar) drawColourBar(bar, clock.colourBy, panels.length ? panels[0].vmax : 1); };
+  redrawBar();
+  document.getElementById("colour").onchange = (e) => { clock.colourBy = e.target.value; clock.colourChanged = true; redrawBar(); };
   document.getElementById("cut").onchange = (e) => { clock.cut = e.target.checked; };
   scrub.oninput = () => { const [lo, hi] = span(); clock.t = lo + (hi - lo) * scrub.value / 1000; };
   window.addEventListener("resize", () => panels.forEach((p) => p.resize()));

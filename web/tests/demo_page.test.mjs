@@ -97,11 +97,11 @@ const browser = await chromium.launch({
   const end = -run.pre_record + info.samples / run.sample_rate, want = -run.pre_record + 0.9 * (end + run.pre_record);
   check(Math.abs(t - want) < 0.01 && after > before + 100, "the scrubber moves the time and the cursor",
         `t = ${t.toFixed(3)} s (expected ${want.toFixed(3)}), cursor ${before.toFixed(0)} -> ${after.toFixed(0)} px`);
-  // Colour by contact force redraws the grains.
-  await page.selectOption("#colour", "force");
+  // Colour by the load carried redraws the grains.
+  await page.selectOption("#colour", "load");
   await sleep(300);
   const shotC = await page.locator(".panel .view").screenshot();
-  check(!shotC.equals(await page.locator(".panel .view").screenshot()) || !shotC.equals(shotB), "colouring by contact force redraws");
+  check(!shotC.equals(await page.locator(".panel .view").screenshot()) || !shotC.equals(shotB), "colouring by the load carried redraws");
   check(errors.length === 0, "no console errors", errors.join(" | "));
   check(requests.length === 0, "no network requests", requests.join(" "));
   await page.close();
