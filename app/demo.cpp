@@ -224,7 +224,7 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
 
 bool demo_page_built() { return rig_demo_bundle_end - rig_demo_bundle > 16; }
 
-std::string demo_page(const std::vector<DemoRun>& runs, bool live) {
+std::string demo_page(const std::vector<DemoRun>& runs, bool live, const std::string& live_preset) {
   if (!demo_page_built())
     throw common::InputError("rig demo: this build has no browser page (esbuild or web/node_modules were missing when it "
                           "was built): run scripts/setup, then build again");
@@ -239,7 +239,7 @@ std::string demo_page(const std::vector<DemoRun>& runs, bool live) {
   std::string data = "[";
   for (std::size_t k = 0; k < runs.size(); ++k) data += (k ? "," : "") + runs[k].json;
   data += "]";
-  const std::string config = std::string("{\"live\":") + (live ? "true" : "false") + "}";
+  const std::string config = std::string("{\"live\":") + (live ? "true" : "false") + ",\"preset\":" + live_preset + "}";
   auto put = [&](const std::string& mark, const std::string& text) {
     const auto at = page.find(mark);
     if (at == std::string::npos) throw common::InputError("rig demo: the page template lacks " + mark);

@@ -41,7 +41,9 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name,
 
 // The page: the bundled viewer (three.js and web/src, built by web/build)
 // with the runs in it; `live` makes it ask the server for new runs.
-std::string demo_page(const std::vector<DemoRun>& runs, bool live);
+// The page; `live_preset` (live mode) is a JSON object of the preset's
+// slider values (pour_height, wall_friction, restitution, flux; SI units).
+std::string demo_page(const std::vector<DemoRun>& runs, bool live, const std::string& live_preset = "null");
 // True when this binary was built with the viewer (esbuild and web/node_modules present).
 bool demo_page_built();
 

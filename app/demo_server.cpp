@@ -74,7 +74,17 @@ std::vector<std::string> overrides_for(const protocols::Experiment& base, const 
 int serve_demo(const std::string& preset, const std::string& dir, int port, bool quiet) {
   std::string name;
   const protocols::Experiment base = load_demo(preset, {}, &name);
-  const std::string page = demo_page({}, true);
+  // The sliders start at the preset's own values.
+  std::string preset_values;
+  {
+    const int glass = base.materials.find(base.particle_material);
+    const double pour = base.protocol.pour_height_above_surface ? *base.protocol.pour_height_above_surface : base.protocol.release_height;
+    char buf[240];
+    std::snprintf(buf, sizeof buf, "{\"pour_height\":%.6g,\"wall_friction\":%.6g,\"restitution\":%.6g,\"flux\":%.6g}", pour,
+                  base.tube.wall_friction_value(), glass >= 0 ? base.materials.pair(glass, glass).restitution : 0.9, base.flux());
+    preset_values = buf;
+  }
+  const std::string page = demo_page({}, true, preset_values);
   fs::create_directories(dir);
   const fs::path root = fs::canonical(dir);
 
@@ -105,7 +115,12 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
       std::string failure;
       try {
         const auto e = load_demo(preset, p.as_preset ? std::vector<std::string>{} : overrides_for(base, p), nullptr);
-        run = record_demo(e, name, [&](double f) { std::lock_guard<std::mutex> g(m); progress = f; }, &cancel);
+        // A slider run's title says what it ran.
+        char title[200];
+        std::snprintf(title, sizeof title, "%s: poured from %.1f cm, wall friction %.2f, restitution %.2f, %.0f g/s", name.c_str(),
+                      100 * p.pour_height, p.wall_friction, p.restitution, 1000 * p.flux);
+        run = record_demo(e, p.as_preset ? name : std::string(title), [&](double f) { std::lock_guard<std::mutex> g(m); progress = f; },
+                          &cancel);
       } catch (const DemoCancelled&) {
       } catch (const std::exception& ex) {
         failure = ex.what();
@@ -124,6 +139,12 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
 
   httplib::Server svr;
   svr.Get("/", [&](const httplib::Request&, httplib::Response& res) { res.set_content(page, "text/html; charset=utf-8"); });
+  // Every refusal says why (cpp-httplib's own, e.g. a POST with no body, come empty).
+  svr.set_error_handler([](const httplib::Request& q, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    res.set_content("{\"error\":" + json_string("HTTP " + std::to_string(res.status) + " for " + q.method + " " + q.path) + "}",
+                    "application/json");
+  });
   svr.Post("/api/run", [&](const httplib::Request& q, httplib::Response& res) {
     Params p{};
     for (auto msg : {read_param(q, "pour_height", 0.005, 0.5, p.pour_height), read_param(q, "wall_friction", 0.0, 1.0, p.wall_friction),

@@ -317,6 +317,7 @@ function main() {
     return isFinite(lo) ? [lo, hi] : [0, 1];
   };
   const show = (list) => {
+    if (panels.length === 0 && list.length > 0) holder.textContent = "";  // the placeholder goes
     list.forEach((run, k) => {
       if (!panels[k]) panels.push(new Panel(holder, clock));
       panels[k].setRun(run);
@@ -362,17 +363,24 @@ function main() {
       grains: p.grainsShown || 0, cursorX: p.cursorX, steps: p.run.steps,
       checksum: p.a.wall_truth.reduce((s, v, i) => s + v * ((i % 97) + 1), 0) })),
   };
-  if (config.live) live(show, panels);
+  if (config.live) live(show, panels, config.preset);
 }
 
 // Live mode: each slider change asks the server for a run with the sliders'
 // values; the page shows progress and swaps the new run in when it is ready.
-function live(show, panels) {
+function live(show, panels, preset) {
   const box = document.getElementById("live");
   box.hidden = false;
   const status = document.getElementById("status"), bar = document.getElementById("progress");
   const sliders = { pour: "s_pour", wall_friction: "s_wallmu", restitution: "s_rest", flux: "s_flux" };
   const value = (k) => +document.getElementById(sliders[k]).value;
+  // The sliders start at the preset's values (cm and g/s on the page).
+  if (preset) {
+    document.getElementById("s_pour").value = String(100 * preset.pour_height);
+    document.getElementById("s_wallmu").value = String(preset.wall_friction);
+    document.getElementById("s_rest").value = String(preset.restitution);
+    document.getElementById("s_flux").value = String(1000 * preset.flux);
+  }
   const label = () => {
     document.getElementById("v_pour").textContent = value("pour").toFixed(1);
     document.getElementById("v_wallmu").textContent = value("wall_friction").toFixed(2);

@@ -149,6 +149,10 @@ const browser = await chromium.launch({
   check(inside.status === 200 && (await inside.text()) === "inside\n", "it serves a file inside its directory");
   const bad = await fetch(`http://127.0.0.1:${port}/api/run?pour_height=0.02&wall_friction=0.3&restitution=7&flux=0.01`, { method: "POST" });
   check(bad.status === 400 && (await bad.text()).includes("restitution"), "it refuses a slider value out of range, naming it");
+  const bare = await fetch(`http://127.0.0.1:${port}/api/run`, { method: "POST" });
+  const bareText = await bare.text();
+  check(bare.status >= 400 && bare.status < 500 && bareText.includes("error"), "a POST with nothing in it is refused with a reason",
+        `${bare.status} ${bareText.slice(0, 80)}`);
 
   const page = await browser.newPage({ viewport: { width: 1100, height: 900 } });
   const errors = [];
@@ -157,11 +161,19 @@ const browser = await chromium.launch({
   await page.goto(`http://127.0.0.1:${port}/`);
   if (await waitFor(page, () => window.rigDemo && window.rigDemo.runId >= 1, null, 60000, "the first live run arrives")) {
     const first = (await page.evaluate(() => window.rigDemo.panels()))[0];
+    // The scene's own values on the sliders (tiny_demo: release 6 cm, wall friction 0.3, restitution 0.5, 10 g/s).
+    const start = await page.evaluate(() => ["s_pour", "s_wallmu", "s_rest", "s_flux"].map((id) => +document.getElementById(id).value));
+    check(Math.abs(start[0] - 6) < 0.26 && Math.abs(start[1] - 0.3) < 0.026 && Math.abs(start[2] - 0.5) < 0.026 && Math.abs(start[3] - 10) < 0.6,
+          "the sliders start at the scene's values", start.join(", "));
+    const placeholder = await page.evaluate(() => document.getElementById("panels").textContent.includes("waiting for the first run"));
+    check(!placeholder, "the placeholder goes when the first run arrives");
     await page.evaluate(() => { const s = document.getElementById("s_rest"); s.value = "0.9"; s.dispatchEvent(new Event("input")); });
     await page.evaluate(() => { const s = document.getElementById("s_pour"); s.value = "2"; s.dispatchEvent(new Event("input")); });
     if (await waitFor(page, () => window.rigDemo.runId >= 2, null, 60000, "a slider change brings a new run")) {
       const second = (await page.evaluate(() => window.rigDemo.panels()))[0];
       check(second.checksum !== first.checksum, "the new run's trace differs", `${first.checksum} -> ${second.checksum}`);
+      const title = await page.evaluate(() => document.querySelector(".panel h2").textContent);
+      check(title.includes("2.0 cm") && title.includes("restitution 0.90"), "the title follows the sliders' run", title);
     }
   }
   check(errors.length === 0, "no console errors in live mode", errors.join(" | "));
