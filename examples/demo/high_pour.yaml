@@ -1,9 +1,10 @@
 # Teaching demo: the reverse Janssen effect at demo scale. 5 mm glass beads
 # poured from the top of a 20 cm tube (D = 32 mm, D/d = 6.4) in two steps of
-# 24 g: at the second step (h/d about 9) the falling grains push the wall up,
-# F_w,z about +0.10 M g, against +0.06 when poured from 2 cm (low_pour; 4
-# seeds each, docs/demo.md). The beads are softer than glass (E = 1 GPa, the
-# paper's soft case) for a 3x longer time step: about 30 s on one core.
+# 24 g: at the second step (h/d about 8.5) the falling grains push the wall
+# up, F_w,z about +0.09 M g on average, against +0.04 when poured from 2 cm
+# (low_pour; 8 seeds each, docs/demo.md; one seed scatters by 0.04). The
+# beads are softer than glass (E = 1 GPa, the paper's soft case) for a 3x
+# longer time step: about 10 s on one core.
 experiment: {name: high pour (release 20 cm above the base)}
 tube: {diameter: 0.032, length: 0.20, gap: 0.0005, roughness: smooth, material: pmma}
 base: {material: steel}
@@ -16,6 +17,10 @@ interactions:
   - {between: [glass, glass], friction: 0.4, restitution: 0.9}
   - {between: [glass, steel], friction: 0.45, restitution: 0.8}
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
+# Released over a disc of 12 mm radius (as every preset, for a fair
+# comparison), as the paper's simulations release at random points across
+# the column.
+hopper: {release_radius: 0.012}
 protocol:
   steps: 2
   step_mass: 0.024         # kg, about 147 grains

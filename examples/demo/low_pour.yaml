@@ -13,10 +13,11 @@ interactions:
   - {between: [glass, glass], friction: 0.4, restitution: 0.9}
   - {between: [glass, steel], friction: 0.45, restitution: 0.8}
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
-# Released over a disc of 12 mm radius, as the paper's simulations release
-# at random points across the column: from a point 2 cm above the surface the
-# heap under it reaches the release point and a seventh of the grains never
-# find room (rig run warns of a step that pours less than 98 % of its mass).
+# Released over a disc of 12 mm radius, as every preset and as the paper's
+# simulations release at random points across the column: from a point 2 cm
+# above the surface the heap under it reaches the release point and a
+# seventh of the grains never find room (rig run warns of a step that pours
+# less than 98 % of its mass).
 hopper: {release_radius: 0.012}
 protocol:
   steps: 2

@@ -13,6 +13,10 @@ interactions:
   - {between: [glass, glass], friction: 0.4, restitution: 0.9}
   - {between: [glass, steel], friction: 0.45, restitution: 0.8}
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
+# Released over a disc of 12 mm radius (as every preset, for a fair
+# comparison), as the paper's simulations release at random points across
+# the column.
+hopper: {release_radius: 0.012}
 protocol:
   steps: 2
   step_mass: 0.024         # kg, about 147 grains

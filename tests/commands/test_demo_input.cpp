@@ -160,15 +160,11 @@ std::string run_output(const std::string& args) {
   return out;
 }
 
-// Every preset pours what it says (at least 98 % of each step's grains), and
-// a step that pours less says so: the low pour from a point, whose heap
-// reaches the release point, pours about 86 %.
-TEST(DemoInput, PresetsPourTheirMassAndAShortPourIsNamed) {
+// A step that pours less than 98 % of its grains says so: the low pour from
+// a point, whose heap reaches the release point, pours about 86 %. (That
+// every preset pours its mass: DemoDocs.TheTableIsWhatTheBinaryPrints.)
+TEST(DemoInput, AShortPourIsNamed) {
   const std::string dir = (fs::temp_directory_path() / ("rig_test_pour_" + std::to_string(getpid()))).string();
-  for (const char* preset : {"high_pour", "low_pour", "radial_release"}) {
-    const std::string out = run_output("run " + std::string(RIG_SOURCE_DIR) + "/examples/demo/" + preset + ".yaml -q --force --out " + dir);
-    EXPECT_EQ(out.find("grains poured"), std::string::npos) << preset << ": " << out;
-  }
   const std::string point = run_output("run " + std::string(RIG_SOURCE_DIR) +
                                        "/examples/demo/low_pour.yaml --set hopper.release_radius=0 --set protocol.steps=1 -q --force --out " + dir);
   EXPECT_NE(point.find("warning: realization 1 step 1: only "), std::string::npos) << point;
