@@ -117,6 +117,7 @@ class Panel {
   setRun(run) {
     this.run = run;
     this.a = decode(run);
+    this.ranges = null;
     const d = run.particle_diameter, R = run.tube.diameter / 2, L = run.tube.length;
     this.title.textContent = run.name + (run.title && run.title !== run.name ? " (" + run.title + ")" : "");
     for (const o of this.meshes || []) this.scene.remove(o);
@@ -191,6 +192,26 @@ class Panel {
     }
   }
 
+  // Each path's value range for the traces: the 50 ms means of the gauges
+  // and of the DEM force, and the step means; the DEM force's impact spikes
+  // go past it (clipped, and marked so), and the plateaus stay readable.
+  traceRanges() {
+    if (this.ranges) return this.ranges;
+    const rate = this.run.sample_rate;
+    this.smoothed = [this.a.wall_gauge, this.a.base_gauge].map((gauge) => movingMean(gauge, Math.max(1, Math.round(0.05 * rate))));
+    const means = [(s) => s.wall_gauge, (s) => s.base_norm * s.loaded_mass];
+    this.ranges = [this.a.wall_truth, this.a.base_truth].map((truth, k) => {
+      const sm = this.smoothed[k], st = movingMean(truth, Math.max(1, Math.round(0.05 * rate)));
+      let lo = Infinity, hi = -Infinity;
+      for (const arr of [sm, st]) for (let i = 0; i < arr.length; i++) { lo = Math.min(lo, arr[i]); hi = Math.max(hi, arr[i]); }
+      for (const s of this.run.steps) { lo = Math.min(lo, means[k](s)); hi = Math.max(hi, means[k](s)); }
+      if (!(hi > lo)) { lo -= 0.001; hi += 0.001; }
+      const pad = 0.08 * (hi - lo);
+      return [lo - pad, hi + pad];
+    });
+    return this.ranges;
+  }
+
   // The two traces (wall above, base below) with their step means, once per run and size.
   drawTraceBackground() {
     if (!this.run) return;
@@ -210,19 +231,13 @@ class Panel {
       { gauge: this.a.base_gauge, truth: this.a.base_truth, y0: top + h + gapY, label: "base F_z (g)", mean: (s) => s.base_norm * s.loaded_mass },
     ];
     g.font = `${11 * dpr}px system-ui, sans-serif`;
-    for (const p of plots) {
-      // The gauges averaged over 50 ms (their raw noise is the lab's resolution,
-      // larger than a demo's wall force); the scale holds all but the sharpest
-      // impact spikes (0.5 % to 99.5 % of the values).
-      const smooth = movingMean(p.gauge, Math.max(1, Math.round(0.05 * rate)));
-      p.smooth = smooth;
-      const values = [];
-      for (const arr of [smooth, p.truth]) for (let i = 0; i < arr.length; i += 2) values.push(arr[i]);
-      values.sort((u, v) => u - v);
-      let lo = values[Math.floor(0.005 * values.length)], hi = values[Math.floor(0.995 * values.length)];
-      for (const s of this.run.steps) { lo = Math.min(lo, p.mean(s)); hi = Math.max(hi, p.mean(s)); }
-      if (!(hi > lo)) { lo -= 0.001; hi += 0.001; }
-      const pad = 0.08 * (hi - lo); lo -= pad; hi += pad;
+    const ranges = this.traceRanges();
+    plots.forEach((p, k) => {
+      p.smooth = this.smoothed[k];
+      // One scale per load path for every panel (the page's shared range when set).
+      const [lo, hi] = this.clock.sharedRanges ? this.clock.sharedRanges[k] : ranges[k];
+      let clipped = false;
+      for (const arr of [p.smooth, p.truth]) for (let i = 0; i < arr.length && !clipped; i += 2) clipped = arr[i] < lo || arr[i] > hi;
       const y = (v) => p.y0 + h - (Math.min(Math.max(v, lo), hi) - lo) / (hi - lo) * h;
       g.strokeStyle = "#ccc"; g.lineWidth = 1;
       g.strokeRect(left, p.y0, W - left - right, h);
@@ -238,7 +253,12 @@ class Panel {
       }
       g.strokeStyle = "#1565c0"; g.lineWidth = 3 * dpr;
       for (const s of this.run.steps) { g.beginPath(); g.moveTo(x(s.average_from), y(p.mean(s))); g.lineTo(x(s.end), y(p.mean(s))); g.stroke(); }
-    }
+      if (clipped) {
+        g.fillStyle = "#b71c1c";
+        const text = "impact spikes clipped at the edges";
+        g.fillText(text, W - right - g.measureText(text).width - 4 * dpr, p.y0 + 12 * dpr);
+      }
+    });
     g.fillStyle = "#444";
     for (let t = Math.ceil(this.tStart); t <= this.tEnd; t += Math.max(1, Math.round((this.tEnd - this.tStart) / 10))) {
       g.fillText(t + " s", x(t) - 8 * dpr, H - 8 * dpr);
@@ -318,11 +338,15 @@ function main() {
   };
   const show = (list) => {
     if (panels.length === 0 && list.length > 0) holder.textContent = "";  // the placeholder goes
+    clock.sharedRanges = null;
     list.forEach((run, k) => {
       if (!panels[k]) panels.push(new Panel(holder, clock));
       panels[k].setRun(run);
-      panels[k].resize();
     });
+    // One y-scale per load path across the panels, so their plateaus compare at a glance.
+    const all = panels.filter((p) => p.run).map((p) => p.traceRanges());
+    clock.sharedRanges = [0, 1].map((k) => [Math.min(...all.map((r) => r[k][0])), Math.max(...all.map((r) => r[k][1]))]);
+    panels.forEach((p) => { p.resize(); p.drawTraceBackground(); });
   };
   show(runs);
   if (panels.length === 0) holder.textContent = "waiting for the first run...";
