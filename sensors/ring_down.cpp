@@ -252,10 +252,15 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
   }
 
   // Standard errors: the curvature of the residual in (w, s) with each
-  // window's linear terms projected out (variable projection), scaled by the
-  // residual variance.
+  // window's linear terms projected out (variable projection). The residual
+  // is not white (1/f noise, the filter's shaping, what the bed still did),
+  // so the covariance is the sandwich M^-1 B M^-1 with B from the residual's
+  // autocovariance over one ring period (Newey-West, Bartlett weights), not
+  // the residual variance times M^-1.
   Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
   long samples = 0, params = 2;
+  std::vector<MatrixXd> rows;    // per window, the projected Jacobian
+  std::vector<VectorXd> resid;   // per window, the residual
   for (const Window& win : wins) {
     const MatrixXd phi = basis(win, w, s, mains_hz, harmonics);
     const Solved sol = solve(phi, win.y);
@@ -271,11 +276,32 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
     const MatrixXd g = phi.transpose() * phi;
     const MatrixXd r = j - phi * g.ldlt().solve(phi.transpose() * j);
     m += r.transpose() * r;
+    rows.push_back(r);
+    resid.push_back(win.y - phi * sol.coef);
     samples += n;
     params += phi.cols();
   }
   const double s2 = rss / static_cast<double>(std::max<long>(1, samples - params));
-  const Eigen::Matrix2d cov = s2 * m.inverse();
+  const long lags = std::max<long>(1, std::lround(rate / std::max(1.0, w / (2.0 * M_PI))));
+  std::vector<double> autocov(static_cast<std::size_t>(lags + 1), 0.0);
+  for (const VectorXd& e : resid)
+    for (long k = 0; k <= lags; ++k)
+      for (long i = 0; i + k < e.size(); ++i) autocov[static_cast<std::size_t>(k)] += e[i] * e[i + k];
+  for (double& c : autocov) c /= static_cast<double>(std::max<long>(1, samples - params));
+  Eigen::Matrix2d bread = Eigen::Matrix2d::Zero();
+  for (const MatrixXd& r : rows)
+    for (long k = 0; k <= lags; ++k) {
+      const double weight = (k == 0 ? 1.0 : 1.0 - static_cast<double>(k) / (lags + 1)) * autocov[static_cast<std::size_t>(k)];
+      if (k >= r.rows()) break;
+      const long n = r.rows() - k;
+      const Eigen::Matrix2d cross = r.topRows(n).transpose() * r.bottomRows(n);
+      if (k == 0) bread += weight * cross;
+      else bread += weight * (cross + cross.transpose());
+    }
+  const Eigen::Matrix2d minv = m.inverse();
+  Eigen::Matrix2d cov = minv * bread * minv;
+  // Never below the white-noise bound (a negative autocovariance could shrink it).
+  if (!(cov(0, 0) >= s2 * minv(0, 0)) || !(cov(1, 1) >= s2 * minv(1, 1))) cov = s2 * minv;
   const double wn = std::hypot(w, s);
   fit.frequency_hz = wn / (2.0 * M_PI);
   fit.damping_ratio = s / wn;

@@ -53,7 +53,7 @@ def experiment(rig, mount, pours, quiet, mains, seed):
 def calibrate(rig, log, pours, step_s):
     out = subprocess.run([rig, "calibrate", log, "--step-mass", "0.024", "--step-seconds", str(step_s), "--out",
                           log + ".yaml"], capture_output=True, text=True)
-    return out.stdout + out.stderr
+    return out.stdout + out.stderr, yaml.safe_load(open(log + ".yaml"))
 
 
 def parse(text):
@@ -97,15 +97,24 @@ def main():
                 yaml.safe_dump(e, f)
             subprocess.run([a.rig, "run", d + ".yaml", "-q", "--force", "--out", d], check=True, capture_output=True)
             step_s = e["protocol"]["step_mass"] / e["protocol"]["flux"] + e["protocol"]["waiting_time"]
-            found = parse(calibrate(a.rig, os.path.join(d, "realization_1", "acquisition.lvm"), pours, step_s))
+            text, fragment = calibrate(a.rig, os.path.join(d, "realization_1", "acquisition.lvm"), pours, step_s)
+            found = parse(text)
+            # The noise values determined: those the fragment carries.
+            for p in fragment["sensors"]["paths"]:
+                for key, v in (p.get("noise") or {}).items():
+                    found[p["name"]][key] = (v, None)
             truth = {"wall": (mount[0], mount[1]), "base": (mount[2], mount[3])}
             for path, vals in found.items():
-                for key in ("natural_frequency", "damping_ratio", "white_share", "drift_per_second"):
+                for key in ("natural_frequency", "damping_ratio", "white_share", "pink_share", "hum_share", "drift_per_second"):
                     v = vals.get(key)
                     ok = v is not None and not isinstance(v, str)
-                    determined.setdefault(key, [0, 0])
+                    determined.setdefault(key, [0, 0, []])
                     determined[key][0] += ok
                     determined[key][1] += 1
+                    true = {"white_share": 0.8 if mains else 0.85, "pink_share": 0.15, "hum_share": 0.05 if mains else 0.0,
+                            "drift_per_second": 0.0}.get(key)
+                    if ok and true is not None:
+                        determined[key][2].append(v[0] - true)
                 for key, true in (("natural_frequency", truth[path][0]), ("damping_ratio", truth[path][1])):
                     v = vals.get(key)
                     if v is not None and not isinstance(v, str):
@@ -117,16 +126,17 @@ def main():
     with open(os.path.join(work, "recovery.csv"), "w") as f:
         f.write("case,path,key,true,found,se,z_or_reason\n" + "\n".join(rows) + "\n")
     print(f"# {len(rows) // 4} logs ({a.seeds} seeds per case), demo scale; per-log table in {work}/recovery.csv")
-    print("| value | determined | RMS (found - true) / SE | within 1 SE |")
-    print("|---|---:|---:|---:|")
-    for key in ("natural_frequency", "damping_ratio", "white_share", "drift_per_second"):
-        k, n = determined.get(key, [0, 0])
+    print("| value | determined (path logs) | RMS (found - true) / SE | within 1 SE | RMS found - true |")
+    print("|---|---:|---:|---:|---:|")
+    for key in ("natural_frequency", "damping_ratio", "white_share", "pink_share", "hum_share", "drift_per_second"):
+        k, n, err = determined.get(key, [0, 0, []])
+        rms_err = f"{math.sqrt(sum(x * x for x in err) / len(err)):.3g}" if err else ""
         if key in z and z[key]:
             rms = math.sqrt(sum(x * x for x in z[key]) / len(z[key]))
             within = sum(abs(x) < 1 for x in z[key]) / len(z[key])
-            print(f"| {key} | {k} of {n} | {rms:.2f} | {100 * within:.0f} % |")
+            print(f"| {key} | {k} of {n} | {rms:.2f} | {100 * within:.0f} % | |")
         else:
-            print(f"| {key} | {k} of {n} | | |")
+            print(f"| {key} | {k} of {n} | (no SE stated) | | {rms_err} |")
 
 
 if __name__ == "__main__":
