@@ -11,7 +11,8 @@
 # usage: bench/sweep/peak.sh [run|collect]     (default run)
 #   run      take in the committed jobs, run the rest on 2 workers, then collect
 #   collect  copy the finished jobs' steps.csv, points.csv and summary.csv into
-#            the results directory and draw its figure (seconds; while a run goes on too)
+#            the results directory (the completed steps of jobs under way into
+#            its partial/), and draw its figure (seconds; while a run goes on too)
 # env: RIG (default build/app/rig; copy it elsewhere first if you will rebuild
 #      during the run), SWEEP_DIR, RESULTS (default: the newest results/peak_*,
 #      else results/peak_<today>), WORKERS (default 2)
@@ -40,8 +41,20 @@ collect() {
   for f in points.csv summary.csv sweep.yaml; do
     [ -e "$sweep_dir/$f" ] && cp "$sweep_dir/$f" "$results/$f"
   done
-  [ "$n" -gt 0 ] && /usr/bin/python3 "$here/plot_peak.py" "$results"
-  echo "peak: $n finished jobs in $results"
+  # Jobs under way: their completed steps, apart (never taken in as finished).
+  rm -rf "$results/partial"
+  local m=0
+  for csv in "$sweep_dir"/points/p*/r*/steps.csv; do
+    [ -e "$csv" ] || continue
+    local job=${csv%/steps.csv}
+    [ -e "$job/job_done" ] && continue
+    local rel=${job#"$sweep_dir"/points/}
+    mkdir -p "$results/partial"
+    cp "$csv" "$results/partial/${rel/\//_}_steps.csv"
+    m=$((m + 1))
+  done
+  /usr/bin/python3 "$here/plot_peak.py" "$results"
+  echo "peak: $n finished jobs, $m under way, in $results"
 }
 
 take_in_committed() {
