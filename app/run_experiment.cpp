@@ -22,6 +22,7 @@
 
 #include "common/yaml_reader.hpp"
 #include "formats/checkpoint_file.hpp"
+#include "speed_probe.hpp"
 #include "formats/run_archive.hpp"
 #include "formats/vtk_output.hpp"
 #include "protocols/experiment_checks.hpp"
@@ -256,7 +257,10 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   std::signal(SIGINT, [](int) { protocols::request_stop(); });
   std::signal(SIGTERM, [](int) { protocols::request_stop(); });
   bool interrupted = false;
-  auto last_line = t0;
+  auto last_line = t0 - std::chrono::minutes(2);  // the first line at once, then (off a terminal) one a minute
+  // The expected run time on this machine (the cost model, scaled by a cached
+  // speed probe), for the time to go until the run's own pace is known.
+  const double expected_seconds = protocols::estimate_run_cost(e).seconds * e.realizations * cached_machine_speed_ratio();
   // The share of the run done, weighted by what each step costs (later steps
   // integrate a deeper bed: protocols::estimate_run_cost), so the time to go
   // does not shrink with a step count that grows cheap steps first.
@@ -282,17 +286,28 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
       if (!tty && std::chrono::duration<double>(now - last_line).count() < 60.0) return;
       last_line = now;
       const double done = done_fraction(k, p);
-      const std::string eta = done > 0.0 ? clock_text(el * (1.0 - done) / done) : "?";
+      // The run's own pace once it has run a while and done a little; before, the cost model's.
+      const bool paced = el > 30.0 && done > 0.02;
+      const std::string eta = paced ? clock_text(el * (1.0 - done) / done)
+                                    : expected_seconds > 0.0 ? clock_text(std::max(0.0, expected_seconds * (1.0 - done))) : "?";
+      const char* estimating = paced ? "" : " (estimating)";
       char line[320];
       std::snprintf(line, sizeof line,
-                    "realization %d/%d, step %d/%d, %s elapsed, about %s to go; t %.2f of %.2f s, %.0f grains (%.0f asleep, "
+                    "realization %d/%d, step %d/%d, %s elapsed, about %s to go%s; t %.2f of %.2f s, %.0f grains (%.0f asleep, "
                     "%.0f in flight), dt %.2g s, %d/%d threads",
-                    k + 1, e.realizations, p.step, p.steps, clock_text(el).c_str(), eta.c_str(), p.sim_time, p.sim_end, p.grains,
+                    k + 1, e.realizations, p.step, p.steps, clock_text(el).c_str(), eta.c_str(), estimating, p.sim_time, p.sim_end, p.grains,
                     p.asleep, p.ballistic, p.timestep, p.workers, p.team);
       if (tty) {
         // One line, cut to the terminal's width, so it updates in place instead of wrapping.
         std::string text = line;
         const std::size_t width = terminal_columns();
+        if (text.size() + 3 > width) {
+          // A narrow terminal keeps what matters: the step, the time spent and the time to go.
+          char brief[200];
+          std::snprintf(brief, sizeof brief, "realization %d/%d, step %d/%d, %s elapsed, about %s to go%s", k + 1, e.realizations,
+                        p.step, p.steps, clock_text(el).c_str(), eta.c_str(), estimating);
+          text = brief;
+        }
         if (text.size() + 3 > width) text = text.substr(0, width > 6 ? width - 6 : 0) + "...";
         text.resize(width - 1, ' ');
         std::fprintf(stderr, "\r%s", text.c_str());
@@ -399,7 +414,11 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   bool any = false;
   for (const auto& r : all) any = any || !r.empty();
   if (!any) {
-    std::fprintf(stderr, "rig: interrupted before the first step was complete; nothing to summarise\n");
+    bool checkpointed = false;
+    for (int k = 0; k < e.realizations; ++k)
+      checkpointed |= fs::exists(out_dir + "/realization_" + std::to_string(k + 1) + "/checkpoint.h5");
+    std::fprintf(stderr, "rig: interrupted before the first step was complete; nothing to summarise yet%s%s\n",
+                 checkpointed ? ". Continue with: rig run --resume " : "", checkpointed ? out_dir.c_str() : "");
     return 130;
   }
   std::printf("wrote %s/experiment.yaml, steps.csv, summary.csv and realization_*/ (acquisition.lvm, acquisition.csv, "

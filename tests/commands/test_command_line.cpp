@@ -2,6 +2,8 @@
 // the nearest one, `rig help`, exit code 2 for every command-line error,
 // bounds said plainly, and `rig validate`'s output usable as a file.
 #include <gtest/gtest.h>
+#include <csignal>
+#include <cstdio>
 
 #include <fcntl.h>
 #include <filesystem>
@@ -189,9 +191,44 @@ TEST(CommandLine, ProgressFitsTheTerminal) {
     if (line.rfind("realization 1/1, step", 0) != 0) continue;
     ++progress;
     EXPECT_LE(line.size(), 69u) << line;
+    // A narrow terminal keeps the step, the time spent and the time to go.
     EXPECT_NE(line.find("to go"), std::string::npos) << line;
+    EXPECT_NE(line.find("elapsed"), std::string::npos) << line;
   }
   EXPECT_GT(progress, 0) << text.substr(0, 2000);
+  fs::remove_all(dir);
+}
+
+// Off a terminal the first progress line comes at once (then one a minute),
+// with a time to go from the cost model ("estimating") before the run's own
+// pace is known; Ctrl-C inside the first step stops with exit 130 and the
+// command that resumes it.
+TEST(CommandLine, AnEarlyInterruptSaysHowToResume) {
+  const fs::path dir = fs::temp_directory_path() / ("rig_cli_intr_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    freopen((dir / "out.txt").c_str(), "w", stdout);
+    dup2(fileno(stdout), 2);
+    const std::string out = (dir / "run").string();
+    execl(RIG_BINARY, RIG_BINARY, "run", "-j", "1", "--out", out.c_str(), static_cast<char*>(nullptr));  // the reference: a long first step
+    _exit(127);
+  }
+  sleep(2);
+  kill(pid, SIGINT);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  std::ifstream f(dir / "out.txt");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 130) << text;
+  EXPECT_NE(text.find("realization 1/1, step 1/10"), std::string::npos) << text;
+  EXPECT_NE(text.find("to go (estimating)"), std::string::npos) << text;
+  EXPECT_NE(text.find("Continue with: rig run --resume " + (dir / "run").string()), std::string::npos) << text;
   fs::remove_all(dir);
 }
 
