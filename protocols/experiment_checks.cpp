@@ -7,6 +7,7 @@
 #include "common/units.hpp"
 #include "common/yaml_reader.hpp"
 #include "protocols/hopper.hpp"
+#include "protocols/run_cost.hpp"
 #include "sim/timestep.hpp"
 
 namespace protocols {
@@ -77,6 +78,34 @@ std::vector<std::string> experiment_warnings(const Experiment& e) {
         out.push_back(os.str());
         break;
       }
+  }
+  // A flux the hopper cannot deliver: the emulated hopper pours it anyway.
+  if (e.protocol.flux) {
+    const double can = beverloo_flux(e.hopper, e.particle_diameter);
+    if (*e.protocol.flux > 1.5 * can) {
+      std::ostringstream os;
+      os << e.source << ": protocol.flux: " << *e.protocol.flux << " kg/s is more than the hopper can deliver (Beverloo: " << can
+         << " kg/s through its " << 1e3 * e.hopper.outlet_diameter << " mm outlet); the emulation pours it anyway. A wider "
+         << "hopper.outlet_diameter gives a flux a rig could have";
+      out.push_back(os.str());
+    }
+  }
+  // A run far dearer than the reference (a stiff material's short time step,
+  // fine grains): said with its expected time before it starts.
+  {
+    static const double reference = estimate_run_cost(
+        load_experiment_text(reference_experiment_yaml(), reference_experiment_name(), {})).seconds;
+    const double expected = estimate_run_cost(e).seconds * e.realizations;
+    if (reference > 0.0 && expected > 10.0 * reference) {
+      std::ostringstream os;
+      os.precision(3);
+      os << e.source << ": the run is expected to take " << expected / reference << " times the reference's ("
+         << expected / 3600.0 << " CPU-hours on the calibration machine; `rig sweep --estimate` scales to this one): "
+         << e.step_count() * e.grains_per_step() << " grains, a time step of " << experiment_timestep(e) << " s against the "
+         << "reference's " << experiment_timestep(load_experiment_text(reference_experiment_yaml(), reference_experiment_name(), {}))
+         << " s";
+      out.push_back(os.str());
+    }
   }
   return out;
 }

@@ -18,7 +18,7 @@ interactions:
 # above the surface the heap under it reaches the release point and a
 # seventh of the grains never find room (rig run warns of a step that pours
 # less than 98 % of its mass).
-hopper: {release_radius: 0.012}
+hopper: {outlet_diameter: 0.02, release_radius: 0.012}  # a 20 mm outlet delivers the 0.04 kg/s (Beverloo)
 protocol:
   steps: 2
   step_mass: 0.024         # kg, about 147 grains

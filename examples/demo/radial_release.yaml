@@ -16,7 +16,7 @@ interactions:
 # Released over a disc of 12 mm radius (as every preset, for a fair
 # comparison), as the paper's simulations release at random points across
 # the column.
-hopper: {release_radius: 0.012}
+hopper: {outlet_diameter: 0.02, release_radius: 0.012}  # a 20 mm outlet delivers the 0.04 kg/s (Beverloo)
 protocol:
   steps: 2
   step_mass: 0.024         # kg, about 147 grains

@@ -199,6 +199,25 @@ TEST(CommandLine, ProgressFitsTheTerminal) {
   fs::remove_all(dir);
 }
 
+// Settings that are allowed but risky are named before anything runs: a
+// stiff material whose time step makes the run hundreds of times the
+// reference's (its expected time said), and a flux no hopper of that outlet
+// delivers. The shipped demo presets raise neither.
+TEST(CommandLine, RiskySettingsAreNamed) {
+  const Outcome stiff = rig("validate --set materials.glass.youngs_modulus=1e15");
+  EXPECT_EQ(stiff.code, 0) << stiff.err;
+  EXPECT_NE(stiff.err.find("times the reference's"), std::string::npos) << stiff.err;
+  EXPECT_NE(stiff.err.find("CPU-hours"), std::string::npos) << stiff.err;
+  const std::string demo = std::string(RIG_SOURCE_DIR) + "/examples/demo/high_pour.yaml";
+  const Outcome flux = rig("validate " + demo + " --set protocol.flux=100");
+  EXPECT_NE(flux.err.find("protocol.flux: 100 kg/s is more than the hopper can deliver"), std::string::npos) << flux.err;
+  for (const char* preset : {"high_pour", "low_pour", "radial_release"}) {
+    const Outcome o = rig("validate " + std::string(RIG_SOURCE_DIR) + "/examples/demo/" + preset + ".yaml");
+    EXPECT_EQ(o.err.find("warning"), std::string::npos) << preset << ": " << o.err;
+  }
+  EXPECT_EQ(rig("validate").err.find("warning"), std::string::npos);
+}
+
 // Off a terminal the first progress line comes at once (then one a minute),
 // with a time to go from the cost model ("estimating") before the run's own
 // pace is known; Ctrl-C inside the first step stops with exit 130 and the
