@@ -280,8 +280,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    // Help and version print as CLI11 makes them; an error in the style of
+    // every other refusal, with the command whose help says more.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string command;
+    for (const CLI::App* sub : app.get_subcommands()) command = " " + sub->get_name();
+    std::fprintf(stderr, "rig: error: %s (see: rig%s --help)\n", e.what(), command.c_str());
+    return 2;
   }
   try {
     if (*plan && !pl.campaign.empty()) {

@@ -68,6 +68,13 @@ TEST(CommandLine, FollowsTheUsualConventions) {
   EXPECT_EQ(m.code, 2);
   EXPECT_NE(m.err.find("must be above 0, not -1"), std::string::npos) << m.err;
   EXPECT_LT(m.err.size(), 200u) << m.err;
+  // In the style of every other refusal, naming the command whose help says more.
+  EXPECT_EQ(m.err.rfind("rig: error: ", 0), 0u) << m.err;
+  const Outcome u = rig("run --nosuch");
+  EXPECT_EQ(u.code, 2);
+  EXPECT_EQ(u.err.rfind("rig: error: ", 0), 0u) << u.err;
+  EXPECT_NE(u.err.find("--nosuch"), std::string::npos) << u.err;
+  EXPECT_NE(u.err.find("rig run --help"), std::string::npos) << u.err;
 }
 
 // A --set error names the argument, not a line of the file it overrides; an
