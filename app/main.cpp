@@ -39,9 +39,45 @@ std::string scene_text(const std::string& file) {
 // A scene may carry a `sensors:` section, as an experiment does: the rig's acquisition.
 sim::Scene load(const std::string& file) { return sim::load_scene_file(file, {"sensors"}); }
 
-protocols::Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
+protocols::Experiment load_experiment_as_given(const std::string& file, const std::vector<std::string>& overrides) {
   if (file.empty()) return protocols::load_experiment_text(protocols::reference_experiment_yaml(), protocols::reference_experiment_name(), overrides);
   return protocols::load_experiment_file(file, overrides);
+}
+
+// An error that only the --set arguments bring is blamed on the first of them
+// that brings it alone, with the key it conflicts with and where that key is
+// ("file:line:col: key: ..." becomes "--set K=V: key (file:line:col): ...").
+protocols::Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
+  try {
+    return load_experiment_as_given(file, overrides);
+  } catch (const common::InputError& all) {
+    if (overrides.empty()) throw;
+    const std::string text = all.what();
+    for (const auto& o : overrides)
+      if (text.rfind("--set " + o, 0) == 0) throw;  // already names it
+    try {
+      load_experiment_as_given(file, {});
+    } catch (const common::InputError&) {
+      throw all;  // the file itself is wrong
+    }
+    for (const auto& o : overrides) {
+      try {
+        load_experiment_as_given(file, {o});
+      } catch (const common::InputError& one) {
+        std::string m = one.what();
+        const std::size_t colon = m.find(": ");
+        if (colon != std::string::npos && m.rfind(file.empty() ? "<" : file, 0) == 0) {
+          const std::string where = m.substr(0, colon), rest = m.substr(colon + 2);
+          const std::size_t key_end = rest.find(": ");
+          // The place in the file only when it is a line of it (an unknown key has none).
+          const std::string at = where.size() > file.size() && !file.empty() ? " (" + where + ")" : "";
+          m = key_end == std::string::npos ? rest + at : rest.substr(0, key_end) + at + rest.substr(key_end);
+        }
+        throw common::InputError("--set " + o + ": " + m);
+      }
+    }
+    throw common::InputError("the --set arguments together: " + text);
+  }
 }
 
 // The sensors section, checked against the scene's walls before anything runs.

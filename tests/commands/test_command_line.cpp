@@ -79,6 +79,19 @@ TEST(CommandLine, FollowsTheUsualConventions) {
 
 // A --set error names the argument, not a line of the file it overrides; an
 // empty value is refused rather than read as "the default".
+TEST(CommandLine, SetErrorsNameTheArgumentNotTheFile) {
+  const std::string demo = std::string(RIG_SOURCE_DIR) + "/examples/demo/high_pour.yaml";
+  struct Case { const char* set; const char* says; };
+  for (const Case c : {Case{"nosuch.key=1", "--set nosuch.key=1: nosuch: unknown key"},
+                       Case{"scene.duration=1", "--set scene.duration=1: scene: unknown key"},
+                       Case{"particles.diameter=0.03", "--set particles.diameter=0.03: hopper.release_radius ("},
+                       Case{"protocol.waiting_time=1e-9", "--set protocol.waiting_time=1e-9: protocol.averaging_window ("}}) {
+    const Outcome o = rig("validate " + demo + " --set " + c.set);
+    EXPECT_EQ(o.code, 2) << c.set;
+    EXPECT_NE(o.err.find(std::string("rig: error: ") + c.says), std::string::npos) << o.err;
+  }
+}
+
 TEST(CommandLine, SetErrorsNameTheArgument) {
   const Outcome bad = rig("validate --set protocol.steps=abc");
   EXPECT_EQ(bad.code, 2);
