@@ -35,12 +35,14 @@ def main(out):
     fig.savefig(os.path.join(out, "compare_trace.png"), dpi=120)
 
     fig, ax = plt.subplots(figsize=(6, 4))
+    # Bars: the standard error compare.csv uses (the spread over realizations,
+    # or with one realization the sensor noise on a step value).
     for side, label, marker in (("lab", "lab", "o"), ("sim", "simulation", "s")):
-        pts = [(float(r["h_over_d"]), float(r[side + "_wall_norm_mean"]), float(r[side + "_wall_norm_sd"]))
+        pts = [(float(r["h_over_d"]), float(r[side + "_wall_norm_mean"]), float(r[side + "_wall_norm_se"]))
                for r in rows if int(r[side + "_n"]) > 0]
         if pts:
             ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], marker=marker, capsize=3,
-                        label=label)
+                        label=label + " (bars: standard error)")
     ax.axhline(0.0, color="grey", lw=0.5)
     ax.set_xlabel("h/d")
     ax.set_ylabel("wall force / (M g)")

@@ -16,6 +16,7 @@ import sys
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import h5py  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -65,28 +66,30 @@ def main(out):
     rate = float(run["parameters"].attrs["sample_rate"])
     pre = float(run["parameters"].attrs["pre_record"])
 
-    # Fig. 1b: the lab's wall trace with the step means.
-    lab = run["observables/wall/lab/value"][:]
-    truth = run["observables/wall/truth/value"][:] / 9.81
-    t = np.arange(len(lab)) / rate - pre
-    fig, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(*envelope(t, lab), lw=0.5, color="0.4", label="gauges (wall path)")
-    ax.plot(*envelope(t, truth), lw=0.8, color="tab:orange", label="DEM truth")
+    # Fig. 1b: the lab's wall and base traces with the step means.
     st = run["observables/steps"]
-    means = st["wall_lab_mean"][:]
-    for a, b, m in zip(st["average_from"][:], st["end"][:], means):
-        ax.plot([a, b], [m, m], color="tab:red", lw=2.5)
-    ax.plot([], [], color="tab:red", lw=2.5, label="step means (averaging windows)")
-    # The scale of the gauges' trace and the step means: the DEM's impact
-    # peaks (tens of grams) would squash the means (tenths of a gram).
-    lo = min(np.percentile(lab, 0.5), means.min()) if len(lab) else -1e-3
-    hi = max(np.percentile(lab, 99.5), means.max()) if len(lab) else 1e-3
-    pad = 0.15 * max(hi - lo, 1e-6)
-    ax.set_ylim(lo - pad, hi + pad)
-    ax.set_xlabel("time since the first pour (s)")
-    ax.set_ylabel("wall force F_w,z / g (kg)")
-    legend(ax, loc="best", fontsize=8)
-    ax.set_title("Wall force, realization 1 (DEM impact peaks off scale)")
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for ax, path, name in ((axes[0], "wall", "wall force F_w,z / g (kg)"), (axes[1], "base", "base force / g (kg)")):
+        lab = run["observables/%s/lab/value" % path][:]
+        truth = run["observables/%s/truth/value" % path][:] / 9.81
+        t = np.arange(len(lab)) / rate - pre
+        ax.plot(*envelope(t, lab), lw=0.5, color="0.4", label="gauges (%s path)" % path)
+        ax.plot(*envelope(t, truth), lw=0.8, color="tab:orange", label="DEM truth")
+        means = st["%s_lab_mean" % path][:]
+        for a, b, m in zip(st["average_from"][:], st["end"][:], means):
+            ax.plot([a, b], [m, m], color="tab:red", lw=2.5)
+        ax.plot([], [], color="tab:red", lw=2.5, label="step means (averaging windows)")
+        # The scale of the gauges' trace and the step means: the DEM's impact
+        # peaks (tens of grams) would squash the means (tenths of a gram).
+        lo = min(np.percentile(lab, 0.5), means.min()) if len(lab) else -1e-3
+        hi = max(np.percentile(lab, 99.5), means.max()) if len(lab) else 1e-3
+        pad = 0.15 * max(hi - lo, 1e-6)
+        ax.set_ylim(lo - pad, hi + pad)
+        ax.set_ylabel(name)
+        legend(ax, loc="best", fontsize=8)
+    axes[1].set_xlabel("time since the first pour (s)")
+    axes[0].set_title("Wall and base force, realization 1 (DEM impact peaks off scale)")
+    fig.tight_layout()
     sign_note(fig)
     fig.savefig(os.path.join(out, "fig1b_trace.png"), dpi=130)
     plt.close(fig)
@@ -120,9 +123,11 @@ def main(out):
             top = float(steps[k]["fill_height_m"]) if k < len(steps) else z[-1]
             keep = z <= top + dz
             hd = float(steps[k]["h_over_d"]) if k < len(steps) else float("nan")
-            ax.plot(row[keep] / 9.81, z[keep] / d, marker="o", ms=3, label="step %d (h/d %.1f)" % (k + 1, hd))
+            ax.plot(1e3 * row[keep] / 9.81, z[keep] / d, marker="o", ms=3, label="step %d (h/d %.1f)" % (k + 1, hd))
         ax.axvline(0, color="0.6", lw=0.8)
-        ax.set_xlabel("layer wall force F_w,z / g (kg)")
+        # Grams and a few ticks: kilograms' long decimals ran into each other.
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(6))
+        ax.set_xlabel("layer wall force F_w,z / g (g)")
         ax.set_ylabel("z / d")
         ax.set_title("Layer-resolved wall force, realization 1")
         legend(ax, fontsize=7, ncol=2)
