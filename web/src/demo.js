@@ -162,6 +162,18 @@ class Panel {
         `<td>${sign(s.wall_norm)}</td><td>${sign(s.dem_wall_norm)}</td></tr>`).join("");
   }
 
+  // The mean load carried (in own weights) by the lowest and the highest
+  // third of the grains shown at time t: a resting bed's grows with depth.
+  loadByHeight(t) {
+    const a = this.a, f = lastAtOrBefore(a.frame_time, t);
+    if (f < 0) return [0, 0];
+    const idx = [];
+    for (let k = a.frame_start[f]; k < a.frame_start[f + 1]; k++) idx.push(k);
+    idx.sort((u, v) => a.position[3 * u + 2] - a.position[3 * v + 2]);
+    const third = Math.max(1, Math.floor(idx.length / 3)), mean = (l) => l.reduce((s, k) => s + a.load[k], 0) / l.length;
+    return [mean(idx.slice(0, third)), mean(idx.slice(idx.length - third))];
+  }
+
   grainMass() {
     const r = this.run, d = r.particle_diameter;
     const s = r.steps[0];
@@ -384,7 +396,7 @@ function main() {
     play() { clock.playing = true; play.textContent = "Pause"; },
     runId: 0,
     panels: () => panels.map((p) => ({ name: p.run.name, samples: p.a.wall_gauge.length, frames: p.a.frame_time.length,
-      grains: p.grainsShown || 0, cursorX: p.cursorX, steps: p.run.steps,
+      grains: p.grainsShown || 0, cursorX: p.cursorX, steps: p.run.steps, loadByHeight: p.loadByHeight(clock.t),
       checksum: p.a.wall_truth.reduce((s, v, i) => s + v * ((i % 97) + 1), 0) })),
   };
   if (config.live) live(show, panels, config.preset);

@@ -97,6 +97,14 @@ const browser = await chromium.launch({
   const end = -run.pre_record + info.samples / run.sample_rate, want = -run.pre_record + 0.9 * (end + run.pre_record);
   check(Math.abs(t - want) < 0.01 && after > before + 100, "the scrubber moves the time and the cursor",
         `t = ${t.toFixed(3)} s (expected ${want.toFixed(3)}), cursor ${before.toFixed(0)} -> ${after.toFixed(0)} px`);
+  // The load carried grows with depth in the bed at the record's end.
+  await page.evaluate(() => window.rigDemo.setTime(1e9));
+  await sleep(300);
+  const [low, high] = (await page.evaluate(() => window.rigDemo.panels()))[0].loadByHeight;
+  check(low > 1.5 * high, "the load carried grows with depth in the resting bed",
+        `lowest third ${low.toFixed(2)}, highest third ${high.toFixed(2)} own weights`);
+  await page.evaluate(() => window.rigDemo.setTime(1.0));
+  await sleep(300);
   // Colour by the load carried redraws the grains.
   await page.selectOption("#colour", "load");
   await sleep(300);
