@@ -255,7 +255,15 @@ TEST(CommandLine, AnEarlyInterruptSaysHowToResume) {
     execl(RIG_BINARY, RIG_BINARY, "run", "-j", "1", "--out", out.c_str(), static_cast<char*>(nullptr));  // the reference: a long first step
     _exit(127);
   }
-  sleep(2);
+  // Interrupted once it runs (its first progress line written), inside the first step.
+  for (int i = 0; i < 600; ++i) {
+    std::ifstream g(dir / "out.txt");
+    std::stringstream t;
+    t << g.rdbuf();
+    if (t.str().find("realization 1/1, step 1/10") != std::string::npos) break;
+    usleep(100000);
+  }
+  usleep(300000);
   kill(pid, SIGINT);
   int st = 0;
   waitpid(pid, &st, 0);
