@@ -123,7 +123,8 @@ TEST(DemoInput, ABusyPortIsRefused) {
   if (first == 0) {
     const std::string p = std::to_string(port), out = (fs::temp_directory_path() / ("rig_serve_out_" + std::to_string(getpid()))).string();
     freopen(log.c_str(), "w", stdout);
-    execl(RIG_BINARY, RIG_BINARY, "demo", "--serve", "--port", p.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
+    const std::string scene = std::string(RIG_TEST_DATA) + "/demo/tiny_demo.yaml";
+    execl(RIG_BINARY, RIG_BINARY, "demo", scene.c_str(), "--serve", "--port", p.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Until the first one says it serves (it first runs its preset: seconds).
@@ -136,7 +137,8 @@ TEST(DemoInput, ABusyPortIsRefused) {
     serving = ss.str().find("serving") != std::string::npos;
   }
   ASSERT_TRUE(serving);
-  const auto o = run("--serve --port " + std::to_string(port) + " --out /tmp/rig_demo_never_served");
+  const auto o = run(std::string(RIG_TEST_DATA) + "/demo/tiny_demo.yaml --serve --port " + std::to_string(port) +
+                     " --out /tmp/rig_demo_never_served");
   kill(first, SIGTERM);
   int st = 0;
   waitpid(first, &st, 0);
