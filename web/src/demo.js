@@ -54,6 +54,39 @@ function drawColourBar(canvas, by, vmax) {
   }
 }
 
+// Every panel's F_w,z / (M g) against h/d, DEM (line) and gauges (markers),
+// on one small plot: the cases compared step by step.
+const CASE_COLOURS = ["#c62828", "#1565c0", "#2e7d32", "#6a1b9a"];
+function drawSummary(canvas, runs) {
+  if (!canvas) return;
+  const g = canvas.getContext("2d"), W = canvas.width, H = canvas.height;
+  const left = 56, right = 12, top = 22, bottom = 34;
+  g.clearRect(0, 0, W, H);
+  g.fillStyle = "#fff"; g.fillRect(0, 0, W, H);
+  const pts = runs.flatMap((r) => r.steps.flatMap((s) => [[s.h_over_d, s.dem_wall_norm], [s.h_over_d, s.wall_norm]]));
+  if (pts.length === 0) return;
+  let x0 = 0, x1 = Math.max(...pts.map((p) => p[0])) * 1.1 || 1;
+  let y0 = Math.min(0, ...pts.map((p) => p[1])), y1 = Math.max(0, ...pts.map((p) => p[1]));
+  const pad = 0.1 * (y1 - y0 || 0.01); y0 -= pad; y1 += pad;
+  const X = (v) => left + (v - x0) / (x1 - x0) * (W - left - right), Y = (v) => top + (y1 - v) / (y1 - y0) * (H - top - bottom);
+  g.strokeStyle = "#bbb"; g.strokeRect(left, top, W - left - right, H - top - bottom);
+  g.beginPath(); g.moveTo(left, Y(0)); g.lineTo(W - right, Y(0)); g.stroke();
+  g.fillStyle = "#333"; g.font = "12px sans-serif";
+  g.fillText("F_w,z / (M g) against h/d: DEM (lines), gauges (circles)", left, 14);
+  g.fillText("h/d", W - right - 24, H - 8);
+  for (const v of [y0 + pad, 0, y1 - pad]) g.fillText(v.toFixed(3), 4, Y(v) + 4);
+  for (let v = 0; v <= x1; v += Math.max(1, Math.round(x1 / 5))) g.fillText(String(v), X(v) - 4, H - 20);
+  runs.forEach((r, k) => {
+    const c = CASE_COLOURS[k % CASE_COLOURS.length];
+    g.strokeStyle = c; g.fillStyle = c; g.lineWidth = 2;
+    g.beginPath();
+    r.steps.forEach((s, i) => { i ? g.lineTo(X(s.h_over_d), Y(s.dem_wall_norm)) : g.moveTo(X(s.h_over_d), Y(s.dem_wall_norm)); });
+    g.stroke();
+    for (const s of r.steps) { g.beginPath(); g.arc(X(s.h_over_d), Y(s.wall_norm), 3.5, 0, 2 * Math.PI); g.stroke(); }
+    g.fillText(r.name, left + 8, top + 16 + 15 * k);
+  });
+}
+
 // The mean of each run of n values ending at i (shorter at the start).
 function movingMean(a, n) {
   const out = new Float32Array(a.length);
@@ -359,6 +392,7 @@ function main() {
     const all = panels.filter((p) => p.run).map((p) => p.traceRanges());
     clock.sharedRanges = [0, 1].map((k) => [Math.min(...all.map((r) => r[k][0])), Math.max(...all.map((r) => r[k][1]))]);
     panels.forEach((p) => { p.resize(); p.drawTraceBackground(); });
+    drawSummary(document.getElementById("summary_plot"), panels.filter((p) => p.run).map((p) => p.run));
   };
   show(runs);
   if (panels.length === 0) holder.textContent = "waiting for the first run...";

@@ -97,6 +97,14 @@ const browser = await chromium.launch({
   const end = -run.pre_record + info.samples / run.sample_rate, want = -run.pre_record + 0.9 * (end + run.pre_record);
   check(Math.abs(t - want) < 0.01 && after > before + 100, "the scrubber moves the time and the cursor",
         `t = ${t.toFixed(3)} s (expected ${want.toFixed(3)}), cursor ${before.toFixed(0)} -> ${after.toFixed(0)} px`);
+  // The cases' wall force against h/d on one small plot under the panels.
+  const summaryInk = await page.evaluate(() => {
+    const c = document.getElementById("summary_plot"), d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - d[i + 2]) > 60) n++;
+    return n;
+  });
+  check(summaryInk > 100, "the summary plot draws the wall force against h/d", `${summaryInk} coloured pixels`);
   // The load carried grows with depth in the bed at the record's end.
   await page.evaluate(() => window.rigDemo.setTime(1e9));
   await sleep(300);
