@@ -196,45 +196,11 @@ int calibrate(const CalibrateOptions& o) {
         ranges.emplace_back(static_cast<std::size_t>(st.start * ch.rate), static_cast<std::size_t>(st.end * ch.rate));
       sensors::FreeDecays fd = sensors::locate_free_decays(path, ranges, ch.rate, quiet_end, kRingSnr);
       sensors::start_after_last_impact(path, fd, ch.rate, quiet_end, kRingSnr, mains, harmonics);
-      // Only decays that fit a free ring to the noise: in the others the bed still moved.
       const std::size_t located = fd.windows.size();
       double worst = 0.0;
-      {
-        sensors::FreeDecays kept = fd;
-        kept.windows.clear();
-        kept.snr.clear();
-        kept.fit_ratio.clear();
-        for (std::size_t k = 0; k < fd.windows.size(); ++k) {
-          worst = std::max(worst, fd.fit_ratio[k]);
-          if (fd.fit_ratio[k] < kFreeDecayFit) {
-            kept.windows.push_back(fd.windows[k]);
-            kept.snr.push_back(fd.snr[k]);
-            kept.fit_ratio.push_back(fd.fit_ratio[k]);
-          }
-        }
-        fd = kept;
-      }
-      sensors::RingDownFit rd = fd.windows.size() < 2 ? sensors::RingDownFit{}
-                                                       : sensors::fit_ring_down(path, fd.windows, ch.rate, mains, harmonics);
-      // The decays one by one: their scatter against their own errors checks
-      // the joint fit's (a decay the bed still disturbed scatters more), and
-      // widens its errors by the Birge ratio sqrt(chi^2 / (K - 1)) when larger.
-      double birge = 1.0;
-      if (rd.found) {
-        double cf = 0.0, cz = 0.0;
-        int k_used = 0;
-        for (const auto& w : fd.windows) {
-          const sensors::RingDownFit one = sensors::fit_ring_down(path, {w}, ch.rate, mains, harmonics);
-          if (!(one.frequency_se > 0.0) || !(one.damping_se > 0.0)) continue;
-          cf += std::pow((one.frequency_hz - rd.frequency_hz) / one.frequency_se, 2);
-          cz += std::pow((one.damping_ratio - rd.damping_ratio) / one.damping_se, 2);
-          ++k_used;
-        }
-        if (k_used >= 2) birge = std::sqrt(std::max({1.0, cf / (k_used - 1), cz / (k_used - 1)}));
-        rd.frequency_se *= birge;
-        rd.damping_se *= birge;
-        rd.found = rd.frequency_se < 0.5 * rd.frequency_hz && rd.damping_se < 0.5 * rd.damping_ratio;
-      }
+      for (double r : fd.fit_ratio) worst = std::max(worst, r);
+      fd = sensors::undisturbed(fd, kFreeDecayFit);
+      const sensors::RingDownFit rd = sensors::fit_free_decays(path, fd, ch.rate, mains, harmonics);
       // Cycles the ring stays above the noise: ln(snr) / (2 pi zeta).
       const double best = fd.snr.empty() ? 0.0 : *std::max_element(fd.snr.begin(), fd.snr.end());
       const double cycles = rd.damping_ratio > 0 ? std::log(best) / (2 * M_PI * rd.damping_ratio) : 0.0;
@@ -265,7 +231,7 @@ int calibrate(const CalibrateOptions& o) {
                       "mount ring-down %.3f +- %.2g Hz, damping ratio %.4f +- %.2g (one fit over %zu of %zu free decays, each "
                       "from a pour's last impact; ring %.1f to %.1f times the noise; errors widened %.2fx by their scatter)",
                       rd.frequency_hz, rd.frequency_se, rd.damping_ratio, rd.damping_se, fd.windows.size(), located,
-                      *std::min_element(fd.snr.begin(), fd.snr.end()), best, birge);
+                      *std::min_element(fd.snr.begin(), fd.snr.end()), best, rd.error_widening);
         values.note(why);
       }
     }

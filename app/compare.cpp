@@ -79,32 +79,6 @@ std::vector<std::vector<double>> steps_table(const std::string& csv, const std::
   return out;
 }
 
-std::vector<double> steps_column(const std::string& csv, const std::string& column) {
-  std::ifstream f(csv);
-  if (!f) throw common::InputError(csv + ": cannot read (is the simulation directory a `rig run` result?)");
-  std::string header, line;
-  std::getline(f, header);
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(header);
-    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  }
-  const auto it = std::find(names.begin(), names.end(), column);
-  if (it == names.end()) throw common::InputError(csv + ": no column " + column);
-  const std::size_t col = it - names.begin();
-  std::map<int, double> by_step;  // realization 1 (the h/d of the others is alike)
-  while (std::getline(f, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (cells.size() <= col || cells[0] != "1") continue;
-    by_step[std::stoi(cells[1])] = std::stod(cells[col]);
-  }
-  std::vector<double> out;
-  for (const auto& [k, v] : by_step) out.push_back(v);
-  return out;
-}
-
 // Refuses (exit 2) a side whose steps do not follow the protocol compared
 // against: each step's loaded mass (base minus wall) must rise by the step
 // mass, and each window but the last must last the protocol's pour and wait,
@@ -192,7 +166,8 @@ int compare(const CompareOptions& o) {
   for (std::size_t r = 0; r < sim.runs.size() && r < loaded.size(); ++r)
     for (std::size_t k = 0; k < sim.runs[r].size() && k < loaded[r].size(); ++k)
       if (loaded[r][k] > 0.0) sim.runs[r][k].loaded_mass = loaded[r][k];
-  const std::vector<double> hd = steps_column(o.sim_dir + "/steps.csv", "h_over_d");
+  const auto hd_table = steps_table(o.sim_dir + "/steps.csv", "h_over_d");
+  const std::vector<double> hd = hd_table.empty() ? std::vector<double>{} : hd_table[0];  // realization 1's (the others' are alike)
 
   std::size_t steps = 0;
   for (const auto* s : {&lab, &sim})

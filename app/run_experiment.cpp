@@ -260,11 +260,12 @@ int run_experiment(const protocols::Experiment& e, const std::string& out_dir, i
   auto last_line = t0 - std::chrono::minutes(2);  // the first line at once, then (off a terminal) one a minute
   // The expected run time on this machine (the cost model, scaled by a cached
   // speed probe), for the time to go until the run's own pace is known.
-  const double expected_seconds = protocols::estimate_run_cost(e).seconds * e.realizations * cached_machine_speed_ratio();
+
   // The share of the run done, weighted by what each step costs (later steps
   // integrate a deeper bed: protocols::estimate_run_cost), so the time to go
   // does not shrink with a step count that grows cheap steps first.
   const protocols::RunCost cost = protocols::estimate_run_cost(e);
+  const double expected_seconds = cost.seconds * e.realizations * cached_machine_speed_ratio();
   const double step_time = e.pour_duration() + e.protocol.waiting_time;
   auto done_fraction = [&](int realization, const protocols::ProgressInfo& p) {
     if (!(cost.seconds > 0.0)) return (realization + p.sim_time / p.sim_end) / e.realizations;

@@ -93,17 +93,21 @@ std::vector<std::string> experiment_warnings(const Experiment& e) {
   // A run far dearer than the reference (a stiff material's short time step,
   // fine grains): said with its expected time before it starts.
   {
-    static const double reference = estimate_run_cost(
-        load_experiment_text(reference_experiment_yaml(), reference_experiment_name(), {})).seconds;
+    struct Reference {
+      double seconds, timestep;
+    };
+    static const Reference reference = [] {
+      const Experiment r = load_experiment_text(reference_experiment_yaml(), reference_experiment_name(), {});
+      return Reference{estimate_run_cost(r).seconds, experiment_timestep(r)};
+    }();
     const double expected = estimate_run_cost(e).seconds * e.realizations;
-    if (reference > 0.0 && expected > 10.0 * reference) {
+    if (reference.seconds > 0.0 && expected > 10.0 * reference.seconds) {
       std::ostringstream os;
       os.precision(3);
-      os << e.source << ": the run is expected to take " << expected / reference << " times the reference's ("
+      os << e.source << ": the run is expected to take " << expected / reference.seconds << " times the reference's ("
          << expected / 3600.0 << " CPU-hours on the calibration machine; `rig sweep --estimate` scales to this one): "
          << e.step_count() * e.grains_per_step() << " grains, a time step of " << experiment_timestep(e) << " s against the "
-         << "reference's " << experiment_timestep(load_experiment_text(reference_experiment_yaml(), reference_experiment_name(), {}))
-         << " s";
+         << "reference's " << reference.timestep << " s";
       out.push_back(os.str());
     }
   }

@@ -317,4 +317,37 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
   return fit;
 }
 
+FreeDecays undisturbed(const FreeDecays& fd, double max_fit_ratio) {
+  FreeDecays kept;
+  kept.quiet_level = fd.quiet_level;
+  kept.best_snr = fd.best_snr;
+  for (std::size_t k = 0; k < fd.windows.size(); ++k)
+    if (k < fd.fit_ratio.size() && fd.fit_ratio[k] < max_fit_ratio) {
+      kept.windows.push_back(fd.windows[k]);
+      kept.snr.push_back(fd.snr[k]);
+      kept.fit_ratio.push_back(fd.fit_ratio[k]);
+    }
+  return kept;
+}
+
+RingDownFit fit_free_decays(const std::vector<double>& x, const FreeDecays& fd, double rate, double mains_hz, int harmonics) {
+  if (fd.windows.size() < 2) return RingDownFit{};
+  RingDownFit fit = fit_ring_down(x, fd.windows, rate, mains_hz, harmonics);
+  if (!fit.found) return fit;
+  double cf = 0.0, cz = 0.0;
+  int used = 0;
+  for (const auto& w : fd.windows) {
+    const RingDownFit one = fit_ring_down(x, {w}, rate, mains_hz, harmonics);
+    if (!(one.frequency_se > 0.0) || !(one.damping_se > 0.0)) continue;
+    cf += std::pow((one.frequency_hz - fit.frequency_hz) / one.frequency_se, 2);
+    cz += std::pow((one.damping_ratio - fit.damping_ratio) / one.damping_se, 2);
+    ++used;
+  }
+  if (used >= 2) fit.error_widening = std::sqrt(std::max({1.0, cf / (used - 1), cz / (used - 1)}));
+  fit.frequency_se *= fit.error_widening;
+  fit.damping_se *= fit.error_widening;
+  fit.found = fit.frequency_se < 0.5 * fit.frequency_hz && fit.damping_se < 0.5 * fit.damping_ratio;
+  return fit;
+}
+
 }  // namespace sensors

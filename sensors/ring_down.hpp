@@ -14,6 +14,7 @@ struct RingDownFit {
   double noise_sd = 0.0;      // residual standard deviation (record units)
   std::vector<double> amplitudes;  // each window's initial ring amplitude (record units)
   bool found = false;              // both parameters determined to better than 50 %
+  double error_widening = 1.0;     // fit_free_decays: the Birge ratio its errors were widened by
 };
 
 // One decay per window [begin, end) of x (a pour's end onwards): each window
@@ -53,5 +54,16 @@ void start_after_last_impact(const std::vector<double>& x, FreeDecays& fd, doubl
 
 RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& windows,
                           double rate_hz, double mains_hz = 0.0, int harmonics = 0);
+
+// The decays of fd whose free ring fits to below max_fit_ratio times the
+// noise variance (in the others the bed still moved).
+FreeDecays undisturbed(const FreeDecays& fd, double max_fit_ratio);
+
+// fit_ring_down over fd's windows (none found with fewer than two: one decay
+// cannot check its own error). Each decay is then fitted alone, and the
+// errors are widened by the Birge ratio sqrt(chi^2 / (K - 1)) of their
+// scatter about the joint fit when it exceeds 1 (a decay the bed still
+// disturbed scatters more); `found` is judged after.
+RingDownFit fit_free_decays(const std::vector<double>& x, const FreeDecays& fd, double rate_hz, double mains_hz, int harmonics);
 
 }  // namespace sensors

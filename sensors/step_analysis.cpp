@@ -163,13 +163,16 @@ LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
   r.base = path_sum(roles.base, "base");
   for (std::size_t c = 0; c < names.size() && c < columns.size(); ++c) {
     if (names[c] != "step") continue;
+    // A step runs while the channel holds its index: it ends where the index
+    // changes (to the next step's, or to 0), or at the record's end.
     const std::vector<double>& m = columns[c];
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      const bool inside = m[i] >= 0.5, began = inside && (i == 0 || std::lround(m[i - 1]) != std::lround(m[i]));
-      if (began) r.marked_steps.emplace_back(i / rate, m.size() / rate);
-      if (!r.marked_steps.empty() && !inside && i > 0 && m[i - 1] >= 0.5) r.marked_steps.back().second = i / rate;
-      if (began && r.marked_steps.size() > 1 && r.marked_steps[r.marked_steps.size() - 2].second > i / rate)
-        r.marked_steps[r.marked_steps.size() - 2].second = i / rate;
+    long open = 0;
+    for (std::size_t i = 0; i <= m.size(); ++i) {
+      const long index = i < m.size() ? std::lround(m[i]) : 0;
+      if (index == open) continue;
+      if (open > 0) r.marked_steps.back().second = i / rate;
+      if (index > 0) r.marked_steps.emplace_back(i / rate, m.size() / rate);
+      open = index;
     }
     break;
   }

@@ -4,6 +4,8 @@
 // pours at least 98 % of every step's grains without a warning, and the
 // README's quick start prints the lines the README shows.
 #include <gtest/gtest.h>
+
+#include "../command_support.hpp"
 #include <unistd.h>
 
 #include <cstdio>
@@ -16,22 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string output(const std::string& args) {
-  std::string out;
-  if (FILE* p = popen((std::string(RIG_BINARY) + " " + args + " 2>&1").c_str(), "r")) {
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    pclose(p);
-  }
-  return out;
-}
+std::string slurp(const fs::path& p) { return rigtest::file_text(p); }
+std::string output(const std::string& args) { return rigtest::run_rig(args).text; }
 
 // The cells of the table row of `preset` in docs/demo.md.
 std::vector<std::string> table_row(const std::string& doc, const std::string& preset) {

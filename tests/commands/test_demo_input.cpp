@@ -2,6 +2,8 @@
 // presets), a scene too large for a demo (naming rig run), two presets with
 // --serve; each with a message and exit status 2, before anything runs.
 #include <gtest/gtest.h>
+
+#include "../command_support.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -152,15 +154,7 @@ TEST(DemoInput, ABusyPortIsRefused) {
 
 namespace {
 
-std::string run_output(const std::string& args) {
-  std::string out;
-  if (FILE* p = popen((std::string(RIG_BINARY) + " " + args + " 2>&1").c_str(), "r")) {
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    pclose(p);
-  }
-  return out;
-}
+std::string run_output(const std::string& args) { return rigtest::run_rig(args).text; }
 
 // A step that pours less than 98 % of its grains says so: the low pour from
 // a point, whose heap reaches the release point, pours about 86 %. (That

@@ -11,42 +11,22 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "../command_support.hpp"
 #include "common/statistics.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-// The rows of a CSV file as column name -> text.
-std::vector<std::map<std::string, std::string>> read_rows(const fs::path& p) {
-  std::ifstream f(p);
-  std::vector<std::string> header;
-  std::vector<std::map<std::string, std::string>> rows;
-  for (std::string line; std::getline(f, line);) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (header.empty()) {
-      header = cells;
-      continue;
-    }
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) row[header[i]] = cells[i];
-    rows.push_back(row);
-  }
-  return rows;
-}
+using rigtest::csv_rows;
 
-int run(const std::string& args) {
-  const int status = std::system((std::string(RIG_BINARY) + " plan " + args + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& args) { return rigtest::run_rig("plan " + args).status; }
 
 TEST(PlanCampaign, RealizationsNeededMatchAHandComputation) {
   const fs::path dir = fs::temp_directory_path() / ("rig_plan_campaign_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   ASSERT_EQ(run("--campaign " + std::string(RIG_TEST_DATA) + "/campaign --out " + dir.string()), 0);
-  const auto rows = read_rows(dir / "campaign_needed.csv");
+  const auto rows = csv_rows(dir / "campaign_needed.csv");
   ASSERT_EQ(rows.size(), 2u);
   // By hand: pooled sd = sqrt((2 s1^2 + 2 s2^2) / 4) with 4 df, its 90 % upper
   // bound sd sqrt(4 / chi2_0.1(4)), the difference pour_3.5cm - reference,
@@ -75,7 +55,7 @@ TEST(PlanCampaign, RealizationsNeededMatchAHandComputation) {
   ASSERT_EQ(run(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml --campaign " + std::string(RIG_TEST_DATA) +
                 "/campaign/summary.csv --difference 0.02 --out " + dir.string()),
             0);
-  const auto given = read_rows(dir / "campaign_needed.csv");
+  const auto given = csv_rows(dir / "campaign_needed.csv");
   ASSERT_EQ(given.size(), 2u);
   EXPECT_EQ(given[0].at("sim_needed"), "2");
   EXPECT_EQ(given[0].at("sim_needed_upper90"), "3");
@@ -83,7 +63,7 @@ TEST(PlanCampaign, RealizationsNeededMatchAHandComputation) {
   EXPECT_EQ(given[1].at("sim_needed_upper90"), "12");
   EXPECT_EQ(given[0].at("welch_t"), "nan");
   // The seed scatter table has every point's step.
-  EXPECT_EQ(read_rows(dir / "campaign_scatter.csv").size(), 4u);
+  EXPECT_EQ(csv_rows(dir / "campaign_scatter.csv").size(), 4u);
   fs::remove_all(dir);
 }
 

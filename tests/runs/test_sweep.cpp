@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "../command_support.hpp"
 #include "common/yaml_reader.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/run_cost.hpp"
@@ -341,15 +342,7 @@ TEST(SweepFile, EveryShippedSweepValidates) {
 
 namespace {
 
-std::string command_output(const std::string& cmd) {
-  std::string out;
-  if (FILE* p = popen((cmd + " 2>&1").c_str(), "r")) {
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    pclose(p);
-  }
-  return out;
-}
+std::string command_output(const std::string& cmd) { return rigtest::run_command(cmd).text; }
 
 // The wall time of `rig sweep --estimate`'s last line ("about H:MM:SS of wall time").
 double estimated_wall_seconds(const std::string& text) {
