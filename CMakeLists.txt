@@ -43,6 +43,7 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(GTest REQUIRED)
 
 add_subdirectory(common)
+add_subdirectory(lab_formats)
 add_subdirectory(formats)
 add_subdirectory(sim)
 add_subdirectory(rig)

@@ -10,7 +10,7 @@
 #include <map>
 
 #include "common/yaml_reader.hpp"
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "sweep.hpp"
 
 namespace fs = std::filesystem;

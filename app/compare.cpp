@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "common/yaml_reader.hpp"
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "protocols/experiment.hpp"
 #include "rig/step_noise.hpp"
 #include "sensors/step_analysis.hpp"

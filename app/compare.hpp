@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 
 namespace rig_app {
 

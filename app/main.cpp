@@ -26,7 +26,7 @@
 #include "rig/acquisition.hpp"
 #include "formats/run_archive.hpp"
 #include "run_experiment.hpp"
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "sim/scene.hpp"
 #include "sweep.hpp"
 

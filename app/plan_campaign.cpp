@@ -10,7 +10,7 @@
 
 #include "common/statistics.hpp"
 #include "common/yaml_reader.hpp"
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "plan.hpp"
 #include "rig/step_noise.hpp"
 

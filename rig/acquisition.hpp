@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "common/yaml_reader.hpp"
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "rig/load_path.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/dem_system.hpp"

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 
 namespace sensors {
 

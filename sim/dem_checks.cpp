@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "sim/contact_law.hpp"
 #include "sim/timestep.hpp"
 
 namespace sim {
@@ -72,20 +73,16 @@ double DemSystem::elastic_energy() const {
       if (r >= rsum) continue;
       const double delta = rsum - r, r_eff = p_.radius[i] * p_.radius[j] / rsum;
       const PairCoefficients& pc = materials_.pair(p_.material[i], p_.material[j]);
-      const double sq = std::sqrt(r_eff * delta);
-      // Normal: integral of 4/3 E* sqrt(R* x) x dx; tangential: k_t xi^2 / 2.
       const double xi2 = list_.shear_x[k] * list_.shear_x[k] + list_.shear_y[k] * list_.shear_y[k] + list_.shear_z[k] * list_.shear_z[k];
-      e += (8.0 / 15.0) * pc.effective_youngs * sq * delta * delta + 0.5 * 8.0 * pc.effective_shear * sq * xi2;
+      e += HertzHistory::elastic_energy(pc, r_eff, delta, xi2);
     }
   for (std::size_t w = 0; w < walls_.size(); ++w)
     for (int i : wall_candidates_[w]) {
       Vec3 n;
       const double gap = walls_[w].surface_gap(p_.position(i), p_.radius[i], n);
       if (gap >= 0.0) continue;
-      const double delta = -gap, sq = std::sqrt(p_.radius[i] * delta);
-      const PairCoefficients& pc = materials_.pair(p_.material[i], walls_[w].material);
       const Vec3& xi = wall_shear_[w][i];
-      e += (8.0 / 15.0) * pc.effective_youngs * sq * delta * delta + 0.5 * 8.0 * pc.effective_shear * sq * dot(xi, xi);
+      e += HertzHistory::elastic_energy(materials_.pair(p_.material[i], walls_[w].material), p_.radius[i], -gap, dot(xi, xi));
     }
   return e;
 }
@@ -99,7 +96,7 @@ std::vector<double> DemSystem::contact_load() const {
       const double rsum = p_.radius[i] + p_.radius[j], r = norm(p_.position(i) - p_.position(j));
       if (r >= rsum) continue;
       const double delta = rsum - r, r_eff = p_.radius[i] * p_.radius[j] / rsum;
-      const double f = (4.0 / 3.0) * materials_.pair(p_.material[i], p_.material[j]).effective_youngs * std::sqrt(r_eff * delta) * delta;
+      const double f = HertzHistory::elastic_normal_force(materials_.pair(p_.material[i], p_.material[j]), r_eff, delta);
       load[i] += f;
       load[j] += f;
     }
@@ -108,8 +105,7 @@ std::vector<double> DemSystem::contact_load() const {
       Vec3 n;
       const double gap = walls_[w].surface_gap(p_.position(i), p_.radius[i], n);
       if (gap >= 0.0) continue;
-      const double delta = -gap;
-      load[i] += (4.0 / 3.0) * materials_.pair(p_.material[i], walls_[w].material).effective_youngs * std::sqrt(p_.radius[i] * delta) * delta;
+      load[i] += HertzHistory::elastic_normal_force(materials_.pair(p_.material[i], walls_[w].material), p_.radius[i], -gap);
     }
   return load;
 }

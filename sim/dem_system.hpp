@@ -75,16 +75,13 @@ struct SimulationSettings {
   // in cell order (z, then y, then x) before the build, so that neighbours are
   // close in memory. Changes only the order of force sums; deterministic.
   int sort_every = 0;
-  // Grain-grain contacts four at a time (AVX2 builds; rows near a sleeping
-  // grain take the one-pair loop with its wake tests).
-  // Same results bit for bit; false runs the one-pair-at-a-time loop, which
-  // the tests compare it with.
+  // The contact law on many contacts at once, as wide as the CPU allows
+  // (wide_law.hpp: AVX-512 eight, AVX2 four; chosen at run time), with the
+  // touching pairs found four at a time in AVX2 builds. Rows near a sleeping
+  // grain take the one-pair loop with its wake tests. The same law, equal to
+  // rounding; false runs the one-contact-at-a-time loops, which the tests
+  // compare it with.
   bool four_wide_contacts = true;
-  // With four_wide_contacts: the pair law as wide as the CPU allows, chosen
-  // at run time (wide_law.hpp: AVX-512 where the CPU has it), the four-wide
-  // law's operations lane by lane (equal to rounding). Off: on the Xeon
-  // measured it is no faster than the four-wide law (docs/threads.md).
-  bool wide_law = false;
   Shortcuts shortcuts;
 };
 
@@ -113,33 +110,30 @@ namespace detail {
 // would cost the other a transfer between cores.)
 struct alignas(64) PairScratch {
   std::vector<int> k;
-  bool use_wide = false;  // the law through wide_law() (SimulationSettings::wide_law)
   void reserve(std::size_t n) {
     if (k.size() < n) k.resize(n);
   }
 };
-// The touching wall contacts of a thread's candidates (the four-wide wall
-// loop): candidate index, normal and overlap. Sized once per wall block and
-// written by index, so a contact costs five stores and no capacity tests.
+// The touching wall contacts of a thread's candidates (the wide wall law):
+// candidate index, grain, normal and overlap in; force and n x F_t out. Sized
+// once per wall block and written by index, so a contact costs a few stores
+// and no capacity tests.
 struct alignas(64) WallTouchScratch {
-  std::vector<int> c;
-  std::vector<double> nx, ny, nz, overlap;
+  std::vector<int> c, grain;
+  std::vector<double> nx, ny, nz, overlap, fx, fy, fz, qx, qy, qz;
   int size = 0;
-  // Room for `candidates` contacts and the three spare lanes of pad().
   void start(int candidates) {
-    const std::size_t need = static_cast<std::size_t>(candidates) + 3;
+    const std::size_t need = static_cast<std::size_t>(candidates);
     if (c.size() < need) {
-      c.resize(need); nx.resize(need); ny.resize(need); nz.resize(need); overlap.resize(need);
+      c.resize(need);
+      grain.resize(need);
+      for (auto* v : {&nx, &ny, &nz, &overlap, &fx, &fy, &fz, &qx, &qy, &qz}) v->resize(need);
     }
     size = 0;
   }
-  void push(int cand, const Vec3& n, double d) {
-    c[size] = cand; nx[size] = n.x; ny[size] = n.y; nz[size] = n.z; overlap[size] = d;
+  void push(int cand, int i, const Vec3& n, double d) {
+    c[size] = cand; grain[size] = i; nx[size] = n.x; ny[size] = n.y; nz[size] = n.z; overlap[size] = d;
     ++size;
-  }
-  void pad() {
-    const int last = size - 1;
-    for (int l = 0; l < 3; ++l) push(c[last], Vec3{nx[last], ny[last], nz[last]}, overlap[last]);
   }
 };
 // A block's share of a wall tally's sums, kept in registers and stored once
@@ -149,6 +143,9 @@ struct TallySums {
   int contacts = 0;
 };
 }  // namespace detail
+
+template <ContactLaw Law, bool Shortcut>
+class ForcePass;  // one force evaluation, in stages (sim/contact_forces.cpp)
 
 class DemSystem {
  public:
@@ -231,7 +228,8 @@ class DemSystem {
   void load_state(const StateArchive& a, const std::string& prefix);
 
  private:
-  template <ContactLaw Law, bool Shortcut> void compute_forces(bool update_history);
+  template <ContactLaw Law, bool Shortcut>
+  friend class ForcePass;
   void compute_forces(bool update_history);
   void rebuild_neighbors();
   void note_one_material();
@@ -311,9 +309,9 @@ class DemSystem {
   // gives the same results.
   void owner_block(int n, int tid, int team, int& b, int& e) const;
   // x, y, z, r | vx, vy, vz, m | wx, wy, wz, 1/m per grain, one record each
-  // (packed_rows.hpp), for the four-wide kernels.
+  // (packed_rows.hpp), for the wide kernels.
   detail::LineBuffer packed_rows_;
-  // The four-wide pair kernel's sums, a grain's fx, fy, fz, 0 | tx, ty, tz, 0
+  // The wide pair kernel's sums, a grain's fx, fy, fz, 0 | tx, ty, tz, 0
   // in one line: one 32-byte add per grain and contact instead of six
   // scattered ones. They start at the weight and go to f after the pairs.
   detail::LineBuffer packed_sums_;
@@ -321,7 +319,7 @@ class DemSystem {
   // rows above are packed, and the packed sums start at the weight.
   bool rows_packed_ = false;
   int one_material_ = -1;  // every grain's material at the last list build or load, -1 if mixed
-  std::vector<detail::WallTouchScratch> wall_touch_;  // per thread, for the four-wide wall loop
+  std::vector<detail::WallTouchScratch> wall_touch_;  // per thread, for the wide wall law
   std::vector<detail::PairScratch> pair_scratch_;     // per thread, for the brute-force pair kernel
   std::vector<double> thread_max_overlap_;
   std::vector<char> state_;        // GrainState per grain

@@ -167,7 +167,7 @@ struct DriftOutputs {
   start_packed_sums(o.f4, o.t4, static_cast<std::size_t>(i), o.mass[i], o.gravity);
 }
 
-// kick_drift() that also writes the four-wide kernel's packed rows and starts
+// kick_drift() that also writes the wide kernels' packed rows and starts
 // the packed sums at the weight: the grain is in
 // registers here, so the contact pass need not read all of its arrays again.
 // The kick and drift are kick_drift_block's operations (one FMA each), so the
@@ -246,7 +246,7 @@ constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState
 // the largest squared displacement of an awake grain since the list build and,
 // with x1 (the positions at the last spring forget), of a grain not asleep
 // since then (the springs' clock, see DemSystem::forget_separated_springs).
-// With o (AVX2), it also writes the four-wide kernel's packed rows and starts
+// With o (AVX2), it also writes the wide kernels' packed rows and starts
 // the packed sums at the weight, as kick_drift_pack does.
 inline std::pair<double, double> kick_drift_states_block(double* __restrict x, double* __restrict y, double* __restrict z, double* __restrict vx,
                                double* __restrict vy, double* __restrict vz, double* __restrict wx,

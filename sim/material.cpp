@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/contact_law.hpp"
+
 namespace sim {
 
 int MaterialTable::add_material(const Material& m) {
@@ -44,8 +46,7 @@ void MaterialTable::set_interaction(int a, int b, const PairInteraction& p) {
   c.beta_clipped = damping_beta_clipped(p.restitution);
   c.sqrt_two_youngs = std::sqrt(2.0 * c.effective_youngs);
   c.sqrt_eight_shear = std::sqrt(8.0 * c.effective_shear);
-  const double normal_part = (4.0 / 3.0) * c.effective_youngs, tangential_part = 3.5 * 8.0 * c.effective_shear;
-  c.step_stiffness = normal_part + tangential_part;
+  c.step_stiffness = HertzHistory::step_stiffness(c.effective_youngs, c.effective_shear);
   c.defined = true;
   pairs_[a * stride_ + b] = c;
   pairs_[b * stride_ + a] = c;

@@ -31,7 +31,7 @@ struct PairCoefficients {
   double beta_clipped = 0.0;      // damping factor giving exact e when Fn is clipped at 0
   double sqrt_two_youngs = 0.0;   // sqrt(2 E*), sqrt(8 G*): the damping's constant factors
   double sqrt_eight_shear = 0.0;
-  // (4/3) E* + 3.5 * 8 G*: normal plus (rotational-inertia-scaled) tangential
+  // HertzHistory::step_stiffness: normal plus (rotational-inertia-scaled) tangential
   // stiffness per sqrt(R* delta), the adaptive step's bound; rounded once here
   // so every contact loop computes the same bound.
   double step_stiffness = 0.0;

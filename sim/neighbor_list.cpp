@@ -15,12 +15,39 @@ void NeighborList::build(const ParticleArrays& p, double skin, ThreadTeam& threa
   old_sx_.swap(shear_x); old_sy_.swap(shear_y); old_sz_.swap(shear_z);
   old_touching_.swap(touching);
   old_nref_.swap(normal_ref);
-  const int old_n = old_offset_.empty() ? 0 : static_cast<int>(old_offset_.size()) - 1;
-
   offset.assign(n + 1, 0);
   if (n == 0) { neighbor.clear(); row.clear(); shear_x.clear(); shear_y.clear(); shear_z.clear(); touching.clear(); normal_ref.clear(); return; }
+  make_grid(p, skin, include);
+  const int nt = std::max(1, threads);
+  thread_j_.resize(nt);
+  row_count_.assign(n, 0);
+  threads_team.run(nt, [&](int tid, int team) {
+    int begin, end;
+    thread_range(n, tid, team, begin, end);
+    std::vector<int>& out = thread_j_[tid];
+    out.clear();
+    for (int i = begin; i < end; ++i) row_count_[i] = find_row(p, skin, i, out);
+    threads_team.barrier();
+    if (tid == 0) {
+      for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + row_count_[i];
+      neighbor.resize(offset[n]);
+      row.resize(offset[n]);
+      shear_x.assign(offset[n], 0.0); shear_y.assign(offset[n], 0.0); shear_z.assign(offset[n], 0.0);
+      touching.assign(offset[n], 0);
+      normal_ref.assign(offset[n], 0.0);
+    }
+    threads_team.barrier();
+    // Each thread copies its rows (contiguous) and carries the history over.
+    std::copy(out.begin(), out.end(), neighbor.begin() + offset[begin]);
+    for (int i = begin; i < end; ++i) std::fill(row.begin() + offset[i], row.begin() + offset[i + 1], i);
+    carry_history(begin, end);
+  });
+}
 
-  // Grid over the bounding box; cells at least one cutoff wide.
+// The cell grid over the included grains' bounding box: cells at least one
+// cutoff wide, the grains sorted into them (a counting sort).
+void NeighborList::make_grid(const ParticleArrays& p, double skin, const char* include) {
+  const int n = static_cast<int>(p.size());
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   double rmax = 0.0;
   auto in = [&](int i) { return include == nullptr || include[i] != 0; };
@@ -65,85 +92,70 @@ void NeighborList::build(const ParticleArrays& p, double skin, ThreadTeam& threa
   }
   for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_items_.resize(n);
-  {
-    std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (int i = 0; i < n; ++i)
-      if (cell_of_[i] >= 0) cell_items_[fill[cell_of_[i]]++] = i;
-  }
+  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (int i = 0; i < n; ++i)
+    if (cell_of_[i] >= 0) cell_items_[fill[cell_of_[i]]++] = i;
+}
 
-  const int nt = std::max(1, threads);
-  thread_j_.resize(nt);
-  row_count_.assign(n, 0);
-  threads_team.run(nt, [&](int tid, int team) {
-    int begin, end;
-    thread_range(n, tid, team, begin, end);
-    std::vector<int>& out = thread_j_[tid];
-    out.clear();
-    for (int i = begin; i < end; ++i) {
-      const int c = cell_of_[i];
-      if (c < 0) { row_count_[i] = 0; continue; }
-      const int cx = c % dim[0], cy = (c / dim[0]) % dim[1], cz = c / (dim[0] * dim[1]);
-      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
-      int count = 0;
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z = cz + dz;
-        if (z < 0 || z >= dim[2]) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int y = cy + dy;
-          if (y < 0 || y >= dim[1]) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = cx + dx;
-            if (x < 0 || x >= dim[0]) continue;
-            const int cell = (z * dim[1] + y) * dim[0] + x;
-            // A cell's items are in ascending order, so those above i are
-            // its tail: found from the end, a cell of lower indices only
-            // (most of the lower half of the stencil, once the grains are
-            // sorted by cell) costs one comparison.
-            const int cb = cell_start_[cell], ce = cell_start_[cell + 1];
-            int k0 = ce;
-            while (k0 > cb && cell_items_[k0 - 1] > i) --k0;
-            for (int k = k0; k < ce; ++k) {
-              const int j = cell_items_[k];
-              const double ddx = xi - p.x[j], ddy = yi - p.y[j], ddz = zi - p.z[j];
-              const double cut = ri + p.radius[j] + skin;
-              if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) { out.push_back(j); ++count; }
-            }
-          }
-        }
-      }
-      row_count_[i] = count;
-    }
-    threads_team.barrier();
-    if (tid == 0) {
-      for (int i = 0; i < n; ++i) offset[i + 1] = offset[i] + row_count_[i];
-      neighbor.resize(offset[n]);
-      row.resize(offset[n]);
-      shear_x.assign(offset[n], 0.0); shear_y.assign(offset[n], 0.0); shear_z.assign(offset[n], 0.0);
-      touching.assign(offset[n], 0);
-      normal_ref.assign(offset[n], 0.0);
-    }
-    threads_team.barrier();
-    // Each thread copies its rows (contiguous) and carries the history over.
-    std::copy(out.begin(), out.end(), neighbor.begin() + offset[begin]);
-    for (int i = begin; i < end; ++i) std::fill(row.begin() + offset[i], row.begin() + offset[i + 1], i);
-    for (int i = begin; i < end; ++i) {
-      if (i >= old_n) continue;
-      const int ob = old_offset_[i], oe = old_offset_[i + 1];
-      if (ob == oe) continue;
-      for (int k = offset[i]; k < offset[i + 1]; ++k) {
-        const int j = neighbor[k];
-        for (int q = ob; q < oe; ++q) {
-          if (old_neighbor_[q] == j) {
-            if (!keeps_history(old_touching_[q])) break;
-            touching[k] = 1;
-            shear_x[k] = old_sx_[q]; shear_y[k] = old_sy_[q]; shear_z[k] = old_sz_[q];
-            normal_ref[k] = old_nref_[q];
-            break;
-          }
+// Row i: the grains j > i of the 27 cells around i's within the cutoff,
+// appended to out; returns their count.
+int NeighborList::find_row(const ParticleArrays& p, double skin, int i, std::vector<int>& out) const {
+  const int c = cell_of_[i];
+  if (c < 0) return 0;
+  const int* dim = dim_;
+  const int cx = c % dim[0], cy = (c / dim[0]) % dim[1], cz = c / (dim[0] * dim[1]);
+  const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+  int count = 0;
+  for (int dz = -1; dz <= 1; ++dz) {
+    const int z = cz + dz;
+    if (z < 0 || z >= dim[2]) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int y = cy + dy;
+      if (y < 0 || y >= dim[1]) continue;
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = cx + dx;
+        if (x < 0 || x >= dim[0]) continue;
+        const int cell = (z * dim[1] + y) * dim[0] + x;
+        // A cell's items are in ascending order, so those above i are its
+        // tail: found from the end, a cell of lower indices only (most of the
+        // lower half of the stencil, once the grains are sorted by cell)
+        // costs one comparison.
+        const int cb = cell_start_[cell], ce = cell_start_[cell + 1];
+        int k0 = ce;
+        while (k0 > cb && cell_items_[k0 - 1] > i) --k0;
+        for (int k = k0; k < ce; ++k) {
+          const int j = cell_items_[k];
+          const double ddx = xi - p.x[j], ddy = yi - p.y[j], ddz = zi - p.z[j];
+          const double cut = ri + p.radius[j] + skin;
+          if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) { out.push_back(j); ++count; }
         }
       }
     }
-  });
+  }
+  return count;
+}
+
+// Rows [begin, end): the pairs of the old list that keep their history
+// (keeps_history) give it to the same pairs in the new one.
+void NeighborList::carry_history(int begin, int end) {
+  const int old_n = old_offset_.empty() ? 0 : static_cast<int>(old_offset_.size()) - 1;
+  for (int i = begin; i < end; ++i) {
+    if (i >= old_n) continue;
+    const int ob = old_offset_[i], oe = old_offset_[i + 1];
+    if (ob == oe) continue;
+    for (int k = offset[i]; k < offset[i + 1]; ++k) {
+      const int j = neighbor[k];
+      for (int q = ob; q < oe; ++q) {
+        if (old_neighbor_[q] == j) {
+          if (!keeps_history(old_touching_[q])) break;
+          touching[k] = 1;
+          shear_x[k] = old_sx_[q]; shear_y[k] = old_sy_[q]; shear_z[k] = old_sz_[q];
+          normal_ref[k] = old_nref_[q];
+          break;
+        }
+      }
+    }
+  }
 }
 
 void NeighborList::renumber(const std::vector<int>& nw) {

@@ -65,6 +65,9 @@ class NeighborList {
   void load(const StateArchive& a, const std::string& prefix);
 
  private:
+  void make_grid(const ParticleArrays& p, double skin, const char* include);
+  int find_row(const ParticleArrays& p, double skin, int i, std::vector<int>& out) const;
+  void carry_history(int begin, int end);
   // Previous list, kept to carry contact history across rebuilds.
   std::vector<int> old_offset_, old_neighbor_;
   std::vector<double> old_sx_, old_sy_, old_sz_;

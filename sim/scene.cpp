@@ -86,7 +86,7 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector
     if (root[name].IsDefined()) s.other_sections[name].reset(root[name]);
   const YAML::Node sc = r.require(root, "scene", "");
   r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed",
-                              "allowed_initial_overlap", "sort_every", "wide_law"});
+                              "allowed_initial_overlap", "sort_every"});
   s.duration = r.number(r.require(sc, "duration", "scene"), "scene.duration", positive("s"));
   if (sc["timestep"].IsDefined()) s.timestep = r.number(sc["timestep"], "scene.timestep", positive("s"));
   if (sc["gravity"].IsDefined()) s.gravity = r.vec3(sc["gravity"], "scene.gravity");
@@ -98,7 +98,6 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector
   }
   s.skin = r.number(sc, "skin", "scene", non_negative("m"), 0.0);
   if (sc["sort_every"].IsDefined()) s.sort_every = static_cast<int>(r.integer(sc["sort_every"], "scene.sort_every", 0, 1000000));
-  if (sc["wide_law"].IsDefined()) s.wide_law = r.boolean(sc["wide_law"], "scene.wide_law");
   {
     Range frac;
     frac.lo = 0.0; frac.lo_open = false; frac.hi = 0.05; frac.hi_open = false;
@@ -244,7 +243,6 @@ DemSystem build_system(const Scene& scene, int threads, bool choose_workers) {
   set.law = scene.law;
   set.skin = scene.skin;
   set.sort_every = scene.sort_every;
-  set.wide_law = scene.wide_law;
   set.threads = threads;
   set.choose_workers = choose_workers;
   DemSystem sys(scene.materials, set);
@@ -263,7 +261,6 @@ void write_scene_state(const Scene& scene, const DemSystem& sys, double duration
                scene.gravity.z, scene.law == ContactLaw::Liggghts ? "liggghts" : "corrected");
   if (scene.skin > 0) std::fprintf(f, "  skin: %.17g\n", scene.skin);
   if (scene.sort_every > 0) std::fprintf(f, "  sort_every: %d\n", scene.sort_every);
-  if (scene.wide_law) std::fprintf(f, "  wide_law: true\n");
   std::fprintf(f, "  allowed_initial_overlap: 0.05  # static contacts of the saved state\n");
   if (scene.max_impact_speed) std::fprintf(f, "  max_impact_speed: %.17g\n", *scene.max_impact_speed);
   std::fprintf(f, "materials:\n");

@@ -30,7 +30,6 @@ struct Scene {
   ContactLaw law = ContactLaw::Liggghts;
   double skin = 0.0;  // 0 = automatic
   int sort_every = 0;  // list builds between renumberings of the grains in cell order (0 = never)
-  bool wide_law = false;  // see SimulationSettings::wide_law
   std::optional<double> max_impact_speed;
   // Initial overlaps accepted, as a fraction of the smaller radius (a settled
   // state written by a run has small static overlaps); 0 for hand-made scenes.

@@ -54,7 +54,7 @@ DemSystem::Drift DemSystem::first_half_kick_and_drift(double dt) {
   const bool have_reference = d.have_reference;
   const auto owners = [&](int tid, int team, int& b, int& e) { owner_block(n, tid, team, b, e); };
 #ifdef __AVX2__
-  // With the four-wide contacts the pass also packs the rows and starts the
+  // With the wide contacts the pass also packs the rows and starts the
   // packed sums at the weight, each grain by the thread that owns it in the
   // force split (see compute_forces).
   auto packing = [&] {

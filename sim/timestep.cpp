@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim/contact_law.hpp"
+
 namespace sim {
 
 double rayleigh_time(const Material& m, double radius) {
@@ -20,7 +22,7 @@ double hertz_max_overlap(double e, double r, double m, double v) {
 
 double hertz_max_force(double e, double r, double m, double v) {
   const double d = hertz_max_overlap(e, r, m, v);
-  return 4.0 / 3.0 * e * std::sqrt(r) * std::pow(d, 1.5);
+  return hertz::kNormal * e * std::sqrt(r) * std::pow(d, 1.5);
 }
 
 TimestepBound timestep_bound(const MaterialTable& mt, const std::vector<GrainKind>& grains,

@@ -5,18 +5,16 @@
 // The candidates come from the list build (grains within a skin of the wall).
 // A first pass finds each one's gap with the wall's own formula (a plane:
 // the signed distance; the tube: R - |r_xy| - r), with no branch on the shape
-// inside the loop; the touching ones then go through the contact law four at
-// a time. A sleeping grain's contact is frozen: its stored force still loads
+// inside the loop; the touching ones then go through the wide contact law
+// (wide_law.hpp). A sleeping grain's contact is frozen: its stored force still loads
 // the wall.
 #include <algorithm>
 #include <cmath>
-#ifdef __AVX2__
-#include <immintrin.h>
-#endif
 
-#include "sim/contact_law_x4.hpp"
+#include "sim/contact_law.hpp"
 #include "sim/dem_system.hpp"
-#include "sim/simd4.hpp"
+#include "sim/packed_rows.hpp"
+#include "sim/wide_law.hpp"
 
 namespace sim {
 
@@ -66,8 +64,8 @@ template <class Hit>
 
 }  // namespace
 
-// One contact, one at a time (no AVX2; a sleeping grain's contact after a
-// list build, computed once without advancing its history).
+// One contact, one at a time (no wide target; a sleeping grain's contact
+// after a list build, computed once without advancing its history).
 template <ContactLaw Law, bool Shortcut>
 double DemSystem::wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, TallySums& sums,
                                    WallTally& tally) {
@@ -124,8 +122,7 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
     if (h.touching) add_to_tally(sums, tally, wall.point, h.force, h.point, h.normal, p_.z[cand[c]]);
     return true;
   };
-#ifdef __AVX2__
-  if (settings_.four_wide_contacts) {
+  if (settings_.four_wide_contacts && wide_law_lanes() > 0) {
     WallTouchScratch& t = wall_touch_[tid];
     t.start(ce - cb);
     const double* xr = packed_rows_.data();
@@ -147,58 +144,33 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
           hits[c].valid = true;
           continue;
         }
-        t.push(c, nrm, -gap);
+        t.push(c, i, nrm, -gap);
       }
     };
     if (wall.shape == WallShape::Plane) find_gaps([&](const Vec3& x, double r, Vec3& nrm) { return wall.plane_gap(x, r, nrm); });
     else find_gaps([&](const Vec3& x, double r, Vec3& nrm) { return wall.cylinder_gap(x, r, nrm); });
     const int nc = t.size;
-    if (nc > 0) t.pad();  // spare lanes repeat the last contact; only real ones are applied
-    const double *vm = xr + kVelocityRow, *wq = xr + kSpinRow;
-    const PairCoefficients* wall_kind = one_material_ >= 0 ? &materials_.pair(one_material_, wall.material) : nullptr;
     const bool adaptive = Shortcut && settings_.shortcuts.adaptive_timestep;
-    for (int q = 0; q < nc; q += 4) {
-      const int lanes = std::min(4, nc - q);
-      int ii[4];
-      const PairCoefficients* pcs[4];
-      for (int l = 0; l < 4; ++l) {
-        ii[l] = cand[t.c[q + l]];
-        pcs[l] = wall_kind ? wall_kind : &materials_.pair(p_.material[ii[l]], wall.material);
-      }
-      V4 a[4], va[4], wa[4];
-      load_columns(xr, ii, a); load_columns(vm, ii, va); load_columns(wq, ii, wa);
-      const V4 overlap = _mm256_loadu_pd(t.overlap.data() + q);
-      const V4 ci = a[3] - v4(0.5) * overlap;
-      const FourStates st{_mm256_loadu_pd(t.nx.data() + q), _mm256_loadu_pd(t.ny.data() + q),
-                          _mm256_loadu_pd(t.nz.data() + q), overlap, va[0] - v4(wall.velocity.x),
-                          va[1] - v4(wall.velocity.y), va[2] - v4(wall.velocity.z), wa[0] * ci, wa[1] * ci,
-                          wa[2] * ci, a[3], va[3]};
-      FourContacts o;
-      const Vec3 &s0 = shear[ii[0]], &s1 = shear[ii[1]], &s2 = shear[ii[2]], &s3 = shear[ii[3]];
-      o.sx = _mm256_set_pd(s3.x, s2.x, s1.x, s0.x);
-      o.sy = _mm256_set_pd(s3.y, s2.y, s1.y, s0.y);
-      o.sz = _mm256_set_pd(s3.z, s2.z, s1.z, s0.z);
-      V4 sqrt_rd, stiffness;
-      hertz_law_x4<Law>(st, pcs, wall_kind, last_dt_, update_history, o, sqrt_rd, stiffness);
-      if (adaptive) {
-        const V4 w2 = stiffness * sqrt_rd / va[3];  // spare lanes repeat a real contact
-        omega2 = std::max(omega2, std::max(std::max(w2[0], w2[1]), std::max(w2[2], w2[3])));
-      }
-      for (int l = 0; l < lanes; ++l) {
-        const int c = t.c[q + l], i = ii[l];
-        const double overlap_l = t.overlap[q + l], ri = p_.radius[i];
-        const double ci_l = ri - 0.5 * overlap_l;
-        shear[i] = Vec3{o.sx[l], o.sy[l], o.sz[l]};
-        p_.fx[i] += o.fx[l]; p_.fy[i] += o.fy[l]; p_.fz[i] += o.fz[l];
-        p_.tx[i] -= ci_l * o.qx[l]; p_.ty[i] -= ci_l * o.qy[l]; p_.tz[i] -= ci_l * o.qz[l];
-        const Vec3 nrm{t.nx[q + l], t.ny[q + l], t.nz[q + l]};
-        touch(hits[c], sums, tally, wall.point, Vec3{-o.fx[l], -o.fy[l], -o.fz[l]}, p_.position(i) - nrm * ci_l, nrm,
-              p_.z[i]);
-        ratio = std::max(ratio, overlap_l / ri);
-      }
+    if (nc > 0) {
+      const WideWallContacts a{xr, xr + kVelocityRow, xr + kSpinRow, t.grain.data(), t.nx.data(), t.ny.data(),
+                               t.nz.data(), t.overlap.data(), shear.data(), wall.velocity,
+                               one_material_ >= 0 ? &materials_.pair(one_material_, wall.material) : nullptr,
+                               materials_.pair_data(), materials_.pair_stride(), p_.material.data(), wall.material,
+                               t.fx.data(), t.fy.data(), t.fz.data(), t.qx.data(), t.qy.data(), t.qz.data()};
+      const double w2 = wide_wall_law(Law, adaptive, last_dt_, update_history, a, nc);
+      if (adaptive) omega2 = std::max(omega2, w2);
+    }
+    for (int q = 0; q < nc; ++q) {
+      const int c = t.c[q], i = t.grain[q];
+      const double overlap = t.overlap[q], ri = p_.radius[i];
+      const double ci = ri - 0.5 * overlap;
+      p_.fx[i] += t.fx[q]; p_.fy[i] += t.fy[q]; p_.fz[i] += t.fz[q];
+      p_.tx[i] -= ci * t.qx[q]; p_.ty[i] -= ci * t.qy[q]; p_.tz[i] -= ci * t.qz[q];
+      const Vec3 nrm{t.nx[q], t.ny[q], t.nz[q]};
+      touch(hits[c], sums, tally, wall.point, Vec3{-t.fx[q], -t.fy[q], -t.fz[q]}, p_.position(i) - nrm * ci, nrm, p_.z[i]);
+      ratio = std::max(ratio, overlap / ri);
     }
   } else
-#endif
   {
     for (int c = cb; c < ce; ++c) {
       if (sleeping && state[cand[c]] == kAsleep && frozen(c)) continue;

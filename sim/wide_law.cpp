@@ -4,6 +4,8 @@
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "sim/wide_law.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include <algorithm>
+
 #include "hwy/highway.h"
 #include "sim/packed_rows.hpp"
 #include "sim/wide_law.hpp"
@@ -11,6 +13,12 @@
 HWY_BEFORE_NAMESPACE();
 namespace sim::detail::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
+
+// The contact law, compiled for this target (see contact_law_body.hpp). Its
+// calls name this copy (`here::`), since argument-dependent lookup would find
+// namespace sim's as well.
+#include "sim/contact_law_body.hpp"
+namespace here = ::sim::detail::HWY_NAMESPACE;
 
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
 using D = hn::ScalableTag<double>;
@@ -20,7 +28,7 @@ static_assert(kLanes == 4 || kLanes == 8, "rows of four doubles: one vector (AVX
 using D4 = hn::Full256<double>;  // one packed row
 
 // The vectors A_m hold rows m (and m + 4 with eight lanes); within each
-// 256-bit half this is the four-wide transpose (unpack, then swap and blend
+// 256-bit half this is the 4x4 transpose (unpack, then swap and blend
 // 128-bit blocks), so column f holds field f of the lanes in order. The
 // transpose is its own inverse: from columns it gives rows.
 HWY_INLINE void transpose(D d, V a0, V a1, V a2, V a3, V& c0, V& c1, V& c2, V& c3) {
@@ -62,34 +70,55 @@ HWY_INLINE hn::Vec<D4> lane_row(const VV r[4], int l) {
   }
 }
 
-// The pair coefficients of each lane.
-struct LaneCoefficients {
-  V youngs, shear_mod, friction, beta, s2e, s8g, stiffness;
+// The contact law's lane operations in Highway's (contact_law.hpp).
+struct Lanes {
+  using V = hn::Vec<D>;
+  using M = hn::Mask<D>;
+  static V set(double a) { return hn::Set(D(), a); }
+  static V sqrt(V a) { return hn::Sqrt(a); }
+  static V abs(V a) { return hn::Abs(a); }
+  static V neg(V a) { return hn::Neg(a); }
+  static V min(V a, V b) { return hn::Min(a, b); }
+  static V select(M m, V a, V b) { return hn::IfThenElse(m, a, b); }
+  static M less(V a, V b) { return a < b; }
+  static M greater(V a, V b) { return a > b; }
+  static M and_not(M a, M b) { return hn::AndNot(a, b); }
+  static bool any(M m) { return !hn::AllFalse(D(), m); }
 };
 
-template <ContactLaw Law>
-HWY_INLINE LaneCoefficients coefficients(D d, const WideContacts& a, const int* ii, const int* jj) {
-  auto pick = [](const PairCoefficients& p) { return Law == ContactLaw::Liggghts ? p.beta : p.beta_clipped; };
-  if (a.one_kind) {
-    const PairCoefficients& p = *a.one_kind;
-    return {hn::Set(d, p.effective_youngs), hn::Set(d, p.effective_shear), hn::Set(d, p.friction),
-            hn::Set(d, pick(p)), hn::Set(d, p.sqrt_two_youngs), hn::Set(d, p.sqrt_eight_shear),
-            hn::Set(d, p.step_stiffness)};
+// The pair coefficients of each lane (pick(l): lane l's), and the
+// adaptive step's stiffness.
+template <ContactLaw Law, class Pick>
+HWY_INLINE LawCoefficients<Lanes> coefficients(D d, const PairCoefficients* one_kind, Pick pick, V& stiffness) {
+  if (one_kind) {
+    stiffness = hn::Set(d, one_kind->step_stiffness);
+    return here::law_coefficients<Law, Lanes>(*one_kind);
   }
   HWY_ALIGN double f[7][kLanes];
   for (int l = 0; l < kLanes; ++l) {
-    const PairCoefficients& p = a.table[a.mat[ii[l]] * a.stride + a.mat[jj[l]]];
-    f[0][l] = p.effective_youngs; f[1][l] = p.effective_shear; f[2][l] = p.friction; f[3][l] = pick(p);
-    f[4][l] = p.sqrt_two_youngs; f[5][l] = p.sqrt_eight_shear; f[6][l] = p.step_stiffness;
+    const PairCoefficients& p = pick(l);
+    f[0][l] = p.effective_youngs; f[1][l] = p.effective_shear; f[2][l] = p.friction;
+    f[3][l] = LawRules<Law>::beta(p); f[4][l] = p.sqrt_two_youngs; f[5][l] = p.sqrt_eight_shear;
+    f[6][l] = p.step_stiffness;
   }
-  return {hn::Load(d, f[0]), hn::Load(d, f[1]), hn::Load(d, f[2]), hn::Load(d, f[3]),
-          hn::Load(d, f[4]), hn::Load(d, f[5]), hn::Load(d, f[6])};
+  stiffness = hn::Load(d, f[6]);
+  return {hn::Load(d, f[0]), hn::Load(d, f[1]), hn::Load(d, f[2]),
+          hn::Load(d, f[3]), hn::Load(d, f[4]), hn::Load(d, f[5])};
+}
+
+// The lanes' grains idx[0..kLanes) from their packed rows.
+HWY_INLINE GrainLanes<Lanes> grains(D d, const double* xr, const double* vm, const double* wq, const int* idx) {
+  GrainLanes<Lanes> g;
+  load_columns(d, xr, idx, g.x, g.y, g.z, g.r);
+  load_columns(d, vm, idx, g.vx, g.vy, g.vz, g.m);
+  load_columns(d, wq, idx, g.wx, g.wy, g.wz, g.inv_m);
+  return g;
 }
 
 template <ContactLaw Law, bool Track>
 WideLawMaxima contacts(double dt, bool update_history, const WideContacts& a, int* ck, int n) {
   const D d;
-  const V zero = hn::Zero(d), one = hn::Set(d, 1.0), half = hn::Set(d, 0.5), vdt = hn::Set(d, dt);
+  const V zero = hn::Zero(d), vdt = hn::Set(d, dt);
   V ratio_max = zero, omega2_max = zero;
   for (int l = 1; l < kLanes && n > 0; ++l) ck[n - 1 + l] = ck[n - 1];
   for (int c = 0; c < n; c += kLanes) {
@@ -100,82 +129,18 @@ WideLawMaxima contacts(double dt, bool update_history, const WideContacts& a, in
       kk[l] = k; ii[l] = a.row[k]; jj[l] = a.nb[k];
       springs[0][l] = a.sx[k]; springs[1][l] = a.sy[k]; springs[2][l] = a.sz[k];
     }
-    V xi, yi, zi, ri, xj, yj, zj, rj, vxi, vyi, vzi, mi, vxj, vyj, vzj, mj, wxi, wyi, wzi, imi, wxj, wyj, wzj, imj;
-    load_columns(d, a.xr, ii, xi, yi, zi, ri); load_columns(d, a.xr, jj, xj, yj, zj, rj);
-    load_columns(d, a.vm, ii, vxi, vyi, vzi, mi); load_columns(d, a.vm, jj, vxj, vyj, vzj, mj);
-    load_columns(d, a.wq, ii, wxi, wyi, wzi, imi); load_columns(d, a.wq, jj, wxj, wyj, wzj, imj);
-    // The geometry (hertz_history_x4's operations, in its order).
-    const V dx = xi - xj, dy = yi - yj, dz = zi - zj;
-    const V rsum = ri + rj;
-    const V r = hn::Sqrt(dx * dx + dy * dy + dz * dz);
-    const V overlap = rsum - r;
-    ratio_max = hn::Max(ratio_max, overlap / hn::Min(ri, rj));
-    const V ir = one / r;
-    const V nx = dx * ir, ny = dy * ir, nz = dz * ir;
-    const V vrx = vxi - vxj, vry = vyi - vyj, vrz = vzi - vzj;
-    const V li = ri - half * overlap, lj = rj - half * overlap;
-    const V lx = li * wxi + lj * wxj, ly = li * wyi + lj * wyj, lz = li * wzi + lj * wzj;
-    const V msum = mi + mj;
-    const V inv = one / (rsum * msum);
-    const V r_eff = ri * rj * msum * inv;
-    const V m_eff = mi * mj * rsum * inv;
+    const GrainLanes<Lanes> gi = grains(d, a.xr, a.vm, a.wq, ii), gj = grains(d, a.xr, a.vm, a.wq, jj);
+    const PairGeometry<Lanes> g = here::pair_geometry(gi, gj);
+    ratio_max = hn::Max(ratio_max, g.ratio);
     V sx = hn::Load(d, springs[0]), sy = hn::Load(d, springs[1]), sz = hn::Load(d, springs[2]);
-    // The law (hertz_law_x4's operations, in its order).
-    const LaneCoefficients pc = coefficients<Law>(d, a, ii, jj);
-    const V sqrt_rd = hn::Sqrt(r_eff * overlap);
-    const V kn = hn::Set(d, 4.0 / 3.0) * pc.youngs * sqrt_rd;
-    const V kt = hn::Set(d, 8.0) * pc.shear_mod * sqrt_rd;
-    const V root = hn::Set(d, -2.0 * kSqrtFiveSixths) * pc.beta * hn::Sqrt(sqrt_rd * m_eff);
-    const V gamma_n = root * pc.s2e;
-    const V gamma_t = root * pc.s8g;
-    const V vn = vrx * nx + vry * ny + vrz * nz;
-    V fn = kn * overlap - gamma_n * vn;
-    if constexpr (Law == ContactLaw::Corrected) fn = hn::IfThenElse(fn < zero, zero, fn);
-    const V vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
-    const V vtrx = vtx + (ny * lz - nz * ly), vtry = vty + (nz * lx - nx * lz), vtrz = vtz + (nx * ly - ny * lx);
-    if (update_history) {
-      if constexpr (Law == ContactLaw::Liggghts) {
-        sx = sx + vtrx * vdt; sy = sy + vtry * vdt; sz = sz + vtrz * vdt;
-        const V rsht = sx * nx + sy * ny + sz * nz;
-        sx = sx - rsht * nx; sy = sy - rsht * ny; sz = sz - rsht * nz;
-      } else {
-        const V mag2 = sx * sx + sy * sy + sz * sz;
-        const V rsht = sx * nx + sy * ny + sz * nz;
-        sx = sx - rsht * nx; sy = sy - rsht * ny; sz = sz - rsht * nz;
-        const V proj2 = sx * sx + sy * sy + sz * sz;
-        const auto some = proj2 > zero;
-        const V keep = hn::Sqrt(mag2 / hn::IfThenElse(some, proj2, one));
-        sx = hn::IfThenElse(some, sx * keep, sx); sy = hn::IfThenElse(some, sy * keep, sy);
-        sz = hn::IfThenElse(some, sz * keep, sz);
-        sx = sx + vtrx * vdt; sy = sy + vtry * vdt; sz = sz + vtrz * vdt;
-      }
-    }
-    const V nkt = hn::Neg(kt);
-    V ftx = sx * nkt, fty = sy * nkt, ftz = sz * nkt;
-    const V spring2 = kt * kt * (sx * sx + sy * sy + sz * sz);
-    const V cap = Law == ContactLaw::Liggghts ? pc.friction * hn::Abs(fn) : pc.friction * fn;
-    const auto slip = spring2 > cap * cap;
-    // Slip: the spring cut back to the cap, no damping (and the history with it).
-    const V cut = cap / hn::Sqrt(hn::IfThenElse(slip, spring2, one));
-    const V cx = ftx * cut, cy = fty * cut, cz = ftz * cut;
-    ftx = hn::IfThenElse(slip, cx, ftx - gamma_t * vtrx);
-    fty = hn::IfThenElse(slip, cy, fty - gamma_t * vtry);
-    ftz = hn::IfThenElse(slip, cz, ftz - gamma_t * vtrz);
-    if (update_history) {
-      const V back = hn::Set(d, -1.0) / kt;
-      sx = hn::IfThenElse(slip, ftx * back, sx); sy = hn::IfThenElse(slip, fty * back, sy);
-      sz = hn::IfThenElse(slip, ftz * back, sz);
-    }
-    if constexpr (Law == ContactLaw::Corrected) {
-      // Sticking: spring + damping capped as well.
-      const V ft2 = ftx * ftx + fty * fty + ftz * ftz;
-      const auto over = hn::AndNot(slip, ft2 > cap * cap);
-      const V scale = cap / hn::Sqrt(hn::IfThenElse(over, ft2, one));
-      ftx = hn::IfThenElse(over, ftx * scale, ftx); fty = hn::IfThenElse(over, fty * scale, fty);
-      ftz = hn::IfThenElse(over, ftz * scale, ftz);
-    }
-    const V fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
-    const V qx = ny * ftz - nz * fty, qy = nz * ftx - nx * ftz, qz = nx * fty - ny * ftx;
+    V stiffness;
+    const LawCoefficients<Lanes> pc = coefficients<Law>(
+        d, a.one_kind, [&](int l) -> const PairCoefficients& { return a.table[a.mat[ii[l]] * a.stride + a.mat[jj[l]]]; },
+        stiffness);
+    const LawOutput<Lanes> o = here::hertz_law<Law, Lanes>(pc, g.in, vdt, sx, sy, sz, update_history);
+    const V nx = g.in.nx, ny = g.in.ny, nz = g.in.nz, li = g.li, lj = g.lj;
+    const V fx = o.fx, fy = o.fy, fz = o.fz;
+    const V qx = ny * o.tz - nz * o.ty, qy = nz * o.tx - nx * o.tz, qz = nx * o.ty - ny * o.tx;  // n x F_t
     // Out, contact by contact in the list's order (the order of every sum).
     const int lanes = n - c < kLanes ? n - c : kLanes;
     hn::Store(sx, d, springs[0]); hn::Store(sy, d, springs[1]); hn::Store(sz, d, springs[2]);
@@ -185,7 +150,7 @@ WideLawMaxima contacts(double dt, bool update_history, const WideContacts& a, in
     if constexpr (Track) {
       // 1/m* = 1/m_i + 1/m_j (the w rows carry 1/m in their fourth lane);
       // spare lanes repeat a real contact, so they change no maximum.
-      omega2_max = hn::Max(omega2_max, pc.stiffness * sqrt_rd * (imi + imj));
+      omega2_max = hn::Max(omega2_max, stiffness * o.sqrt_rd * (gi.inv_m + gj.inv_m));
       if (a.nref) {
         HWY_ALIGN double fr[kLanes];
         hn::Store(fx * nx + fy * ny + fz * nz, d, fr);
@@ -196,8 +161,7 @@ WideLawMaxima contacts(double dt, bool update_history, const WideContacts& a, in
     hn::Store(li, d, lever[0]); hn::Store(lj, d, lever[1]);
     if (a.f4) {
       // Into the packed sums: a lane's force and n x F_t as rows (x, y, z, 0),
-      // one add per grain (n x F_t times the lever arm fused, as the
-      // four-wide law does).
+      // one add per grain (n x F_t times the lever arm fused).
       V fr[4], qr[4];
       transpose(d, fx, fy, fz, zero, fr[0], fr[1], fr[2], fr[3]);
       transpose(d, qx, qy, qz, zero, qr[0], qr[1], qr[2], qr[3]);
@@ -236,10 +200,68 @@ WideLawMaxima WideLaw(int law, bool track, double dt, bool update_history, const
                : contacts<ContactLaw::Corrected, false>(dt, update_history, a, ck, n);
 }
 
+// The touching contacts of one wall, kLanes at a time: per contact the
+// grain's rows, the normal and overlap the caller found, the wall's velocity.
+template <ContactLaw Law, bool Track>
+double wall_contacts(double dt, bool update_history, const WideWallContacts& a, int n) {
+  const D d;
+  const V zero = hn::Zero(d), half = hn::Set(d, 0.5), vdt = hn::Set(d, dt);
+  const V wvx = hn::Set(d, a.wall_velocity.x), wvy = hn::Set(d, a.wall_velocity.y), wvz = hn::Set(d, a.wall_velocity.z);
+  V omega2_max = zero;
+  for (int c = 0; c < n; c += kLanes) {
+    int ii[kLanes];
+    HWY_ALIGN double in[7][kLanes];  // nx, ny, nz, overlap, and the spring
+    for (int l = 0; l < kLanes; ++l) {
+      const int q = std::min(c + l, n - 1);  // spare lanes repeat the last contact
+      ii[l] = a.grain[q];
+      in[0][l] = a.nx[q]; in[1][l] = a.ny[q]; in[2][l] = a.nz[q]; in[3][l] = a.overlap[q];
+      const Vec3& sp = a.shear[ii[l]];
+      in[4][l] = sp.x; in[5][l] = sp.y; in[6][l] = sp.z;
+    }
+    const GrainLanes<Lanes> g = grains(d, a.xr, a.vm, a.wq, ii);
+    LawInput<Lanes> st;
+    st.nx = hn::Load(d, in[0]); st.ny = hn::Load(d, in[1]); st.nz = hn::Load(d, in[2]);
+    st.overlap = hn::Load(d, in[3]);
+    st.vrx = g.vx - wvx; st.vry = g.vy - wvy; st.vrz = g.vz - wvz;
+    const V ci = g.r - half * st.overlap;
+    st.lx = g.wx * ci; st.ly = g.wy * ci; st.lz = g.wz * ci;
+    st.r_eff = g.r; st.m_eff = g.m;
+    V sx = hn::Load(d, in[4]), sy = hn::Load(d, in[5]), sz = hn::Load(d, in[6]);
+    V stiffness;
+    const LawCoefficients<Lanes> pc = coefficients<Law>(
+        d, a.one_kind, [&](int l) -> const PairCoefficients& { return a.table[a.mat[ii[l]] * a.stride + a.wall_material]; },
+        stiffness);
+    const LawOutput<Lanes> o = here::hertz_law<Law, Lanes>(pc, st, vdt, sx, sy, sz, update_history);
+    if constexpr (Track) omega2_max = hn::Max(omega2_max, stiffness * o.sqrt_rd / g.m);
+    const V qx = st.ny * o.tz - st.nz * o.ty, qy = st.nz * o.tx - st.nx * o.tz, qz = st.nx * o.ty - st.ny * o.tx;
+    HWY_ALIGN double out[9][kLanes];
+    hn::Store(o.fx, d, out[0]); hn::Store(o.fy, d, out[1]); hn::Store(o.fz, d, out[2]);
+    hn::Store(qx, d, out[3]); hn::Store(qy, d, out[4]); hn::Store(qz, d, out[5]);
+    hn::Store(sx, d, out[6]); hn::Store(sy, d, out[7]); hn::Store(sz, d, out[8]);
+    const int lanes = n - c < kLanes ? n - c : kLanes;
+    for (int l = 0; l < lanes; ++l) {
+      const int q = c + l;
+      a.fx[q] = out[0][l]; a.fy[q] = out[1][l]; a.fz[q] = out[2][l];
+      a.qx[q] = out[3][l]; a.qy[q] = out[4][l]; a.qz[q] = out[5][l];
+      a.shear[ii[l]] = Vec3{out[6][l], out[7][l], out[8][l]};
+    }
+  }
+  return hn::GetLane(hn::MaxOfLanes(d, omega2_max));
+}
+
+double WideWallLaw(int law, bool track, double dt, bool update_history, const WideWallContacts& a, int n) {
+  if (law == static_cast<int>(ContactLaw::Liggghts))
+    return track ? wall_contacts<ContactLaw::Liggghts, true>(dt, update_history, a, n)
+                 : wall_contacts<ContactLaw::Liggghts, false>(dt, update_history, a, n);
+  return track ? wall_contacts<ContactLaw::Corrected, true>(dt, update_history, a, n)
+               : wall_contacts<ContactLaw::Corrected, false>(dt, update_history, a, n);
+}
+
 int WideLawLanes() { return kLanes; }
 #else
 // Narrower than a packed row: the pair kernel's own loops do the work.
 WideLawMaxima WideLaw(int, bool, double, bool, const WideContacts&, int*, int) { return {-1.0, 0.0}; }
+double WideWallLaw(int, bool, double, bool, const WideWallContacts&, int) { return -1.0; }
 int WideLawLanes() { return 0; }
 #endif
 const char* WideLawTarget() { return hwy::TargetName(HWY_TARGET); }
@@ -251,12 +273,17 @@ HWY_AFTER_NAMESPACE();
 namespace sim::detail {
 
 HWY_EXPORT(WideLaw);
+HWY_EXPORT(WideWallLaw);
 HWY_EXPORT(WideLawLanes);
 HWY_EXPORT(WideLawTarget);
 
 WideLawMaxima wide_law(ContactLaw law, bool track, double dt, bool update_history, const WideContacts& a, int* ck,
                        int n) {
   return HWY_DYNAMIC_DISPATCH(WideLaw)(static_cast<int>(law), track, dt, update_history, a, ck, n);
+}
+
+double wide_wall_law(ContactLaw law, bool track, double dt, bool update_history, const WideWallContacts& a, int n) {
+  return HWY_DYNAMIC_DISPATCH(WideWallLaw)(static_cast<int>(law), track, dt, update_history, a, n);
 }
 
 int wide_law_lanes() {

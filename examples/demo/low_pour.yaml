@@ -15,9 +15,9 @@ interactions:
   - {between: [glass, pmma], friction: 0.3, restitution: 0.85}
 # Released over a disc of 12 mm radius, as every preset and as the paper's
 # simulations release at random points across the column: from a point 2 cm
-# above the surface the heap under it reaches the release point and a
-# seventh of the grains never find room (rig run warns of a step that pours
-# less than 98 % of its mass).
+# above the surface the heap under it reaches the release point and some
+# grains never find room (2-5 % in 3 of 4 seeds; rig run warns of a step that
+# pours less than 98 % of its mass).
 hopper: {outlet_diameter: 0.02, release_radius: 0.012}  # a 20 mm outlet delivers the 0.04 kg/s (Beverloo)
 protocol:
   steps: 2

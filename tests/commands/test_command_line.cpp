@@ -14,7 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 
 namespace {
 

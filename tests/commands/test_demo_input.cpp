@@ -157,12 +157,14 @@ namespace {
 std::string run_output(const std::string& args) { return rigtest::run_rig(args).text; }
 
 // A step that pours less than 98 % of its grains says so: the low pour from
-// a point, whose heap reaches the release point, pours about 86 %. (That
-// every preset pours its mass: DemoDocs.TheTableIsWhatTheBinaryPrints.)
+// a point 1 cm above the surface, whose heap soon reaches the release point,
+// pours about half. (That every preset pours its mass:
+// DemoDocs.TheTableIsWhatTheBinaryPrints.)
 TEST(DemoInput, AShortPourIsNamed) {
   const std::string dir = (fs::temp_directory_path() / ("rig_test_pour_" + std::to_string(getpid()))).string();
   const std::string point = run_output("run " + std::string(RIG_SOURCE_DIR) +
-                                       "/examples/demo/low_pour.yaml --set hopper.release_radius=0 --set protocol.steps=1 -q --force --out " + dir);
+                                       "/examples/demo/low_pour.yaml --set hopper.release_radius=0 --set protocol.steps=1 "
+                                       "--set protocol.pour_height_above_surface=0.01 -q --force --out " + dir);
   EXPECT_NE(point.find("warning: realization 1 step 1: only "), std::string::npos) << point;
   EXPECT_NE(point.find("of 147 grains poured"), std::string::npos) << point;
   fs::remove_all(dir);

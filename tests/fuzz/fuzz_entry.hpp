@@ -7,7 +7,7 @@
 #include <string>
 
 #include "common/yaml_reader.hpp"
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"

@@ -11,7 +11,7 @@
 
 #include <H5Cpp.h>
 
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "sensors/signal.hpp"
 
 namespace fs = std::filesystem;

@@ -17,7 +17,7 @@
 
 #include "common/yaml_reader.hpp"
 #include "formats/checkpoint_file.hpp"
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "formats/vtk_output.hpp"
 #include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"

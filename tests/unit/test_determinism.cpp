@@ -179,12 +179,12 @@ TEST(Determinism, FewerThreadsThanAskedGiveTheTeamsResult) {
 
 }  // namespace
 
-// The pair kernel runs the contact law four contacts at a time; with
-// four_wide_contacts off, the one-pair-at-a-time loop runs hertz_history().
+// The pair kernel runs the contact law on many contacts at once (wide_law);
+// with four_wide_contacts off, the one-pair-at-a-time loop runs the same law
+// on one.
 // On a polydisperse cluster of two grain materials (so lanes mix pair kinds,
 // and contact counts are rarely a multiple of four) both must integrate to
-// the same state (bit for bit with the LIGGGHTS law, to rounding with the
-// corrected one), brute force and with the sleeping and
+// the same state to rounding, brute force and with the sleeping and
 // adaptive-step shortcuts (whose reference loads and step bound the kernel
 // keeps; the sleep speed is one no grain can meet, so all stay awake), and
 // once more with thresholds that put many grains to sleep and wake them. With
@@ -273,17 +273,18 @@ TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
       }
       ASSERT_EQ(a.size(), b.size());
       const std::size_t n = a.size() / 9;
-      // The same operations in the same order: bit for bit with the LIGGGHTS
-      // law in the release build. With the corrected law's selects, or in
-      // another build (the sanitizer one), the compiler may fuse other
-      // multiply-adds: rounding-level differences, which 400 steps of
-      // collisions leave at a few 1e-10 rad/s on spins of 100 rad/s.
+      // The same operations in the same order, but the compiler fuses
+      // multiply-adds differently in the scalar and the vector code:
+      // rounding-level differences (1e-11 of a contact's normal force where
+      // the overlap is a difference of two distances), which 400 steps of
+      // collisions leave at 1e-11 to 1e-10 (of 1 mm, 1 m/s, 100 rad/s), and
+      // the sleeping variant's wake decisions amplify to a few 1e-10.
       const double worst = largest_scaled_difference(a, b);
       std::printf("law %d, shortcuts %d, one material %d: largest difference %.3g (bit for bit: %s), %lld sleeps\n",
                   static_cast<int>(law), shortcuts, static_cast<int>(one_material), worst,
                   std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0 ? "yes" : "no", static_cast<long long>(sleeps));
-      EXPECT_LT(worst, 1e-10) << "law " << static_cast<int>(law) << ", shortcuts " << shortcuts << ", one material "
-                              << one_material;
+      EXPECT_LT(worst, shortcuts == 2 ? 1e-9 : 1e-10) << "law " << static_cast<int>(law) << ", shortcuts " << shortcuts
+                                                      << ", one material " << one_material;
       // The grains did collide: velocities changed by far more than rounding.
       const auto c = cluster(law, true, shortcuts, 0, one_material);
       double moved = 0.0;
@@ -293,12 +294,11 @@ TEST(Determinism, FourWidePairKernelEqualsTheScalarLaw) {
   }
 }
 
-// The wall loop runs the law four contacts at a time too (hertz_law_x4 with
-// R* = r_i, m* = m_i): the cluster in a tube that its corner grains press
-// into, four-wide against one contact at a time. Not bit for bit: the springs
-// of the two differ in their last bits after an update (the compiler fuses
-// other multiply-adds in the one-contact law called from the wall loop), so
-// to rounding, 400 steps of collisions later. And the tube did push.
+// The wall loop runs the wide law too (wide_wall_law, with R* = r_i,
+// m* = m_i): the cluster in a tube that its corner grains press into, the
+// wide loops against one contact at a time. Not bit for bit (the compiler
+// fuses multiply-adds differently in the two), so to rounding, 400 steps of
+// collisions later. And the tube did push.
 TEST(Determinism, FourWideWallLoopEqualsTheScalarLaw) {
   for (int shortcuts : {0, 1, 2})
     for (auto law : {sim::ContactLaw::Liggghts, sim::ContactLaw::Corrected}) {

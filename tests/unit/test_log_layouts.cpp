@@ -14,7 +14,7 @@
 
 #include <H5Cpp.h>
 
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 #include "sensors/step_analysis.hpp"
 
 using namespace sensors;

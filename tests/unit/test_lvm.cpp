@@ -10,7 +10,7 @@
 
 #include <unistd.h>
 
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 
 using namespace formats;
 namespace fs = std::filesystem;

@@ -205,6 +205,12 @@ sim::DemSystem settled_bed() {
   sim::SimulationSettings set;
   set.timestep = 2e-7;
   set.threads = 1;
+  // The one-contact loops: the comparisons below need a bed whose 5 ms are
+  // insensitive to rounding (a 1e-15 m/s nudge stays below 1e-14 m). Which
+  // bed 650000 steps settle into depends on the kernel's rounding, and the
+  // one the wide law settles into here is not insensitive (the same nudge
+  // grows to 5e-8 m, from the wide law or the one-contact one alike).
+  set.four_wide_contacts = false;
   sim::DemSystem sys(t, set);
   rig::RigGeometry g;
   g.tube_diameter = 0.010;

@@ -1,4 +1,4 @@
-#include "formats/lvm.hpp"
+#include "lab_formats/lvm.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string_view>
 
-#include "formats/log_text.hpp"
+#include "lab_formats/log_text.hpp"
 
 namespace formats {
 

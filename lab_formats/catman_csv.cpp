@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "formats/log_text.hpp"
-#include "formats/lvm.hpp"
+#include "lab_formats/log_text.hpp"
+#include "lab_formats/lvm.hpp"
 
 namespace formats {
 
