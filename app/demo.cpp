@@ -195,7 +195,7 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
     const double m = s.loaded_mass_kg;
     steps += std::string(k ? "," : "") + "{\"index\":" + std::to_string(s.step) + ",\"start\":" + num(w.start) +
              ",\"average_from\":" + num(w.average_from) + ",\"end\":" + num(w.end) + ",\"loaded_mass\":" + num(m) +
-             ",\"h_over_d\":" + num(s.h_over_d) + ",\"wall_norm\":" + num(s.wall_force_kg / m) +
+             ",\"h_over_d\":" + num(s.h_over_d) + ",\"release_height\":" + num(s.release_height_m) + ",\"wall_norm\":" + num(s.wall_force_kg / m) +
              ",\"base_norm\":" + num(s.base_force_kg / m) + ",\"dem_wall_norm\":" + num(s.dem_wall_force_kg / m) +
              ",\"dem_base_norm\":" + num(s.dem_base_force_kg / m) + ",\"wall_gauge\":" + num(s.wall_force_kg) +
              ",\"dem_wall\":" + num(s.dem_wall_force_kg) + ",\"poured_share\":" +
@@ -215,6 +215,8 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
              ",\"youngs_modulus\":" + num(pm >= 0 ? e.materials.material(pm).youngs_modulus : NAN) +
              ",\"release_height\":" + num(e.protocol.release_height) + ",\"pour_height_above_surface\":" +
              (e.protocol.pour_height_above_surface ? num(*e.protocol.pour_height_above_surface) : "null") +
+             ",\"release_radius\":" +
+             num(e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter) +
              ",\"radial_velocity\":" + num(e.protocol.radial_velocity) + ",\"flux\":" + num(e.flux()) +
              ",\"step_mass\":" + num(e.step_mass()) + ",\"sample_rate\":" + num(r.acquisition.sample_rate) +
              ",\"pre_record\":" + num(r.acquisition.pre_record) + ",\"run_seconds\":" + num(run.run_seconds) +

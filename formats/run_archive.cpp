@@ -2,6 +2,8 @@
 
 #include <H5Cpp.h>
 
+#include "formats/acquisition_files.hpp"
+
 namespace formats {
 
 using rig::AcquisitionResult;
@@ -198,7 +200,7 @@ void write_run_archive(const std::string& path, const AcquisitionSpec& spec, con
 
 void write_run_files(const std::string& dir, const rig::AcquisitionSpec& spec, const rig::AcquisitionResult& result,
                      const std::string& input_text, double dem_timestep) {
-  rig::Acquisition::write(dir, spec, result);
+  write_acquisition_files(dir, spec, result);
   write_run_archive(dir + "/run.h5", spec, result, input_text, dem_timestep);
 }
 

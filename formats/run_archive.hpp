@@ -25,7 +25,7 @@ void write_run_archive(const std::string& path, const rig::AcquisitionSpec& spec
                        const std::string& scene_text, double dem_timestep);
 
 // Everything the lab's acquisition would have written for a run, into `dir`:
-// acquisition.lvm, acquisition.csv, truth.csv (rig::Acquisition::write) and
+// acquisition.lvm, acquisition.csv, truth.csv (write_acquisition_files) and
 // run.h5 with `input_text` (the scene or resolved experiment) as its parameters.
 void write_run_files(const std::string& dir, const rig::AcquisitionSpec& spec, const rig::AcquisitionResult& result,
                      const std::string& input_text, double dem_timestep);

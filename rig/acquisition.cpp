@@ -1,14 +1,10 @@
 #include "rig/acquisition.hpp"
 
 #include <algorithm>
-#include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
-#include <map>
-#include <span>
 #include <stdexcept>
 
 #include "common/random.hpp"
@@ -16,120 +12,6 @@
 #include "sensors/signal.hpp"
 
 namespace rig {
-
-AcquisitionSpec default_acquisition() {
-  AcquisitionSpec a;
-  PathSensors wall;
-  wall.path.name = "wall";
-  wall.path.wall = "tube";
-  wall.path.sign = +1.0;  // F_w,z: positive when the grains push the tube up
-  wall.path.mount = {40.0, 0.05, 0.4};
-  wall.resolution_kg = 0.001;
-  PathSensors base;
-  base.path.name = "base";
-  base.path.wall = "base";
-  base.path.sign = -1.0;  // the base is loaded downwards
-  base.path.mount = {80.0, 0.05, 1.0};
-  base.resolution_kg = 0.0023;
-  a.paths = {wall, base};
-  return a;
-}
-
-AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& node) {
-  AcquisitionSpec a = default_acquisition();
-  if (!node.IsDefined()) return a;
-  const std::string p = "sensors";
-  r.check_keys(node, p, {"sample_rate", "seed", "realization", "pre_record", "tare", "decimal_separator", "paths",
-                         "steps", "layers"});
-  a.sample_rate = r.number(node, "sample_rate", p, common::positive("Hz"), a.sample_rate);
-  if (node["seed"].IsDefined()) a.seed = static_cast<std::uint64_t>(r.integer(node["seed"], p + ".seed", 0, 1LL << 62));
-  if (node["realization"].IsDefined())
-    a.realization = static_cast<std::uint64_t>(r.integer(node["realization"], p + ".realization", 0, 1 << 30));
-  a.pre_record = r.number(node, "pre_record", p, common::non_negative("s"), a.pre_record);
-  a.tare = r.number(node, "tare", p, common::non_negative("s"), a.tare);
-  if (a.tare > a.pre_record) r.fail(node, p + ".tare", "the tare window must lie within the unloaded pre-record");
-  if (node["decimal_separator"].IsDefined()) {
-    const std::string d = r.string(node["decimal_separator"], p + ".decimal_separator");
-    if (d != "," && d != ".") r.fail(node["decimal_separator"], p + ".decimal_separator", "allowed: ',' or '.'");
-    a.decimal_separator = d[0];
-  }
-  if (node["paths"].IsDefined()) {
-    r.expect_sequence(node["paths"], p + ".paths");
-    std::vector<PathSensors> paths;
-    for (std::size_t k = 0; k < node["paths"].size(); ++k) {
-      const YAML::Node n = node["paths"][k];
-      const std::string q = p + ".paths[" + std::to_string(k) + "]";
-      r.check_keys(n, q, {"name", "wall", "direction", "resolution", "natural_frequency", "damping_ratio",
-                          "effective_mass", "noise"});
-      const std::string name = r.string(r.require(n, "name", q), q + ".name");
-      PathSensors ps = name == "base" ? a.paths[1] : a.paths[0];
-      ps.path.name = name;
-      ps.path.wall = r.string(r.require(n, "wall", q), q + ".wall");
-      if (n["direction"].IsDefined()) {
-        const std::string d = r.string(n["direction"], q + ".direction");
-        if (d != "up" && d != "down") r.fail(n["direction"], q + ".direction", "allowed: up (load = F_z) or down (load = -F_z)");
-        ps.path.sign = d == "up" ? 1.0 : -1.0;
-      }
-      ps.resolution_kg = r.number(n, "resolution", q, common::non_negative("kg"), ps.resolution_kg);
-      ps.path.mount.natural_frequency = r.number(n, "natural_frequency", q, common::positive("Hz"), ps.path.mount.natural_frequency);
-      common::Range zeta;
-      zeta.lo = 0.0; zeta.lo_open = false; zeta.hi = 1.0; zeta.hi_open = true; zeta.unit = "";
-      ps.path.mount.damping_ratio = r.number(n, "damping_ratio", q, zeta, ps.path.mount.damping_ratio);
-      ps.path.mount.effective_mass = r.number(n, "effective_mass", q, common::positive("kg"), ps.path.mount.effective_mass);
-      if (n["noise"].IsDefined()) {
-        // The spectrum of each gauge's noise (its level is `resolution`), as rig calibrate writes it.
-        const YAML::Node z = n["noise"];
-        const std::string qn = q + ".noise";
-        r.expect_map(z, qn);
-        r.check_keys(z, qn, {"white_share", "pink_share", "hum_share", "mains_hz", "harmonics", "drift_per_second"});
-        sensors::NoiseSpec& ns = ps.noise;
-        ns.white_share = r.number(z, "white_share", qn, common::non_negative(""), ns.white_share);
-        ns.pink_share = r.number(z, "pink_share", qn, common::non_negative(""), ns.pink_share);
-        ns.hum_share = r.number(z, "hum_share", qn, common::non_negative(""), ns.hum_share);
-        if (!(ns.white_share + ns.pink_share + ns.hum_share > 0.0)) r.fail(z, qn, "the shares must not all be zero");
-        ns.mains_hz = r.number(z, "mains_hz", qn, common::positive("Hz"), ns.mains_hz);
-        if (z["harmonics"].IsDefined()) ns.harmonics = static_cast<int>(r.integer(z["harmonics"], qn + ".harmonics", 0, 20));
-        // Given in kg/s of mass-force per gauge; the chain works in N.
-        common::Range any;
-        any.unit = "kg/s";
-        ns.drift_per_second =
-            common::kGravity * r.number(z, "drift_per_second", qn, any, ns.drift_per_second / common::kGravity);
-      }
-      for (const PathSensors& other : paths)
-        if (other.path.name == ps.path.name) r.fail(n["name"], q + ".name", "'" + name + "' names another load path too; each needs its own name");
-      if (name.empty() || name.find_first_of("/\\") != std::string::npos)
-        r.fail(n["name"], q + ".name", "a load path's name must be non-empty and without '/' or '\\' (it names files and HDF5 groups)");
-      paths.push_back(ps);
-    }
-    a.paths = paths;
-  }
-  if (node["steps"].IsDefined()) {
-    r.expect_sequence(node["steps"], p + ".steps");
-    double previous_end = 0.0;
-    for (std::size_t k = 0; k < node["steps"].size(); ++k) {
-      const YAML::Node n = node["steps"][k];
-      const std::string q = p + ".steps[" + std::to_string(k) + "]";
-      r.check_keys(n, q, {"start", "average_from", "end"});
-      StepWindow w;
-      w.start = r.number(r.require(n, "start", q), q + ".start", common::non_negative("s"));
-      w.average_from = r.number(r.require(n, "average_from", q), q + ".average_from", common::non_negative("s"));
-      w.end = r.number(r.require(n, "end", q), q + ".end", common::positive("s"));
-      if (!(w.start >= previous_end && w.average_from >= w.start && w.end > w.average_from))
-        r.fail(n, q, "need previous end <= start <= average_from < end");
-      previous_end = w.end;
-      a.steps.push_back(w);
-    }
-  }
-  if (node["layers"].IsDefined()) {
-    const YAML::Node n = node["layers"];
-    const std::string q = p + ".layers";
-    r.check_keys(n, q, {"wall", "thickness", "count"});
-    if (n["wall"].IsDefined()) a.layers.wall = r.string(n["wall"], q + ".wall");
-    a.layers.thickness = r.number(r.require(n, "thickness", q), q + ".thickness", common::positive("m"));
-    a.layers.count = static_cast<int>(r.integer(r.require(n, "count", q), q + ".count", 1, 100000));
-  }
-  return a;
-}
 
 Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
     : spec_(std::move(spec)), start_time_(static_cast<std::int64_t>(std::time(nullptr))) {
@@ -371,110 +253,6 @@ AcquisitionResult Acquisition::finish() const {
     result.steps.push_back(sum);
   }
   return result;
-}
-
-void Acquisition::write(const std::string& dir, const AcquisitionSpec& spec, const AcquisitionResult& result) {
-  const std::size_t rows = result.rows;
-  // Only the marked rows carry a comment.
-  std::map<std::size_t, std::string> comments;
-  auto mark = [&](std::size_t i, const std::string& text) {
-    if (i >= rows) return;
-    std::string& c = comments[i];
-    c = c.empty() ? text : c + "; " + text;
-  };
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "record starts unloaded; channels tared over the first %g s", spec.tare);
-  mark(0, buf);
-  mark(result.sample_of(0.0), "DEM starts");
-  // The step channel: the step index inside [start, end) of each step.
-  std::vector<std::pair<std::size_t, std::size_t>> step_rows;
-  for (const StepSummary& s : result.steps) {
-    const std::size_t a = result.sample_of(s.window.start), b = result.sample_of(s.window.end);
-    step_rows.emplace_back(a, b);
-    mark(a, "step " + std::to_string(s.index) + ": pour starts");
-    std::snprintf(buf, sizeof buf, "step %d: averaging window (%g s) starts", s.index, s.window.end - s.window.average_from);
-    mark(result.sample_of(s.window.average_from), buf);
-    mark(b - 1, "step " + std::to_string(s.index) + ": ends");
-  }
-  formats::LvmColumns t;
-  t.rate_hz = spec.sample_rate;
-  for (const PathChannels& r : result.paths) {
-    for (int g = 0; g < 2; ++g) {
-      t.names.push_back(rows == 0 ? r.name : r.name + " gauge " + std::to_string(g + 1));
-      t.units.push_back("kg");
-    }
-    t.names.push_back(r.name);
-    t.units.push_back("kg");
-  }
-  if (!result.steps.empty()) {
-    t.names.push_back("step");
-    t.units.push_back("-");
-  }
-  t.comments = std::move(comments);
-  formats::LvmWriteOptions lo;
-  lo.decimal_separator = spec.decimal_separator;
-  {  // the record's start, as LabVIEW stamps it (local time)
-    // When the record started (the realization's start; now if not set).
-    const std::time_t now = result.start_time > 0 ? static_cast<std::time_t>(result.start_time) : std::time(nullptr);
-    std::tm tm{};
-    localtime_r(&now, &tm);
-    char tb[64];
-    std::strftime(tb, sizeof tb, "%Y/%m/%d", &tm);
-    lo.date = tb;
-    std::strftime(tb, sizeof tb, "%H:%M:%S", &tm);
-    lo.time = std::string(tb) + spec.decimal_separator + "000000";
-  }
-  formats::CsvOptions co;
-  co.separator = spec.csv_separator;
-  co.decimal_separator = spec.decimal_separator;
-  formats::RecordWriter lvm(formats::RecordWriter::Format::Lvm, dir + "/acquisition.lvm", nullptr, t, rows, lo, co);
-  formats::RecordWriter csv(formats::RecordWriter::Format::CatmanCsv, dir + "/acquisition.csv", nullptr, t, rows, lo, co);
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> truth_file(std::fopen((dir + "/truth.csv").c_str(), "w"), std::fclose);
-  std::FILE* f = truth_file.get();
-  if (!f) throw std::runtime_error("cannot write " + dir + "/truth.csv" + " (" + std::strerror(errno) + ")");
-  std::fprintf(f, "time");
-  for (const PathChannels& r : result.paths) std::fprintf(f, ",%s_N,%s_kg", r.name.c_str(), r.name.c_str());
-  std::fprintf(f, "\n");
-  // One pass over the record feeds all three files.
-  RecordReader reader(result);
-  std::vector<PathRecord> block;
-  std::vector<double> step_channel;
-  std::vector<std::span<const double>> columns;
-  std::string text;
-  while (reader.next(block)) {
-    const std::size_t b0 = reader.first_row(), m = block[0].truth_n.size();
-    columns.clear();
-    for (const PathRecord& r : block) {
-      for (int g = 0; g < 2; ++g) columns.emplace_back(r.gauge[g].value);
-      columns.emplace_back(r.value_kg);
-    }
-    if (!result.steps.empty()) {
-      step_channel.assign(m, 0.0);
-      for (std::size_t s = 0; s < step_rows.size(); ++s)
-        for (std::size_t i = std::max(step_rows[s].first, b0); i < std::min(step_rows[s].second, b0 + m); ++i)
-          step_channel[i - b0] = result.steps[s].index;
-      columns.emplace_back(step_channel);
-    }
-    lvm.append(columns);
-    csv.append(columns);
-    // printf's "%.6f" and ",%.9e" through std::to_chars (the same characters).
-    text.clear();
-    for (std::size_t i = 0; i < m; ++i) {
-      char num[64];
-      text.append(num, std::to_chars(num, num + sizeof num, (b0 + i) / spec.sample_rate, std::chars_format::fixed, 6).ptr);
-      for (const PathRecord& r : block) {
-        for (double v : {r.truth_n[i], r.truth_n[i] / common::kGravity}) {
-          text += ',';
-          text.append(num, std::to_chars(num, num + sizeof num, v, std::chars_format::scientific, 9).ptr);
-        }
-      }
-      text += '\n';
-    }
-    if (std::fwrite(text.data(), 1, text.size(), f) != text.size()) throw std::runtime_error("cannot write " + dir + "/truth.csv" + " (" + std::strerror(errno) + ")");
-  }
-  lvm.close();
-  csv.close();
-  if (std::fclose(truth_file.release()) != 0) throw std::runtime_error("cannot write " + dir + "/truth.csv" + " (" + std::strerror(errno) + ")");
 }
 
 void Acquisition::save(common::StateArchive& a, const std::string& pre) const {

@@ -2,8 +2,7 @@
 // DEM wall tally every step through its mount and is recorded by two
 // symmetric strain gauges at the sample rate, after an unloaded pre-record
 // during which the channels are tared, as the lab does before pouring.
-// Writes what the lab's acquisition would have written (LabVIEW .lvm, catman
-// CSV) and what only a simulation has (the DEM truth per sample period).
+// Its record is written as the lab's files by formats/acquisition_files.hpp.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -11,53 +10,12 @@
 #include <vector>
 
 #include "common/yaml_reader.hpp"
-#include "lab_formats/lvm.hpp"
+#include "rig/acquisition_spec.hpp"
 #include "rig/load_path.hpp"
 #include "sensors/strain_gauge.hpp"
 #include "sim/dem_system.hpp"
 
 namespace rig {
-
-struct PathSensors {
-  LoadPathSpec path;
-  double resolution_kg = 0.001;  // std of the 2000 Hz tared signal of the unloaded path (both gauges)
-  sensors::BridgeSpec bridge;
-  sensors::AdcSpec adc;
-  sensors::NoiseSpec noise;      // per gauge; sigma derived from resolution_kg
-};
-
-// One filling step as the lab marks it, in DEM time: the pour starts at
-// `start`, the step's value is the mean over [average_from, end).
-struct StepWindow {
-  double start = 0.0, average_from = 0.0, end = 0.0;  // s
-};
-
-// Layer-resolved wall force (the paper's Fig. 6): the wall's z-bins, averaged
-// over each step's averaging window.
-struct LayerSpec {
-  std::string wall = "tube";
-  double thickness = 0.0;  // m per layer (e.g. one grain diameter); 0 = off
-  int count = 0;
-};
-
-struct AcquisitionSpec {
-  double sample_rate = 2000.0;   // Hz
-  std::uint64_t seed = 1;
-  std::uint64_t realization = 0;
-  double pre_record = 2.0;       // s of unloaded record before the DEM starts
-  double tare = 1.0;             // s averaged at the start and subtracted
-  sensors::FilterSpec filter;
-  std::vector<PathSensors> paths;
-  char decimal_separator = ',';  // LabVIEW on a Finnish-locale Windows PC
-  char csv_separator = ';';
-  std::vector<StepWindow> steps;
-  LayerSpec layers;
-};
-
-// Defaults: the paper's rig (wall path on wall `tube`, base path on `base`).
-AcquisitionSpec default_acquisition();
-// Reads a `sensors:` section (missing keys keep the defaults).
-AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& node);
 
 // A stretch of one load path's record as the files show it.
 struct PathRecord {
@@ -150,12 +108,6 @@ class Acquisition {
   // The record so far and the layer integrals (for a restart).
   void save(common::StateArchive& a, const std::string& prefix) const;
   void load(const common::StateArchive& a, const std::string& prefix);
-
-  // acquisition.lvm, acquisition.csv (catman) and truth.csv in `dir`,
-  // streamed from the record; the
-  // Comment column marks the tare, the DEM start and every step's pour,
-  // averaging window and end, and a `step` channel carries the step index.
-  static void write(const std::string& dir, const AcquisitionSpec& spec, const AcquisitionResult& result);
 
  private:
   AcquisitionSpec spec_;

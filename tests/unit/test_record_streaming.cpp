@@ -14,6 +14,7 @@
 #include "rig/acquisition.hpp"
 
 #include "common/units.hpp"
+#include "formats/acquisition_files.hpp"
 #include "rig/load_path.hpp"
 #include "rig/sample_store.hpp"
 #include "sensors/signal.hpp"
@@ -244,8 +245,8 @@ TEST(Acquisition, StreamedReadingsEqualTheWholeRecordChain) {
   spec.tare = 0.5;
   fs::create_directories(dir / "memory");
   fs::create_directories(dir / "file");
-  rig::Acquisition::write((dir / "memory").string(), spec, in_memory);
-  rig::Acquisition::write((dir / "file").string(), spec, on_file);
+  formats::write_acquisition_files((dir / "memory").string(), spec, in_memory);
+  formats::write_acquisition_files((dir / "file").string(), spec, on_file);
   for (const char* f : {"acquisition.lvm", "acquisition.csv", "truth.csv"})
     EXPECT_TRUE(file_text(dir / "memory" / f) == file_text(dir / "file" / f)) << f;  // (too long to print)
   EXPECT_GT(fs::file_size(dir / "file" / "acquisition.lvm"), rows * 30);

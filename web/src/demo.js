@@ -170,16 +170,28 @@ class Panel {
     grains.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
     grains.setColorAt(0, new THREE.Color(1, 1, 1));
     this.grains = grains;
-    this.meshes = [tube, base, grains];
+    // The release point: a ring of the release radius where this step's
+    // grains enter (it rises with the surface when the hopper follows it).
+    const ring = new THREE.Mesh(new THREE.TorusGeometry(Math.max(run.release_radius, 0.4 * d) * CM, 0.06 * d * CM + 0.02, 8, 48),
+      new THREE.MeshLambertMaterial({ color: 0xe65100 }));
+    ring.rotation.x = Math.PI / 2;
+    this.releaseRing = ring;
+    this.meshes = [tube, base, grains, ring];
     for (const o of this.meshes) this.scene.add(o);
-    // The camera on the lower part of the tube, where the grains gather: the
-    // final fill and a little above it in view.
+    this.placeRelease(0);
+    // Two framings: the whole column, from the base to the tube's top and the
+    // highest release point (so that a high and a low pour look different),
+    // and the bed close up from the side (its colours layer by layer).
+    const top = Math.max((run.tube.gap + L) * CM, ...run.steps.map((s) => s.release_height * CM), 6 * d * CM);
+    const fov = (this.camera.fov * Math.PI) / 180, dist = (0.62 * top) / Math.tan(fov / 2) + 2 * R * CM;
     const last = run.steps[run.steps.length - 1];
-    const fill = Math.min(L, Math.max(6 * d, last ? last.h_over_d * d : 0.3 * L)) * CM;
-    const reach = Math.max(1.6 * fill, 3 * R * CM);
-    this.controls.target.set(0, 0.55 * fill, 0);
-    this.camera.position.set(0.9 * reach, 0.55 * fill + 0.6 * reach, 1.9 * reach);
-    this.controls.update();
+    const fill = Math.min(L, Math.max(4 * d, last ? last.h_over_d * d : 0.3 * L)) * CM;
+    const near = (0.75 * Math.max(fill, 2 * R * CM)) / Math.tan(fov / 2) + 2 * R * CM;
+    this.framings = {
+      column: { target: [0, 0.5 * top, 0], camera: [0.35 * dist, 0.5 * top + 0.25 * dist, 0.95 * dist] },
+      bed: { target: [0, 0.5 * fill, 0], camera: [0.3 * near, 0.5 * fill + 0.2 * near, 0.95 * near] },
+    };
+    this.frame(this.clock.framing || "column");
     this.vmax = Math.max(0.5, Math.sqrt(2 * G * Math.max(run.release_height, run.pour_height_above_surface || 0)));
     this.mass = this.grainMass();
     this.drawnFrame = -1;
@@ -205,6 +217,53 @@ class Panel {
     idx.sort((u, v) => a.position[3 * u + 2] - a.position[3 * v + 2]);
     const third = Math.max(1, Math.floor(idx.length / 3)), mean = (l) => l.reduce((s, k) => s + a.load[k], 0) / l.length;
     return [mean(idx.slice(0, third)), mean(idx.slice(idx.length - third))];
+  }
+
+  // Puts the camera on one of the framings (column, bed).
+  frame(name) {
+    const f = this.framings[name] || this.framings.column;
+    this.controls.target.set(...f.target);
+    this.camera.position.set(...f.camera);
+    this.controls.update();
+  }
+
+  // The ring at the release height of the step under way at time t.
+  placeRelease(t) {
+    const steps = this.run.steps;
+    if (!steps.length) { this.releaseRing.visible = false; return; }
+    let s = steps[0];
+    for (const q of steps) if (q.start <= t) s = q;
+    this.releaseRing.position.set(0, s.release_height * CM, 0);
+  }
+
+  // Whether a point (m, the DEM's frame) is inside the 3D view.
+  inView(x, y, z) {
+    this.camera.updateMatrixWorld();
+    const p = new THREE.Vector3(x * CM, z * CM, -y * CM).project(this.camera);
+    return Math.abs(p.x) <= 1 && Math.abs(p.y) <= 1 && p.z < 1;
+  }
+
+  // Where the centres of the lowest and the highest third of the front row
+  // of grains (those against the cut-away half of the tube, which nothing
+  // hides) fall in the 3D view's canvas (device pixels), for a test to read
+  // their colours.
+  grainPixels() {
+    const a = this.a, f = this.drawnFrame;
+    if (f < 0 || !this.renderer) return [[], []];
+    const R = this.run.tube.diameter / 2, cam = this.camera.position, h = Math.hypot(cam.x, cam.z) || 1;
+    const ux = cam.x / h, uz = cam.z / h;  // from the axis towards the camera, in the scene's plane
+    const idx = [];
+    for (let k = a.frame_start[f]; k < a.frame_start[f + 1]; k++) {
+      const toward = a.position[3 * k] * ux - a.position[3 * k + 1] * uz;  // scene z is -y
+      if (toward > R - 2.2 * a.radius[k]) idx.push(k);
+    }
+    idx.sort((u, v) => a.position[3 * u + 2] - a.position[3 * v + 2]);
+    const third = Math.max(1, Math.floor(idx.length / 3)), W = this.view.width, H = this.view.height;
+    const px = (k) => {
+      const p = new THREE.Vector3(a.position[3 * k] * CM, a.position[3 * k + 2] * CM, -a.position[3 * k + 1] * CM).project(this.camera);
+      return [Math.round((p.x + 1) / 2 * (W - 1)), Math.round((1 - p.y) / 2 * (H - 1))];
+    };
+    return [idx.slice(0, third).map(px), idx.slice(idx.length - third).map(px)];
   }
 
   grainMass() {
@@ -339,6 +398,7 @@ class Panel {
       this.grainsShown = n;
     }
     if (this.renderer) {
+      this.placeRelease(t);
       // The cut-away keeps the half of the tube away from the camera.
       const dir = new THREE.Vector3().subVectors(this.controls.target, this.camera.position);
       dir.y = 0;
@@ -372,7 +432,7 @@ class Panel {
 function main() {
   const config = JSON.parse(document.getElementById("rig-config").textContent);
   const runs = JSON.parse(document.getElementById("rig-runs").textContent);
-  const clock = { t: 0, playing: true, speed: 1, colourBy: "speed", cut: true, colourChanged: false };
+  const clock = { t: 0, playing: true, speed: 1, colourBy: "speed", cut: true, colourChanged: false, framing: "column" };
   const panels = [];
   const holder = document.getElementById("panels");
   const scrub = document.getElementById("scrub"), play = document.getElementById("play");
@@ -402,6 +462,10 @@ function main() {
   const redrawBar = () => { if (bar) drawColourBar(bar, clock.colourBy, panels.length ? panels[0].vmax : 1); };
   redrawBar();
   document.getElementById("colour").onchange = (e) => { clock.colourBy = e.target.value; clock.colourChanged = true; redrawBar(); };
+  document.getElementById("framing").onchange = (e) => {
+    clock.framing = e.target.value;
+    for (const p of panels) if (p.renderer) p.frame(clock.framing);
+  };
   document.getElementById("cut").onchange = (e) => { clock.cut = e.target.checked; };
   scrub.oninput = () => { const [lo, hi] = span(); clock.t = lo + (hi - lo) * scrub.value / 1000; };
   window.addEventListener("resize", () => panels.forEach((p) => p.resize()));
@@ -431,6 +495,9 @@ function main() {
     runId: 0,
     panels: () => panels.map((p) => ({ name: p.run.name, samples: p.a.wall_gauge.length, frames: p.a.frame_time.length,
       grains: p.grainsShown || 0, cursorX: p.cursorX, steps: p.run.steps, loadByHeight: p.loadByHeight(clock.t),
+      topInView: p.renderer ? p.inView(0, 0, p.run.tube.gap + p.run.tube.length) : false,
+      releaseInView: p.renderer ? p.run.steps.every((s) => p.inView(0, 0, s.release_height)) : false,
+      grainPixels: p.grainPixels(),
       checksum: p.a.wall_truth.reduce((s, v, i) => s + v * ((i % 97) + 1), 0) })),
   };
   if (config.live) live(show, panels, config.preset);

@@ -111,6 +111,10 @@ const browser = await chromium.launch({
   const [low, high] = (await page.evaluate(() => window.rigDemo.panels()))[0].loadByHeight;
   check(low > 1.5 * high, "the load carried grows with depth in the resting bed",
         `lowest third ${low.toFixed(2)}, highest third ${high.toFixed(2)} own weights`);
+  // The whole column in view: the tube's top and every step's release point.
+  const framing = (await page.evaluate(() => window.rigDemo.panels()))[0];
+  check(framing.topInView && framing.releaseInView, "the tube's top and the release point are in the 3D view",
+        `top ${framing.topInView}, release ${framing.releaseInView}`);
   await page.evaluate(() => window.rigDemo.setTime(1.0));
   await sleep(300);
   // Colour by the load carried redraws the grains.
@@ -120,6 +124,45 @@ const browser = await chromium.launch({
   check(!shotC.equals(await page.locator(".panel .view").screenshot()) || !shotC.equals(shotB), "colouring by the load carried redraws");
   check(errors.length === 0, "no console errors", errors.join(" | "));
   check(requests.length === 0, "no network requests", requests.join(" "));
+  await page.close();
+}
+
+// --- the colouring by load on a deeper bed (the high_pour preset, 8 layers) ---
+{
+  const dir = path.join(work, "high_pour");
+  execFileSync(rig, ["demo", "high_pour", "--out", dir, "-q"], { stdio: "inherit" });
+  const page = await browser.newPage({ viewport: { width: 1100, height: 900 } });
+  await page.goto("file://" + path.join(dir, "demo.html"));
+  await waitFor(page, () => window.rigDemo && window.rigDemo.panels().length === 1, null, 20000, "the preset's page starts");
+  await page.evaluate(() => { window.rigDemo.pause(); window.rigDemo.setTime(1e9); });
+  // The colouring by load, read off the drawn view of the bed close up: at
+  // the centres of the front row of grains, the lowest third of the resting
+  // bed is drawn lighter (the scale runs from dark purple to yellow) than the
+  // highest third.
+  await page.selectOption("#colour", "load");
+  await page.selectOption("#framing", "bed");
+  await sleep(400);
+  const luma = await page.evaluate(() => {
+    const view = document.querySelector(".panel .view"), c = document.createElement("canvas");
+    c.width = view.width; c.height = view.height;
+    const g = c.getContext("2d");
+    g.drawImage(view, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    const [low, high] = window.rigDemo.panels()[0].grainPixels;
+    const mean = (pts) => {
+      let w = 0, n = 0;
+      for (const [x, y] of pts) {
+        if (x < 0 || y < 0 || x >= c.width || y >= c.height) continue;
+        const i = 4 * (y * c.width + x);
+        w += 0.299 * d[i] + 0.587 * d[i + 1] + 0.114 * d[i + 2];
+        n++;
+      }
+      return n ? w / n : NaN;
+    };
+    return [mean(low), mean(high), low.length, high.length];
+  });
+  check(luma[0] > luma[1] + 20, "coloured by load, the drawn bed is lighter at the bottom than at the top",
+        `luma: lowest third ${luma[0].toFixed(0)}, highest third ${luma[1].toFixed(0)} (${luma[2]}, ${luma[3]} grains)`);
   await page.close();
 }
 
