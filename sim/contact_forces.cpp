@@ -241,16 +241,15 @@ class ForcePass {
 
   void kernel_rows(int tid, int rb, int re, const BlockSums& out, double& max_ratio, double& omega2) {
     if (re <= rb) return;
-    const NeighborList& list = s_.list_;
-    NeighborList& lm = s_.list_;
+    NeighborList& list = s_.list_;
     const double* rows = s_.packed_rows_.data();
     const double r = pair_contacts_block<Law, Shortcut>(
         rows, rows + kVelocityRow, rows + kSpinRow, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(),
         p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.radius.data(), p_.mass.data(), p_.material.data(),
-        list.offset.data(), list.row.data(), list.neighbor.data(), lm.touching.data(), lm.shear_x.data(),
-        lm.shear_y.data(), lm.shear_z.data(), s_.materials_.pair_data(), s_.materials_.pair_stride(), one_kind_, out.fx,
+        list.offset.data(), list.row.data(), list.neighbor.data(), list.touching.data(), list.shear_x.data(),
+        list.shear_y.data(), list.shear_z.data(), s_.materials_.pair_data(), s_.materials_.pair_stride(), one_kind_, out.fx,
         out.fy, out.fz, out.tx, out.ty, out.tz, out.f4, out.t4, s_.pair_scratch_[tid], rb, re, dt_, update_history_,
-        sleeping_ ? lm.normal_ref.data() : nullptr, p_.inv_mass.data(), omega2);
+        sleeping_ ? list.normal_ref.data() : nullptr, p_.inv_mass.data(), omega2);
     max_ratio = std::max(max_ratio, r);
   }
 

@@ -77,6 +77,24 @@ struct Worst {
   }
 };
 
+// Whether the wide law runs here. An AVX2 build runs only on a CPU with
+// AVX2, so there it must (four lanes or more); elsewhere, without a wide
+// target, both entry points must answer -1, which sends the callers to the
+// one-contact loops.
+bool wide_target_here() {
+  const int lanes = sim::detail::wide_law_lanes();
+#ifdef __AVX2__
+  EXPECT_GE(lanes, 4) << sim::detail::wide_law_target();
+#endif
+  if (lanes > 0) return true;
+  sim::detail::WideContacts pairs{};
+  sim::detail::WideWallContacts walls{};
+  int ck[8] = {};
+  EXPECT_LT(sim::detail::wide_law(sim::ContactLaw::Liggghts, false, 1e-7, true, pairs, ck, 0).ratio, 0.0);
+  EXPECT_LT(sim::detail::wide_wall_law(sim::ContactLaw::Liggghts, false, 1e-7, true, walls, 0), 0.0);
+  return false;
+}
+
 }  // namespace
 
 // 203 touching pairs of 4 mm beads (overlaps 0 to 2 um, springs up to 0.1 um,
@@ -86,7 +104,7 @@ struct Worst {
 // kinds, for both laws. Not bit for bit: GCC fuses multiplies and adds
 // (C++'s default contraction) in the scalar and the vector code differently.
 TEST(WideLaw, EachPairEqualsTheOneContactLawToRounding) {
-  if (sim::detail::wide_law_lanes() == 0) GTEST_SKIP() << "no wide target on this CPU";
+  if (!wide_target_here()) return;
   const Reference ref = reference_materials();
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -171,7 +189,7 @@ TEST(WideLaw, EachPairEqualsTheOneContactLawToRounding) {
 // step's omega^2 within 1e-9 of the one-contact law's, both laws, one pair
 // kind and a table (glass and steel grains on PMMA).
 TEST(WideLaw, EachWallContactEqualsTheOneContactLawToRounding) {
-  if (sim::detail::wide_law_lanes() == 0) GTEST_SKIP() << "no wide target on this CPU";
+  if (!wide_target_here()) return;
   const Reference ref = reference_materials();
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
