@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <utility>
 
 #include "sim/dem_system.hpp"
@@ -237,6 +238,41 @@ inline Kicked kick_four(V4 h, const double* fx, const double* fy, const double* 
 constexpr char kAsleepState = static_cast<char>(GrainState::Asleep), kAwakeState = static_cast<char>(GrainState::Awake),
                kWokenState = static_cast<char>(GrainState::Woken), kBallisticState = static_cast<char>(GrainState::Ballistic);
 
+// The largest squared displacement from (x0, y0, z0) of grains [b, e) whose
+// state is `code` (counted) or is not `code` (!counted); NaN if one is NaN.
+inline double largest_state_displacement(const double* x, const double* y, const double* z, const double* x0,
+                                         const double* y0, const double* z0, const char* state, int b, int e,
+                                         char code, bool counted) {
+  double m = 0.0;
+  bool nan = false;
+  for (int i = b; i < e; ++i) {
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double d2 = (state[i] == code) == counted ? r2 : 0.0;
+    m = m > d2 ? m : d2;
+    nan |= d2 != d2;
+  }
+  return nan ? std::numeric_limits<double>::quiet_NaN() : m;
+}
+
+#ifdef __AVX2__
+// The squared distances of four grains from (x0, y0, z0), 0 outside `mask`
+// (the sum of squares contracts to the scalar loops' FMAs).
+inline V4 masked_distance2(V4 mask, V4 x, V4 y, V4 z, const double* x0, const double* y0, const double* z0) {
+  const V4 dx = _mm256_sub_pd(x, _mm256_loadu_pd(x0)), dy = _mm256_sub_pd(y, _mm256_loadu_pd(y0)),
+           dz = _mm256_sub_pd(z, _mm256_loadu_pd(z0));
+  return _mm256_and_pd(mask, _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx))));
+}
+
+// The larger of `start` and the largest of four lanes.
+inline double largest_lane(V4 v, double start) {
+  alignas(32) double l4[4];
+  _mm256_store_pd(l4, v);
+  for (int l = 0; l < 4; ++l) start = start > l4[l] ? start : l4[l];
+  return start;
+}
+#endif
+
 // Half kick and drift of grains [b, e) with grain states (sleeping or
 // ballistic on). An awake grain moves and spins; a ballistic grain flies
 // (outside the list, so it decides no rebuild); a sleeping grain stays put and
@@ -269,10 +305,8 @@ inline std::pair<double, double> kick_drift_states_block(double* __restrict x, d
   const V4 half4 = v4(half), dt4 = v4(dt), all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   const Vec3 g = o ? o->gravity : Vec3{};
   const V4 g4[3] = {v4(g.x), v4(g.y), v4(g.z)};
-  // The displacements since the build and the forget, in the same pass (the
-  // sums of squares contract to the scalar loops' FMAs; a maximum does not
-  // depend on the order).
-  auto sq3 = [](V4 a, V4 b, V4 c) { return _mm256_fmadd_pd(c, c, _mm256_fmadd_pd(b, b, _mm256_mul_pd(a, a))); };
+  // The displacements since the build and the forget, in the same pass (a
+  // maximum does not depend on the order).
   V4 mv4 = v4(0.0), bad4 = v4(0.0), clock4 = v4(0.0);
   for (; i + 4 <= e; i += 4) {
     const __m256i st = four_states(state + i);
@@ -289,28 +323,17 @@ inline std::pair<double, double> kick_drift_states_block(double* __restrict x, d
     const Kicked w = kick_four(hi, tx + i, ty + i, tz + i, wx + i, wy + i, wz + i, all);
     if (o) pack_four(*o, i, nx, ny, nz, v.x, v.y, v.z, w.x, w.y, w.z, _mm256_loadu_pd(im + i), g4);
     if (have_reference) {
-      const V4 d2 = _mm256_and_pd(awake, sq3(_mm256_sub_pd(nx, _mm256_loadu_pd(x0 + i)), _mm256_sub_pd(ny, _mm256_loadu_pd(y0 + i)),
-                                             _mm256_sub_pd(nz, _mm256_loadu_pd(z0 + i))));
+      const V4 d2 = masked_distance2(awake, nx, ny, nz, x0 + i, y0 + i, z0 + i);
       mv4 = _mm256_max_pd(mv4, d2);
       bad4 = _mm256_or_pd(bad4, _mm256_cmp_pd(d2, d2, _CMP_UNORD_Q));
     }
-    if (x1) {
-      const V4 not_asleep = _mm256_andnot_pd(lanes_equal(st, kAsleepState), all);
-      const V4 d2 = _mm256_and_pd(not_asleep, sq3(_mm256_sub_pd(nx, _mm256_loadu_pd(x1 + i)), _mm256_sub_pd(ny, _mm256_loadu_pd(y1 + i)),
-                                                  _mm256_sub_pd(nz, _mm256_loadu_pd(z1 + i))));
-      clock4 = _mm256_max_pd(clock4, d2);
-    }
+    if (x1)
+      clock4 = _mm256_max_pd(clock4, masked_distance2(_mm256_andnot_pd(lanes_equal(st, kAsleepState), all), nx, ny, nz,
+                                                      x1 + i, y1 + i, z1 + i));
   }
-  {
-    alignas(32) double m4[4], c4[4];
-    _mm256_store_pd(m4, mv4);
-    _mm256_store_pd(c4, clock4);
-    for (int l = 0; l < 4; ++l) {
-      mv = mv > m4[l] ? mv : m4[l];
-      if (x1) clock = clock > c4[l] ? clock : c4[l];
-    }
-    bad = _mm256_movemask_pd(bad4) != 0;
-  }
+  mv = largest_lane(mv4, mv);
+  if (x1) clock = largest_lane(clock4, clock);
+  bad = _mm256_movemask_pd(bad4) != 0;
   const int vector_end = i;
 #else
   const int vector_end = b;
@@ -327,20 +350,13 @@ inline std::pair<double, double> kick_drift_states_block(double* __restrict x, d
 #endif
   }
   if (have_reference) {
-    for (int i = vector_end; i < e; ++i) {
-      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double d2 = static_cast<long>(state[i]) == kAwakeState ? r2 : 0.0;
-      mv = mv > d2 ? mv : d2;
-      bad |= d2 != d2;
-    }
+    const double tail = largest_state_displacement(x, y, z, x0, y0, z0, state, vector_end, e, kAwakeState, true);
+    mv = mv > tail ? mv : tail;
+    bad |= tail != tail;
   }
   if (x1) {
-    for (int i = vector_end; i < e; ++i) {
-      const double dx = x[i] - x1[i], dy = y[i] - y1[i], dz = z[i] - z1[i];
-      const double d2 = state[i] == kAsleepState ? 0.0 : dx * dx + dy * dy + dz * dz;
-      clock = clock > d2 ? clock : d2;
-    }
+    const double tail = largest_state_displacement(x, y, z, x1, y1, z1, state, vector_end, e, kAsleepState, false);
+    clock = clock > tail ? clock : tail;
   }
   for (int i = b; i < e; ++i) state[i] = state[i] == kWokenState ? kAwakeState : state[i];
   return {bad ? 1e300 : mv, clock};

@@ -76,15 +76,8 @@ void read_fill(const YamlReader& r, const YAML::Node& fills, Scene& s) {
   }
 }
 
-Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector<std::string>& other_sections) {
-  Scene s;
-  s.source = r.file();
-  std::vector<std::string> keys = {"scene", "materials", "interactions", "walls", "particles", "fill", "output"};
-  keys.insert(keys.end(), other_sections.begin(), other_sections.end());
-  r.check_keys(root, "", keys);
-  for (const std::string& name : other_sections)
-    if (root[name].IsDefined()) s.other_sections[name].reset(root[name]);
-  const YAML::Node sc = r.require(root, "scene", "");
+// The `scene:` section: run length, numerics and gravity.
+void read_scene_section(const YamlReader& r, const YAML::Node& sc, Scene& s) {
   r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed",
                               "allowed_initial_overlap", "sort_every"});
   s.duration = r.number(r.require(sc, "duration", "scene"), "scene.duration", positive("s"));
@@ -98,48 +91,43 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector
   }
   s.skin = r.number(sc, "skin", "scene", non_negative("m"), 0.0);
   if (sc["sort_every"].IsDefined()) s.sort_every = static_cast<int>(r.integer(sc["sort_every"], "scene.sort_every", 0, 1000000));
-  {
-    Range frac;
-    frac.lo = 0.0; frac.lo_open = false; frac.hi = 0.05; frac.hi_open = false;
-    s.allowed_initial_overlap = r.number(sc, "allowed_initial_overlap", "scene", frac, 0.0);
-  }
+  Range frac;
+  frac.lo = 0.0; frac.lo_open = false; frac.hi = 0.05; frac.hi_open = false;
+  s.allowed_initial_overlap = r.number(sc, "allowed_initial_overlap", "scene", frac, 0.0);
   if (sc["max_impact_speed"].IsDefined())
     s.max_impact_speed = r.number(sc["max_impact_speed"], "scene.max_impact_speed", positive("m/s"));
+}
 
-  s.materials = read_materials(r, r.require(root, "materials", ""), r.require(root, "interactions", ""));
-  if (root["walls"].IsDefined()) s.walls = read_walls(r, root["walls"], s.materials);
-
-  std::vector<YAML::Node> particle_nodes;
-  if (root["particles"].IsDefined()) {
-    const YAML::Node ps = root["particles"];
-    r.expect_sequence(ps, "particles");
-    for (std::size_t k = 0; k < ps.size(); ++k) {
-      const std::string path = "particles[" + std::to_string(k) + "]";
-      const YAML::Node pn = ps[k];
-      r.check_keys(pn, path, {"position", "velocity", "angular_velocity", "radius", "material"});
-      ParticleSpec p;
-      p.position = r.vec3(r.require(pn, "position", path), path + ".position");
-      if (!(norm(p.position) < 1e3)) r.fail(pn["position"], path + ".position", "must lie within 1000 m of the origin");
-      if (pn["velocity"].IsDefined()) p.velocity = r.vec3(pn["velocity"], path + ".velocity");
-      if (pn["angular_velocity"].IsDefined()) p.angular_velocity = r.vec3(pn["angular_velocity"], path + ".angular_velocity");
-      p.radius = r.number(r.require(pn, "radius", path), path + ".radius", positive("m"));
-      p.material = material_index(r, s.materials, r.require(pn, "material", path), path + ".material");
-      s.particles.push_back(p);
-      particle_nodes.push_back(pn);
-    }
+// The `particles:` list; returns each one's node (for messages about it).
+std::vector<YAML::Node> read_particles(const YamlReader& r, const YAML::Node& ps, Scene& s) {
+  std::vector<YAML::Node> nodes;
+  r.expect_sequence(ps, "particles");
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    const std::string path = "particles[" + std::to_string(k) + "]";
+    const YAML::Node pn = ps[k];
+    r.check_keys(pn, path, {"position", "velocity", "angular_velocity", "radius", "material"});
+    ParticleSpec p;
+    p.position = r.vec3(r.require(pn, "position", path), path + ".position");
+    if (!(norm(p.position) < 1e3)) r.fail(pn["position"], path + ".position", "must lie within 1000 m of the origin");
+    if (pn["velocity"].IsDefined()) p.velocity = r.vec3(pn["velocity"], path + ".velocity");
+    if (pn["angular_velocity"].IsDefined()) p.angular_velocity = r.vec3(pn["angular_velocity"], path + ".angular_velocity");
+    p.radius = r.number(r.require(pn, "radius", path), path + ".radius", positive("m"));
+    p.material = material_index(r, s.materials, r.require(pn, "material", path), path + ".material");
+    s.particles.push_back(p);
+    nodes.push_back(pn);
   }
-  if (root["fill"].IsDefined()) read_fill(r, root["fill"], s);
-  if (s.particles.empty()) r.fail(root, "particles", "the scene has no particles (give `particles:` or `fill:`)");
+  return nodes;
+}
 
-  if (root["output"].IsDefined()) {
-    const YAML::Node o = root["output"];
-    r.check_keys(o, "output", {"trajectory_interval", "wall_force_interval", "final_state"});
-    if (o["final_state"].IsDefined()) s.write_final_state = r.boolean(o["final_state"], "output.final_state");
-    s.trajectory_interval = r.number(o, "trajectory_interval", "output", non_negative("s"), 0.0);
-    s.wall_force_interval = r.number(o, "wall_force_interval", "output", non_negative("s"), 0.0);
-  }
+void read_output(const YamlReader& r, const YAML::Node& o, Scene& s) {
+  r.check_keys(o, "output", {"trajectory_interval", "wall_force_interval", "final_state"});
+  if (o["final_state"].IsDefined()) s.write_final_state = r.boolean(o["final_state"], "output.final_state");
+  s.trajectory_interval = r.number(o, "trajectory_interval", "output", non_negative("s"), 0.0);
+  s.wall_force_interval = r.number(o, "wall_force_interval", "output", non_negative("s"), 0.0);
+}
 
-  // Every pair that can meet needs an interaction.
+// Every pair that can meet needs an interaction.
+void check_interactions(const YamlReader& r, const YAML::Node& root, const Scene& s) {
   std::vector<int> used;
   for (const auto& p : s.particles)
     if (std::find(used.begin(), used.end(), p.material) == used.end()) used.push_back(p.material);
@@ -154,8 +142,11 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector
                                                          "' and '" + s.materials.material(w.material).name +
                                                          "' (wall " + w.name + ")");
   }
+}
 
-  // Initial geometry: no overlaps between grains, every grain inside the walls.
+// Initial geometry: no overlaps between grains, every grain inside the walls.
+void check_initial_geometry(const YamlReader& r, const YAML::Node& root, const std::vector<YAML::Node>& particle_nodes,
+                            const Scene& s) {
   auto where = [&](std::size_t i) -> YAML::Node {
     return i < particle_nodes.size() ? particle_nodes[i] : root["fill"];
   };
@@ -169,33 +160,54 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector
       if (w.surface_gap(s.particles[i].position, s.particles[i].radius, n) < -s.allowed_initial_overlap * s.particles[i].radius)
         r.fail(where(i), pname(i), "particle overlaps wall '" + w.name + "' or lies outside it");
     }
-  {
-    ParticleArrays pa;
-    for (std::size_t i = 0; i < s.particles.size(); ++i)
-      pa.add(static_cast<std::int64_t>(i), s.particles[i].position, {}, {}, s.particles[i].radius, 1.0, 0);
-    NeighborList nl;
-    nl.build(pa, 0.0, 1);
-    for (std::size_t i = 0; i < pa.size(); ++i)
-      for (int k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-        const std::size_t j = nl.neighbor[k];
-        const double d = norm(pa.position(i) - pa.position(j));
-        if (d < pa.radius[i] + pa.radius[j] - s.allowed_initial_overlap * std::min(pa.radius[i], pa.radius[j]))
-          r.fail(where(std::max(i, j)), pname(std::max(i, j)),
-                 "particle overlaps " + pname(std::min(i, j)) + " (centre distance " + std::to_string(d) +
-                     " m < sum of radii)");
-      }
-  }
-  // Checked here so that a bad time step is refused before anything runs.
-  if (s.timestep) {
-    const TimestepBound b = s.bound();
-    if (*s.timestep > b.stable) {
-      std::ostringstream os;
-      os << *s.timestep << " s exceeds the stable bound " << b.stable << " s (set by the " << b.limiting
-         << "; Rayleigh time " << b.rayleigh << " s, Hertz time " << b.hertz << " s); omit it to use "
-         << b.recommended << " s";
-      r.fail(sc["timestep"], "scene.timestep", os.str());
+  ParticleArrays pa;
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    pa.add(static_cast<std::int64_t>(i), s.particles[i].position, {}, {}, s.particles[i].radius, 1.0, 0);
+  NeighborList nl;
+  nl.build(pa, 0.0, 1);
+  for (std::size_t i = 0; i < pa.size(); ++i)
+    for (int k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const std::size_t j = nl.neighbor[k];
+      const double d = norm(pa.position(i) - pa.position(j));
+      if (d < pa.radius[i] + pa.radius[j] - s.allowed_initial_overlap * std::min(pa.radius[i], pa.radius[j]))
+        r.fail(where(std::max(i, j)), pname(std::max(i, j)),
+               "particle overlaps " + pname(std::min(i, j)) + " (centre distance " + std::to_string(d) +
+                   " m < sum of radii)");
     }
-  }
+}
+
+// Checked here so that a bad time step is refused before anything runs.
+void check_timestep(const YamlReader& r, const YAML::Node& sc, const Scene& s) {
+  if (!s.timestep) return;
+  const TimestepBound b = s.bound();
+  if (*s.timestep <= b.stable) return;
+  std::ostringstream os;
+  os << *s.timestep << " s exceeds the stable bound " << b.stable << " s (set by the " << b.limiting
+     << "; Rayleigh time " << b.rayleigh << " s, Hertz time " << b.hertz << " s); omit it to use "
+     << b.recommended << " s";
+  r.fail(sc["timestep"], "scene.timestep", os.str());
+}
+
+Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector<std::string>& other_sections) {
+  Scene s;
+  s.source = r.file();
+  std::vector<std::string> keys = {"scene", "materials", "interactions", "walls", "particles", "fill", "output"};
+  keys.insert(keys.end(), other_sections.begin(), other_sections.end());
+  r.check_keys(root, "", keys);
+  for (const std::string& name : other_sections)
+    if (root[name].IsDefined()) s.other_sections[name].reset(root[name]);
+  const YAML::Node sc = r.require(root, "scene", "");
+  read_scene_section(r, sc, s);
+  s.materials = read_materials(r, r.require(root, "materials", ""), r.require(root, "interactions", ""));
+  if (root["walls"].IsDefined()) s.walls = read_walls(r, root["walls"], s.materials);
+  std::vector<YAML::Node> particle_nodes;
+  if (root["particles"].IsDefined()) particle_nodes = read_particles(r, root["particles"], s);
+  if (root["fill"].IsDefined()) read_fill(r, root["fill"], s);
+  if (s.particles.empty()) r.fail(root, "particles", "the scene has no particles (give `particles:` or `fill:`)");
+  if (root["output"].IsDefined()) read_output(r, root["output"], s);
+  check_interactions(r, root, s);
+  check_initial_geometry(r, root, particle_nodes, s);
+  check_timestep(r, sc, s);
   return s;
 }
 
@@ -299,93 +311,124 @@ void write_scene_state(const Scene& scene, const DemSystem& sys, double duration
   std::fclose(f);
 }
 
+namespace {
+
+// The scene's time series (trajectory.csv, wall_forces.csv), each written
+// every so many steps; closed when it goes out of scope, also on an error.
+class SceneRecorder {
+ public:
+  SceneRecorder(const Scene& scene, const DemSystem& sys, const std::string& out_dir) : sys_(sys) {
+    const double dt = sys.settings().timestep;
+    auto every = [&](double interval) {
+      return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : 0;
+    };
+    traj_every_ = every(scene.trajectory_interval);
+    wf_every_ = every(scene.wall_force_interval);
+    if (traj_every_ > 0) traj_ = open(out_dir + "/trajectory.csv", "time,id,x,y,z,vx,vy,vz,wx,wy,wz\n");
+    if (wf_every_ > 0) wf_ = open(out_dir + "/wall_forces.csv", "time,wall,fx,fy,fz,tx,ty,tz,contacts\n");
+  }
+  ~SceneRecorder() { close(); }
+  SceneRecorder(const SceneRecorder&) = delete;
+  SceneRecorder& operator=(const SceneRecorder&) = delete;
+
+  void close() {
+    if (traj_) std::fclose(traj_);
+    if (wf_) std::fclose(wf_);
+    traj_ = wf_ = nullptr;
+  }
+
+  void write(std::int64_t s) {
+    const double t = sys_.time();
+    const ParticleArrays& p = sys_.particles();
+    if (traj_ && s % traj_every_ == 0)
+      for (std::size_t i = 0; i < p.size(); ++i)
+        std::fprintf(traj_, "%.9e,%lld,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e\n", t,
+                     static_cast<long long>(p.id[i]), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i],
+                     p.wy[i], p.wz[i]);
+    if (wf_ && s % wf_every_ == 0)
+      for (const Wall& w : sys_.walls())
+        std::fprintf(wf_, "%.9e,%s,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%d\n", t, w.name.c_str(), w.tally.force.x,
+                     w.tally.force.y, w.tally.force.z, w.tally.torque.x, w.tally.torque.y, w.tally.torque.z,
+                     w.tally.contacts);
+  }
+
+ private:
+  static std::FILE* open(const std::string& path, const char* header) {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write " + path + " (" + std::strerror(errno) + ")");
+    std::fputs(header, f);
+    return f;
+  }
+  const DemSystem& sys_;
+  std::FILE* traj_ = nullptr;
+  std::FILE* wf_ = nullptr;
+  std::int64_t traj_every_ = 0, wf_every_ = 0;
+};
+
+void write_status(const std::string& out_dir, const std::string& text) {
+  if (std::FILE* st = std::fopen((out_dir + "/run_status.txt").c_str(), "w")) {
+    std::fputs(text.c_str(), st);
+    std::fclose(st);
+  }
+}
+
+// Keep what was written, say why the run stopped, and leave a restartable
+// state when the state is still finite.
+void record_stop(const Scene& scene, const DemSystem& sys, const std::string& out_dir, const SimulationError& e) {
+  std::string note = "stopped at t = " + std::to_string(sys.time()) + " s: " + e.what() + "\n";
+  bool finite = true;
+  try { sys.check_finite(); } catch (const SimulationError&) { finite = false; }
+  if (finite) {
+    write_scene_state(scene, sys, scene.duration - sys.time(), out_dir + "/checkpoint.yaml");
+    note += "the state at that moment is in checkpoint.yaml\n";
+  }
+  write_status(out_dir, note);
+}
+
+}  // namespace
+
 RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOptions& options) {
   DemSystem sys = build_system(scene, options.threads, options.choose_workers);
   const double dt = sys.settings().timestep;
   const auto steps = static_cast<std::int64_t>(std::llround(scene.duration / dt));
   std::filesystem::create_directories(out_dir);
-  std::FILE* traj = nullptr;
-  std::FILE* wf = nullptr;
-  if (scene.trajectory_interval > 0.0) {
-    traj = std::fopen((out_dir + "/trajectory.csv").c_str(), "w");
-    if (!traj) throw std::runtime_error("cannot write " + out_dir + "/trajectory.csv" + " (" + std::strerror(errno) + ")");
-    std::fprintf(traj, "time,id,x,y,z,vx,vy,vz,wx,wy,wz\n");
-  }
-  if (scene.wall_force_interval > 0.0) {
-    wf = std::fopen((out_dir + "/wall_forces.csv").c_str(), "w");
-    if (!wf) throw std::runtime_error("cannot write " + out_dir + "/wall_forces.csv" + " (" + std::strerror(errno) + ")");
-    std::fprintf(wf, "time,wall,fx,fy,fz,tx,ty,tz,contacts\n");
-  }
-  auto every = [&](double interval) {
-    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : 0;
-  };
-  const std::int64_t traj_every = every(scene.trajectory_interval), wf_every = every(scene.wall_force_interval);
-  const ParticleArrays& p = sys.particles();
-  auto write = [&](std::int64_t s) {
-    const double t = sys.time();
-    if (traj && s % traj_every == 0)
-      for (std::size_t i = 0; i < p.size(); ++i)
-        std::fprintf(traj, "%.9e,%lld,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e\n", t,
-                     static_cast<long long>(p.id[i]), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i],
-                     p.wy[i], p.wz[i]);
-    if (wf && s % wf_every == 0)
-      for (const Wall& w : sys.walls())
-        std::fprintf(wf, "%.9e,%s,%.12e,%.12e,%.12e,%.12e,%.12e,%.12e,%d\n", t, w.name.c_str(), w.tally.force.x,
-                     w.tally.force.y, w.tally.force.z, w.tally.torque.x, w.tally.torque.y, w.tally.torque.z,
-                     w.tally.contacts);
-  };
+  SceneRecorder rec(scene, sys, out_dir);
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start;
   try {
-    sys.step();  // the first step also evaluates the initial forces; rows start at t = dt
-    if (options.after_step) options.after_step(sys);
-    write(1);
-    for (std::int64_t s = 2; s <= steps; ++s) {
+    // The first step also evaluates the initial forces; rows start at t = dt.
+    for (std::int64_t s = 1; s <= std::max<std::int64_t>(steps, 1); ++s) {
       sys.step();
       if (options.after_step) options.after_step(sys);
-      write(s);
-      if ((s & 1023) == 0) {
-        sys.check_finite();
-        const auto now = std::chrono::steady_clock::now();
-        if (options.progress && now - last_report > std::chrono::seconds(5)) {
-          last_report = now;
-          const double el = std::chrono::duration<double>(now - start).count();
-          std::fprintf(stderr, "  t = %.4f s of %.4f s (%.0f%%), %.1f s elapsed, about %.0f s left\n", sys.time(),
-                       scene.duration, 100.0 * s / steps, el, el * (steps - s) / s);
-        }
+      rec.write(s);
+      if ((s & 1023) != 0) continue;
+      sys.check_finite();
+      const auto now = std::chrono::steady_clock::now();
+      if (options.progress && now - last_report > std::chrono::seconds(5)) {
+        last_report = now;
+        const double el = std::chrono::duration<double>(now - start).count();
+        std::fprintf(stderr, "  t = %.4f s of %.4f s (%.0f%%), %.1f s elapsed, about %.0f s left\n", sys.time(),
+                     scene.duration, 100.0 * s / steps, el, el * (steps - s) / s);
       }
     }
     sys.check_finite();
   } catch (const SimulationError& e) {
-    // Keep what was written, say why it stopped, and leave a restartable state
-    // when the state is still finite.
-    if (traj) std::fclose(traj);
-    if (wf) std::fclose(wf);
-    std::string note = "stopped at t = " + std::to_string(sys.time()) + " s: " + e.what() + "\n";
-    bool finite = true;
-    try { sys.check_finite(); } catch (const SimulationError&) { finite = false; }
-    if (finite) {
-      write_scene_state(scene, sys, scene.duration - sys.time(), out_dir + "/checkpoint.yaml");
-      note += "the state at that moment is in checkpoint.yaml\n";
-    }
-    if (std::FILE* st = std::fopen((out_dir + "/run_status.txt").c_str(), "w")) {
-      std::fputs(note.c_str(), st);
-      std::fclose(st);
-    }
+    rec.close();
+    record_stop(scene, sys, out_dir, e);
     throw;
   }
-  if (traj) std::fclose(traj);
-  if (wf) std::fclose(wf);
-  if (std::FILE* st = std::fopen((out_dir + "/run_status.txt").c_str(), "w")) {
-    std::fprintf(st, "complete: %lld steps, t = %.9g s\n", static_cast<long long>(sys.step_count()), sys.time());
-    std::fclose(st);
-  }
+  rec.close();
+  char status[96];
+  std::snprintf(status, sizeof status, "complete: %lld steps, t = %.9g s\n", static_cast<long long>(sys.step_count()),
+                sys.time());
+  write_status(out_dir, status);
   if (scene.write_final_state) write_scene_state(scene, sys, scene.duration, out_dir + "/final_state.yaml");
   RunSummary sum;
   sum.steps = sys.step_count();
   sum.timestep = dt;
   sum.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const Wall& w : sys.walls()) sum.final_wall_forces.emplace_back(w.name, w.tally.force);
+  const ParticleArrays& p = sys.particles();
   for (std::size_t i = 0; i < p.size(); ++i) sum.total_weight += p.mass[i] * norm(scene.gravity);
   return sum;
 }
