@@ -1,4 +1,7 @@
 #include "calibrate.hpp"
+#include <memory>
+#include "command_inputs.hpp"
+#include "commands.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -261,6 +264,30 @@ int calibrate(const CalibrateOptions& o) {
     return 3;
   }
   return 0;
+}
+
+Command add_calibrate_command(CLI::App& app) {
+  auto o = std::make_shared<CalibrateOptions>();
+  auto* cmd = app.add_subcommand("calibrate", "estimate the gauges' noise and the mounts' ring-down from a lab log, as a sensors: section");
+  cmd->add_option("log", o->log, "a lab log: LabVIEW .lvm or catman .csv")->required();
+  cmd->add_option("--out,-o", o->out, "the YAML fragment to write")->capture_default_str();
+  add_channel_options(cmd, o->wall, o->base, o->scale, o->csv);
+  cmd->add_option("--step-mass", o->step_mass, "kg per pour: find the pours (noise before the first, ring-down after each)")
+      ->check(kPositive);
+  cmd->add_option("--step-seconds", o->step_seconds, "length of a filling step, pour and wait (s)")
+      ->check(kPositive)->capture_default_str();
+  cmd->add_option("--quiet-seconds", o->quiet_seconds, "take the noise from the first SECONDS only")->check(kPositive);
+  const std::vector<std::string> fields = {"resolution", "white_share", "pink_share", "hum_share", "mains_hz",
+                                           "drift_per_second", "natural_frequency", "damping_ratio"};
+  cmd->add_option("--require", o->require,
+                  "fields that must be determined on both paths, else exit 3 (resolution, white_share, pink_share, "
+                  "hum_share, mains_hz, drift_per_second, natural_frequency, damping_ratio)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(fields));
+  return {cmd, [o] {
+            if (o->wall.empty() != o->base.empty()) throw common::InputError("rig calibrate: give both --wall and --base, or neither");
+            return calibrate(*o);
+          }};
 }
 
 }  // namespace rig_app

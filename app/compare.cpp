@@ -1,4 +1,7 @@
 #include "compare.hpp"
+#include <memory>
+#include "command_inputs.hpp"
+#include "commands.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -278,6 +281,27 @@ int compare(const CompareOptions& o) {
     if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig: note: the pictures could not be drawn (%s)\n", cmd.c_str());
   }
   return 0;
+}
+
+Command add_compare_command(CLI::App& app) {
+  auto o = std::make_shared<CompareOptions>();
+  o->out_dir = "out/compare";
+  auto* cmd = app.add_subcommand("compare", "compare lab strain-gauge logs with a simulation result (same step processing on both)");
+  cmd->add_option("logs", o->logs, "lab logs, one per realization: LabVIEW .lvm or catman .csv")->required();
+  cmd->add_option("--sim", o->sim_dir, "a `rig run` result directory")->required();
+  cmd->add_option("--out,-o", o->out_dir, "where compare.csv, metrics.csv, traces and figures go")->capture_default_str();
+  add_channel_options(cmd, o->wall, o->base, o->scale, o->csv);
+  cmd->add_option("--tare", o->tare_seconds, "tare the lab channels over the first SECONDS (0: already tared)")
+      ->check(kNonNegative);
+  cmd->add_option("--step-mass", o->step_mass, "kg poured per step (default: the simulation's)")->check(kPositive);
+  cmd->add_option("--averaging", o->averaging, "s averaged at the end of each step (default: the simulation's)")
+      ->check(kPositive);
+  cmd->add_option("--step-starts", o->starts, "pour start times in the lab logs, s (default: found from the pours)")
+      ->delimiter(',');
+  return {cmd, [o] {
+            if (o->wall.empty() != o->base.empty()) throw common::InputError("rig compare: give both --wall and --base, or neither");
+            return compare(*o);
+          }};
 }
 
 }  // namespace rig_app

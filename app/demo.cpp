@@ -1,4 +1,7 @@
 #include "demo.hpp"
+#include <memory>
+#include "command_inputs.hpp"
+#include "commands.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -310,6 +313,33 @@ int demo_command(std::vector<std::string> names, const std::string& out_dir, con
     for (const auto& r : runs) std::printf("%s: run in %.1f s\n", r.name.c_str(), r.run_seconds);
   std::printf("wrote %s (%.1f MB): open it in a browser\n", page.c_str(), static_cast<double>(fs::file_size(page)) / 1e6);
   return 0;
+}
+
+namespace {
+struct DemoOptions {
+  std::vector<std::string> names, overrides;
+  std::string out = "out/demo";
+  bool serve = false, quiet = false;
+  int port = 8765;
+};
+}  // namespace
+
+Command add_demo_command(CLI::App& app) {
+  auto o = std::make_shared<DemoOptions>();
+  auto* cmd = app.add_subcommand("demo", "a small pour for teaching, in a browser page: the grains in 3D beside the gauge traces");
+  cmd->add_option("presets", o->names, "one or two presets (examples/demo/NAME.yaml) or experiment files, side by side "
+                                       "(default: high_pour low_pour)");
+  cmd->add_option("--out,-o", o->out, "where demo.html goes (with --serve: the directory served)")->capture_default_str();
+  cmd->add_option("--set", o->overrides, "override an experiment field: key.path=value (repeatable)");
+  cmd->add_flag("--serve", o->serve, "live mode: a page on http://127.0.0.1:PORT/ whose sliders rerun the scene");
+  cmd->add_option("--port", o->port, "port of --serve (on 127.0.0.1 only)")->check(CLI::Range(1024, 65535))->capture_default_str();
+  cmd->add_flag("--quiet,-q", o->quiet, "no progress lines");
+  return {cmd, [o] {
+            if (!o->serve) return demo_command(o->names, o->out, o->overrides, o->quiet);
+            if (o->names.size() > 1 || !o->overrides.empty())
+              throw common::InputError("rig demo --serve: give one preset or file and no --set (the page's sliders set the values)");
+            return serve_demo(o->names.empty() ? "high_pour" : o->names[0], o->out, o->port, o->quiet);
+          }};
 }
 
 }  // namespace rig_app

@@ -1,4 +1,7 @@
 #include "plan.hpp"
+#include <memory>
+#include "command_inputs.hpp"
+#include "commands.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +13,7 @@
 
 #include "common/statistics.hpp"
 #include "common/units.hpp"
+#include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "rig/step_noise.hpp"
 #include "run_experiment.hpp"
@@ -204,6 +208,51 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
   std::ofstream(fs::path(o.out_dir) / "plan.md") << md.str();
   std::printf("\nwrote %s/plan.md and plan.csv\n", o.out_dir.c_str());
   return 0;
+}
+
+namespace {
+struct PlanCommand {
+  PlanOptions plan;
+  std::string file;
+  std::vector<std::string> overrides;
+};
+
+int plan_command(const PlanCommand& c) {
+  if (c.plan.campaign.empty()) {
+    const auto e = load_experiment(c.file, c.overrides);
+    protocols::experiment_timestep(e);
+    return plan(e, c.plan);
+  }
+  // The sensors from the file given, else the campaign's own base experiment, else the default.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::is_directory(c.plan.campaign) ? fs::path(c.plan.campaign) : fs::path(c.plan.campaign).parent_path();
+  const std::string base = (dir / "base_experiment.yaml").string();
+  const auto e = load_experiment(c.file.empty() && fs::exists(base) ? base : c.file, c.overrides);
+  return plan_campaign(c.plan.campaign, e, c.plan);
+}
+}  // namespace
+
+Command add_plan_command(CLI::App& app) {
+  auto c = std::make_shared<PlanCommand>();
+  PlanOptions& pl = c->plan;
+  auto* cmd = app.add_subcommand("plan", "before building an experiment: expected signal, noise, realizations needed, window, "
+                                         "clipping and file sizes, from the sensor model and a short emulation");
+  cmd->add_option("file", c->file, "experiment YAML file (no file: the embedded default)");
+  cmd->add_option("--set", c->overrides, "override an experiment field: key.path=value (repeatable)");
+  cmd->add_option("--out,-o", pl.out_dir, "where plan.md and plan.csv go")->capture_default_str();
+  cmd->add_option("--emulate-steps", pl.emulate_steps, "filling steps to emulate")->check(kPositive)->capture_default_str();
+  cmd->add_option("--emulate-realizations", pl.emulate_realizations, "realizations to emulate (their spread is the scatter)")
+      ->check(CLI::Range(2, 100))->capture_default_str();
+  cmd->add_option("--confidence", pl.confidence, "two-sided confidence level")->check(CLI::Range(0.5, 0.9999))->capture_default_str();
+  cmd->add_option("--power", pl.power, "probability of resolving the effect")->check(CLI::Range(0.5, 0.9999))->capture_default_str();
+  cmd->add_option("--difference", pl.difference, "resolve this difference of wall force / M g between two configurations")
+      ->check(kPositive);
+  cmd->add_option("--threads,-j", pl.threads, "threads of the emulation")->check(kPositive);
+  cmd->add_option("--campaign", pl.campaign,
+                  "plan from a finished campaign instead of an emulation: a rig sweep --out directory, its summary.csv or "
+                  "campaign.h5 (seed scatter per step, realizations needed; the sensors from FILE, else the campaign's "
+                  "base_experiment.yaml, else the default)");
+  return {cmd, [c] { return plan_command(*c); }};
 }
 
 }  // namespace rig_app

@@ -36,6 +36,9 @@ void write_slurm_script(const protocols::Sweep& w, const std::string& out_dir, c
 // finished; returns its exit status.
 int run_sweep_task(const protocols::Sweep& w, const std::string& out_dir, int k, const std::string& self_exe);
 
+// Prints the points, each with its axis values and the overrides of its cases.
+void print_sweep_points(const protocols::Sweep& w);
+
 // Prints each point's expected CPU time per job and the campaign's on `workers`.
 void print_sweep_estimate(const protocols::Sweep& w, int workers, const std::string& out_dir = "");
 

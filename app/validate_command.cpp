@@ -1,0 +1,66 @@
+// `rig validate`: check a scene, experiment or sweep file and print what
+// would run; `rig default` (also `rig reference`): the embedded default.
+#include <cstdio>
+#include <memory>
+
+#include "command_inputs.hpp"
+#include "commands.hpp"
+#include "protocols/experiment_checks.hpp"
+#include "protocols/step_filling.hpp"
+#include "protocols/sweep.hpp"
+#include "sweep.hpp"
+
+namespace rig_app {
+namespace {
+
+struct ValidateOptions {
+  std::string file;
+  std::vector<std::string> overrides;
+};
+
+int validate(const ValidateOptions& o) {
+  const std::string text = input_text(o.file);
+  if (protocols::is_sweep(text)) {
+    print_sweep_points(protocols::load_sweep_file(o.file, load_experiment));
+    std::printf("ok\n");
+    return 0;
+  }
+  if (protocols::is_experiment(text)) {
+    const auto e = load_experiment(o.file, o.overrides);
+    std::fputs(protocols::resolved_yaml(e).c_str(), stdout);
+    // stdout stays a valid experiment file (rig validate x > y.yaml); the verdict goes to stderr.
+    std::printf("# time step %g s\n", protocols::experiment_timestep(e));
+    std::fprintf(stderr, "ok\n");
+    print_warnings(e);
+    return 0;
+  }
+  if (!o.overrides.empty()) throw common::InputError("--set applies to experiment files (with a protocol section), not to scenes");
+  const sim::Scene s = load_scene(o.file);
+  acquisition_of(s);
+  describe_scene(s);
+  std::printf("ok\n");
+  return 0;
+}
+
+}  // namespace
+
+Command add_validate_command(CLI::App& app) {
+  auto o = std::make_shared<ValidateOptions>();
+  auto* validate_cmd = app.add_subcommand("validate", "check a scene, experiment or sweep file and print what would run");
+  validate_cmd->add_option("file", o->file, "experiment, scene or sweep YAML file (no file: the embedded default)");
+  validate_cmd->add_option("--set", o->overrides, "override an experiment field: key.path=value (repeatable)");
+  return {validate_cmd, [o] { return validate(*o); }};
+}
+
+// One file under two names: what `rig run` runs without a file is the paper's reference case.
+Command add_default_command(CLI::App& app) {
+  auto* show = app.add_subcommand("default", "print the embedded default experiment: the paper's reference case, "
+                                             "examples/simulation/reference.yaml (also: rig reference)");
+  show->alias("reference");
+  return {show, [] {
+            std::fputs(protocols::reference_experiment_yaml(), stdout);
+            return 0;
+          }};
+}
+
+}  // namespace rig_app
