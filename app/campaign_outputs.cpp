@@ -1,5 +1,7 @@
 #include "campaign_outputs.hpp"
 
+#include "command_inputs.hpp"
+
 #include <H5Cpp.h>
 
 #include <cmath>
@@ -269,12 +271,7 @@ int write_campaign_outputs(const protocols::Sweep& w, const std::string& out_dir
   write_summary_csv(w, rows, out / "summary.csv");
   write_campaign_h5(w, jobs, rows, out / "campaign.h5");
   if (figures && !jobs.empty()) {
-    // Pictures through matplotlib (Debian's python3-matplotlib, installed by scripts/setup).
-    const std::string script = std::string(RIG_SOURCE_DIR) + "/scripts/plot_sweep.py";
-    if (fs::exists(script)) {
-      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out_dir + "' > /dev/null";
-      if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig sweep: note: the figures could not be drawn (%s)\n", cmd.c_str());
-    }
+    draw_figures("scripts/plot_sweep.py", out_dir, true);
   }
   return static_cast<int>(jobs.size());
 }

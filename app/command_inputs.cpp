@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 #include "common/yaml_reader.hpp"
 #include "protocols/experiment_checks.hpp"
@@ -74,6 +75,29 @@ std::optional<rig::AcquisitionSpec> acquisition_of(const sim::Scene& s) {
              "load path '" + ps.path.name + "' reads wall '" + ps.path.wall + "', which the scene does not define");
   }
   return a;
+}
+
+std::string shipped_path(const std::string& relative) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "rig" / relative;
+    if (fs::exists(installed, ec)) return installed.string();
+  }
+  const fs::path source = fs::path(RIG_SOURCE_DIR) / relative;
+  return fs::exists(source, ec) ? source.string() : "";
+}
+
+void draw_figures(const std::string& script, const std::string& dir, bool quiet) {
+  const std::string path = shipped_path(script);
+  if (path.empty()) {
+    std::fprintf(stderr, "rig: note: %s is neither beside the program nor in its source tree; no figures drawn\n",
+                 script.c_str());
+    return;
+  }
+  const std::string cmd = "/usr/bin/python3 '" + path + "' '" + dir + "'" + (quiet ? " > /dev/null" : "");
+  if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig: note: the figures could not be drawn (%s)\n", cmd.c_str());
 }
 
 void print_warnings(const protocols::Experiment& e) {

@@ -36,6 +36,16 @@ void print_warnings(const protocols::Experiment& e);
 // A scene's particles, walls and time step, on stdout.
 void describe_scene(const sim::Scene& s);
 
+// A file or folder the program ships (scripts/..., examples/...): in
+// PREFIX/share/rig/ beside an installed PREFIX/bin/rig, else in the source
+// tree it was built from; empty when neither has it.
+std::string shipped_path(const std::string& relative);
+
+// Draws the figures of DIR with a shipped script (through Debian's
+// python3-matplotlib, which scripts/setup installs); a note on stderr, not an
+// error, when they cannot be drawn.
+void draw_figures(const std::string& script, const std::string& dir, bool quiet = false);
+
 // Option checks whose messages say the bound.
 extern const CLI::Validator kPositive, kNonNegative;
 

@@ -275,11 +275,7 @@ int compare(const CompareOptions& o) {
   write_trace(o.out_dir + "/trace_lab.csv", lab.records[0], 50.0);
   write_trace(o.out_dir + "/trace_sim.csv", sim.records[0], 50.0);
   std::printf("wrote %s/compare.csv, metrics.csv, trace_lab.csv, trace_sim.csv\n", o.out_dir.c_str());
-  const std::string script = std::string(RIG_SOURCE_DIR) + "/scripts/plot_compare.py";
-  if (fs::exists(script)) {
-    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + o.out_dir + "'";
-    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig: note: the pictures could not be drawn (%s)\n", cmd.c_str());
-  }
+  draw_figures("scripts/plot_compare.py", o.out_dir);
   return 0;
 }
 

@@ -68,7 +68,6 @@ struct Block {
   }
 };
 
-std::string source_dir() { return RIG_SOURCE_DIR; }
 
 }  // namespace
 
@@ -90,7 +89,7 @@ std::string json_string(const std::string& s) {
 std::vector<std::string> demo_presets() {
   std::vector<std::string> out;
   std::error_code ec;
-  for (const auto& f : fs::directory_iterator(source_dir() + "/examples/demo", ec))
+  for (const auto& f : fs::directory_iterator(shipped_path("examples/demo"), ec))
     if (f.path().extension() == ".yaml") out.push_back(f.path().stem().string());
   std::sort(out.begin(), out.end());
   return out;
@@ -109,7 +108,7 @@ protocols::Experiment load_demo(const std::string& preset_or_file, const std::ve
       }
       throw common::InputError("rig demo: '" + preset_or_file + "' is neither a file nor a preset; presets: " + list);
     }
-    file = source_dir() + "/examples/demo/" + preset_or_file + ".yaml";
+    file = shipped_path("examples/demo") + "/" + preset_or_file + ".yaml";
   }
   if (name) *name = fs::path(file).stem().string();
   auto e = protocols::load_experiment_file(file, overrides);

@@ -2,6 +2,8 @@
 #include <string>
 
 #include "protocols/experiment.hpp"
+#include "run_outputs.hpp"
+#include "run_progress.hpp"
 
 namespace rig_app {
 // Runs every realization of `e` and writes DIR/experiment.yaml, steps.csv,
@@ -14,15 +16,4 @@ namespace rig_app {
 int run_experiment(const protocols::Experiment& e, const std::string& out_dir, int threads, bool quiet, bool resume = false,
                    double checkpoint_seconds = 600.0);
 
-// Refuses (common::InputError) an output directory that exists and is not empty,
-// unless `force`; and one that is a file.
-void check_output_directory(const std::string& out_dir, bool force);
-// A duration as h:mm:ss, for progress lines.
-std::string clock_text(double seconds);
-
-// Bytes the acquisition files of a run will take (LVM, catman CSV, truth CSV,
-// HDF5: about 300 bytes per 2000 Hz sample row, measured), and a refusal
-// (common::InputError) when the file system has less than that free.
-double estimated_output_bytes(const protocols::Experiment& e);
-void check_free_space(const std::string& out_dir, double bytes);
-}
+}  // namespace rig_app
