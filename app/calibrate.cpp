@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -85,7 +86,10 @@ int calibrate(const CalibrateOptions& o) {
     d.step_mass_kg = o.step_mass;
     d.expected_window_s = o.step_seconds;
     steps = sensors::analyse_steps(rec, d);
-    quiet_end = static_cast<std::size_t>(steps.front().start * ch.rate);
+    // The detected start lags the first grains by up to a few tens of ms (the
+    // loaded mass must rise first): the quiet stretch ends 0.1 s before it.
+    const double lead = 0.1;
+    quiet_end = steps.front().start > 0.25 + lead ? static_cast<std::size_t>((steps.front().start - lead) * ch.rate) : 0;
     if (quiet_end == 0) {
       // A pre-record too short to be a plateau: up to 0.1 s before the loaded
       // mass first rises by a tenth of a step (20 ms moving average).

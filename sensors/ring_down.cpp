@@ -97,23 +97,30 @@ FreeDecays locate_free_decays(const std::vector<double>& x, const std::vector<st
   const std::size_t lag = 2 * rms;  // a rise: the envelope up by 30 % over 25 ms
   for (auto [a, b] : ranges) {
     b = std::min(b, n);
-    std::size_t start = b;
-    double start_env = 0.0;
+    std::vector<std::size_t> rises;  // to min_snr, in time order
     for (std::size_t i = a + lag; i + rms < b; ++i) {
       const bool peak = env[i] >= env[i - 1] && env[i] > env[i + 1] && env[i] >= 1.3 * env[i - lag];
       if (!peak) continue;
       const double snr = env[i] / out.quiet_level;
       out.best_snr = std::max(out.best_snr, snr);
-      if (snr >= min_snr) { start = i; start_env = env[i]; }
+      if (snr >= min_snr) rises.push_back(i);
     }
-    if (start >= b) continue;
-    std::size_t end = start + 1;
-    const std::size_t cap = std::min(b, start + static_cast<std::size_t>(max_seconds * rate));
-    while (end < cap && env[end] > 2.0 * out.quiet_level) ++end;
-    end = std::min(cap, end + 2 * rms);  // the envelope lags the ring by its smoothing
-    if (end < start + 64) continue;
-    out.windows.emplace_back(start, end);
-    out.snr.push_back(start_env / out.quiet_level);
+    // The last rise whose ring decays to twice the noise inside the range: a
+    // range that ends as the next pour begins holds that pour's first
+    // impacts, whose rings the range cuts off.
+    for (std::size_t r = rises.size(); r-- > 0;) {
+      const std::size_t start = rises[r];
+      const std::size_t limit = start + static_cast<std::size_t>(max_seconds * rate), cap = std::min(b, limit);
+      std::size_t end = start + 1;
+      while (end < cap && env[end] > 2.0 * out.quiet_level) ++end;
+      const bool cut_by_range = end >= b && limit > b;
+      if (cut_by_range && r > 0) continue;
+      end = std::min(cap, end + 2 * rms);  // the envelope lags the ring by its smoothing
+      if (end < start + 64) break;
+      out.windows.emplace_back(start, end);
+      out.snr.push_back(env[start] / out.quiet_level);
+      break;
+    }
   }
   return out;
 }

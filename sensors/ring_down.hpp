@@ -31,9 +31,10 @@ struct RingDownFit {
 // and only after it is the response free. Per range [a, b) (a step, pour
 // included) it is the last rise of the ring's envelope (x less its 40 ms
 // moving average, RMS over 25 ms) to at least min_snr times the envelope's
-// quiet level (its median over [0, quiet_end)); it runs until the envelope
-// falls to twice that level, at most max_seconds. A range with no such rise
-// gives no window.
+// quiet level (its median over [0, quiet_end)) whose envelope falls to twice
+// that level inside the range (a range that ends as the next pour begins
+// holds that pour's first impacts); the decay runs until then, at most
+// max_seconds. A range with no such rise gives no window.
 struct FreeDecays {
   std::vector<std::pair<std::size_t, std::size_t>> windows;
   std::vector<double> snr;  // each window's starting envelope over the quiet level

@@ -26,7 +26,8 @@ rig_test(test_unit unit
 rig_test(test_runs runs runs/test_filling.cpp runs/test_acquisition.cpp runs/test_sweep.cpp)
 rig_test(test_commands commands
   commands/test_compare.cpp commands/test_command_line.cpp commands/test_demo_input.cpp commands/test_malformed_inputs.cpp
-  commands/test_plan_campaign.cpp commands/test_compare_protocol.cpp commands/test_demo_docs.cpp)
+  commands/test_plan_campaign.cpp commands/test_compare_protocol.cpp commands/test_demo_docs.cpp
+  commands/test_calibrate_outside.cpp)
 rig_test(test_physics physics
   physics/test_hertz_impact.cpp physics/test_restitution.cpp physics/test_chung_ooi.cpp
   physics/test_incline.cpp physics/test_energy.cpp physics/test_static_balance.cpp
