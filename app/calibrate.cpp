@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "common/yaml_reader.hpp"
@@ -204,8 +205,8 @@ int calibrate(const CalibrateOptions& o) {
       sensors::FreeDecays fd = sensors::locate_free_decays(path, ranges, ch.rate, quiet_end, kRingSnr);
       sensors::start_after_last_impact(path, fd, ch.rate, quiet_end, kRingSnr, mains, harmonics);
       const std::size_t located = fd.windows.size();
-      double worst = 0.0;
-      for (double r : fd.fit_ratio) worst = std::max(worst, r);
+      double closest = std::numeric_limits<double>::infinity();  // the best fit's residual over the noise
+      for (double r : fd.fit_ratio) closest = std::min(closest, r);
       fd = sensors::undisturbed(fd, kFreeDecayFit);
       const sensors::RingDownFit rd = sensors::fit_free_decays(path, fd, ch.rate, mains, harmonics);
       // Cycles the ring stays above the noise: ln(snr) / (2 pi zeta).
@@ -214,11 +215,15 @@ int calibrate(const CalibrateOptions& o) {
       if (located == 0)
         std::snprintf(why, sizeof why, "no pour's last impact rang the mount to %.0f times the noise (the largest ring: %.1f times)",
                       kRingSnr, fd.best_snr);
+      else if (fd.windows.empty() && !std::isfinite(closest))
+        std::snprintf(why, sizeof why,
+                      "after each of the %zu pours' last impact the fitted ring stands less than %.0f times above the noise",
+                      located, kRingSnr);
       else if (fd.windows.empty())
         std::snprintf(why, sizeof why,
                       "none of the %zu decays after a pour's last impact fits a free ring to the noise (residual %.2f times the "
                       "noise variance at best): the bed still moved while the ring decayed",
-                      located, worst);
+                      located, closest);
       else if (fd.windows.size() < 2)
         std::snprintf(why, sizeof why,
                       "one decay after a pour's last impact fits a free ring to the noise; its error can only be checked "

@@ -138,16 +138,36 @@ void start_after_last_impact(const std::vector<double>& x, FreeDecays& fd, doubl
   fd.fit_ratio.assign(fd.windows.size(), std::numeric_limits<double>::infinity());
   for (std::size_t k = 0; k < fd.windows.size(); ++k) {
     auto& [a, b] = fd.windows[k];
-    std::size_t best = a;
-    double best_ratio = std::numeric_limits<double>::infinity();
     // Later starts while the fitted ring still stands min_snr over the noise.
+    struct Start {
+      std::size_t at;
+      double ratio, hz, hz_se;
+    };
+    std::vector<Start> starts;
     for (std::size_t t = a; t + 64 < b; t += step) {
       const RingDownFit f = fit_ring_down(x, {{t, b}}, rate, mains_hz, harmonics);
       if (!(f.noise_sd > 0.0) || f.amplitudes.empty()) break;
       if (f.amplitudes[0] < min_snr * std::sqrt(var)) break;
-      const double ratio = f.noise_sd * f.noise_sd / var;
-      if (ratio < best_ratio) { best_ratio = ratio; best = t; }
-      if (ratio < 1.2) break;
+      starts.push_back({t, f.noise_sd * f.noise_sd / var, f.frequency_hz, f.frequency_se});
+    }
+    // The first start that fits to the noise and whose frequency a start one
+    // ring period later confirms (within 2 of the later one's standard
+    // errors): a few impacts left in a window barely raise its residual, but
+    // they pull its frequency; else the best fitting start.
+    std::size_t best = a;
+    double best_ratio = std::numeric_limits<double>::infinity();
+    for (const Start& s : starts)
+      if (s.ratio < best_ratio) { best_ratio = s.ratio; best = s.at; }
+    for (std::size_t q = 0; q < starts.size(); ++q) {
+      const Start& s = starts[q];
+      if (!(s.ratio < 1.2)) continue;
+      const std::size_t period = static_cast<std::size_t>(rate / std::max(1.0, s.hz));
+      std::size_t later = q + 1;
+      while (later < starts.size() && starts[later].at < s.at + period) ++later;
+      if (later < starts.size() && std::fabs(starts[later].hz - s.hz) > 2.0 * starts[later].hz_se) continue;
+      best = s.at;
+      best_ratio = s.ratio;
+      break;
     }
     a = best;
     fd.fit_ratio[k] = best_ratio;
