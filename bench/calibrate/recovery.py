@@ -7,7 +7,7 @@ per value how often it was determined, and for the mount's frequency and
 damping the coverage: the RMS of (found - true) / stated SE (1 for honest
 errors; the bar is within 1/1.5 to 1.5) and the share within 1 SE.
 
-usage: bench/calibrate/recovery.py [--rig build/app/rig] [--seeds 2] [--out DIR]
+usage: bench/calibrate/recovery.py [--rig build/app/rig] [--seeds 2] [--out DIR] [--reuse]
 (needs PyYAML: /usr/bin/python3)
 """
 import argparse
@@ -82,6 +82,7 @@ def main():
     ap.add_argument("--rig", default=os.path.join(ROOT, "build/app/rig"))
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--out", default="")
+    ap.add_argument("--reuse", action="store_true", help="calibrate the logs already in --out again (no new runs)")
     a = ap.parse_args()
     work = a.out or tempfile.mkdtemp(prefix="rig_recovery_")
     os.makedirs(work, exist_ok=True)
@@ -95,7 +96,8 @@ def main():
             d = os.path.join(work, name)
             with open(d + ".yaml", "w") as f:
                 yaml.safe_dump(e, f)
-            subprocess.run([a.rig, "run", d + ".yaml", "-q", "--force", "--out", d], check=True, capture_output=True)
+            if not (a.reuse and os.path.exists(os.path.join(d, "realization_1", "acquisition.lvm"))):
+                subprocess.run([a.rig, "run", d + ".yaml", "-q", "--force", "--out", d], check=True, capture_output=True)
             step_s = e["protocol"]["step_mass"] / e["protocol"]["flux"] + e["protocol"]["waiting_time"]
             text, fragment = calibrate(a.rig, os.path.join(d, "realization_1", "acquisition.lvm"), pours, step_s)
             found = parse(text)
