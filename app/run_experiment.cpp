@@ -20,6 +20,7 @@
 #include "formats/vtk_output.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
+#include "sim/wide_law.hpp"
 #include "command_inputs.hpp"
 #include "run_outputs.hpp"
 #include "run_progress.hpp"
@@ -69,6 +70,16 @@ void print_header(const protocols::Experiment& e, const std::string& out_dir, in
               e.pour_duration(), e.pour_duration() + e.protocol.waiting_time, e.protocol.averaging_window);
   std::printf("time step    %g s; %d realization(s); a team of %d thread(s)%s\n", protocols::experiment_timestep(e),
               e.realizations, threads, measured && threads > 1 ? ", run by one or all, as measured" : "");
+  // The numerics the run resolved: the bound the step keeps to, the law and how wide it runs.
+  const sim::ContactKernel kernel = sim::contact_kernel();
+  const double stable = protocols::experiment_stable_timestep(e);
+  const auto& dem = e.shortcuts.dem;
+  char adaptive[80] = "", width[80] = "one contact at a time";
+  if (dem.adaptive_timestep)
+    std::snprintf(adaptive, sizeof adaptive, ", adaptive step up to %g s", dem.max_timestep > 0 ? dem.max_timestep : stable);
+  if (kernel.lanes > 0) std::snprintf(width, sizeof width, "%d contacts at a time (%s)", kernel.lanes, kernel.target);
+  std::printf("numerics     stable bound %g s%s; contact law %s, %s\n", stable, adaptive,
+              e.law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected", width);
   std::printf("outputs      %s (acquisition files about %.0f MB)\n", out_dir.c_str(), bytes / 1e6);
   std::printf("shortcuts   %s\n", shortcut_list(e).c_str());
 }

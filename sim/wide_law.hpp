@@ -67,3 +67,13 @@ const char* wide_law_target();
 int wide_law_lanes();
 
 }  // namespace sim::detail
+
+namespace sim {
+// What the contact law runs on in this process: the wide target's name and
+// lanes of doubles (none: the one-contact loops), for the run's record.
+struct ContactKernel {
+  const char* target;
+  int lanes;
+};
+inline ContactKernel contact_kernel() { return {detail::wide_law_target(), detail::wide_law_lanes()}; }
+}  // namespace sim
