@@ -1,9 +1,11 @@
 #include "command_inputs.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <omp.h>
 
 #include "common/yaml_reader.hpp"
 #include "protocols/experiment_checks.hpp"
@@ -99,6 +101,8 @@ void draw_figures(const std::string& script, const std::string& dir, bool quiet)
   const std::string cmd = "/usr/bin/python3 '" + path + "' '" + dir + "'" + (quiet ? " > /dev/null" : "");
   if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "rig: note: the figures could not be drawn (%s)\n", cmd.c_str());
 }
+
+int all_cores() { return std::max(1, omp_get_num_procs()); }
 
 void print_warnings(const protocols::Experiment& e) {
   for (const std::string& w : protocols::experiment_warnings(e)) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -46,6 +46,9 @@ std::string shipped_path(const std::string& relative);
 // error, when they cannot be drawn.
 void draw_figures(const std::string& script, const std::string& dir, bool quiet = false);
 
+// The threads a command takes when none are given: every core of this machine.
+int all_cores();
+
 // Option checks whose messages say the bound.
 extern const CLI::Validator kPositive, kNonNegative;
 

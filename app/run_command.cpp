@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <omp.h>
 
 #include "command_inputs.hpp"
 #include "commands.hpp"
@@ -106,7 +105,7 @@ int scene(const RunOptions& o) {
   check_output_directory(o.out_dir, o.force);
   describe_scene(s);
   sim::RunOptions opt;
-  opt.threads = o.threads > 0 ? o.threads : omp_get_num_procs();
+  opt.threads = o.threads > 0 ? o.threads : all_cores();
   opt.choose_workers = o.threads <= 0;
   opt.progress = !o.quiet;
   std::optional<rig::Acquisition> acq;

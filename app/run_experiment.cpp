@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
-#include <omp.h>
 #include <sstream>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -115,7 +114,7 @@ class ExperimentRun {
                 double checkpoint_seconds)
       : e_(e), out_dir_(out_dir), resolved_(protocols::resolved_yaml(e)), requested_threads_(requested_threads),
         // 0 = all cores (a resumed realization: as many as it was run with).
-        threads_(requested_threads > 0 ? requested_threads : omp_get_num_procs()), resume_(resume),
+        threads_(requested_threads > 0 ? requested_threads : all_cores()), resume_(resume),
         checkpoint_seconds_(checkpoint_seconds), progress_(e, quiet), all_(e.realizations) {}
 
   int run() {

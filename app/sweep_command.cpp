@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <omp.h>
 
 #include "campaign_outputs.hpp"
 #include "command_inputs.hpp"
@@ -45,7 +44,7 @@ int sweep(const SweepOptions& o) {
   const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
   if (!o.slurm_dir.empty() + !o.merge_dir.empty() + (o.task >= 0) + o.estimate > 1)
     throw common::InputError("rig sweep: give one of --estimate, --slurm, --merge and --task");
-  const int workers = o.workers > 0 ? o.workers : std::max(1, omp_get_num_procs());
+  const int workers = o.workers > 0 ? o.workers : all_cores();
   if (o.estimate) {
     print_sweep_estimate(w, workers, o.out_option->count() > 0 ? o.out : "");
     return 0;
