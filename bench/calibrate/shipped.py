@@ -33,9 +33,13 @@ def resolved(rig, path):
 def run_one(rig, path, out, steps):
     name = os.path.splitext(os.path.basename(path))[0]
     d = os.path.join(out, name)
-    if not os.path.exists(os.path.join(d, "realization_1", "acquisition.lvm")):
-        subprocess.run([rig, "run", path, "--out", d, "--force", "-q", "-j", "1", "--set", f"protocol.steps={steps}"],
-                       check=True, capture_output=True)
+    done = os.path.join(d, "steps.csv")
+    if not os.path.exists(done) or sum(1 for _ in open(done)) < steps + 1:
+        if os.path.exists(os.path.join(d, "realization_1", "checkpoint.h5")):
+            cmd = [rig, "run", "--resume", d, "-q", "-j", "1"]
+        else:
+            cmd = [rig, "run", path, "--out", d, "--force", "-q", "-j", "1", "--set", f"protocol.steps={steps}"]
+        subprocess.run(cmd, check=True, capture_output=True)
     e = resolved(rig, path)
     p = e["protocol"]
     step_mass = p.get("step_mass")
