@@ -31,7 +31,8 @@ def resolved(rig, path):
 
 
 def run_one(rig, path, out, steps):
-    name = os.path.splitext(os.path.basename(path))[0]
+    # examples/lab/reference.yaml and examples/simulation/reference.yaml: named by folder and file
+    name = os.path.basename(os.path.dirname(path)) + "_" + os.path.splitext(os.path.basename(path))[0]
     d = os.path.join(out, name)
     done = os.path.join(d, "steps.csv")
     if not os.path.exists(done) or sum(1 for _ in open(done)) < steps + 1:
