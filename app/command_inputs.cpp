@@ -62,6 +62,14 @@ protocols::Experiment load_experiment(const std::string& file, const std::vector
   }
 }
 
+void add_set_option(CLI::App* cmd, std::vector<std::string>& overrides) {
+  cmd->add_option("--set", overrides, "override an experiment field: key.path=value (repeatable)");
+}
+
+void refuse_overrides_for_scene(const std::vector<std::string>& overrides) {
+  if (!overrides.empty()) throw common::InputError("--set applies to experiment files (with a protocol section), not to scenes");
+}
+
 sim::Scene load_scene(const std::string& file) { return sim::load_scene_file(file, {"sensors"}); }
 
 std::optional<rig::AcquisitionSpec> acquisition_of(const sim::Scene& s) {

@@ -24,6 +24,11 @@ std::string input_text(const std::string& file);
 // it alone: "--set K=V: key (file:line:col): ...".
 protocols::Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides);
 
+// The repeatable `--set key.path=value` of the commands that read an experiment.
+void add_set_option(CLI::App* cmd, std::vector<std::string>& overrides);
+// Refuses --set for a scene (it applies to experiment files only).
+void refuse_overrides_for_scene(const std::vector<std::string>& overrides);
+
 // A scene file; it may carry a `sensors:` section, as an experiment does.
 sim::Scene load_scene(const std::string& file);
 

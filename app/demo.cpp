@@ -329,7 +329,7 @@ Command add_demo_command(CLI::App& app) {
   cmd->add_option("presets", o->names, "one or two presets (examples/demo/NAME.yaml) or experiment files, side by side "
                                        "(default: high_pour low_pour)");
   cmd->add_option("--out,-o", o->out, "where demo.html goes (with --serve: the directory served)")->capture_default_str();
-  cmd->add_option("--set", o->overrides, "override an experiment field: key.path=value (repeatable)");
+  add_set_option(cmd, o->overrides);
   cmd->add_flag("--serve", o->serve, "live mode: a page on http://127.0.0.1:PORT/ whose sliders rerun the scene");
   cmd->add_option("--port", o->port, "port of --serve (on 127.0.0.1 only)")->check(CLI::Range(1024, 65535))->capture_default_str();
   cmd->add_flag("--quiet,-q", o->quiet, "no progress lines");

@@ -267,7 +267,7 @@ Command add_plan_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("plan", "before building an experiment: expected signal, noise, realizations needed, window, "
                                          "clipping and file sizes, from the sensor model and a short emulation");
   cmd->add_option("file", c->file, "experiment YAML file (no file: the embedded default)");
-  cmd->add_option("--set", c->overrides, "override an experiment field: key.path=value (repeatable)");
+  add_set_option(cmd, c->overrides);
   cmd->add_option("--out,-o", pl.out_dir, "where plan.md and plan.csv go")->capture_default_str();
   cmd->add_option("--emulate-steps", pl.emulate_steps, "filling steps to emulate")->check(kPositive)->capture_default_str();
   cmd->add_option("--emulate-realizations", pl.emulate_realizations, "realizations to emulate (their spread is the scatter)")

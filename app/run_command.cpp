@@ -95,7 +95,7 @@ void print_scene_summary(const sim::Scene& s, const sim::RunSummary& r, const si
 }
 
 int scene(const RunOptions& o) {
-  if (!o.overrides.empty()) throw common::InputError("--set applies to experiment files (with a protocol section), not to scenes");
+  refuse_overrides_for_scene(o.overrides);
   sim::Scene s = load_scene(o.file);
   apply_law(o.law, s.law);
   const auto spec = acquisition_of(s);
@@ -148,7 +148,7 @@ Command add_run_command(CLI::App& app) {
   run->add_flag("--force", o->force, "write into an existing, non-empty output directory");
   run->add_flag("--brute-force", o->brute_force,
                 "every shortcut off: fixed time step, every grain integrated, every window fully integrated");
-  run->add_option("--set", o->overrides, "override an experiment field: key.path=value (repeatable)");
+  add_set_option(run, o->overrides);
   run->add_option("--checkpoint-every", o->checkpoint_every,
                   "seconds of run time between checkpoints inside a filling step (0: only at step ends)")
       ->check(kNonNegative)

@@ -34,7 +34,7 @@ int validate(const ValidateOptions& o) {
     print_warnings(e);
     return 0;
   }
-  if (!o.overrides.empty()) throw common::InputError("--set applies to experiment files (with a protocol section), not to scenes");
+  refuse_overrides_for_scene(o.overrides);
   const sim::Scene s = load_scene(o.file);
   acquisition_of(s);
   describe_scene(s);
@@ -48,7 +48,7 @@ Command add_validate_command(CLI::App& app) {
   auto o = std::make_shared<ValidateOptions>();
   auto* validate_cmd = app.add_subcommand("validate", "check a scene, experiment or sweep file and print what would run");
   validate_cmd->add_option("file", o->file, "experiment, scene or sweep YAML file (no file: the embedded default)");
-  validate_cmd->add_option("--set", o->overrides, "override an experiment field: key.path=value (repeatable)");
+  add_set_option(validate_cmd, o->overrides);
   return {validate_cmd, [o] { return validate(*o); }};
 }
 

@@ -397,7 +397,8 @@ RunSummary run_scene(const Scene& scene, const std::string& out_dir, const RunOp
   auto last_report = start;
   try {
     // The first step also evaluates the initial forces; rows start at t = dt.
-    for (std::int64_t s = 1; s <= std::max<std::int64_t>(steps, 1); ++s) {
+    const std::int64_t last = std::max<std::int64_t>(steps, 1);  // a scene shorter than half a step still takes one
+    for (std::int64_t s = 1; s <= last; ++s) {
       sys.step();
       if (options.after_step) options.after_step(sys);
       rec.write(s);
