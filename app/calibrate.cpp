@@ -57,6 +57,19 @@ struct Determined {
   }
 };
 
+std::string widening_text(const sensors::RingDownFit& rd) {
+  auto one = [&](const char* what, double widening) {
+    char s[160];
+    if (widening > 1.0)
+      std::snprintf(s, sizeof s, "%s error widened %.2fx by the decays' scatter and %.2fx for its %d degree%s of freedom", what,
+                    widening, rd.student_factor, rd.scatter_dof, rd.scatter_dof == 1 ? "" : "s");
+    else
+      std::snprintf(s, sizeof s, "%s within its errors", what);
+    return std::string(s);
+  };
+  return one("frequency", rd.frequency_widening) + "; " + one("damping", rd.damping_widening);
+}
+
 }  // namespace
 
 int calibrate(const CalibrateOptions& o) {
@@ -169,7 +182,7 @@ int calibrate(const CalibrateOptions& o) {
     const double resolution = std::sqrt(var);
     Determined values;
     values.set("resolution", resolution);
-    char why[240];
+    char why[400];
     if (quiet_s >= kShareSeconds) {
       values.set("white_share", white);
       values.set("pink_share", pink);
@@ -229,8 +242,8 @@ int calibrate(const CalibrateOptions& o) {
                       "one decay after a pour's last impact fits a free ring to the noise; its error can only be checked "
                       "against another (log more pours)");
       else if (!rd.found)
-        std::snprintf(why, sizeof why, "the fit over %zu free decay(s) did not settle the frequency and damping to 50 %%",
-                      fd.windows.size());
+        std::snprintf(why, sizeof why, "the fit over %zu free decay(s) did not settle the frequency and damping to 50 %% (%s)",
+                      fd.windows.size(), widening_text(rd).c_str());
       else if (cycles < kRingCycles)
         std::snprintf(why, sizeof why, "the ring stays above the noise for %.1f cycles, fewer than %.0f", cycles, kRingCycles);
       if (fd.windows.size() < 2 || !rd.found || cycles < kRingCycles) {
@@ -241,9 +254,9 @@ int calibrate(const CalibrateOptions& o) {
         values.set("damping_ratio", rd.damping_ratio);
         std::snprintf(why, sizeof why,
                       "mount ring-down %.3f +- %.2g Hz, damping ratio %.4f +- %.2g (one fit over %zu of %zu free decays, each "
-                      "from a pour's last impact; ring %.1f to %.1f times the noise; errors widened %.2fx by their scatter)",
+                      "from a pour's last impact; ring %.1f to %.1f times the noise; %s)",
                       rd.frequency_hz, rd.frequency_se, rd.damping_ratio, rd.damping_se, fd.windows.size(), located,
-                      *std::min_element(fd.snr.begin(), fd.snr.end()), best, rd.error_widening);
+                      *std::min_element(fd.snr.begin(), fd.snr.end()), best, widening_text(rd).c_str());
         values.note(why);
       }
     }

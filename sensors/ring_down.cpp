@@ -344,6 +344,14 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
   return fit;
 }
 
+double one_sigma_student(int dof) {
+  if (dof <= 0) return std::numeric_limits<double>::infinity();
+  if (dof == 1) return 1.8373;
+  // Cornish-Fisher series about z = 1, within 2e-4 from two degrees of freedom.
+  const double n = dof;
+  return 1.0 + 0.5 / n + 0.25 / (n * n) + 0.0625 / (n * n * n);
+}
+
 FreeDecays undisturbed(const FreeDecays& fd, double max_fit_ratio) {
   FreeDecays kept;
   kept.quiet_level = fd.quiet_level;
@@ -370,9 +378,14 @@ RingDownFit fit_free_decays(const std::vector<double>& x, const FreeDecays& fd, 
     cz += std::pow((one.damping_ratio - fit.damping_ratio) / one.damping_se, 2);
     ++used;
   }
-  if (used >= 2) fit.error_widening = std::sqrt(std::max({1.0, cf / (used - 1), cz / (used - 1)}));
-  fit.frequency_se *= fit.error_widening;
-  fit.damping_se *= fit.error_widening;
+  if (used >= 2) {
+    fit.scatter_dof = used - 1;
+    fit.student_factor = one_sigma_student(fit.scatter_dof);
+    fit.frequency_widening = std::sqrt(std::max(1.0, cf / (used - 1)));
+    fit.damping_widening = std::sqrt(std::max(1.0, cz / (used - 1)));
+  }
+  if (fit.frequency_widening > 1.0) fit.frequency_se *= fit.frequency_widening * fit.student_factor;
+  if (fit.damping_widening > 1.0) fit.damping_se *= fit.damping_widening * fit.student_factor;
   fit.found = fit.frequency_se < 0.5 * fit.frequency_hz && fit.damping_se < 0.5 * fit.damping_ratio;
   return fit;
 }

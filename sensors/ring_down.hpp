@@ -14,8 +14,17 @@ struct RingDownFit {
   double noise_sd = 0.0;      // residual standard deviation (record units)
   std::vector<double> amplitudes;  // each window's initial ring amplitude (record units)
   bool found = false;              // both parameters determined to better than 50 %
-  double error_widening = 1.0;     // fit_free_decays: the Birge ratio its errors were widened by
+  // fit_free_decays: each parameter's error widened by the Birge ratio of the
+  // decays' scatter (1 when within their errors) and, when widened, by the
+  // Student factor for that ratio's few degrees of freedom.
+  double frequency_widening = 1.0, damping_widening = 1.0;
+  double student_factor = 1.0;
+  int scatter_dof = 0;             // decays compared, less one
 };
+
+// The Student t point that holds as much as one standard error does for a
+// normal (0.8413), with `dof` degrees of freedom: 1.84 for 1, 1.32 for 2.
+double one_sigma_student(int dof);
 
 // One decay per window [begin, end) of x (a pour's end onwards): each window
 // is level + slope t + e^{-sigma t} (A cos w t + B sin w t) + the mains lines
@@ -62,9 +71,12 @@ FreeDecays undisturbed(const FreeDecays& fd, double max_fit_ratio);
 
 // fit_ring_down over fd's windows (none found with fewer than two: one decay
 // cannot check its own error). Each decay is then fitted alone, and the
-// errors are widened by the Birge ratio sqrt(chi^2 / (K - 1)) of their
-// scatter about the joint fit when it exceeds 1 (a decay the bed still
-// disturbed scatters more); `found` is judged after.
+// errors are widened, each parameter's by the Birge ratio sqrt(chi^2 / (K - 1))
+// of its scatter about the joint fit when it exceeds 1 (a decay the bed still
+// disturbed scatters more). An error taken from K decays' scatter is known
+// to K - 1 degrees of freedom only, so it is widened again by the Student
+// point for them (1.84x from two decays), as the GUM's coverage factor is.
+// `found` is judged after.
 RingDownFit fit_free_decays(const std::vector<double>& x, const FreeDecays& fd, double rate_hz, double mains_hz, int harmonics);
 
 }  // namespace sensors
