@@ -22,5 +22,6 @@ Command add_sweep_command(CLI::App& app);     // sweep.cpp
 Command add_demo_command(CLI::App& app);      // demo.cpp
 Command add_validate_command(CLI::App& app);  // validate_command.cpp
 Command add_default_command(CLI::App& app);   // validate_command.cpp
+Command add_reference_command(CLI::App& app); // validate_command.cpp
 
 }  // namespace rig_app

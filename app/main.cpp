@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
   const std::vector<rig_app::Command> commands = {
       rig_app::add_run_command(app),      rig_app::add_compare_command(app),  rig_app::add_calibrate_command(app),
       rig_app::add_plan_command(app),     rig_app::add_sweep_command(app),    rig_app::add_demo_command(app),
-      rig_app::add_validate_command(app), rig_app::add_default_command(app)};
+      rig_app::add_validate_command(app), rig_app::add_default_command(app), rig_app::add_reference_command(app)};
   if (const int code = help_or_unknown(app, argc, argv); code >= 0) return code;
   // Every command-line error exits with 2, as every input error does.
   try {

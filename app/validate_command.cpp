@@ -1,10 +1,12 @@
 // `rig validate`: check a scene, experiment or sweep file and print what
-// would run; `rig default` (also `rig reference`): the embedded default.
+// would run; `rig default`: the embedded default; `rig reference`: every key
+// of an experiment file with its unit, range and meaning.
 #include <cstdio>
 #include <memory>
 
 #include "command_inputs.hpp"
 #include "commands.hpp"
+#include "protocols/experiment.hpp"
 #include "protocols/experiment_checks.hpp"
 #include "protocols/step_filling.hpp"
 #include "protocols/sweep.hpp"
@@ -52,13 +54,24 @@ Command add_validate_command(CLI::App& app) {
   return {validate_cmd, [o] { return validate(*o); }};
 }
 
-// One file under two names: what `rig run` runs without a file is the paper's reference case.
+// What `rig run` runs without a file: the paper's reference case.
 Command add_default_command(CLI::App& app) {
   auto* show = app.add_subcommand("default", "print the embedded default experiment: the paper's reference case, "
-                                             "examples/simulation/reference.yaml (also: rig reference)");
-  show->alias("reference");
+                                             "examples/simulation/reference.yaml");
   return {show, [] {
             std::fputs(protocols::reference_experiment_yaml(), stdout);
+            return 0;
+          }};
+}
+
+// The key reference, from the same tables the reader and writer use.
+Command add_reference_command(CLI::App& app) {
+  auto markdown = std::make_shared<bool>(false);
+  auto* ref = app.add_subcommand("reference", "print every key of an experiment file at its default, with its unit, "
+                                              "allowed range and meaning (a valid YAML file to start from)");
+  ref->add_flag("--markdown", *markdown, "as the Markdown tables of docs/reference.md");
+  return {ref, [markdown] {
+            std::fputs((*markdown ? protocols::experiment_keys_markdown() : protocols::experiment_keys_yaml()).c_str(), stdout);
             return 0;
           }};
 }

@@ -1,6 +1,8 @@
 #include "protocols/experiment.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -83,128 +85,72 @@ bool has_top_level_key(const std::string& text, const char* key) {
 
 bool is_experiment(const std::string& text) { return has_top_level_key(text, "protocol"); }
 
-Experiment load_experiment_text(const std::string& text, const std::string& name,
-                                const std::vector<std::string>& overrides) {
-  common::YamlReader r(name);
-  YAML::Node root = r.parse(text);
-  for (const auto& o : overrides) {
-    apply_override(root, o);
-    r.set_from_command_line(o.substr(0, o.find('=')), o);
-  }
-  Experiment e;
-  e.source = name;
-  r.check_keys(root, "", {"experiment", "tube", "base", "particles", "materials", "interactions", "hopper", "protocol",
-                          "realizations", "seed", "numerics", "sensors", "outputs", "shortcuts"});
-  if (root["experiment"].IsDefined()) {
-    r.check_keys(root["experiment"], "experiment", {"name"});
-    if (root["experiment"]["name"].IsDefined()) e.name = r.string(root["experiment"]["name"], "experiment.name");
-  }
-  e.materials = sim::read_materials(r, r.require(root, "materials", ""), r.require(root, "interactions", ""));
-  auto material = [&](const YAML::Node& n, const std::string& path) {
-    const std::string m = r.string(n, path);
-    if (e.materials.find(m) < 0) {
-      std::string defined;
-      for (int k = 0; k < e.materials.size(); ++k) defined += (k ? ", " : "") + e.materials.material(k).name;
-      r.fail(n, path, "unknown material '" + m + "' (the materials section defines: " + defined + ")");
-    }
-    return m;
-  };
+namespace {
 
+// A limit that depends on another section, checked once the tables have read.
+void check_within(const common::YamlReader& r, const YAML::Node& map, const char* key, const std::string& path,
+                  const common::Range& range) {
+  if (map.IsDefined() && map[key].IsDefined()) r.number(map[key], path, range);
+}
+
+common::Range below(double hi, bool closed, const char* unit) { return common::Range{0.0, hi, true, !closed, unit}; }
+
+void read_tube(const common::YamlReader& r, const YAML::Node& root, Experiment& e, const std::function<void(const YAML::Node&, const std::string&)>& material) {
   const YAML::Node tube = r.require(root, "tube", "");
-  r.check_keys(tube, "tube", {"diameter", "length", "gap", "roughness", "wall_friction", "material", "hanging"});
-  if (tube["hanging"].IsDefined()) e.tube.hanging = r.boolean(tube["hanging"], "tube.hanging");
-  e.tube.tube_diameter = r.number(r.require(tube, "diameter", "tube"), "tube.diameter", common::positive("m"));
-  e.tube.tube_length = r.number(tube, "length", "tube", common::positive("m"), 0.30);
-  e.tube.gap = r.number(tube, "gap", "tube", common::non_negative("m"), 0.0005);
-  if (tube["roughness"].IsDefined()) {
-    const std::string rough = r.string(tube["roughness"], "tube.roughness");
-    try {
-      e.tube.roughness = rig::parse_roughness(rough);
-    } catch (const std::invalid_argument& ex) {
-      r.fail(tube["roughness"], "tube.roughness", ex.what());
-    }
-  }
-  if (tube["wall_friction"].IsDefined())
-    e.tube.wall_friction = r.number(tube["wall_friction"], "tube.wall_friction", common::non_negative(""));
-  if (tube["material"].IsDefined()) e.tube.tube_material = material(tube["material"], "tube.material");
+  rig::tube_fields().read(r, tube, e.tube);
+  if (tube["material"].IsDefined()) material(tube["material"], "tube.material");
   if (root["base"].IsDefined()) {
-    r.check_keys(root["base"], "base", {"material"});
-    if (root["base"]["material"].IsDefined()) e.tube.base_material = material(root["base"]["material"], "base.material");
+    rig::base_fields().read(r, root["base"], e.tube);
+    if (root["base"]["material"].IsDefined()) material(root["base"]["material"], "base.material");
   }
+}
 
+void read_particles(const common::YamlReader& r, const YAML::Node& root, Experiment& e,
+                    const std::function<void(const YAML::Node&, const std::string&)>& material) {
   const YAML::Node parts = r.require(root, "particles", "");
-  r.check_keys(parts, "particles", {"diameter", "diameter_sd", "material"});
-  {
-    common::Range d;
-    d.lo = 0.0; d.hi = e.tube.tube_diameter; d.unit = "m (below the tube diameter)";
-    e.particle_diameter = r.number(r.require(parts, "diameter", "particles"), "particles.diameter", d);
-  }
-  if (parts["material"].IsDefined()) e.particle_material = material(parts["material"], "particles.material");
-  {
-    common::Range sd;
-    sd.lo = 0.0; sd.lo_open = false; sd.hi = 0.25 * e.particle_diameter; sd.unit = "m (below a quarter of the diameter)";
-    e.particle_diameter_sd = r.number(parts, "diameter_sd", "particles", sd, 0.0);
-  }
+  particle_fields().read(r, parts, e);
+  check_within(r, parts, "diameter", "particles.diameter", below(e.tube.tube_diameter, false, "m (below the tube diameter)"));
+  common::Range sd{0.0, 0.25 * e.particle_diameter, false, true, "m (below a quarter of the diameter)"};
+  check_within(r, parts, "diameter_sd", "particles.diameter_sd", sd);
+  if (parts["material"].IsDefined()) material(parts["material"], "particles.material");
   for (const std::string& wall_mat : {e.tube.tube_material, e.tube.base_material})
     if (!e.materials.has_pair(e.materials.find(e.particle_material), e.materials.find(wall_mat)))
       r.fail(root["interactions"], "interactions", "no interaction between '" + e.particle_material + "' and '" + wall_mat + "'");
   if (!e.materials.has_pair(e.materials.find(e.particle_material), e.materials.find(e.particle_material)))
     r.fail(root["interactions"], "interactions", "no interaction between '" + e.particle_material + "' grains");
-  // The tube's roughness (or an explicit wall friction) sets the particle-wall
-  // friction on the tube's surface only: a material of its own with the
-  // tube's elastic properties and pairs, so a base of the same material keeps
-  // its friction.
-  if (e.tube.roughness != rig::Roughness::Smooth || e.tube.wall_friction) {
-    const int a = e.materials.find(e.particle_material), b = e.materials.find(e.tube.tube_material);
-    sim::Material surface = e.materials.material(b);
-    surface.name = e.tube.tube_material + " tube surface";
-    const int s = e.materials.add_material(surface);
-    for (int m = 0; m < s; ++m)
-      if (e.materials.has_pair(m, b)) {
-        sim::PairInteraction same;
-        same.friction = e.materials.pair(m, b).friction;
-        same.restitution = e.materials.pair(m, b).restitution;
-        same.rolling_friction = e.materials.pair(m, b).rolling_friction;
-        e.materials.set_interaction(m, s, same);
-      }
-    sim::PairInteraction pi;
-    pi.friction = e.tube.wall_friction_value();
-    pi.restitution = e.materials.pair(a, b).restitution;
-    pi.rolling_friction = e.materials.pair(a, b).rolling_friction;
-    e.materials.set_interaction(a, s, pi);
-    e.tube.surface_material = surface.name;
-  }
+}
 
-  if (root["hopper"].IsDefined()) {
-    const YAML::Node h = root["hopper"];
-    r.check_keys(h, "hopper", {"kind", "outlet_diameter", "beverloo_c", "beverloo_k", "bulk_density", "spread_angle",
-                               "release_radius", "exit_velocity", "arrivals"});
-    if (h["kind"].IsDefined()) {
-      const std::string k = r.string(h["kind"], "hopper.kind");
-      if (k != "point" && k != "conical") r.fail(h["kind"], "hopper.kind", "allowed: point, conical");
-      e.hopper.kind = k == "conical" ? HopperSpec::Kind::Conical : HopperSpec::Kind::Point;
+// The tube's roughness (or an explicit wall friction) sets the particle-wall
+// friction on the tube's surface only: a material of its own with the tube's
+// elastic properties and pairs, so a base of the same material keeps its friction.
+void add_tube_surface(Experiment& e) {
+  if (e.tube.roughness == rig::Roughness::Smooth && !e.tube.wall_friction) return;
+  const int a = e.materials.find(e.particle_material), b = e.materials.find(e.tube.tube_material);
+  sim::Material surface = e.materials.material(b);
+  surface.name = e.tube.tube_material + " tube surface";
+  const int s = e.materials.add_material(surface);
+  for (int m = 0; m < s; ++m)
+    if (e.materials.has_pair(m, b)) {
+      sim::PairInteraction same;
+      same.friction = e.materials.pair(m, b).friction;
+      same.restitution = e.materials.pair(m, b).restitution;
+      same.rolling_friction = e.materials.pair(m, b).rolling_friction;
+      e.materials.set_interaction(m, s, same);
     }
-    {
-      common::Range spread;
-      spread.lo = 0.0; spread.hi = 45.0; spread.lo_open = false; spread.hi_open = false; spread.unit = "deg from the vertical";
-      e.hopper.spread_angle = r.number(h, "spread_angle", "hopper", spread, e.hopper.spread_angle);
-    }
-    if (h["arrivals"].IsDefined()) {
-      const std::string a = r.string(h["arrivals"], "hopper.arrivals");
-      if (a != "poisson" && a != "regular") r.fail(h["arrivals"], "hopper.arrivals", "allowed: poisson, regular");
-      e.hopper.poisson_arrivals = a == "poisson";
-    }
-    common::Range out;
-    out.lo = 0.0; out.hi = e.tube.tube_diameter; out.unit = "m (inside the tube)";
-    e.hopper.outlet_diameter = r.number(h, "outlet_diameter", "hopper", out, e.hopper.outlet_diameter);
-    e.hopper.beverloo_c = r.number(h, "beverloo_c", "hopper", common::positive(""), e.hopper.beverloo_c);
-    e.hopper.beverloo_k = r.number(h, "beverloo_k", "hopper", common::non_negative(""), e.hopper.beverloo_k);
-    e.hopper.bulk_density = r.number(h, "bulk_density", "hopper", common::positive("kg/m^3"), e.hopper.bulk_density);
-    e.hopper.release_radius = r.number(h, "release_radius", "hopper", common::non_negative("m"), e.hopper.release_radius);
-    e.hopper.exit_velocity = r.number(h, "exit_velocity", "hopper", common::non_negative("m/s"), e.hopper.exit_velocity);
-    // Each kind's own keys (the other kind's may stay at their defaults): a
-    // conical hopper's exit velocity and release region follow from its
-    // outlet and flux; a point source has no cone.
+  sim::PairInteraction pi;
+  pi.friction = e.tube.wall_friction_value();
+  pi.restitution = e.materials.pair(a, b).restitution;
+  pi.rolling_friction = e.materials.pair(a, b).rolling_friction;
+  e.materials.set_interaction(a, s, pi);
+  e.tube.surface_material = surface.name;
+}
+
+void read_hopper(const common::YamlReader& r, const YAML::Node& root, Experiment& e) {
+  const YAML::Node h = root["hopper"];
+  if (h.IsDefined()) {
+    hopper_fields().read(r, h, e.hopper);
+    check_within(r, h, "outlet_diameter", "hopper.outlet_diameter", below(e.tube.tube_diameter, false, "m (inside the tube)"));
+    // Each kind's own keys (the other kind's may stay at their defaults).
     const HopperSpec plain;
     const bool conical = e.hopper.kind == HopperSpec::Kind::Conical;
     const std::vector<std::pair<const char*, bool>> foreign =
@@ -217,103 +163,68 @@ Experiment load_experiment_text(const std::string& text, const std::string& name
                conical ? "a conical hopper's release region and exit velocity follow from its outlet and flux (kind: point sets them)"
                        : "only a conical hopper (kind: conical) has a spreading stream");
   }
-  const double release_radius =
-      e.hopper.kind == HopperSpec::Kind::Conical
-          ? 0.5 * std::max(0.0, e.hopper.outlet_diameter - e.hopper.beverloo_k * e.particle_diameter)
-          : (e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter);
+  const bool conical = e.hopper.kind == HopperSpec::Kind::Conical;
+  const double release_radius = conical ? 0.5 * std::max(0.0, e.hopper.outlet_diameter - e.hopper.beverloo_k * e.particle_diameter)
+                                        : (e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter);
   if (release_radius > 0.5 * e.tube.tube_diameter - 0.5 * e.particle_diameter)
-    r.fail(root["hopper"], e.hopper.kind == HopperSpec::Kind::Conical ? "hopper.outlet_diameter" : "hopper.release_radius",
-           "the release region must fit inside the tube");
+    r.fail(h, conical ? "hopper.outlet_diameter" : "hopper.release_radius", "the release region must fit inside the tube");
+}
 
+void read_protocol(const common::YamlReader& r, const YAML::Node& root, Experiment& e) {
   const YAML::Node p = r.require(root, "protocol", "");
-  r.check_keys(p, "protocol", {"steps", "step_mass", "loaded_mass", "waiting_time", "averaging_window", "flux",
-                               "release_height", "pour_height_above_surface", "radial_velocity"});
-  if (p["steps"].IsDefined()) e.protocol.steps = static_cast<int>(r.integer(p["steps"], "protocol.steps", 1, 1000));
-  if (p["step_mass"].IsDefined()) e.protocol.step_mass = r.number(p["step_mass"], "protocol.step_mass", common::positive("kg"));
-  if (p["loaded_mass"].IsDefined())
-    e.protocol.loaded_mass = r.number(p["loaded_mass"], "protocol.loaded_mass", common::positive("kg"));
-  e.protocol.waiting_time = r.number(p, "waiting_time", "protocol", common::positive("s"), e.protocol.waiting_time);
-  {
-    common::Range w;
-    w.lo = 0.0; w.hi = e.protocol.waiting_time; w.hi_open = false; w.unit = "s (within the waiting time)";
-    e.protocol.averaging_window = r.number(p, "averaging_window", "protocol", w, e.protocol.averaging_window);
-  }
-  if (p["flux"].IsDefined()) e.protocol.flux = r.number(p["flux"], "protocol.flux", common::positive("kg/s"));
-  else if (!(e.flux() > 0))
+  protocol_fields().read(r, p, e.protocol);
+  check_within(r, p, "averaging_window", "protocol.averaging_window",
+               below(e.protocol.waiting_time, true, "s (within the waiting time)"));
+  check_within(r, p, "release_height", "protocol.release_height", below(e.tube.gap + e.tube.tube_length, true, "m (within the tube)"));
+  if (!e.protocol.flux && !(e.flux() > 0))
     r.fail(root["hopper"], "hopper.outlet_diameter", "the outlet is too small for the grains: Beverloo gives no flow");
-  {
-    common::Range h;
-    h.lo = 0.0; h.hi = e.tube.gap + e.tube.tube_length; h.hi_open = false; h.unit = "m (within the tube)";
-    e.protocol.release_height = r.number(p, "release_height", "protocol", h, e.protocol.release_height);
-  }
-  if (p["pour_height_above_surface"].IsDefined())
-    e.protocol.pour_height_above_surface =
-        r.number(p["pour_height_above_surface"], "protocol.pour_height_above_surface", common::positive("m"));
-  e.protocol.radial_velocity = r.number(p, "radial_velocity", "protocol", common::non_negative("m/s"), 0.0);
   // A step mass (and the whole fill) must fit into the tube at a loose packing of 0.55.
-  {
-    const double area = M_PI * 0.25 * e.tube.tube_diameter * e.tube.tube_diameter;
-    const double density = e.materials.material(e.materials.find(e.particle_material)).density;
-    const double capacity = 0.55 * density * area * (e.protocol.release_height - e.particle_diameter);
-    if (e.step_mass() * e.step_count() > capacity) {
-      std::ostringstream os;
-      os << "the fill (" << e.step_count() << " steps of " << e.step_mass() << " kg) cannot fit below the release height: at most "
-         << capacity << " kg";
-      r.fail(p, "protocol.step_mass", os.str());
-    }
-    if (e.step_mass() < e.particle_mass())
-      r.fail(p, "protocol.step_mass", "a step must pour at least one grain (" + std::to_string(e.particle_mass()) + " kg)");
+  const double area = M_PI * 0.25 * e.tube.tube_diameter * e.tube.tube_diameter;
+  const double density = e.materials.material(e.materials.find(e.particle_material)).density;
+  const double capacity = 0.55 * density * area * (e.protocol.release_height - e.particle_diameter);
+  if (e.step_mass() * e.step_count() > capacity) {
+    std::ostringstream os;
+    os << "the fill (" << e.step_count() << " steps of " << e.step_mass() << " kg) cannot fit below the release height: at most "
+       << capacity << " kg";
+    r.fail(p, "protocol.step_mass", os.str());
   }
+  if (e.step_mass() < e.particle_mass())
+    r.fail(p, "protocol.step_mass", "a step must pour at least one grain (" + std::to_string(e.particle_mass()) + " kg)");
+}
 
-  if (root["realizations"].IsDefined()) e.realizations = static_cast<int>(r.integer(root["realizations"], "realizations", 1, 1000));
-  if (root["seed"].IsDefined()) e.seed = static_cast<std::uint64_t>(r.integer(root["seed"], "seed", 0, 1LL << 62));
-  if (root["numerics"].IsDefined()) {
-    const YAML::Node n = root["numerics"];
-    r.check_keys(n, "numerics", {"timestep", "contact_law", "max_overlap", "energy_tolerance"});
-    if (n["timestep"].IsDefined()) e.timestep = r.number(n["timestep"], "numerics.timestep", common::positive("s"));
-    e.max_overlap = r.number(n, "max_overlap", "numerics", common::Range{0.0, 0.5, true, false, "of the radius"}, e.max_overlap);
-    e.energy_tolerance = r.number(n, "energy_tolerance", "numerics", common::Range{0.0, 10.0, true, false, ""}, e.energy_tolerance);
-    if (n["contact_law"].IsDefined()) {
-      const std::string law = r.string(n["contact_law"], "numerics.contact_law");
-      if (law == "liggghts") e.law = sim::ContactLaw::Liggghts;
-      else if (law == "corrected") e.law = sim::ContactLaw::Corrected;
-      else r.fail(n["contact_law"], "numerics.contact_law", "unknown law '" + law + "' (allowed: liggghts, corrected)");
+}  // namespace
+
+Experiment load_experiment_text(const std::string& text, const std::string& name,
+                                const std::vector<std::string>& overrides) {
+  common::YamlReader r(name);
+  YAML::Node root = r.parse(text);
+  for (const auto& o : overrides) {
+    apply_override(root, o);
+    r.set_from_command_line(o.substr(0, o.find('=')), o);
+  }
+  Experiment e;
+  e.source = name;
+  run_fields().read(r, root, e, "",
+                    {"experiment", "tube", "base", "particles", "materials", "interactions", "hopper", "protocol", "numerics",
+                     "sensors", "outputs", "shortcuts"});
+  if (root["experiment"].IsDefined()) experiment_fields().read(r, root["experiment"], e);
+  e.materials = sim::read_materials(r, r.require(root, "materials", ""), r.require(root, "interactions", ""));
+  auto material = [&](const YAML::Node& n, const std::string& path) {
+    const std::string m = r.string(n, path);
+    if (e.materials.find(m) < 0) {
+      std::string defined;
+      for (int k = 0; k < e.materials.size(); ++k) defined += (k ? ", " : "") + e.materials.material(k).name;
+      r.fail(n, path, "unknown material '" + m + "' (the materials section defines: " + defined + ")");
     }
-  }
-  if (root["outputs"].IsDefined()) {
-    r.check_keys(root["outputs"], "outputs", {"snapshot_interval"});
-    e.snapshot_interval = r.number(root["outputs"], "snapshot_interval", "outputs", common::non_negative("s"), 0.0);
-  }
-  if (root["shortcuts"].IsDefined()) {
-    const YAML::Node n = root["shortcuts"];
-    const std::string q = "shortcuts";
-    r.check_keys(n, q, {"quiet_fast_forward", "quiet_speed", "quiet_force_change", "quiet_confirmation", "check_fast_forward",
-                        "sleeping", "sleep_speed", "sleep_acceleration", "sleep_time", "wake_force", "deep_bed_depth", "ballistic",
-                        "adaptive_timestep", "max_timestep", "oscillation_fraction", "hertz_fraction"});
-    ShortcutSpec& s = e.shortcuts;
-    auto flag = [&](const char* key, bool& v) { if (n[key].IsDefined()) v = r.boolean(n[key], q + "." + key); };
-    auto fraction = [](const char* unit) {
-      common::Range f;
-      f.lo = 0.0; f.lo_open = true; f.hi = 1.0; f.hi_open = false; f.unit = unit;
-      return f;
-    };
-    flag("quiet_fast_forward", s.quiet_fast_forward);
-    flag("check_fast_forward", s.check_fast_forward);
-    flag("sleeping", s.dem.sleeping);
-    flag("ballistic", s.dem.ballistic);
-    flag("adaptive_timestep", s.dem.adaptive_timestep);
-    s.quiet_speed = r.number(n, "quiet_speed", q, common::positive("m/s"), s.quiet_speed);
-    s.quiet_force_change = r.number(n, "quiet_force_change", q, fraction("(fraction of the loaded weight)"), s.quiet_force_change);
-    s.quiet_confirmation = r.number(n, "quiet_confirmation", q, common::positive("s"), s.quiet_confirmation);
-    s.dem.sleep_speed = r.number(n, "sleep_speed", q, common::positive("m/s"), s.dem.sleep_speed);
-    s.dem.sleep_acceleration = r.number(n, "sleep_acceleration", q, common::positive("(multiple of g)"), s.dem.sleep_acceleration);
-    s.dem.sleep_time = r.number(n, "sleep_time", q, common::positive("s"), s.dem.sleep_time);
-    s.dem.wake_force = r.number(n, "wake_force", q, fraction("(fraction of the grain's weight)"), s.dem.wake_force);
-    s.deep_bed_depth = r.number(n, "deep_bed_depth", q, common::non_negative("m (0: off)"), s.deep_bed_depth);
-    s.dem.max_timestep = r.number(n, "max_timestep", q, common::non_negative("s (0: the stable bound)"), s.dem.max_timestep);
-    s.dem.oscillation_fraction = r.number(n, "oscillation_fraction", q, fraction(""), s.dem.oscillation_fraction);
-    s.dem.hertz_fraction = r.number(n, "hertz_fraction", q, fraction(""), s.dem.hertz_fraction);
-  }
+  };
+  read_tube(r, root, e, material);
+  read_particles(r, root, e, material);
+  add_tube_surface(e);
+  read_hopper(r, root, e);
+  read_protocol(r, root, e);
+  if (root["numerics"].IsDefined()) numerics_fields().read(r, root["numerics"], e);
+  if (root["outputs"].IsDefined()) output_fields().read(r, root["outputs"], e);
+  if (root["shortcuts"].IsDefined()) shortcut_fields().read(r, root["shortcuts"], e.shortcuts);
   e.sensors = rig::read_acquisition(r, root["sensors"]);
   e.sensors.seed = e.seed;
   return e;
@@ -328,79 +239,123 @@ std::string resolved_yaml(const Experiment& e) {
   o.precision(10);
   const auto& mt = e.materials;
   o << "# Resolved experiment (every default filled in) from " << e.source << "\n";
-  o << "experiment: {name: " << e.name << "}\n";
-  o << "tube: {diameter: " << e.tube.tube_diameter << ", length: " << e.tube.tube_length << ", gap: " << e.tube.gap
-    << ", roughness: " << (e.tube.roughness == rig::Roughness::Smooth ? "smooth" : e.tube.roughness == rig::Roughness::P120 ? "P120" : "P40")
-;
-  if (e.tube.wall_friction) o << ", wall_friction: " << *e.tube.wall_friction;
-  o << ", material: " << e.tube.tube_material;
-  if (e.tube.hanging) o << ", hanging: true";
-  o << "}";
+  o << "experiment: " << experiment_fields().flow(e) << "\n";
+  o << "tube: " << rig::tube_fields().flow(e.tube);
   {
     const int p = mt.find(e.particle_material), t = mt.find(e.tube.tube_contact_material());
     if (p >= 0 && t >= 0 && mt.has_pair(p, t)) o << "  # particle-tube friction " << mt.pair(p, t).friction;
   }
-  o << "\n";
-  o << "base: {material: " << e.tube.base_material << "}\n";
-  o << "particles: {diameter: " << e.particle_diameter << ", diameter_sd: " << e.particle_diameter_sd << ", material: " << e.particle_material << "}  # "
-    << e.particle_mass() << " kg each\n";
-  o << "materials:\n";
+  o << "\nbase: " << rig::base_fields().flow(e.tube) << "\n";
+  o << "particles: " << particle_fields().flow(e) << "  # " << e.particle_mass() << " kg each\n";
   // The roughened tube's surface is derived from tube.roughness / wall_friction, not stated.
-  const int surface = e.tube.surface_material.empty() ? -1 : mt.find(e.tube.surface_material);
-  for (int m = 0; m < mt.size(); ++m) {
-    if (m == surface) continue;
-    o << "  " << mt.material(m).name << ": {youngs_modulus: " << mt.material(m).youngs_modulus
-      << ", poisson_ratio: " << mt.material(m).poisson_ratio << ", density: " << mt.material(m).density << "}\n";
-  }
-  o << "interactions:\n";
-  for (int a = 0; a < mt.size(); ++a)
-    for (int b = a; b < mt.size(); ++b)
-      if (mt.has_pair(a, b) && a != surface && b != surface)
-        o << "  - {between: [" << mt.material(a).name << ", " << mt.material(b).name << "], friction: " << mt.pair(a, b).friction
-          << ", restitution: " << mt.pair(a, b).restitution << "}\n";
+  o << sim::materials_yaml(mt, e.tube.surface_material.empty() ? -1 : mt.find(e.tube.surface_material));
   const bool conical = e.hopper.kind == HopperSpec::Kind::Conical;
-  o << "hopper: {kind: " << (conical ? "conical" : "point") << ", outlet_diameter: " << e.hopper.outlet_diameter
-    << ", beverloo_c: " << e.hopper.beverloo_c << ", beverloo_k: " << e.hopper.beverloo_k << ", bulk_density: " << e.hopper.bulk_density;
-  if (conical) o << ", spread_angle: " << e.hopper.spread_angle;
-  else o << ", release_radius: " << e.hopper.release_radius << ", exit_velocity: " << e.hopper.exit_velocity;
-  o << ", arrivals: " << (e.hopper.poisson_arrivals ? "poisson" : "regular") << "}  # Beverloo flux "
-    << beverloo_flux(e.hopper, e.particle_diameter) << " kg/s";
+  o << "hopper: {"
+    << hopper_fields().pairs(e.hopper, ", ", conical ? std::vector<std::string>{"release_radius", "exit_velocity"}
+                                                      : std::vector<std::string>{"spread_angle"})
+    << "}  # Beverloo flux " << beverloo_flux(e.hopper, e.particle_diameter) << " kg/s";
   if (conical) {
     const HopperStream stream(e.hopper, e.particle_diameter, e.flux(), 0.0);
     o << "; grains leave at " << stream.exit_speed() << " m/s through a " << 2 * stream.release_radius() << " m opening";
   }
   o << "\n";
-  o << "protocol:\n  steps: " << e.step_count() << "\n  step_mass: " << e.step_mass() << "  # " << e.step_mass() / e.particle_mass()
-    << " grains\n  waiting_time: " << e.protocol.waiting_time << "\n  averaging_window: " << e.protocol.averaging_window
-    << "\n  flux: " << e.flux() << "  # pour of " << e.pour_duration() << " s\n  release_height: " << e.protocol.release_height << "\n";
-  if (e.protocol.pour_height_above_surface) o << "  pour_height_above_surface: " << *e.protocol.pour_height_above_surface << "\n";
-  o << "  radial_velocity: " << e.protocol.radial_velocity << "\n";
-  o << "realizations: " << e.realizations << "\nseed: " << e.seed << "\n";
-  o << "numerics: {contact_law: " << (e.law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected");
-  if (e.timestep) o << ", timestep: " << *e.timestep;
-  o << ", max_overlap: " << e.max_overlap << ", energy_tolerance: " << e.energy_tolerance << "}\n";
-  if (e.snapshot_interval > 0) o << "outputs: {snapshot_interval: " << e.snapshot_interval << "}\n";
-  {
-    const ShortcutSpec& s = e.shortcuts;
-    auto b = [](bool v) { return v ? "true" : "false"; };
-    o << "shortcuts:\n  quiet_fast_forward: " << b(s.quiet_fast_forward) << "\n  quiet_speed: " << s.quiet_speed
-      << "\n  quiet_force_change: " << s.quiet_force_change << "\n  quiet_confirmation: " << s.quiet_confirmation
-      << "\n  check_fast_forward: " << b(s.check_fast_forward) << "\n  sleeping: " << b(s.dem.sleeping)
-      << "\n  sleep_speed: " << s.dem.sleep_speed << "\n  sleep_acceleration: " << s.dem.sleep_acceleration
-      << "\n  sleep_time: " << s.dem.sleep_time << "\n  wake_force: " << s.dem.wake_force << "\n  deep_bed_depth: " << s.deep_bed_depth << "\n  ballistic: " << b(s.dem.ballistic)
-      << "\n  adaptive_timestep: " << b(s.dem.adaptive_timestep) << "\n  max_timestep: " << s.dem.max_timestep
-      << "\n  oscillation_fraction: " << s.dem.oscillation_fraction << "\n  hertz_fraction: " << s.dem.hertz_fraction << "\n";
-  }
-  o << "sensors:\n  sample_rate: " << e.sensors.sample_rate << "\n  pre_record: " << e.sensors.pre_record << "\n  tare: "
-    << e.sensors.tare << "\n  paths:\n";
-  for (const auto& ps : e.sensors.paths)
-    o << "    - {name: " << ps.path.name << ", wall: " << ps.path.wall << ", direction: " << (ps.path.sign > 0 ? "up" : "down")
-      << ", resolution: " << ps.resolution_kg << ", natural_frequency: " << ps.path.mount.natural_frequency
-      << ", damping_ratio: " << ps.path.mount.damping_ratio << ", effective_mass: " << ps.path.mount.effective_mass
-      << ",\n       noise: {white_share: " << ps.noise.white_share << ", pink_share: " << ps.noise.pink_share
-      << ", hum_share: " << ps.noise.hum_share << ", mains_hz: " << ps.noise.mains_hz << ", harmonics: " << ps.noise.harmonics
-      << ", drift_per_second: " << ps.noise.drift_per_second / common::kGravity << "}}\n";
+  // The protocol as it will run: the step count, step mass and flux resolved.
+  ProtocolSpec p = e.protocol;
+  p.steps = e.step_count();
+  p.step_mass = e.step_mass();
+  p.flux = e.flux();
+  p.loaded_mass.reset();
+  o << "protocol:\n  " << protocol_fields().pairs(p, "\n  ") << "\n  # " << e.step_mass() / e.particle_mass()
+    << " grains per step, a pour of " << e.pour_duration() << " s\n";
+  o << run_fields().pairs(e, "\n") << "\n";
+  o << "numerics: " << numerics_fields().flow(e) << "\n";
+  o << "outputs: " << output_fields().flow(e) << "\n";
+  o << "shortcuts:\n  " << shortcut_fields().pairs(e.shortcuts, "\n  ") << "\n";
+  o << rig::acquisition_yaml(e.sensors);
   return o.str();
+}
+
+std::string experiment_keys_markdown() {
+  std::string out;
+  const Experiment e;
+  const rig::AcquisitionSpec a = rig::default_acquisition();
+  auto table = [&](const auto& section, const auto& defaults) {
+    const std::string title = section.name().empty() ? "Top level" : "`" + section.name() + "`";
+    out += common::markdown_table(title, section.doc(), common::key_rows(section, defaults, true));
+  };
+  table(run_fields(), e);
+  table(experiment_fields(), e);
+  table(rig::tube_fields(), e.tube);
+  table(rig::base_fields(), e.tube);
+  table(particle_fields(), e);
+  table(sim::material_fields(), sim::Material{});
+  table(sim::interaction_fields(), sim::PairInteraction{});
+  table(hopper_fields(), e.hopper);
+  table(protocol_fields(), e.protocol);
+  table(numerics_fields(), e);
+  table(output_fields(), e);
+  table(shortcut_fields(), e.shortcuts);
+  table(rig::sensors_fields(), a);
+  table(rig::path_fields(), a.paths[0]);
+  table(rig::noise_fields(), a.paths[0].noise);
+  table(rig::step_window_fields(), rig::StepWindow{});
+  table(rig::layer_fields(), a.layers);
+  return out;
+}
+
+// The reference case with every key written out: a file that runs as it stands.
+std::string experiment_keys_yaml() {
+  const Experiment e = load_experiment_text(reference_experiment_yaml(), reference_experiment_name());
+  std::string out =
+      "# The paper's reference case with every key of an experiment file, each with its unit, allowed range\n"
+      "# and meaning (rig reference). A key commented out has no value here: a rule holds instead.\n";
+  auto section = [&](const auto& table, const auto& values, const std::vector<std::string>& skip = {}) {
+    out += "\n# " + table.doc() + "\n";
+    if (!table.name().empty()) out += table.name() + ":\n";
+    const std::string indent = table.name().empty() ? "" : "  ";
+    std::vector<common::KeyRow> rows = common::key_rows(table, values, false);
+    std::erase_if(rows, [&](const common::KeyRow& k) { return std::find(skip.begin(), skip.end(), k.key) != skip.end(); });
+    out += common::annotated_yaml(rows, indent, indent);
+  };
+  section(run_fields(), e);
+  section(experiment_fields(), e);
+  section(rig::tube_fields(), e.tube);
+  section(rig::base_fields(), e.tube);
+  section(particle_fields(), e);
+  const auto& mt = e.materials;
+  const int surface = e.tube.surface_material.empty() ? -1 : mt.find(e.tube.surface_material);
+  out += "\n# " + sim::material_fields().doc() + "\nmaterials:\n";
+  for (int m = 0; m < mt.size(); ++m)
+    if (m != surface)
+      out += "  " + common::scalar_text(mt.material(m).name) + ":\n" +
+             common::annotated_yaml(common::key_rows(sim::material_fields(), mt.material(m), false), "    ", "    ");
+  out += "\n# " + sim::interaction_fields().doc() + "\ninteractions:\n";
+  for (int a = 0; a < mt.size(); ++a)
+    for (int b = a; b < mt.size(); ++b)
+      if (mt.has_pair(a, b) && a != surface && b != surface) {
+        sim::PairInteraction p;
+        p.friction = mt.pair(a, b).friction;
+        p.restitution = mt.pair(a, b).restitution;
+        out += "  - between: [" + common::scalar_text(mt.material(a).name) + ", " + common::scalar_text(mt.material(b).name) + "]\n" +
+               common::annotated_yaml(common::key_rows(sim::interaction_fields(), p, false), "    ", "    ");
+      }
+  section(hopper_fields(), e.hopper);
+  section(protocol_fields(), e.protocol);
+  section(numerics_fields(), e);
+  section(output_fields(), e);
+  section(shortcut_fields(), e.shortcuts);
+  section(rig::sensors_fields(), e.sensors, {"seed", "realization"});  // an experiment's are its own
+  out += "  paths:  # " + rig::path_fields().doc() + "\n";
+  for (const rig::PathSensors& ps : e.sensors.paths) {
+    out += common::annotated_yaml(common::key_rows(rig::path_fields(), ps, false), "      ", "    - ");
+    out += "      noise:  # " + rig::noise_fields().doc() + "\n" +
+           common::annotated_yaml(common::key_rows(rig::noise_fields(), ps.noise, false), "        ", "        ");
+  }
+  out += "  # steps:  # " + rig::step_window_fields().doc() + " For example:\n";
+  out += "  #   - {" + rig::step_window_fields().pairs(rig::StepWindow{0.0, 45.0, 65.0}) + "}\n";
+  out += "  # layers:  # " + rig::layer_fields().doc() + " For example:\n  #   " +
+         rig::layer_fields().flow(rig::LayerSpec{"tube", e.particle_diameter, 30}) + "\n";
+  return out;
 }
 
 }  // namespace protocols

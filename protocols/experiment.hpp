@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.hpp"
 #include "rig/acquisition.hpp"
 #include "rig/geometry.hpp"
 #include "sim/contact_law.hpp"
@@ -100,7 +101,21 @@ struct Experiment {
   double pour_duration() const { return step_mass() / flux(); }
 };
 
-// The embedded default: the paper's reference case.
+// The experiment file's own sections (tube, base, hopper and sensors have
+// theirs next to their structs): one line per key, in experiment_fields.cpp.
+const common::Section<Experiment>& experiment_fields();
+const common::Section<Experiment>& particle_fields();
+const common::Section<ProtocolSpec>& protocol_fields();
+const common::Section<Experiment>& run_fields();  // top level: realizations, seed
+const common::Section<Experiment>& numerics_fields();
+const common::Section<Experiment>& output_fields();
+const common::Section<ShortcutSpec>& shortcut_fields();
+// Every key of an experiment file, section by section, at its default: a
+// Markdown reference (docs/reference.md's keys) or a YAML file with each
+// key's unit and range as a comment (`rig reference`).
+std::string experiment_keys_markdown();
+std::string experiment_keys_yaml();
+
 // The paper's reference experiment, examples/simulation/reference.yaml
 // compiled in (the embedded default of `rig run`), and the name it is read under.
 const char* reference_experiment_yaml();

@@ -15,6 +15,7 @@
 // widens as it falls: the release region's size, which finding 12 of the
 // paper varies, is the outlet's diameter and this spread.
 #pragma once
+#include "common/fields.hpp"
 #include "common/random.hpp"
 #include "common/units.hpp"
 #include "common/vec3.hpp"
@@ -33,6 +34,11 @@ struct HopperSpec {
   double exit_velocity = 0.0;       // m/s downwards at release (point)
   bool poisson_arrivals = true;     // grains leave at random (Poisson) times: the discharge fluctuates
 };
+
+// The experiment's `hopper:` section. A conical hopper's release region and
+// exit speed follow from its outlet and flux (its release_radius and
+// exit_velocity stay unset); a point source has no spread.
+const common::Section<HopperSpec>& hopper_fields();
 
 // Beverloo's law for a hopper's mass flux: W = C rho_b sqrt(g) (D_o - k d)^(5/2).
 double beverloo_flux(const HopperSpec& h, double particle_diameter, double g = common::kGravity);

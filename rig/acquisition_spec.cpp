@@ -1,5 +1,6 @@
 #include "rig/acquisition_spec.hpp"
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -26,64 +27,112 @@ AcquisitionSpec default_acquisition() {
 }
 
 namespace {
+using common::Range;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
 
-// A path's `noise:`: the spectrum of each gauge's noise (its level is the
-// path's `resolution`), as rig calibrate writes it.
-void read_noise(const common::YamlReader& r, const YAML::Node& z, const std::string& qn, sensors::NoiseSpec& ns) {
-  r.expect_map(z, qn);
-  r.check_keys(z, qn, {"white_share", "pink_share", "hum_share", "mains_hz", "harmonics", "drift_per_second"});
-  ns.white_share = r.number(z, "white_share", qn, common::non_negative(""), ns.white_share);
-  ns.pink_share = r.number(z, "pink_share", qn, common::non_negative(""), ns.pink_share);
-  ns.hum_share = r.number(z, "hum_share", qn, common::non_negative(""), ns.hum_share);
-  if (!(ns.white_share + ns.pink_share + ns.hum_share > 0.0)) r.fail(z, qn, "the shares must not all be zero");
-  ns.mains_hz = r.number(z, "mains_hz", qn, common::positive("Hz"), ns.mains_hz);
-  if (z["harmonics"].IsDefined()) ns.harmonics = static_cast<int>(r.integer(z["harmonics"], qn + ".harmonics", 0, 20));
-  // Given in kg/s of mass-force per gauge; the chain works in N.
-  common::Range any;
-  any.unit = "kg/s";
-  ns.drift_per_second =
-      common::kGravity * r.number(z, "drift_per_second", qn, any, ns.drift_per_second / common::kGravity);
+const common::Section<AcquisitionSpec>& sensors_fields() {
+  static const auto table = [] {
+    common::Section<AcquisitionSpec> t("sensors", "The virtual acquisition: its rate, the unloaded pre-record and tare.");
+    t.number("sample_rate", &AcquisitionSpec::sample_rate, common::positive("Hz"), "samples per second of every channel");
+    t.integer("seed", &AcquisitionSpec::seed, 0, 1LL << 62, "the gauges' noise stream (an experiment's: its own seed)");
+    t.integer("realization", &AcquisitionSpec::realization, 0, 1 << 30, "the realization's noise stream (an experiment's: set per run)");
+    t.number("pre_record", &AcquisitionSpec::pre_record, common::non_negative("s"), "unloaded record before the DEM starts");
+    t.number("tare", &AcquisitionSpec::tare, common::non_negative("s"), "averaged at the start and subtracted (within the pre-record)");
+    t.choice("decimal_separator", &AcquisitionSpec::decimal_separator, std::vector<std::pair<std::string, char>>{{",", ','}, {".", '.'}},
+             "of the LabVIEW file (a Finnish-locale PC writes a comma)");
+    return t;
+  }();
+  return table;
 }
 
-// One entry of `paths:`; `defaults` are the wall and base paths.
+const common::Section<PathSensors>& path_fields() {
+  static const auto table = [] {
+    common::Section<PathSensors> t("sensors.paths[]", "One load path (`sensors.paths`): a wall, its mount, its two gauges. "
+                                                      "A path named base starts from the base's defaults, any other from the wall's.");
+    t.text("name", [](PathSensors& p) -> std::string& { return p.path.name; }, "names its channels and files").required();
+    t.text("wall", [](PathSensors& p) -> std::string& { return p.path.wall; }, "the DEM wall whose force it reads (tube, base)").required();
+    t.choice("direction", [](PathSensors& p) -> double& { return p.path.sign; },
+             std::vector<std::pair<std::string, double>>{{"up", 1.0}, {"down", -1.0}}, "up: load = F_z (the wall); down: load = -F_z (the base)");
+    t.number("resolution", &PathSensors::resolution_kg, common::non_negative("kg"), "std of the tared unloaded signal, both gauges");
+    t.number("natural_frequency", [](PathSensors& p) -> double& { return p.path.mount.natural_frequency; }, common::positive("Hz"),
+             "the mount's ring");
+    t.number("damping_ratio", [](PathSensors& p) -> double& { return p.path.mount.damping_ratio; }, Range{0.0, 1.0, false, true, ""},
+             "the mount's ring's decay");
+    t.number("effective_mass", [](PathSensors& p) -> double& { return p.path.mount.effective_mass; }, common::positive("kg"),
+             "moving with the load path");
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<sensors::NoiseSpec>& noise_fields() {
+  static const auto table = [] {
+    using sensors::NoiseSpec;
+    common::Section<NoiseSpec> t("sensors.paths[].noise", "Each gauge's noise spectrum (its level is the path's resolution), "
+                                                          "as `rig calibrate` writes it.");
+    t.number("white_share", &NoiseSpec::white_share, common::non_negative(""), "share of the variance that is white");
+    t.number("pink_share", &NoiseSpec::pink_share, common::non_negative(""), "share that is 1/f");
+    t.number("hum_share", &NoiseSpec::hum_share, common::non_negative(""), "share in the mains lines");
+    t.number("mains_hz", &NoiseSpec::mains_hz, common::positive("Hz"), "the mains frequency");
+    t.integer("harmonics", &NoiseSpec::harmonics, 0, 20, "mains lines (amplitudes 1, 1/2, 1/3 ...)");
+    t.number("drift_per_second", &NoiseSpec::drift_per_second, Range{-kInf, kInf, true, true, "kg/s"}, "slow zero drift",
+             common::kGravity);
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<StepWindow>& step_window_fields() {
+  static const auto table = [] {
+    common::Section<StepWindow> t("sensors.steps[]", "The lab's own step windows, in order (default: the protocol's).");
+    t.number("start", &StepWindow::start, common::non_negative("s"), "the pour starts").required();
+    t.number("average_from", &StepWindow::average_from, common::non_negative("s"), "the step's mean from here").required();
+    t.number("end", &StepWindow::end, common::positive("s"), "to here").required();
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<LayerSpec>& layer_fields() {
+  static const auto table = [] {
+    common::Section<LayerSpec> t("sensors.layers", "The wall force by height (the paper's Fig. 6).");
+    t.text("wall", &LayerSpec::wall, "the wall binned");
+    t.number("thickness", &LayerSpec::thickness, common::positive("m"), "of each layer").required();
+    t.integer("count", &LayerSpec::count, 1, 100000, "layers from the bottom").required();
+    return t;
+  }();
+  return table;
+}
+
+namespace {
+
 PathSensors read_path(const common::YamlReader& r, const YAML::Node& n, const std::string& q,
                       const std::vector<PathSensors>& defaults) {
-  r.check_keys(n, q, {"name", "wall", "direction", "resolution", "natural_frequency", "damping_ratio",
-                      "effective_mass", "noise"});
+  r.expect_map(n, q);
   const std::string name = r.string(r.require(n, "name", q), q + ".name");
   PathSensors ps = name == "base" ? defaults[1] : defaults[0];
-  ps.path.name = name;
-  ps.path.wall = r.string(r.require(n, "wall", q), q + ".wall");
-  if (n["direction"].IsDefined()) {
-    const std::string d = r.string(n["direction"], q + ".direction");
-    if (d != "up" && d != "down") r.fail(n["direction"], q + ".direction", "allowed: up (load = F_z) or down (load = -F_z)");
-    ps.path.sign = d == "up" ? 1.0 : -1.0;
+  path_fields().read(r, n, ps, q, {"noise"});
+  if (n["noise"].IsDefined()) {
+    const std::string qn = q + ".noise";
+    r.expect_map(n["noise"], qn);
+    noise_fields().read(r, n["noise"], ps.noise, qn);
+    if (!(ps.noise.white_share + ps.noise.pink_share + ps.noise.hum_share > 0.0))
+      r.fail(n["noise"], qn, "the shares must not all be zero");
   }
-  ps.resolution_kg = r.number(n, "resolution", q, common::non_negative("kg"), ps.resolution_kg);
-  ps.path.mount.natural_frequency = r.number(n, "natural_frequency", q, common::positive("Hz"), ps.path.mount.natural_frequency);
-  common::Range zeta;
-  zeta.lo = 0.0; zeta.lo_open = false; zeta.hi = 1.0; zeta.hi_open = true; zeta.unit = "";
-  ps.path.mount.damping_ratio = r.number(n, "damping_ratio", q, zeta, ps.path.mount.damping_ratio);
-  ps.path.mount.effective_mass = r.number(n, "effective_mass", q, common::positive("kg"), ps.path.mount.effective_mass);
-  if (n["noise"].IsDefined()) read_noise(r, n["noise"], q + ".noise", ps.noise);
   return ps;
 }
 
-// `steps:`: the lab's step windows, in order.
 std::vector<StepWindow> read_steps(const common::YamlReader& r, const YAML::Node& node, const std::string& p) {
   std::vector<StepWindow> steps;
-  r.expect_sequence(node["steps"], p + ".steps");
+  r.expect_sequence(node, p);
   double previous_end = 0.0;
-  for (std::size_t k = 0; k < node["steps"].size(); ++k) {
-    const YAML::Node n = node["steps"][k];
-    const std::string q = p + ".steps[" + std::to_string(k) + "]";
-    r.check_keys(n, q, {"start", "average_from", "end"});
+  for (std::size_t k = 0; k < node.size(); ++k) {
+    const std::string q = p + "[" + std::to_string(k) + "]";
     StepWindow w;
-    w.start = r.number(r.require(n, "start", q), q + ".start", common::non_negative("s"));
-    w.average_from = r.number(r.require(n, "average_from", q), q + ".average_from", common::non_negative("s"));
-    w.end = r.number(r.require(n, "end", q), q + ".end", common::positive("s"));
+    step_window_fields().read(r, node[k], w, q);
     if (!(w.start >= previous_end && w.average_from >= w.start && w.end > w.average_from))
-      r.fail(n, q, "need previous end <= start <= average_from < end");
+      r.fail(node[k], q, "need previous end <= start <= average_from < end");
     previous_end = w.end;
     steps.push_back(w);
   }
@@ -96,20 +145,8 @@ AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& 
   AcquisitionSpec a = default_acquisition();
   if (!node.IsDefined()) return a;
   const std::string p = "sensors";
-  r.check_keys(node, p, {"sample_rate", "seed", "realization", "pre_record", "tare", "decimal_separator", "paths",
-                         "steps", "layers"});
-  a.sample_rate = r.number(node, "sample_rate", p, common::positive("Hz"), a.sample_rate);
-  if (node["seed"].IsDefined()) a.seed = static_cast<std::uint64_t>(r.integer(node["seed"], p + ".seed", 0, 1LL << 62));
-  if (node["realization"].IsDefined())
-    a.realization = static_cast<std::uint64_t>(r.integer(node["realization"], p + ".realization", 0, 1 << 30));
-  a.pre_record = r.number(node, "pre_record", p, common::non_negative("s"), a.pre_record);
-  a.tare = r.number(node, "tare", p, common::non_negative("s"), a.tare);
+  sensors_fields().read(r, node, a, p, {"paths", "steps", "layers"});
   if (a.tare > a.pre_record) r.fail(node, p + ".tare", "the tare window must lie within the unloaded pre-record");
-  if (node["decimal_separator"].IsDefined()) {
-    const std::string d = r.string(node["decimal_separator"], p + ".decimal_separator");
-    if (d != "," && d != ".") r.fail(node["decimal_separator"], p + ".decimal_separator", "allowed: ',' or '.'");
-    a.decimal_separator = d[0];
-  }
   if (node["paths"].IsDefined()) {
     r.expect_sequence(node["paths"], p + ".paths");
     std::vector<PathSensors> paths;
@@ -126,16 +163,24 @@ AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& 
     }
     a.paths = paths;
   }
-  if (node["steps"].IsDefined()) a.steps = read_steps(r, node, p);
+  if (node["steps"].IsDefined()) a.steps = read_steps(r, node["steps"], p + ".steps");
   if (node["layers"].IsDefined()) {
-    const YAML::Node n = node["layers"];
-    const std::string q = p + ".layers";
-    r.check_keys(n, q, {"wall", "thickness", "count"});
-    if (n["wall"].IsDefined()) a.layers.wall = r.string(n["wall"], q + ".wall");
-    a.layers.thickness = r.number(r.require(n, "thickness", q), q + ".thickness", common::positive("m"));
-    a.layers.count = static_cast<int>(r.integer(r.require(n, "count", q), q + ".count", 1, 100000));
+    r.expect_map(node["layers"], p + ".layers");
+    layer_fields().read(r, node["layers"], a.layers);
   }
   return a;
+}
+
+std::string acquisition_yaml(const AcquisitionSpec& a) {
+  std::string o = "sensors:\n  " + sensors_fields().pairs(a, "\n  ", {"seed", "realization"}) + "\n  paths:\n";
+  for (const PathSensors& ps : a.paths)
+    o += "    - {" + path_fields().pairs(ps) + ",\n       noise: " + noise_fields().flow(ps.noise) + "}\n";
+  if (!a.steps.empty()) {
+    o += "  steps:\n";
+    for (const StepWindow& w : a.steps) o += "    - " + step_window_fields().flow(w) + "\n";
+  }
+  if (a.layers.thickness > 0) o += "  layers: " + layer_fields().flow(a.layers) + "\n";
+  return o;
 }
 
 }  // namespace rig

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.hpp"
 #include "common/yaml_reader.hpp"
 #include "rig/load_path.hpp"
 #include "sensors/strain_gauge.hpp"
@@ -50,7 +51,17 @@ struct AcquisitionSpec {
 
 // Defaults: the paper's rig (wall path on wall `tube`, base path on `base`).
 AcquisitionSpec default_acquisition();
+// The `sensors:` section's tables: its own keys, each load path's, a path's
+// noise, the lab's step windows and the layers.
+const common::Section<AcquisitionSpec>& sensors_fields();
+const common::Section<PathSensors>& path_fields();
+const common::Section<sensors::NoiseSpec>& noise_fields();
+const common::Section<StepWindow>& step_window_fields();
+const common::Section<LayerSpec>& layer_fields();
 // Reads a `sensors:` section (missing keys keep the defaults).
 AcquisitionSpec read_acquisition(const common::YamlReader& r, const YAML::Node& node);
+// The resolved `sensors:` section, every key written (the noise streams'
+// seed and realization are the experiment's).
+std::string acquisition_yaml(const AcquisitionSpec& a);
 
 }  // namespace rig

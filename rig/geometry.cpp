@@ -13,11 +13,42 @@ double roughness_friction(Roughness r) {
   return 0.3;
 }
 
+const std::vector<std::pair<std::string, Roughness>>& roughness_names() {
+  static const std::vector<std::pair<std::string, Roughness>> names{
+      {"smooth", Roughness::Smooth}, {"P120", Roughness::P120}, {"P40", Roughness::P40}};
+  return names;
+}
+
 Roughness parse_roughness(const std::string& name) {
-  if (name == "smooth") return Roughness::Smooth;
-  if (name == "P120") return Roughness::P120;
-  if (name == "P40") return Roughness::P40;
+  for (const auto& [word, r] : roughness_names())
+    if (word == name) return r;
   throw std::invalid_argument("unknown roughness '" + name + "' (allowed: smooth, P120, P40)");
+}
+
+const common::Section<RigGeometry>& tube_fields() {
+  static const auto table = [] {
+    common::Section<RigGeometry> t("tube", "The PMMA tube, hanging a gap above the base plate.");
+    t.number("diameter", &RigGeometry::tube_diameter, common::positive("m"), "inner diameter").required();
+    t.number("length", &RigGeometry::tube_length, common::positive("m"), "length of the column (the lab's tube: 0.6)");
+    t.number("gap", &RigGeometry::gap, common::non_negative("m"), "between the tube's lower end and the base plate");
+    t.choice("roughness", &RigGeometry::roughness, roughness_names(),
+             "the wall's surface: sets the particle-wall friction to 0.3, 0.6 or 0.8 (the rough values are assumptions)");
+    t.optional_number("wall_friction", &RigGeometry::wall_friction, common::non_negative(""), "the roughness's value",
+                      "particle-wall friction of the tube's surface, instead of the roughness's");
+    t.text("material", &RigGeometry::tube_material, "the tube's material (one of the materials section's)");
+    t.flag("hanging", &RigGeometry::hanging, "the tube hangs on its wall mount and moves with it; false: rigid");
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<RigGeometry>& base_fields() {
+  static const auto table = [] {
+    common::Section<RigGeometry> t("base", "The base plate the bed rests on.");
+    t.text("material", &RigGeometry::base_material, "the base plate's material");
+    return t;
+  }();
+  return table;
 }
 
 std::vector<sim::Wall> rig_walls(const RigGeometry& g, const sim::MaterialTable& materials) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/fields.hpp"
 #include "sim/material.hpp"
 #include "sim/walls.hpp"
 
@@ -18,11 +19,12 @@ namespace rig {
 // as measured. Any value can be given instead.
 enum class Roughness { Smooth, P120, P40 };
 double roughness_friction(Roughness r);
-Roughness parse_roughness(const std::string& name);  // "smooth", "P120", "P40"; throws on others
+const std::vector<std::pair<std::string, Roughness>>& roughness_names();  // smooth, P120, P40
+Roughness parse_roughness(const std::string& name);  // one of roughness_names(); throws on others
 
 struct RigGeometry {
   double tube_diameter = 0.052;   // m, inner
-  double tube_length = 0.60;      // m (the paper's simulated column: 0.30)
+  double tube_length = 0.30;      // m: the paper's simulated column (the lab's tube: 0.60)
   double gap = 0.0005;            // m between the tube's lower end and the base
   std::string tube_material = "pmma";
   std::string base_material = "steel";
@@ -39,6 +41,11 @@ struct RigGeometry {
   double wall_friction_value() const { return wall_friction ? *wall_friction : roughness_friction(roughness); }
   const std::string& tube_contact_material() const { return surface_material.empty() ? tube_material : surface_material; }
 };
+
+// The experiment's `tube:` and `base:` sections (the materials are checked
+// against the file's `materials:` by the experiment's reader).
+const common::Section<RigGeometry>& tube_fields();
+const common::Section<RigGeometry>& base_fields();
 
 // The base plane (z = 0, name "base") and the tube (name "tube"): a cylinder
 // about the z axis from z = gap to z = gap + length.

@@ -8,6 +8,60 @@ using common::did_you_mean;
 using common::non_negative;
 using common::positive;
 
+const common::Section<Material>& material_fields() {
+  static const auto table = [] {
+    common::Section<Material> t("materials.NAME", "One material, under its name.");
+    t.number("youngs_modulus", &Material::youngs_modulus, positive("Pa"), "Young's modulus").required();
+    t.number("poisson_ratio", &Material::poisson_ratio, Range{-1.0, 0.5, true, false, ""}, "Poisson's ratio").required();
+    t.number("density", &Material::density, positive("kg/m^3"), "of the solid").required();
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<PairInteraction>& interaction_fields() {
+  static const auto table = [] {
+    common::Section<PairInteraction> t("interactions[]", "Every pair of materials that can touch, named by `between: [a, b]`.");
+    t.number("friction", &PairInteraction::friction, non_negative(""), "Coulomb's sliding coefficient").required();
+    // Below 1e-3 the clipped law's damping calibration has no solution.
+    t.number("restitution", &PairInteraction::restitution, Range{1e-3, 1.0, false, false, ""}, "normal coefficient of restitution")
+        .required();
+    return t;
+  }();
+  return table;
+}
+
+namespace {
+std::vector<std::string> interaction_keys() {
+  std::vector<std::string> k = interaction_fields().keys();
+  k.insert(k.begin(), "between");
+  return k;
+}
+}  // namespace
+
+namespace {
+PairInteraction stated(const PairCoefficients& c) {
+  PairInteraction p;
+  p.friction = c.friction;
+  p.restitution = c.restitution;
+  p.rolling_friction = c.rolling_friction;
+  return p;
+}
+}  // namespace
+
+std::string materials_yaml(const MaterialTable& mt, int skip) {
+  std::string o = "materials:\n";
+  for (int m = 0; m < mt.size(); ++m)
+    if (m != skip) o += "  " + common::scalar_text(mt.material(m).name) + ": " + material_fields().flow(mt.material(m)) + "\n";
+  o += "interactions:\n";
+  for (int a = 0; a < mt.size(); ++a)
+    for (int b = a; b < mt.size(); ++b)
+      if (mt.has_pair(a, b) && a != skip && b != skip)
+        o += "  - {between: [" + common::scalar_text(mt.material(a).name) + ", " + common::scalar_text(mt.material(b).name) + "], " +
+             interaction_fields().pairs(stated(mt.pair(a, b))) + "}\n";
+  return o;
+}
+
 MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, const YAML::Node& interactions) {
   MaterialTable table;
   r.expect_map(materials, "materials");
@@ -17,21 +71,18 @@ MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, c
     const std::string path = "materials." + name;
     if (table.find(name) >= 0) r.fail(it->first, path, "material defined twice");
     const YAML::Node m = it->second;
-    r.check_keys(m, path, {"youngs_modulus", "poisson_ratio", "density"});
+    r.expect_map(m, path);
     Material mat;
     mat.name = name;
-    mat.youngs_modulus = r.number(r.require(m, "youngs_modulus", path), path + ".youngs_modulus", positive("Pa"));
-    Range nu;
-    nu.lo = -1.0; nu.hi = 0.5; nu.lo_open = true; nu.hi_open = false;
-    mat.poisson_ratio = r.number(r.require(m, "poisson_ratio", path), path + ".poisson_ratio", nu);
-    mat.density = r.number(r.require(m, "density", path), path + ".density", positive("kg/m^3"));
+    material_fields().read(r, m, mat, path);
     table.add_material(mat);
   }
   r.expect_sequence(interactions, "interactions");
   for (std::size_t k = 0; k < interactions.size(); ++k) {
     const std::string path = "interactions[" + std::to_string(k) + "]";
     const YAML::Node in = interactions[k];
-    r.check_keys(in, path, {"between", "friction", "restitution"});
+    r.expect_map(in, path);
+    r.check_keys(in, path, interaction_keys());
     const YAML::Node between = r.require(in, "between", path);
     if (!between.IsSequence() || between.size() != 2) r.fail(between, path + ".between", "expected two material names");
     int ids[2];
@@ -49,11 +100,7 @@ MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, c
     }
     if (table.has_pair(ids[0], ids[1])) r.fail(in, path, "this pair of materials is defined twice");
     PairInteraction pi;
-    pi.friction = r.number(r.require(in, "friction", path), path + ".friction", non_negative(""));
-    Range e;
-    // Below 1e-3 the clipped law's damping calibration has no solution.
-    e.lo = 1e-3; e.lo_open = false; e.hi = 1.0; e.hi_open = false;
-    pi.restitution = r.number(r.require(in, "restitution", path), path + ".restitution", e);
+    interaction_fields().read(r, in, pi, path, {"between"});
     table.set_interaction(ids[0], ids[1], pi);
   }
   return table;

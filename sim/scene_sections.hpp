@@ -3,6 +3,7 @@
 #pragma once
 #include <vector>
 
+#include "common/fields.hpp"
 #include "common/yaml_reader.hpp"
 #include "sim/material.hpp"
 #include "sim/walls.hpp"
@@ -10,6 +11,13 @@
 namespace sim {
 
 using common::YamlReader;
+
+// One material (`materials.NAME`) and one pair (`interactions[]`, besides its
+// `between`); shared with experiment files.
+const common::Section<Material>& material_fields();
+const common::Section<PairInteraction>& interaction_fields();
+// The `materials:` and `interactions:` sections, written back.
+std::string materials_yaml(const MaterialTable& table, int skip_material = -1);
 
 // The `materials:` and `interactions:` sections (shared with experiment files).
 MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, const YAML::Node& interactions);

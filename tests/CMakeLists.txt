@@ -22,7 +22,7 @@ rig_test(test_unit unit
   unit/test_mount.cpp unit/test_geometry.cpp unit/test_sensor_chain.cpp unit/test_lvm.cpp unit/test_log_layouts.cpp
   unit/test_rig_as_built.cpp unit/test_experiment_file.cpp unit/test_checkpoint.cpp unit/test_step_analysis.cpp
   unit/test_calibration.cpp unit/test_record_streaming.cpp unit/test_worker_choice.cpp unit/test_wide_law.cpp
-  unit/test_thread_team.cpp unit/test_statistics.cpp)
+  unit/test_thread_team.cpp unit/test_statistics.cpp unit/test_key_tables.cpp)
 rig_test(test_runs runs runs/test_filling.cpp runs/test_acquisition.cpp runs/test_sweep.cpp)
 rig_test(test_commands commands
   commands/test_compare.cpp commands/test_command_line.cpp commands/test_demo_input.cpp commands/test_malformed_inputs.cpp
