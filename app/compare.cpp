@@ -123,22 +123,10 @@ void write_trace(const std::string& path, const sensors::LoadRecord& r, double r
   }
 }
 
-}  // namespace
-
-int compare(const CompareOptions& o) {
-  if (o.logs.empty()) throw common::InputError("rig compare: give at least one lab log (LVM or catman CSV)");
-  if (!fs::is_directory(o.sim_dir)) throw common::InputError("--sim " + o.sim_dir + ": not a directory");
-  const std::string exp_file = o.sim_dir + "/experiment.yaml";
-  if (!fs::is_regular_file(exp_file)) throw common::InputError("--sim " + o.sim_dir + ": no experiment.yaml (not a `rig run` result)");
-  const protocols::Experiment e = protocols::load_experiment_file(exp_file);
-
-  sensors::StepDetection d;
-  d.step_mass_kg = o.step_mass > 0 ? o.step_mass : e.step_mass();
-  d.averaging_s = o.averaging > 0 ? o.averaging : e.protocol.averaging_window;
-  d.expected_window_s = e.pour_duration() + e.protocol.waiting_time;
-
-  // Both sides through the same code: records, then steps.
-  Side lab{"lab", {}, {}}, sim{"simulation", {}, {}};
+// Both sides through the same code: records, then steps. The simulation's
+// forces are over the mass it loaded (its steps.csv), as its own steps.csv
+// gives them; the lab's over the step mass times the step.
+void read_sides(const CompareOptions& o, const protocols::Experiment& e, const sensors::StepDetection& d, Side& lab, Side& sim) {
   sensors::ChannelRoles roles;
   for (int c : o.wall) roles.wall.push_back(c - 1);
   for (int c : o.base) roles.base.push_back(c - 1);
@@ -162,13 +150,100 @@ int compare(const CompareOptions& o) {
     sim.runs.push_back(sensors::analyse_steps(sim.records.back(), ds));
   }
   if (sim.runs.empty()) throw common::InputError("--sim " + o.sim_dir + ": no realization_<k>/acquisition.lvm");
-  // The simulation poured whole grains: its forces are over the mass it
-  // loaded (steps.csv), as its own steps.csv gives them; the lab's over the
-  // step mass (--step-mass, else the protocol's) times the step.
   const auto loaded = steps_table(o.sim_dir + "/steps.csv", "loaded_mass_kg");
   for (std::size_t r = 0; r < sim.runs.size() && r < loaded.size(); ++r)
     for (std::size_t k = 0; k < sim.runs[r].size() && k < loaded[r].size(); ++k)
       if (loaded[r][k] > 0.0) sim.runs[r][k].loaded_mass = loaded[r][k];
+}
+
+// What the table's rows add up to.
+struct Overall {
+  double sum2 = 0.0, lab_peak = -1e300, sim_peak = -1e300, lab_peak_hd = 0, sim_peak_hd = 0;
+  int compared = 0, same_sign = 0;
+};
+
+// The step table, on the terminal (with its legend) and into compare.csv.
+Overall compare_steps(const Side& lab, const Side& sim, const std::vector<double>& hd, std::size_t steps, const double noise_kg[2],
+                      const std::string& se_basis, std::ofstream& csv) {
+  std::printf("%4s %6s %22s %22s %10s %8s %9s %9s\n", "step", "h/d", "lab wall/Mg", "sim wall/Mg", "diff", "diff/se",
+              "lab base", "sim base");
+  // A +- sd, or "(n = 1)" when there is one realization and no spread to give.
+  auto spread = [](const Stat& st) {
+    char b[32];
+    if (st.n > 1) std::snprintf(b, sizeof b, "+- %-8.4f", st.sd);
+    else std::snprintf(b, sizeof b, "%-11s", st.n == 1 ? "(n = 1)" : "");
+    return std::string(b);
+  };
+  Overall all;
+  std::vector<std::string> legend;  // what each * marks
+  bool any_extrapolated = false;
+  for (std::size_t k = 0; k < steps; ++k) {
+    const Stat lw = over_runs(lab, k, true, noise_kg[0]), sw = over_runs(sim, k, true, noise_kg[0]);
+    const Stat lb = over_runs(lab, k, false, noise_kg[1]), sb = over_runs(sim, k, false, noise_kg[1]);
+    // Steps the simulation lacks: h/d extrapolated from its last two steps (marked ~).
+    double h = k < hd.size() ? hd[k] : std::nan("");
+    const bool extrapolated = k >= hd.size() && hd.size() >= 2;
+    if (extrapolated) h = hd.back() + static_cast<double>(k + 1 - hd.size()) * (hd.back() - hd[hd.size() - 2]);
+    std::string notes;
+    for (const auto* s : {&lab, &sim})
+      for (std::size_t r = 0; r < s->runs.size(); ++r)
+        if (k < s->runs[r].size() && !s->runs[r][k].note.empty())
+          notes += s->name + " " + std::to_string(r + 1) + ": " + s->runs[r][k].note;
+    const bool both = lw.n > 0 && sw.n > 0;
+    const double diff = both ? sw.mean - lw.mean : std::nan("");
+    const double se = std::sqrt(lw.se * lw.se + sw.se * sw.se);
+    const double z = both && se > 0 ? diff / se : std::nan("");
+    if (both) {
+      all.sum2 += diff * diff;
+      ++all.compared;
+      all.same_sign += (lw.mean >= 0) == (sw.mean >= 0);
+    }
+    if (lw.n && lw.mean > all.lab_peak) { all.lab_peak = lw.mean; all.lab_peak_hd = h; }
+    if (sw.n && sw.mean > all.sim_peak) { all.sim_peak = sw.mean; all.sim_peak_hd = h; }
+    char row[512];
+    std::snprintf(row, sizeof row, "%zu,%.6g,%d,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,", k + 1, h, lw.n, lw.mean, lw.sd,
+                  sw.n, sw.mean, sw.sd, diff, z, lw.se, sw.se, lb.mean, sb.mean);
+    csv << row << '"' << se_basis << "\",\"" << notes << (extrapolated ? std::string(notes.empty() ? "" : "; ") + "h/d extrapolated" : "") << "\"\n";
+    char hs[16];
+    std::snprintf(hs, sizeof hs, "%s%.1f", extrapolated ? "~" : "", h);
+    std::printf("%4zu %6s %+10.4f %s %+10.4f %s %+10.4f %8.2f %+9.4f %+9.4f%s\n", k + 1, hs, lw.mean, spread(lw).c_str(), sw.mean,
+                spread(sw).c_str(), diff, z, lb.mean, sb.mean, notes.empty() ? "" : "  *");
+    if (!notes.empty()) legend.push_back("  * step " + std::to_string(k + 1) + ": " + notes);
+    any_extrapolated |= extrapolated;
+  }
+  if (any_extrapolated)
+    std::printf("  ~ h/d extrapolated from the simulation's last two steps (the log has more steps than the simulation)\n");
+  for (const auto& line : legend) std::printf("%s\n", line.c_str());
+  return all;
+}
+
+void write_metrics(const Overall& all, const std::string& out_dir) {
+  if (all.compared == 0) return;
+  const double rms = std::sqrt(all.sum2 / all.compared);
+  std::printf("overall: RMS difference %.4f over %d steps; peak wall/Mg lab %+.4f at h/d %.1f, simulation %+.4f at h/d %.1f; "
+              "sign agrees in %d of %d steps\n",
+              rms, all.compared, all.lab_peak, all.lab_peak_hd, all.sim_peak, all.sim_peak_hd, all.same_sign, all.compared);
+  std::ofstream m(out_dir + "/metrics.csv");
+  m << "steps_compared,rms_difference,lab_peak,lab_peak_h_over_d,sim_peak,sim_peak_h_over_d,sign_agreement\n"
+    << all.compared << "," << rms << "," << all.lab_peak << "," << all.lab_peak_hd << "," << all.sim_peak << "," << all.sim_peak_hd
+    << "," << static_cast<double>(all.same_sign) / all.compared << "\n";
+}
+
+}  // namespace
+
+int compare(const CompareOptions& o) {
+  if (o.logs.empty()) throw common::InputError("rig compare: give at least one lab log (LVM or catman CSV)");
+  if (!fs::is_directory(o.sim_dir)) throw common::InputError("--sim " + o.sim_dir + ": not a directory");
+  const std::string exp_file = o.sim_dir + "/experiment.yaml";
+  if (!fs::is_regular_file(exp_file)) throw common::InputError("--sim " + o.sim_dir + ": no experiment.yaml (not a `rig run` result)");
+  const protocols::Experiment e = protocols::load_experiment_file(exp_file);
+
+  sensors::StepDetection d;
+  d.step_mass_kg = o.step_mass > 0 ? o.step_mass : e.step_mass();
+  d.averaging_s = o.averaging > 0 ? o.averaging : e.protocol.averaging_window;
+  d.expected_window_s = e.pour_duration() + e.protocol.waiting_time;
+  Side lab{"lab", {}, {}}, sim{"simulation", {}, {}};
+  read_sides(o, e, d, lab, sim);
   const auto hd_table = steps_table(o.sim_dir + "/steps.csv", "h_over_d");
   const std::vector<double> hd = hd_table.empty() ? std::vector<double>{} : hd_table[0];  // realization 1's (the others' are alike)
 
@@ -209,66 +284,8 @@ int compare(const CompareOptions& o) {
   if (lab.runs.size() < 2 || sim.runs.size() < 2)
     std::printf("note: with one realization on a side, diff/se leaves out the flow's scatter from realization to realization\n"
                 "      (0.005 to 0.03 of M g per step in the paper's reference), usually the larger: emulate several realizations\n");
-  const std::string se_basis = "lab: " + basis(lab) + "; simulation: " + basis(sim);
-  std::printf("%4s %6s %22s %22s %10s %8s %9s %9s\n", "step", "h/d", "lab wall/Mg", "sim wall/Mg", "diff", "diff/se",
-              "lab base", "sim base");
-  // A +- sd, or "(n = 1)" when there is one realization and no spread to give.
-  auto spread = [](const Stat& st) {
-    char b[32];
-    if (st.n > 1) std::snprintf(b, sizeof b, "+- %-8.4f", st.sd);
-    else std::snprintf(b, sizeof b, "%-11s", st.n == 1 ? "(n = 1)" : "");
-    return std::string(b);
-  };
-  double sum2 = 0.0, lab_peak = -1e300, sim_peak = -1e300, lab_peak_hd = 0, sim_peak_hd = 0;
-  int compared = 0, same_sign = 0;
-  std::vector<std::string> legend;  // what each * marks
-  bool any_extrapolated = false;
-  for (std::size_t k = 0; k < steps; ++k) {
-    const Stat lw = over_runs(lab, k, true, noise_kg[0]), sw = over_runs(sim, k, true, noise_kg[0]);
-    const Stat lb = over_runs(lab, k, false, noise_kg[1]), sb = over_runs(sim, k, false, noise_kg[1]);
-    // Steps the simulation lacks: h/d extrapolated from its last two steps (marked ~).
-    double h = k < hd.size() ? hd[k] : std::nan("");
-    const bool extrapolated = k >= hd.size() && hd.size() >= 2;
-    if (extrapolated) h = hd.back() + static_cast<double>(k + 1 - hd.size()) * (hd.back() - hd[hd.size() - 2]);
-    std::string notes;
-    for (const auto* s : {&lab, &sim})
-      for (std::size_t r = 0; r < s->runs.size(); ++r)
-        if (k < s->runs[r].size() && !s->runs[r][k].note.empty())
-          notes += s->name + " " + std::to_string(r + 1) + ": " + s->runs[r][k].note;
-    const bool both = lw.n > 0 && sw.n > 0;
-    const double diff = both ? sw.mean - lw.mean : std::nan("");
-    const double se = std::sqrt(lw.se * lw.se + sw.se * sw.se);
-    const double z = both && se > 0 ? diff / se : std::nan("");
-    if (both) {
-      sum2 += diff * diff;
-      ++compared;
-      same_sign += (lw.mean >= 0) == (sw.mean >= 0);
-    }
-    if (lw.n && lw.mean > lab_peak) { lab_peak = lw.mean; lab_peak_hd = h; }
-    if (sw.n && sw.mean > sim_peak) { sim_peak = sw.mean; sim_peak_hd = h; }
-    char row[512];
-    std::snprintf(row, sizeof row, "%zu,%.6g,%d,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,", k + 1, h, lw.n, lw.mean, lw.sd,
-                  sw.n, sw.mean, sw.sd, diff, z, lw.se, sw.se, lb.mean, sb.mean);
-    csv << row << '"' << se_basis << "\",\"" << notes << (extrapolated ? std::string(notes.empty() ? "" : "; ") + "h/d extrapolated" : "") << "\"\n";
-    char hs[16];
-    std::snprintf(hs, sizeof hs, "%s%.1f", extrapolated ? "~" : "", h);
-    std::printf("%4zu %6s %+10.4f %s %+10.4f %s %+10.4f %8.2f %+9.4f %+9.4f%s\n", k + 1, hs, lw.mean, spread(lw).c_str(), sw.mean,
-                spread(sw).c_str(), diff, z, lb.mean, sb.mean, notes.empty() ? "" : "  *");
-    if (!notes.empty()) legend.push_back("  * step " + std::to_string(k + 1) + ": " + notes);
-    any_extrapolated |= extrapolated;
-  }
-  if (any_extrapolated)
-    std::printf("  ~ h/d extrapolated from the simulation's last two steps (the log has more steps than the simulation)\n");
-  for (const auto& line : legend) std::printf("%s\n", line.c_str());
-  if (compared > 0) {
-    std::printf("overall: RMS difference %.4f over %d steps; peak wall/Mg lab %+.4f at h/d %.1f, simulation %+.4f at h/d %.1f; "
-                "sign agrees in %d of %d steps\n",
-                std::sqrt(sum2 / compared), compared, lab_peak, lab_peak_hd, sim_peak, sim_peak_hd, same_sign, compared);
-    std::ofstream m(o.out_dir + "/metrics.csv");
-    m << "steps_compared,rms_difference,lab_peak,lab_peak_h_over_d,sim_peak,sim_peak_h_over_d,sign_agreement\n"
-      << compared << "," << std::sqrt(sum2 / compared) << "," << lab_peak << "," << lab_peak_hd << "," << sim_peak << ","
-      << sim_peak_hd << "," << static_cast<double>(same_sign) / compared << "\n";
-  }
+  const Overall all = compare_steps(lab, sim, hd, steps, noise_kg, "lab: " + basis(lab) + "; simulation: " + basis(sim), csv);
+  write_metrics(all, o.out_dir);
   // Complete on disk before the plotting script reads it.
   csv.close();
   if (!csv) throw common::InputError(o.out_dir + "/compare.csv: cannot write the file");

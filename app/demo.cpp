@@ -4,6 +4,7 @@
 #include "commands.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -129,46 +130,36 @@ void check_demo_size(const protocols::Experiment& e, const std::string& source) 
   }
 }
 
-DemoRun record_demo(const protocols::Experiment& e, const std::string& name, const std::function<void(double)>& progress,
-                    const std::atomic<bool>* cancel) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<double> frame_time;
-  std::vector<std::uint32_t> frame_start{0};
+namespace {
+
+// The grains at each frame, in id order: positions, radii, speeds and the
+// load each carries in its own weights (it grows with depth, and the wall
+// contacts show: the net force of a grain at rest is its weight alone).
+struct Frames {
+  std::vector<double> time;
+  std::vector<std::uint32_t> start{0};
   std::vector<float> position, radius, speed, load;
-  const double g = common::kGravity;
-  protocols::RealizationControl control;
-  control.frame_interval = 1.0 / 30.0;
-  control.on_frame = [&](const sim::DemSystem& sys) {
-    if (cancel && cancel->load()) throw DemoCancelled{};
+  void record(const sim::DemSystem& sys) {
     const auto& p = sys.particles();
     std::vector<std::size_t> order(p.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
-    // The load a grain carries, in its own weights: it grows with depth, and
-    // the wall contacts show (the net force of a grain at rest is its weight alone).
     const std::vector<double> carried = sys.contact_load();
     for (std::size_t i : order) {
       position.insert(position.end(), {static_cast<float>(p.x[i]), static_cast<float>(p.y[i]), static_cast<float>(p.z[i])});
       radius.push_back(static_cast<float>(p.radius[i]));
       speed.push_back(static_cast<float>(norm(p.velocity(i))));
-      load.push_back(static_cast<float>(carried[i] / (g * p.mass[i])));
+      load.push_back(static_cast<float>(carried[i] / (common::kGravity * p.mass[i])));
     }
-    frame_time.push_back(sys.time());
-    frame_start.push_back(static_cast<std::uint32_t>(radius.size()));
-  };
-  const double total_time = e.step_count() * (e.pour_duration() + e.protocol.waiting_time);
-  control.progress = [&](const protocols::ProgressInfo& pi) {
-    if (cancel && cancel->load()) throw DemoCancelled{};
-    if (progress) progress(std::min(1.0, pi.sim_time / total_time));
-  };
-  auto one = e;
-  one.realizations = 1;
-  // Realization 0 (the first, as rig run numbers them from 0): the same pour as rig run -j1.
-  const protocols::RealizationResult r = protocols::run_realization(one, 0, 1, control);
+    time.push_back(sys.time());
+    start.push_back(static_cast<std::uint32_t>(radius.size()));
+  }
+};
 
-  // The traces from the acquisition's record, block by block.
-  std::vector<float> trace[4];  // wall gauge, wall truth, base gauge, base truth
-  rig::RecordReader reader(r.acquisition);
+// The acquisition's traces, block by block: wall gauge, wall truth, base gauge, base truth (kg).
+std::array<std::vector<float>, 4> traces_of(const rig::AcquisitionResult& acquisition) {
+  std::array<std::vector<float>, 4> trace;
+  rig::RecordReader reader(acquisition);
   std::vector<rig::PathRecord> block;
   while (reader.next(block))
     for (const auto& path : block) {
@@ -177,19 +168,11 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
       for (double v : path.value_kg) trace[q].push_back(static_cast<float>(v));
       for (double v : path.truth_n) trace[q + 1].push_back(static_cast<float>(v / common::kGravity));
     }
+  return trace;
+}
 
-  Block b;
-  b.add("frame_time", frame_time, "f64");
-  b.add("frame_start", frame_start, "u32");
-  b.add("position", position, "f32");
-  b.add("radius", radius, "f32");
-  b.add("speed", speed, "f32");
-  b.add("load", load, "f32");
-  b.add("wall_gauge", trace[0], "f32");
-  b.add("wall_truth", trace[1], "f32");
-  b.add("base_gauge", trace[2], "f32");
-  b.add("base_truth", trace[3], "f32");
-
+// Each step's window and values as the page reads them; a short pour is also warned of.
+std::string steps_json(const protocols::Experiment& e, const protocols::RealizationResult& r, const std::string& name) {
   std::string steps;
   for (std::size_t k = 0; k < r.steps.size(); ++k) {
     const auto& s = r.steps[k];
@@ -206,23 +189,64 @@ DemoRun record_demo(const protocols::Experiment& e, const std::string& name, con
     if (const std::string note = e.short_pour_note(s.grains); !note.empty())
       std::fprintf(stderr, "rig demo: warning: %s, step %d: %s\n", name.c_str(), s.step, note.c_str());
   }
+  return steps;
+}
+
+// The scene the page draws: the tube, the grains' size and the protocol.
+std::string scene_json(const protocols::Experiment& e, const rig::AcquisitionResult& acquisition) {
   const int pm = e.materials.find(e.particle_material);
+  return ",\"tube\":{\"diameter\":" + num(e.tube.tube_diameter) + ",\"length\":" + num(e.tube.tube_length) +
+         ",\"gap\":" + num(e.tube.gap) + ",\"wall_friction\":" + num(e.tube.wall_friction_value()) + "}" +
+         ",\"particle_diameter\":" + num(e.particle_diameter) +
+         ",\"youngs_modulus\":" + num(pm >= 0 ? e.materials.material(pm).youngs_modulus : NAN) +
+         ",\"release_height\":" + num(e.protocol.release_height) + ",\"pour_height_above_surface\":" +
+         (e.protocol.pour_height_above_surface ? num(*e.protocol.pour_height_above_surface) : "null") +
+         ",\"release_radius\":" + num(e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter) +
+         ",\"radial_velocity\":" + num(e.protocol.radial_velocity) + ",\"flux\":" + num(e.flux()) +
+         ",\"step_mass\":" + num(e.step_mass()) + ",\"sample_rate\":" + num(acquisition.sample_rate) +
+         ",\"pre_record\":" + num(acquisition.pre_record);
+}
+
+}  // namespace
+
+DemoRun record_demo(const protocols::Experiment& e, const std::string& name, const std::function<void(double)>& progress,
+                    const std::atomic<bool>* cancel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Frames frames;
+  protocols::RealizationControl control;
+  control.frame_interval = 1.0 / 30.0;
+  control.on_frame = [&](const sim::DemSystem& sys) {
+    if (cancel && cancel->load()) throw DemoCancelled{};
+    frames.record(sys);
+  };
+  const double total_time = e.step_count() * (e.pour_duration() + e.protocol.waiting_time);
+  control.progress = [&](const protocols::ProgressInfo& pi) {
+    if (cancel && cancel->load()) throw DemoCancelled{};
+    if (progress) progress(std::min(1.0, pi.sim_time / total_time));
+  };
+  auto one = e;
+  one.realizations = 1;
+  // Realization 0 (the first, as rig run numbers them from 0): the same pour as rig run -j1.
+  const protocols::RealizationResult r = protocols::run_realization(one, 0, 1, control);
+  const auto trace = traces_of(r.acquisition);
+  Block b;
+  b.add("frame_time", frames.time, "f64");
+  b.add("frame_start", frames.start, "u32");
+  b.add("position", frames.position, "f32");
+  b.add("radius", frames.radius, "f32");
+  b.add("speed", frames.speed, "f32");
+  b.add("load", frames.load, "f32");
+  b.add("wall_gauge", trace[0], "f32");
+  b.add("wall_truth", trace[1], "f32");
+  b.add("base_gauge", trace[2], "f32");
+  b.add("base_truth", trace[3], "f32");
+  const std::string steps = steps_json(e, r, name);
   DemoRun run;
   run.name = name;
   run.run_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  run.json = "{\"name\":" + json_string(name) + ",\"title\":" + json_string(e.name) +
-             ",\"tube\":{\"diameter\":" + num(e.tube.tube_diameter) + ",\"length\":" + num(e.tube.tube_length) +
-             ",\"gap\":" + num(e.tube.gap) + ",\"wall_friction\":" + num(e.tube.wall_friction_value()) + "}" +
-             ",\"particle_diameter\":" + num(e.particle_diameter) +
-             ",\"youngs_modulus\":" + num(pm >= 0 ? e.materials.material(pm).youngs_modulus : NAN) +
-             ",\"release_height\":" + num(e.protocol.release_height) + ",\"pour_height_above_surface\":" +
-             (e.protocol.pour_height_above_surface ? num(*e.protocol.pour_height_above_surface) : "null") +
-             ",\"release_radius\":" +
-             num(e.hopper.release_radius > 0 ? e.hopper.release_radius : 0.5 * e.hopper.outlet_diameter) +
-             ",\"radial_velocity\":" + num(e.protocol.radial_velocity) + ",\"flux\":" + num(e.flux()) +
-             ",\"step_mass\":" + num(e.step_mass()) + ",\"sample_rate\":" + num(r.acquisition.sample_rate) +
-             ",\"pre_record\":" + num(r.acquisition.pre_record) + ",\"run_seconds\":" + num(run.run_seconds) +
-             ",\"steps\":[" + steps + "],\"arrays\":{" + b.index + "},\"data\":\"" + base64(b.bytes) + "\"}";
+  run.json = "{\"name\":" + json_string(name) + ",\"title\":" + json_string(e.name) + scene_json(e, r.acquisition) +
+             ",\"run_seconds\":" + num(run.run_seconds) + ",\"steps\":[" + steps + "],\"arrays\":{" + b.index + "},\"data\":\"" +
+             base64(b.bytes) + "\"}";
   return run;
 }
 

@@ -69,83 +69,132 @@ std::vector<std::string> overrides_for(const protocols::Experiment& base, const 
           "tube.wall_friction=" + std::to_string(p.wall_friction), "protocol.flux=" + std::to_string(p.flux)};
 }
 
-}  // namespace
+// The sliders' starting values: the preset's own.
+std::string preset_values_json(const protocols::Experiment& base) {
+  const int glass = base.materials.find(base.particle_material);
+  const double pour = base.protocol.pour_height_above_surface ? *base.protocol.pour_height_above_surface : base.protocol.release_height;
+  char buf[240];
+  std::snprintf(buf, sizeof buf, "{\"pour_height\":%.6g,\"wall_friction\":%.6g,\"restitution\":%.6g,\"flux\":%.6g}", pour,
+                base.tube.wall_friction_value(), glass >= 0 ? base.materials.pair(glass, glass).restitution : 0.9, base.flux());
+  return buf;
+}
 
-int serve_demo(const std::string& preset, const std::string& dir, int port, bool quiet) {
-  std::string name;
-  const protocols::Experiment base = load_demo(preset, {}, &name);
-  // The sliders start at the preset's own values.
-  std::string preset_values;
-  {
-    const int glass = base.materials.find(base.particle_material);
-    const double pour = base.protocol.pour_height_above_surface ? *base.protocol.pour_height_above_surface : base.protocol.release_height;
-    char buf[240];
-    std::snprintf(buf, sizeof buf, "{\"pour_height\":%.6g,\"wall_friction\":%.6g,\"restitution\":%.6g,\"flux\":%.6g}", pour,
-                  base.tube.wall_friction_value(), glass >= 0 ? base.materials.pair(glass, glass).restitution : 0.9, base.flux());
-    preset_values = buf;
+// The runs behind the page: the latest request, the run under way (which a
+// newer request cancels) and the latest finished result, under one lock.
+class LiveRuns {
+ public:
+  LiveRuns(std::string preset, std::string name, bool quiet)
+      : preset_(std::move(preset)), name_(std::move(name)), quiet_(quiet), base_(load_demo(preset_, {}, nullptr)) {
+    wanted_ = Params{0, 0, 0, 0, true};  // the first run: the preset as it is
+    worker_ = std::thread([this] { work(); });
   }
-  const std::string page = demo_page({}, true, preset_values);
-  fs::create_directories(dir);
-  const fs::path root = fs::canonical(dir);
+  ~LiveRuns() { stop(); }
+  void stop() {
+    cancel_ = true;
+    g_quit = true;
+    wake_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+  void request(const Params& p) {
+    std::lock_guard<std::mutex> g(m_);
+    wanted_ = p;
+    cancel_ = true;  // the run under way is superseded
+    wake_.notify_all();
+  }
+  std::string status_json() {
+    std::lock_guard<std::mutex> g(m_);
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "{\"running\":%s,\"progress\":%.3f,\"id\":%d,\"error\":", running_ || wanted_ ? "true" : "false",
+                  progress_, id_);
+    return buf + (error_.empty() ? std::string("null") : json_string(error_)) + "}";
+  }
+  std::string result_json() {
+    std::lock_guard<std::mutex> g(m_);
+    return result_;
+  }
 
-  std::mutex m;
-  std::condition_variable wake;
-  std::optional<Params> wanted;
-  std::atomic<bool> cancel{false};
-  bool running = false;
-  double progress = 0.0;
-  int id = 0;
-  std::string result, error;
-
-  // The first run: the preset as it is.
-  wanted = Params{0, 0, 0, 0, true};
-  std::thread worker([&] {
-    std::unique_lock<std::mutex> lock(m);
-    while (!g_quit) {
-      wake.wait_for(lock, std::chrono::milliseconds(200), [&] { return wanted.has_value() || g_quit.load(); });
-      if (!wanted || g_quit) continue;
-      const Params p = *wanted;
-      wanted.reset();
-      cancel = false;
-      running = true;
-      progress = 0.0;
-      error.clear();
-      lock.unlock();
-      std::optional<DemoRun> run;
-      std::string failure;
-      try {
-        const auto e = load_demo(preset, p.as_preset ? std::vector<std::string>{} : overrides_for(base, p), nullptr);
-        // A slider run's title says what it ran.
-        char title[200];
-        std::snprintf(title, sizeof title, "%s: poured from %.1f cm, wall friction %.2f, restitution %.2f, %.0f g/s", name.c_str(),
-                      100 * p.pour_height, p.wall_friction, p.restitution, 1000 * p.flux);
-        run = record_demo(e, p.as_preset ? name : std::string(title), [&](double f) { std::lock_guard<std::mutex> g(m); progress = f; },
-                          &cancel);
-      } catch (const DemoCancelled&) {
-      } catch (const std::exception& ex) {
-        failure = ex.what();
-      }
-      lock.lock();
-      running = false;
-      if (run) {
-        result = run->json;
-        ++id;
-        progress = 1.0;
-        if (!quiet) std::printf("rig demo: run %d ready (%.1f s)\n", id, run->run_seconds);
-      }
-      if (!failure.empty()) error = failure;
+ private:
+  // One run: the preset with the sliders' values; nullopt when cancelled.
+  std::optional<DemoRun> run(const Params& p, std::string& failure) {
+    try {
+      const auto e = load_demo(preset_, p.as_preset ? std::vector<std::string>{} : overrides_for(base_, p), nullptr);
+      // A slider run's title says what it ran.
+      char title[200];
+      std::snprintf(title, sizeof title, "%s: poured from %.1f cm, wall friction %.2f, restitution %.2f, %.0f g/s", name_.c_str(),
+                    100 * p.pour_height, p.wall_friction, p.restitution, 1000 * p.flux);
+      return record_demo(e, p.as_preset ? name_ : std::string(title),
+                         [&](double f) { std::lock_guard<std::mutex> g(m_); progress_ = f; }, &cancel_);
+    } catch (const DemoCancelled&) {
+    } catch (const std::exception& ex) {
+      failure = ex.what();
     }
-  });
+    return std::nullopt;
+  }
+  void work() {
+    std::unique_lock<std::mutex> lock(m_);
+    while (!g_quit) {
+      wake_.wait_for(lock, std::chrono::milliseconds(200), [&] { return wanted_.has_value() || g_quit.load(); });
+      if (!wanted_ || g_quit) continue;
+      const Params p = *wanted_;
+      wanted_.reset();
+      cancel_ = false;
+      running_ = true;
+      progress_ = 0.0;
+      error_.clear();
+      lock.unlock();
+      std::string failure;
+      const std::optional<DemoRun> done = run(p, failure);
+      lock.lock();
+      running_ = false;
+      if (done) {
+        result_ = done->json;
+        ++id_;
+        progress_ = 1.0;
+        if (!quiet_) std::printf("rig demo: run %d ready (%.1f s)\n", id_, done->run_seconds);
+      }
+      if (!failure.empty()) error_ = failure;
+    }
+  }
 
-  httplib::Server svr;
-  svr.Get("/", [&](const httplib::Request&, httplib::Response& res) { res.set_content(page, "text/html; charset=utf-8"); });
+  std::string preset_, name_;
+  bool quiet_;
+  protocols::Experiment base_;
+  std::mutex m_;
+  std::condition_variable wake_;
+  std::optional<Params> wanted_;
+  std::atomic<bool> cancel_{false};
+  bool running_ = false;
+  double progress_ = 0.0;
+  int id_ = 0;
+  std::string result_, error_;
+  std::thread worker_;
+};
+
+// A file under the served directory: the resolved path must stay inside it.
+void serve_file(const fs::path& root, const httplib::Request& q, httplib::Response& res) {
+  std::error_code ec;
+  const fs::path want = fs::weakly_canonical(root / fs::path(q.path).relative_path(), ec);
+  const auto [end, _] = std::mismatch(root.begin(), root.end(), want.begin(), want.end());
+  if (ec || end != root.end() || !fs::is_regular_file(want)) {
+    res.status = ec || end != root.end() ? 403 : 404;
+    res.set_content(res.status == 403 ? "outside the served directory\n" : "no such file\n", "text/plain");
+    return;
+  }
+  std::ifstream f(want, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  res.set_content(ss.str(), want.extension() == ".html" ? "text/html" : "application/octet-stream");
+}
+
+void add_routes(httplib::Server& svr, LiveRuns& live, const std::string& page, const fs::path& root) {
+  svr.Get("/", [&page](const httplib::Request&, httplib::Response& res) { res.set_content(page, "text/html; charset=utf-8"); });
   // Every refusal says why (cpp-httplib's own, e.g. a POST with no body, come empty).
   svr.set_error_handler([](const httplib::Request& q, httplib::Response& res) {
     if (!res.body.empty()) return;
     res.set_content("{\"error\":" + json_string("HTTP " + std::to_string(res.status) + " for " + q.method + " " + q.path) + "}",
                     "application/json");
   });
-  svr.Post("/api/run", [&](const httplib::Request& q, httplib::Response& res) {
+  svr.Post("/api/run", [&live](const httplib::Request& q, httplib::Response& res) {
     Params p{};
     for (auto msg : {read_param(q, "pour_height", 0.005, 0.5, p.pour_height), read_param(q, "wall_friction", 0.0, 1.0, p.wall_friction),
                      read_param(q, "restitution", 0.1, 0.99, p.restitution), read_param(q, "flux", 0.001, 0.1, p.flux)})
@@ -154,21 +203,14 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
         res.set_content("{\"error\":" + json_string(*msg) + "}", "application/json");
         return;
       }
-    std::lock_guard<std::mutex> g(m);
-    wanted = p;
-    cancel = true;  // the run under way is superseded
-    wake.notify_all();
+    live.request(p);
     res.set_content("{\"queued\":true}", "application/json");
   });
-  svr.Get("/api/status", [&](const httplib::Request&, httplib::Response& res) {
-    std::lock_guard<std::mutex> g(m);
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "{\"running\":%s,\"progress\":%.3f,\"id\":%d,\"error\":", running || wanted ? "true" : "false",
-                  progress, id);
-    res.set_content(buf + (error.empty() ? std::string("null") : json_string(error)) + "}", "application/json");
+  svr.Get("/api/status", [&live](const httplib::Request&, httplib::Response& res) {
+    res.set_content(live.status_json(), "application/json");
   });
-  svr.Get("/api/result", [&](const httplib::Request&, httplib::Response& res) {
-    std::lock_guard<std::mutex> g(m);
+  svr.Get("/api/result", [&live](const httplib::Request&, httplib::Response& res) {
+    const std::string result = live.result_json();
     if (result.empty()) {
       res.status = 404;
       res.set_content("{\"error\":\"no run has finished yet\"}", "application/json");
@@ -176,22 +218,7 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
       res.set_content(result, "application/json");
     }
   });
-  // Files under the directory only: the resolved path must stay inside it.
-  svr.Get(R"(/(.+))", [&](const httplib::Request& q, httplib::Response& res) {
-    std::error_code ec;
-    const fs::path want = fs::weakly_canonical(root / fs::path(q.path).relative_path(), ec);
-    const auto [end, _] = std::mismatch(root.begin(), root.end(), want.begin(), want.end());
-    if (ec || end != root.end() || !fs::is_regular_file(want)) {
-      res.status = ec || end != root.end() ? 403 : 404;
-      res.set_content(res.status == 403 ? "outside the served directory\n" : "no such file\n", "text/plain");
-      return;
-    }
-    std::ifstream f(want, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    res.set_content(ss.str(), want.extension() == ".html" ? "text/html" : "application/octet-stream");
-  });
-
+  svr.Get(R"(/(.+))", [&root](const httplib::Request& q, httplib::Response& res) { serve_file(root, q, res); });
   // SO_REUSEADDR alone (a restart may take the port from a closing
   // connection), never cpp-httplib's default SO_REUSEPORT, with which a
   // second server on the same port starts too and takes half the requests.
@@ -199,10 +226,21 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
   });
+}
+
+}  // namespace
+
+int serve_demo(const std::string& preset, const std::string& dir, int port, bool quiet) {
+  std::string name;
+  const protocols::Experiment base = load_demo(preset, {}, &name);
+  const std::string page = demo_page({}, true, preset_values_json(base));
+  fs::create_directories(dir);
+  const fs::path root = fs::canonical(dir);
+  LiveRuns live(preset, name, quiet);
+  httplib::Server svr;
+  add_routes(svr, live, page, root);
   if (!svr.bind_to_port("127.0.0.1", port)) {
-    g_quit = true;
-    wake.notify_all();
-    worker.join();
+    live.stop();
     throw common::InputError("rig demo --serve: port " + std::to_string(port) + " on 127.0.0.1 is in use (another server?); "
                              "stop it, or choose another with --port");
   }
@@ -214,11 +252,9 @@ int serve_demo(const std::string& preset, const std::string& dir, int port, bool
     std::fflush(stdout);
   }
   while (!g_quit) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  cancel = true;
   svr.stop();
   listener.join();
-  wake.notify_all();
-  worker.join();
+  live.stop();
   if (!quiet) std::printf("rig demo: stopped\n");
   return 0;
 }
