@@ -164,9 +164,15 @@ class ExperimentRun {
     const std::string checkpoint = dir(k) + "/checkpoint.h5";
     std::map<std::string, std::string> attrs;
     state = formats::read_checkpoint(checkpoint, &attrs);
-    // The first line names the file it was resolved from.
+    // The same experiment, whichever build wrote the checkpoint: both resolved
+    // again by this one, without the first line (it names the file).
     auto body = [](const std::string& t) { return t.substr(std::min(t.size(), t.find('\n'))); };
-    if (body(attrs["experiment"]) != body(resolved_))
+    std::string saved;
+    try {
+      saved = protocols::resolved_yaml(protocols::load_experiment_text(attrs["experiment"], checkpoint));
+    } catch (const common::InputError&) {
+    }
+    if (body(saved) != body(resolved_))
       throw common::InputError(checkpoint + ": the checkpoint is of another experiment than " + out_dir_ + "/experiment.yaml");
     const int saved_threads = state.get_value<std::int32_t>("protocol/threads");
     if (requested_threads_ <= 0) threads = saved_threads;

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
@@ -379,6 +380,41 @@ TEST(StepFilling, ResumeRefusesWhatIsNotAResultDirectory) {
   std::tie(rc, msg) = run(std::string(RIG_TEST_DATA) + "/experiments/tiny.yaml --resume " + dir.string());
   EXPECT_NE(rc, 0);
   EXPECT_NE(msg.find("give no file"), std::string::npos) << msg;
+  fs::remove_all(dir);
+}
+
+// A checkpoint names its experiment in the resolved YAML of the build that
+// wrote it. Another layout of the same experiment (an earlier build's writer)
+// resumes; another experiment is refused.
+TEST(StepFilling, ResumeJudgesTheCheckpointsExperimentByContentNotLayout) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("rig_layout_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string run = std::string(RIG_BINARY) + " run " + RIG_TEST_DATA +
+                          "/experiments/tiny.yaml -q -j 1 --set protocol.steps=1 --set protocol.waiting_time=0.05"
+                          " --set protocol.averaging_window=0.01 --out " + dir.string() + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(run.c_str()), 0);
+  const std::string ck = (dir / "realization_1" / "checkpoint.h5").string();
+  std::map<std::string, std::string> attrs;
+  const common::StateArchive state = formats::read_checkpoint(ck, &attrs);
+  const std::string resolved = attrs["experiment"];
+  // The same content in yaml-cpp's own block layout, every flow map unfolded.
+  YAML::Emitter relaid;
+  relaid << YAML::Load(resolved);
+  ASSERT_NE(std::string(relaid.c_str()), resolved);
+  attrs["experiment"] = "# an earlier build's layout\n" + std::string(relaid.c_str()) + "\n";
+  formats::write_checkpoint(ck, state, attrs);
+  const std::string resume = std::string(RIG_BINARY) + " run --resume " + dir.string() + " -q > " + (dir / "msg.txt").string() + " 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(resume.c_str())), 0) << read_text(dir / "msg.txt");
+  // Another experiment: a different step mass.
+  std::string other = resolved;
+  const auto at = other.find("step_mass: ");
+  ASSERT_NE(at, std::string::npos);
+  other.insert(at + 11, "1");
+  attrs["experiment"] = other;
+  formats::write_checkpoint(ck, state, attrs);
+  EXPECT_NE(WEXITSTATUS(std::system(resume.c_str())), 0);
+  EXPECT_NE(read_text(dir / "msg.txt").find("another experiment"), std::string::npos) << read_text(dir / "msg.txt");
   fs::remove_all(dir);
 }
 
