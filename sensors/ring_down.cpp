@@ -174,18 +174,18 @@ void start_after_last_impact(const std::vector<double>& x, FreeDecays& fd, doubl
   }
 }
 
-RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& ranges,
-                          double rate, double mains_hz, int harmonics) {
-  RingDownFit fit;
-  if (!(mains_hz > 0.0)) harmonics = 0;
-  harmonics = std::max(0, harmonics);
+namespace {
+
+// The record's samples in each range of at least 64, with their times from
+// the range's start. Built in place, in room reserved before: a Window is
+// never moved, since moving an LDLT not yet computed reads its unset status.
+std::vector<Window> windows_of(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& ranges,
+                               double rate) {
   std::vector<Window> wins;
   wins.reserve(ranges.size());
   for (auto [a, b] : ranges) {
     b = std::min(b, x.size());
     if (b < a + 64) continue;
-    // Built in place, in room reserved before: a Window is never moved, since
-    // moving an LDLT not yet computed reads its unset status (undefined).
     Window& w = wins.emplace_back();
     w.y.resize(static_cast<long>(b - a));
     w.t.resize(static_cast<long>(b - a));
@@ -194,10 +194,13 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
       w.t[static_cast<long>(i - a)] = static_cast<double>(i - a) / rate;
     }
   }
-  if (wins.empty()) return fit;
+  return wins;
+}
 
-  // Start: the strongest line of the windows' summed spectra, after their
-  // level, slope and hum are taken out.
+// Starting frequencies: the three strongest local peaks (a weak ring can lose
+// the first place to a noise peak) of the windows' summed spectra, after
+// their level, slope and hum are taken out; (power, Hz).
+std::vector<std::pair<double, double>> spectral_peaks(const std::vector<Window>& wins, double rate, double mains_hz, int harmonics) {
   long longest = 0;
   for (const Window& w : wins) longest = std::max<long>(longest, w.y.size());
   std::size_t nfft = 1;
@@ -216,9 +219,7 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
   }
   fftw_destroy_plan(plan);
   fftw_free(spec);
-  // Candidates: the three strongest local peaks (a weak ring can lose the
-  // first place to a noise peak).
-  std::vector<std::pair<double, double>> peaks;  // (power, Hz)
+  std::vector<std::pair<double, double>> peaks;
   for (std::size_t k = 1; k + 1 < nf; ++k) {
     const double f = k * rate / nfft;
     if (f < 2.0 || f > 0.45 * rate || power[k] < power[k - 1] || power[k] < power[k + 1]) continue;
@@ -226,42 +227,42 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
     for (int h = 1; h <= harmonics; ++h) near_mains |= std::fabs(f - h * mains_hz) < 3.0;
     if (!near_mains) peaks.emplace_back(power[k], f);
   }
-  if (peaks.empty()) return fit;
   std::sort(peaks.rbegin(), peaks.rend());
   peaks.resize(std::min<std::size_t>(3, peaks.size()));
+  return peaks;
+}
 
-  for (Window& win : wins) {
-    win.f = basis(win, 0.0, 0.0, mains_hz, harmonics);
-    win.ftf.compute(win.f.transpose() * win.f);
-    win.fixed_coef = win.ftf.solve(win.f.transpose() * win.y);
-    win.fixed_rss = (win.y - win.f * win.fixed_coef).squaredNorm();
+// The residual with a ring of (w, s), by the ring columns R projected off the
+// fixed part: rss = fixed_rss - u^T Q^-1 u, Q = R^T (I - P_F) R,
+// u = R^T (y - F fixed_coef). R by a complex recurrence, no trigonometry per sample.
+double total_rss(const std::vector<Window>& wins, double w, double s, double rate) {
+  double rss = 0.0;
+  MatrixXd r;
+  for (const Window& win : wins) {
+    const long n = win.y.size();
+    r.resize(n, 2);
+    const std::complex<double> step = std::exp(std::complex<double>(-s, w) / rate);
+    std::complex<double> z = 1.0;
+    for (long i = 0; i < n; ++i, z *= step) { r(i, 0) = z.real(); r(i, 1) = z.imag(); }
+    const MatrixXd fr = win.f.transpose() * r;
+    const Eigen::Matrix2d q = r.transpose() * r - fr.transpose() * win.ftf.solve(fr);
+    const Eigen::Vector2d u = r.transpose() * (win.y - win.f * win.fixed_coef);
+    rss += win.fixed_rss - u.dot(q.ldlt().solve(u));
   }
-  // The residual with a ring of (w, s), by the ring columns R projected off
-  // the fixed part: rss = fixed_rss - u^T Q^-1 u, Q = R^T (I - P_F) R,
-  // u = R^T (y - F fixed_coef). R by a complex recurrence, no trigonometry per sample.
-  auto total_rss = [&](double w, double s) {
-    double rss = 0.0;
-    MatrixXd r;
-    for (const Window& win : wins) {
-      const long n = win.y.size();
-      r.resize(n, 2);
-      const std::complex<double> step = std::exp(std::complex<double>(-s, w) / rate);
-      std::complex<double> z = 1.0;
-      for (long i = 0; i < n; ++i, z *= step) { r(i, 0) = z.real(); r(i, 1) = z.imag(); }
-      const MatrixXd fr = win.f.transpose() * r;
-      const Eigen::Matrix2d q = r.transpose() * r - fr.transpose() * win.ftf.solve(fr);
-      const Eigen::Vector2d u = r.transpose() * (win.y - win.f * win.fixed_coef);
-      rss += win.fixed_rss - u.dot(q.ldlt().solve(u));
-    }
-    return rss;
-  };
-  // From each candidate: the decay rate on a logarithmic grid of damping
-  // ratios, then a pattern search in (w, ln s); the best of them is the fit.
+  return rss;
+}
+
+// From each candidate: the decay rate on a logarithmic grid of damping
+// ratios, then a pattern search in (w, ln s); the best of them.
+struct Ring {
   double w = 0.0, s = 0.0, rss = std::numeric_limits<double>::infinity();
+};
+Ring search_ring(const std::vector<Window>& wins, const std::vector<std::pair<double, double>>& peaks, double rate) {
+  Ring best;
   for (const auto& [p, f0] : peaks) {
     double cw = 2.0 * M_PI * f0, cs = 0.0, crss = std::numeric_limits<double>::infinity();
     for (double zeta = 0.002; zeta < 0.7; zeta *= 1.25) {
-      const double r = total_rss(cw, zeta * cw);
+      const double r = total_rss(wins, cw, zeta * cw, rate);
       if (r < crss) { crss = r; cs = zeta * cw; }
     }
     double hw = 0.01 * cw, hs = 0.2;
@@ -270,20 +271,25 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
       for (const auto& [dw, dls] : {std::pair{hw, 0.0}, {-hw, 0.0}, {0.0, hs}, {0.0, -hs}}) {
         const double tw = cw + dw, ts = cs * std::exp(dls);
         if (tw <= 0.0) continue;
-        const double r = total_rss(tw, ts);
+        const double r = total_rss(wins, tw, ts, rate);
         if (r < crss) { crss = r; cw = tw; cs = ts; moved = true; break; }
       }
       if (!moved) { hw *= 0.5; hs *= 0.5; }
     }
-    if (crss < rss) { rss = crss; w = cw; s = cs; }
+    if (crss < best.rss) best = {cw, cs, crss};
   }
+  return best;
+}
 
-  // Standard errors: the curvature of the residual in (w, s) with each
-  // window's linear terms projected out (variable projection). The residual
-  // is not white (1/f noise, the filter's shaping, what the bed still did),
-  // so the covariance is the sandwich M^-1 B M^-1 with B from the residual's
-  // autocovariance over one ring period (Newey-West, Bartlett weights), not
-  // the residual variance times M^-1.
+// The covariance of (w, s): the curvature of the residual with each window's
+// linear terms projected out (variable projection). The residual is not white
+// (1/f noise, the filter's shaping, what the bed still did), so it is the
+// sandwich M^-1 B M^-1 with B from the residual's autocovariance over one
+// ring period (Newey-West, Bartlett weights), never below the white-noise
+// bound. Also each window's ring amplitude and the residual variance.
+Eigen::Matrix2d ring_covariance(const std::vector<Window>& wins, const Ring& ring, double rate, double mains_hz, int harmonics,
+                                RingDownFit& fit, double& s2) {
+  const double w = ring.w, s = ring.s;
   Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
   long samples = 0, params = 2;
   std::vector<MatrixXd> rows;    // per window, the projected Jacobian
@@ -308,7 +314,7 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
     samples += n;
     params += phi.cols();
   }
-  const double s2 = rss / static_cast<double>(std::max<long>(1, samples - params));
+  s2 = ring.rss / static_cast<double>(std::max<long>(1, samples - params));
   const long lags = std::max<long>(1, std::lround(rate / std::max(1.0, w / (2.0 * M_PI))));
   std::vector<double> autocov(static_cast<std::size_t>(lags + 1), 0.0);
   for (const VectorXd& e : resid)
@@ -327,9 +333,31 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
     }
   const Eigen::Matrix2d minv = m.inverse();
   Eigen::Matrix2d cov = minv * bread * minv;
-  // Never below the white-noise bound (a negative autocovariance could shrink it).
   if (!(cov(0, 0) >= s2 * minv(0, 0)) || !(cov(1, 1) >= s2 * minv(1, 1))) cov = s2 * minv;
-  const double wn = std::hypot(w, s);
+  return cov;
+}
+
+}  // namespace
+
+RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::pair<std::size_t, std::size_t>>& ranges,
+                          double rate, double mains_hz, int harmonics) {
+  RingDownFit fit;
+  if (!(mains_hz > 0.0)) harmonics = 0;
+  harmonics = std::max(0, harmonics);
+  std::vector<Window> wins = windows_of(x, ranges, rate);
+  if (wins.empty()) return fit;
+  const auto peaks = spectral_peaks(wins, rate, mains_hz, harmonics);
+  if (peaks.empty()) return fit;
+  for (Window& win : wins) {
+    win.f = basis(win, 0.0, 0.0, mains_hz, harmonics);
+    win.ftf.compute(win.f.transpose() * win.f);
+    win.fixed_coef = win.ftf.solve(win.f.transpose() * win.y);
+    win.fixed_rss = (win.y - win.f * win.fixed_coef).squaredNorm();
+  }
+  const Ring ring = search_ring(wins, peaks, rate);
+  double s2 = 0.0;
+  const Eigen::Matrix2d cov = ring_covariance(wins, ring, rate, mains_hz, harmonics, fit, s2);
+  const double w = ring.w, s = ring.s, wn = std::hypot(w, s);
   fit.frequency_hz = wn / (2.0 * M_PI);
   fit.damping_ratio = s / wn;
   fit.noise_sd = std::sqrt(s2);
