@@ -71,51 +71,54 @@ void vector_dataset(H5::Group& g, const std::string& name, const std::vector<dou
   text_attribute(d, "unit", unit);
 }
 
-void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const AcquisitionResult& result,
-                       const std::string& scene_text, double dem_timestep) {
-  const std::vector<PathChannels>& records = result.paths;
-  H5::Exception::dontPrint();
-  H5::H5File file(path, H5F_ACC_TRUNC);
-  {
-    H5::Group h5md = file.createGroup("h5md");
-    const int version[2] = {1, 1};
-    const hsize_t two = 2;
-    H5::Attribute v = h5md.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(1, &two));
-    v.write(H5::PredType::NATIVE_INT, version);
-    H5::Group author = h5md.createGroup("author");
-    text_attribute(author, "name", "rig emulator user");
-    H5::Group creator = h5md.createGroup("creator");
-    text_attribute(creator, "name", "rig (granular-column rig emulator)");
-    text_attribute(creator, "version", "0.1.0");
+namespace {
+
+// H5MD's header: the format's version and who wrote the file.
+void write_h5md_header(H5::H5File& file) {
+  H5::Group h5md = file.createGroup("h5md");
+  const int version[2] = {1, 1};
+  const hsize_t two = 2;
+  H5::Attribute v = h5md.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(1, &two));
+  v.write(H5::PredType::NATIVE_INT, version);
+  H5::Group author = h5md.createGroup("author");
+  text_attribute(author, "name", "rig emulator user");
+  H5::Group creator = h5md.createGroup("creator");
+  text_attribute(creator, "name", "rig (granular-column rig emulator)");
+  text_attribute(creator, "version", "0.1.0");
+}
+
+// What made the record: the scene and every sensor setting.
+void write_parameters(H5::H5File& file, const AcquisitionSpec& spec, const std::string& scene_text, double dem_timestep) {
+  H5::Group p = file.createGroup("parameters");
+  text_attribute(p, "scene", scene_text);
+  number_attribute(p, "sample_rate", spec.sample_rate);
+  number_attribute(p, "dem_timestep", dem_timestep);
+  number_attribute(p, "seed", static_cast<double>(spec.seed));
+  number_attribute(p, "realization", static_cast<double>(spec.realization));
+  number_attribute(p, "pre_record", spec.pre_record);
+  number_attribute(p, "tare", spec.tare);
+  number_attribute(p, "filter_passband_fraction", spec.filter.passband);
+  number_attribute(p, "filter_stopband_fraction", spec.filter.stopband);
+  number_attribute(p, "filter_attenuation_db", spec.filter.attenuation_db);
+  for (const PathSensors& ps : spec.paths) {
+    H5::Group g = p.createGroup(ps.path.name);
+    text_attribute(g, "wall", ps.path.wall);
+    number_attribute(g, "sign", ps.path.sign);
+    number_attribute(g, "resolution_kg", ps.resolution_kg);
+    number_attribute(g, "natural_frequency_hz", ps.path.mount.natural_frequency);
+    number_attribute(g, "damping_ratio", ps.path.mount.damping_ratio);
+    number_attribute(g, "effective_mass_kg", ps.path.mount.effective_mass);
+    number_attribute(g, "strain_per_newton", ps.bridge.strain_per_newton);
+    number_attribute(g, "gauge_factor", ps.bridge.gauge_factor);
+    number_attribute(g, "excitation_v", ps.bridge.excitation);
+    number_attribute(g, "adc_bits", ps.adc.bits);
+    number_attribute(g, "adc_range_v", ps.adc.range);
   }
-  {
-    H5::Group p = file.createGroup("parameters");
-    text_attribute(p, "scene", scene_text);
-    number_attribute(p, "sample_rate", spec.sample_rate);
-    number_attribute(p, "dem_timestep", dem_timestep);
-    number_attribute(p, "seed", static_cast<double>(spec.seed));
-    number_attribute(p, "realization", static_cast<double>(spec.realization));
-    number_attribute(p, "pre_record", spec.pre_record);
-    number_attribute(p, "tare", spec.tare);
-    number_attribute(p, "filter_passband_fraction", spec.filter.passband);
-    number_attribute(p, "filter_stopband_fraction", spec.filter.stopband);
-    number_attribute(p, "filter_attenuation_db", spec.filter.attenuation_db);
-    for (const PathSensors& ps : spec.paths) {
-      H5::Group g = p.createGroup(ps.path.name);
-      text_attribute(g, "wall", ps.path.wall);
-      number_attribute(g, "sign", ps.path.sign);
-      number_attribute(g, "resolution_kg", ps.resolution_kg);
-      number_attribute(g, "natural_frequency_hz", ps.path.mount.natural_frequency);
-      number_attribute(g, "damping_ratio", ps.path.mount.damping_ratio);
-      number_attribute(g, "effective_mass_kg", ps.path.mount.effective_mass);
-      number_attribute(g, "strain_per_newton", ps.bridge.strain_per_newton);
-      number_attribute(g, "gauge_factor", ps.bridge.gauge_factor);
-      number_attribute(g, "excitation_v", ps.bridge.excitation);
-      number_attribute(g, "adc_bits", ps.adc.bits);
-      number_attribute(g, "adc_range_v", ps.adc.range);
-    }
-  }
-  H5::Group obs = file.createGroup("observables");
+}
+
+// Per path, as series of the sample period: truth, mount, each gauge's value
+// and ADC code, the lab's value; written block by block from the record.
+void write_series(H5::Group& obs, const AcquisitionSpec& spec, const AcquisitionResult& result) {
   const double period = 1.0 / spec.sample_rate;
   const hsize_t n = result.rows;
   // Per path: truth, mount, gauge 1 value and code, gauge 2 value and code, lab.
@@ -154,48 +157,65 @@ void write_run_archive(const std::string& path, const AcquisitionSpec& spec, con
       }
     }
   }
-  if (!result.steps.empty()) {
-    H5::Group st = obs.createGroup("steps");
-    std::vector<double> start, from, end;
-    for (const auto& s : result.steps) {
-      start.push_back(s.window.start);
-      from.push_back(s.window.average_from);
-      end.push_back(s.window.end);
-    }
-    vector_dataset(st, "start", start, "s");
-    vector_dataset(st, "average_from", from, "s");
-    vector_dataset(st, "end", end, "s");
-    for (std::size_t k = 0; k < records.size(); ++k) {
-      std::vector<double> m, sd, tr;
-      for (const auto& s : result.steps) {
-        m.push_back(s.lab_mean_kg[k]);
-        sd.push_back(s.lab_sd_kg[k]);
-        tr.push_back(s.truth_mean_kg[k]);
-      }
-      vector_dataset(st, records[k].name + "_lab_mean", m, "kg");
-      vector_dataset(st, records[k].name + "_lab_sd", sd, "kg");
-      vector_dataset(st, records[k].name + "_truth_mean", tr, "kg");
-    }
-    const std::size_t layers = result.steps[0].layer_z_force.size();
-    if (layers > 0) {
-      const hsize_t dims[2] = {result.steps.size(), layers};
-      std::vector<double> z, radial;
-      for (const auto& s : result.steps) {
-        for (std::size_t q = 0; q < layers; ++q) {
-          z.push_back(q < s.layer_z_force.size() ? s.layer_z_force[q] : 0.0);
-          radial.push_back(q < s.layer_normal_force.size() ? s.layer_normal_force[q] : 0.0);
-        }
-      }
-      H5::DataSet dz = st.createDataSet("layer_z_force", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
-      dz.write(z.data(), H5::PredType::NATIVE_DOUBLE);
-      text_attribute(dz, "unit", "N");
-      number_attribute(dz, "layer_thickness", spec.layers.thickness);
-      H5::DataSet dr = st.createDataSet("layer_radial_force", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
-      dr.write(radial.data(), H5::PredType::NATIVE_DOUBLE);
-      text_attribute(dr, "unit", "N");
-      number_attribute(dr, "layer_thickness", spec.layers.thickness);
-    }
+}
+
+// The steps' windows, their means per path and the layers' forces.
+void write_steps(H5::Group& obs, const AcquisitionSpec& spec, const AcquisitionResult& result) {
+  if (result.steps.empty()) return;
+  const std::vector<PathChannels>& records = result.paths;
+  H5::Group st = obs.createGroup("steps");
+  std::vector<double> start, from, end;
+  for (const auto& s : result.steps) {
+    start.push_back(s.window.start);
+    from.push_back(s.window.average_from);
+    end.push_back(s.window.end);
   }
+  vector_dataset(st, "start", start, "s");
+  vector_dataset(st, "average_from", from, "s");
+  vector_dataset(st, "end", end, "s");
+  for (std::size_t k = 0; k < records.size(); ++k) {
+    std::vector<double> m, sd, tr;
+    for (const auto& s : result.steps) {
+      m.push_back(s.lab_mean_kg[k]);
+      sd.push_back(s.lab_sd_kg[k]);
+      tr.push_back(s.truth_mean_kg[k]);
+    }
+    vector_dataset(st, records[k].name + "_lab_mean", m, "kg");
+    vector_dataset(st, records[k].name + "_lab_sd", sd, "kg");
+    vector_dataset(st, records[k].name + "_truth_mean", tr, "kg");
+  }
+  const std::size_t layers = result.steps[0].layer_z_force.size();
+  if (layers > 0) {
+    const hsize_t dims[2] = {result.steps.size(), layers};
+    std::vector<double> z, radial;
+    for (const auto& s : result.steps) {
+      for (std::size_t q = 0; q < layers; ++q) {
+        z.push_back(q < s.layer_z_force.size() ? s.layer_z_force[q] : 0.0);
+        radial.push_back(q < s.layer_normal_force.size() ? s.layer_normal_force[q] : 0.0);
+      }
+    }
+    H5::DataSet dz = st.createDataSet("layer_z_force", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
+    dz.write(z.data(), H5::PredType::NATIVE_DOUBLE);
+    text_attribute(dz, "unit", "N");
+    number_attribute(dz, "layer_thickness", spec.layers.thickness);
+    H5::DataSet dr = st.createDataSet("layer_radial_force", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
+    dr.write(radial.data(), H5::PredType::NATIVE_DOUBLE);
+    text_attribute(dr, "unit", "N");
+    number_attribute(dr, "layer_thickness", spec.layers.thickness);
+  }
+}
+
+}  // namespace
+
+void write_run_archive(const std::string& path, const AcquisitionSpec& spec, const AcquisitionResult& result,
+                       const std::string& scene_text, double dem_timestep) {
+  H5::Exception::dontPrint();
+  H5::H5File file(path, H5F_ACC_TRUNC);
+  write_h5md_header(file);
+  write_parameters(file, spec, scene_text, dem_timestep);
+  H5::Group obs = file.createGroup("observables");
+  write_series(obs, spec, result);
+  write_steps(obs, spec, result);
 }
 
 void write_run_files(const std::string& dir, const rig::AcquisitionSpec& spec, const rig::AcquisitionResult& result,

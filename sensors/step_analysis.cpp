@@ -179,111 +179,137 @@ LoadRecord read_load_record(const std::string& path, ChannelRoles roles) {
   return r;
 }
 
+namespace {
+
+// Steps at given start times (marks in the log, or --step-starts); each ends
+// where the next starts.
+std::vector<DetectedStep> steps_at(const std::vector<std::pair<double, double>>& windows) {
+  std::vector<DetectedStep> steps;
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    DetectedStep s;
+    s.index = static_cast<int>(k) + 1;
+    s.start = windows[k].first;
+    s.end = windows[k].second;
+    s.filled = s.start;
+    steps.push_back(s);
+  }
+  return steps;
+}
+
+// Plateaus: stretches where the smoothed loaded mass stays within a quarter
+// step mass of where the stretch began, for at least `min_len` samples. The
+// impact load during a pour and the mounts' ring-down make short excursions,
+// never plateaus. Each ends where the mass left it (traced back to where it
+// left the plateau's level by 3 noise sd or 2% of m_s, so the window ends
+// before the first grain of the next pour lands).
+struct Plateau {
+  std::size_t a, b;
+  double level;
+};
+std::vector<Plateau> plateaus_of(const std::vector<double>& smooth, double step_mass, std::size_t min_len) {
+  const std::size_t n = smooth.size();
+  const double band = 0.25 * step_mass;
+  std::vector<Plateau> plateaus;
+  for (std::size_t a = 0; a < n;) {
+    std::size_t b = a + 1;
+    while (b < n && std::fabs(smooth[b] - smooth[a]) < band) ++b;
+    if (b - a >= min_len) {
+      // Level and noise from the plateau's third quarter: after any
+      // ring-down, before the next pour's rising edge.
+      double level = 0.0, noise = 0.0;
+      mean_sd(smooth, a + (b - a) / 2, a + 3 * (b - a) / 4 + 1, level, noise);
+      // Where it really left: the last sample within the tight band.
+      const double tight = std::max(3.0 * noise, 0.02 * step_mass);
+      std::size_t end = b;
+      while (b < n && end > a + 1 && std::fabs(smooth[end - 1] - level) > tight) --end;
+      plateaus.push_back({a, end, level});
+    }
+    a = b;
+  }
+  return plateaus;
+}
+
+// A plateau at least half a step mass above the last one is a new step; its
+// window runs from where the mass settled within the band to where it leaves it.
+std::vector<DetectedStep> steps_from_plateaus(const std::vector<double>& smooth, double rate, const StepDetection& d) {
+  const std::size_t n = smooth.size();
+  auto t_of = [&](std::size_t i) { return static_cast<double>(i) / rate; };
+  const double min_plateau = d.expected_window_s > 0.0 ? d.expected_window_s / 3.0 : std::max(d.averaging_s, 1.0);
+  const std::size_t min_len = std::max<std::size_t>(2, static_cast<std::size_t>(min_plateau * rate));
+  const std::vector<Plateau> plateaus = plateaus_of(smooth, d.step_mass_kg, min_len);
+  std::vector<DetectedStep> steps;
+  double last_level = 0.0, unloaded_end = 0.0;
+  bool have_base_level = false;
+  for (const Plateau& p : plateaus) {
+    if (!have_base_level && p.level < 0.5 * d.step_mass_kg) {  // the unloaded pre-record
+      last_level = p.level;
+      unloaded_end = t_of(p.b);
+      have_base_level = true;
+      continue;
+    }
+    have_base_level = true;
+    if (p.level - last_level < 0.5 * d.step_mass_kg) {
+      if (!steps.empty()) steps.back().end = t_of(p.b);  // the same step (ring-down, drift)
+      continue;
+    }
+    DetectedStep st;
+    st.index = static_cast<int>(steps.size()) + 1;
+    st.filled = t_of(p.a);
+    st.start = steps.empty() ? unloaded_end : steps.back().end;
+    st.end = t_of(p.b);
+    steps.push_back(st);
+    last_level = p.level;
+  }
+  // The last step's window runs to the end of the record.
+  if (!steps.empty() && plateaus.back().b + min_len >= n) steps.back().end = t_of(n);
+  return steps;
+}
+
+// A step's averaging window, its means and what looks wrong about it.
+void measure_step(const LoadRecord& r, const StepDetection& d, std::vector<DetectedStep>& steps, std::size_t k, std::size_t n) {
+  auto i_of = [&](double t) { return std::min(n, static_cast<std::size_t>(std::max(0.0, std::round(t * r.rate)))); };
+  DetectedStep& s = steps[k];
+  if (!d.starts.empty()) s.end = k + 1 < steps.size() ? steps[k + 1].start : static_cast<double>(n) / r.rate;
+  s.average_from = std::max(s.filled, s.end - d.averaging_s);
+  s.loaded_mass = s.index * d.step_mass_kg;
+  const std::size_t a = i_of(s.average_from), b = i_of(s.end);
+  mean_sd(r.wall, a, b, s.wall_mean, s.wall_sd);
+  mean_sd(r.base, a, b, s.base_mean, s.base_sd);
+  s.measured_mass = s.base_mean - s.wall_mean;
+  std::ostringstream note;
+  if (s.end - s.filled < d.averaging_s) note << "window after the pour " << s.end - s.filled << " s is shorter than the averaging " << d.averaging_s << " s; ";
+  if (d.expected_window_s > 0.0 && k > 0 && k + 1 < steps.size() &&
+      std::fabs((s.end - steps[k - 1].end) - d.expected_window_s) > 0.1 * d.expected_window_s)
+    note << "step lasted " << s.end - steps[k - 1].end << " s, expected " << d.expected_window_s << " s; ";
+  if (std::fabs(s.measured_mass - s.loaded_mass) > 0.5 * d.step_mass_kg) note << "measured mass " << s.measured_mass << " kg is far from the loaded " << s.loaded_mass << " kg; ";
+  s.note = note.str();
+}
+
+}  // namespace
+
 std::vector<DetectedStep> analyse_steps(const LoadRecord& r, const StepDetection& d) {
   const std::size_t n = std::min(r.wall.size(), r.base.size());
   if (n == 0) throw formats::LvmError(r.source + ": the record is empty");
   if (!(d.step_mass_kg > 0.0)) throw formats::LvmError(r.source + ": the step mass must be positive to find the steps");
-  auto t_of = [&](std::size_t i) { return static_cast<double>(i) / r.rate; };
-  auto i_of = [&](double t) { return std::min(n, static_cast<std::size_t>(std::max(0.0, std::round(t * r.rate)))); };
   std::vector<DetectedStep> steps;
-  std::vector<double> mass(n);
-  for (std::size_t i = 0; i < n; ++i) mass[i] = r.base[i] - r.wall[i];
-  // Smoothing well below a step's length (short test fills have sub-second steps).
-  const double smoothing = d.expected_window_s > 0.0 ? std::min(d.smoothing_s, 0.05 * d.expected_window_s) : d.smoothing_s;
-  const std::vector<double> smooth = moving_average(mass, std::max<std::size_t>(1, static_cast<std::size_t>(smoothing * r.rate)));
-  const bool marked = d.starts.empty() && d.use_marks && !r.marked_steps.empty();
-  if (marked) {
-    for (std::size_t k = 0; k < r.marked_steps.size(); ++k) {
-      DetectedStep s;
-      s.index = static_cast<int>(k) + 1;
-      s.start = r.marked_steps[k].first;
-      s.end = r.marked_steps[k].second;
-      s.filled = s.start;
-      steps.push_back(s);
-    }
+  if (d.starts.empty() && d.use_marks && !r.marked_steps.empty()) {
+    steps = steps_at(r.marked_steps);
   } else if (!d.starts.empty()) {
-    for (std::size_t k = 0; k < d.starts.size(); ++k) {
-      DetectedStep s;
-      s.index = static_cast<int>(k) + 1;
-      s.start = d.starts[k];
-      s.filled = s.start;
-      steps.push_back(s);
-    }
+    std::vector<std::pair<double, double>> windows;
+    for (double t : d.starts) windows.emplace_back(t, 0.0);
+    steps = steps_at(windows);
   } else {
-    // Plateaus: stretches where the smoothed loaded mass stays within a
-    // quarter step mass of where the stretch began, for at least a third of
-    // a step (or the averaging window). The impact load during a pour and the
-    // mounts' ring-down make short excursions, never plateaus. A plateau at
-    // least half a step mass above the last one is a new step; its window
-    // runs from where the mass settled within the band to where it leaves it
-    // (traced back to where it left the plateau by 3 noise sd or 2% of m_s,
-    // so the window ends before the first grain of the next pour lands).
-    const double band = 0.25 * d.step_mass_kg;
-    const double min_plateau = d.expected_window_s > 0.0 ? d.expected_window_s / 3.0 : std::max(d.averaging_s, 1.0);
-    const std::size_t min_len = std::max<std::size_t>(2, static_cast<std::size_t>(min_plateau * r.rate));
-    struct Plateau { std::size_t a, b; double level; };
-    std::vector<Plateau> plateaus;
-    for (std::size_t a = 0; a < n;) {
-      std::size_t b = a + 1;
-      while (b < n && std::fabs(smooth[b] - smooth[a]) < band) ++b;
-      if (b - a >= min_len) {
-        // Level and noise from the plateau's third quarter: after any
-        // ring-down, before the next pour's rising edge.
-        double level = 0.0, noise = 0.0;
-        mean_sd(smooth, a + (b - a) / 2, a + 3 * (b - a) / 4 + 1, level, noise);
-        // Where it really left: the last sample within the tight band.
-        const double tight = std::max(3.0 * noise, 0.02 * d.step_mass_kg);
-        std::size_t end = b;
-        while (b < n && end > a + 1 && std::fabs(smooth[end - 1] - level) > tight) --end;
-        plateaus.push_back({a, end, level});
-      }
-      a = b;
-    }
-    double last_level = 0.0, unloaded_end = 0.0;
-    bool have_base_level = false;
-    for (const Plateau& p : plateaus) {
-      if (!have_base_level && p.level < 0.5 * d.step_mass_kg) {  // the unloaded pre-record
-        last_level = p.level;
-        unloaded_end = t_of(p.b);
-        have_base_level = true;
-        continue;
-      }
-      have_base_level = true;
-      if (p.level - last_level < 0.5 * d.step_mass_kg) {
-        if (!steps.empty()) steps.back().end = t_of(p.b);  // the same step (ring-down, drift)
-        continue;
-      }
-      DetectedStep st;
-      st.index = static_cast<int>(steps.size()) + 1;
-      st.filled = t_of(p.a);
-      st.start = steps.empty() ? unloaded_end : steps.back().end;
-      st.end = t_of(p.b);
-      steps.push_back(st);
-      last_level = p.level;
-    }
-    // The last step's window runs to the end of the record.
-    if (!steps.empty() && plateaus.back().b + min_len >= n) steps.back().end = t_of(n);
+    std::vector<double> mass(n);
+    for (std::size_t i = 0; i < n; ++i) mass[i] = r.base[i] - r.wall[i];
+    // Smoothing well below a step's length (short test fills have sub-second steps).
+    const double smoothing = d.expected_window_s > 0.0 ? std::min(d.smoothing_s, 0.05 * d.expected_window_s) : d.smoothing_s;
+    const std::vector<double> smooth = moving_average(mass, std::max<std::size_t>(1, static_cast<std::size_t>(smoothing * r.rate)));
+    steps = steps_from_plateaus(smooth, r.rate, d);
   }
   if (steps.empty())
     throw formats::LvmError(r.source + ": no filling step found (the loaded mass, base minus wall, never settled half a step mass " +
                    std::to_string(d.step_mass_kg) + " kg above its previous level)");
-  for (std::size_t k = 0; k < steps.size(); ++k) {
-    DetectedStep& s = steps[k];
-    if (!d.starts.empty()) s.end = k + 1 < steps.size() ? steps[k + 1].start : t_of(n);
-    s.average_from = std::max(s.filled, s.end - d.averaging_s);
-    s.loaded_mass = s.index * d.step_mass_kg;
-    const std::size_t a = i_of(s.average_from), b = i_of(s.end);
-    mean_sd(r.wall, a, b, s.wall_mean, s.wall_sd);
-    mean_sd(r.base, a, b, s.base_mean, s.base_sd);
-    s.measured_mass = s.base_mean - s.wall_mean;
-    std::ostringstream note;
-    if (s.end - s.filled < d.averaging_s) note << "window after the pour " << s.end - s.filled << " s is shorter than the averaging " << d.averaging_s << " s; ";
-    if (d.expected_window_s > 0.0 && k > 0 && k + 1 < steps.size() &&
-        std::fabs((s.end - steps[k - 1].end) - d.expected_window_s) > 0.1 * d.expected_window_s)
-      note << "step lasted " << s.end - steps[k - 1].end << " s, expected " << d.expected_window_s << " s; ";
-    if (std::fabs(s.measured_mass - s.loaded_mass) > 0.5 * d.step_mass_kg) note << "measured mass " << s.measured_mass << " kg is far from the loaded " << s.loaded_mass << " kg; ";
-    s.note = note.str();
-  }
+  for (std::size_t k = 0; k < steps.size(); ++k) measure_step(r, d, steps, k, n);
   return steps;
 }
 
