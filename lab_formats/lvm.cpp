@@ -104,133 +104,181 @@ std::vector<double> LvmFile::column(std::size_t ch) const {
   return out;
 }
 
-LvmFile parse_lvm(const std::string& text, const std::string& name) {
-  LvmFile f;
-  // A text log holds no NUL byte: one means binary data or a torn write.
-  if (const auto nul = text.find('\0'); nul != std::string::npos) {
-    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + nul, '\n'));
-    fail(name, line, "a NUL byte at offset " + std::to_string(nul) + " (binary data in a text log)");
-  }
-  std::istringstream in(text);
-  std::string line;
-  std::size_t ln = 0;
-  auto next = [&](std::string& l) { return detail::next_line(in, l, ln); };
-  if (!next(line) || line.rfind("LabVIEW Measurement", 0) != 0)
-    fail(name, 1, "not a LabVIEW Measurement File (first line must start with 'LabVIEW Measurement')");
-  // File header: tab-separated key/value pairs (the separator is not known yet).
-  bool ended = false;
-  while (next(line)) {
-    if (is_end_of_header(line)) { ended = true; break; }
-    const auto tab = line.find('\t');
-    const std::string key = line.substr(0, tab);
-    if (key.empty()) continue;
-    f.header[key] = tab == std::string::npos ? "" : split(line.substr(tab + 1), '\t')[0];
-  }
-  if (!ended) fail(name, ln, "file header has no ***End_of_Header***");
-  if (f.header.count("Separator")) {
-    const std::string s = f.header["Separator"];
-    f.separator = s == "Comma" ? ',' : s == "Tab" ? '\t' : s.size() == 1 ? s[0] : '\t';
-  }
-  if (f.header.count("Decimal_Separator") && !f.header["Decimal_Separator"].empty())
-    f.decimal_separator = f.header["Decimal_Separator"][0];
-  const std::string xcols = f.header.count("X_Columns") ? f.header["X_Columns"] : "One";
-  if (xcols != "No" && xcols != "One" && xcols != "Multi") fail(name, ln, "X_Columns must be No, One or Multi, not '" + xcols + "'");
-  const char sep = f.separator, dec = f.decimal_separator;
+namespace {
 
-  // Segments: channel header, column names, data rows.
-  while (true) {
-    // Skip blank lines before a channel header.
-    bool have = false;
-    while (next(line)) {
-      bool blank = true;
-      for (char c : line) if (c != sep && c != ' ' && c != '\t') blank = false;
-      if (!blank) { have = true; break; }
+// One pass over a LabVIEW Measurement File: the file header, then segments,
+// each a channel header, a row of column names and data rows.
+class LvmParser {
+ public:
+  LvmParser(const std::string& text, const std::string& name) : in_(text), name_(name) {}
+
+  LvmFile parse() {
+    file_header();
+    while (segment()) {
     }
-    if (!have) break;
-    LvmSegment seg;
+    if (f_.segments.empty()) fail(name_, ln_, "no data segment after the file header");
+    return std::move(f_);
+  }
+
+ private:
+  bool next(std::string& l) { return detail::next_line(in_, l, ln_); }
+
+  // Tab-separated key/value pairs (the separator is not known yet).
+  void file_header() {
+    std::string line;
+    if (!next(line) || line.rfind("LabVIEW Measurement", 0) != 0)
+      fail(name_, 1, "not a LabVIEW Measurement File (first line must start with 'LabVIEW Measurement')");
+    bool ended = false;
+    while (next(line)) {
+      if (is_end_of_header(line)) { ended = true; break; }
+      const auto tab = line.find('\t');
+      const std::string key = line.substr(0, tab);
+      if (key.empty()) continue;
+      f_.header[key] = tab == std::string::npos ? "" : split(line.substr(tab + 1), '\t')[0];
+    }
+    if (!ended) fail(name_, ln_, "file header has no ***End_of_Header***");
+    if (f_.header.count("Separator")) {
+      const std::string s = f_.header["Separator"];
+      f_.separator = s == "Comma" ? ',' : s == "Tab" ? '\t' : s.size() == 1 ? s[0] : '\t';
+    }
+    if (f_.header.count("Decimal_Separator") && !f_.header["Decimal_Separator"].empty())
+      f_.decimal_separator = f_.header["Decimal_Separator"][0];
+    xcols_ = f_.header.count("X_Columns") ? f_.header["X_Columns"] : "One";
+    if (xcols_ != "No" && xcols_ != "One" && xcols_ != "Multi")
+      fail(name_, ln_, "X_Columns must be No, One or Multi, not '" + xcols_ + "'");
+    sep_ = f_.separator;
+    dec_ = f_.decimal_separator;
+    stride_ = xcols_ == "Multi" ? 2 : 1;
+    first_ = xcols_ == "Multi" ? 0 : 1;  // X_Value column first in One and No
+  }
+
+  // The channel header from `line` on; returns the channel count.
+  std::size_t channel_header(std::string& line, LvmSegment& seg) {
     std::size_t channels = 0;
-    bool seg_ended = false;
-    std::map<std::string, std::size_t> key_line;  // where each channel-header row is, for messages
+    bool ended = false;
     do {
-      if (is_end_of_header(line)) { seg_ended = true; break; }
-      auto fields = split(line, sep);
+      if (is_end_of_header(line)) { ended = true; break; }
+      auto fields = split(line, sep_);
       const std::string key = fields[0];
       fields.erase(fields.begin());
       if (key == "Channels") {
-        if (fields.empty()) fail(name, ln, "Channels has no value");
+        if (fields.empty()) fail(name_, ln_, "Channels has no value");
         // LabVIEW's limit is far below this; a larger count is a corrupt header.
-        channels = parse_count(fields[0], dec, name, ln, "Channels", 1, 65536);
+        channels = parse_count(fields[0], dec_, name_, ln_, "Channels", 1, 65536);
       }
       if (key == "Samples")
         for (const std::string& v : fields)
-          if (!v.empty()) (void)parse_count(v, dec, name, ln, "Samples", 0, 1e15);
+          if (!v.empty()) (void)parse_count(v, dec_, name_, ln_, "Samples", 0, 1e15);
       seg.header[key] = fields;
-      key_line[key] = ln;
+      key_line_[key] = ln_;
     } while (next(line));
-    if (!seg_ended) fail(name, ln, "channel header has no ***End_of_Header***");
-    if (channels == 0) fail(name, ln, "channel header has no Channels count");
-    // Column names.
-    if (!next(line)) break;
-    const std::size_t names_line = ln;
-    const auto names = split(line, sep);
-    const bool has_comment = !names.empty() && names.back() == "Comment";
-    seg.channels.resize(channels);
-    const std::size_t stride = xcols == "Multi" ? 2 : 1;
-    const std::size_t first = xcols == "Multi" ? 0 : 1;  // X_Value column first in One and No
-    for (std::size_t c = 0; c < channels; ++c) {
-      const std::size_t col = first + c * stride + (stride - 1);
+    if (!ended) fail(name_, ln_, "channel header has no ***End_of_Header***");
+    if (channels == 0) fail(name_, ln_, "channel header has no Channels count");
+    return channels;
+  }
+
+  // Each channel's name from the column names, unit and x axis from the header.
+  void name_channels(const std::vector<std::string>& names, LvmSegment& seg) {
+    for (std::size_t c = 0; c < seg.channels.size(); ++c) {
+      const std::size_t col = first_ + c * stride_ + (stride_ - 1);
       if (col < names.size()) seg.channels[c].name = names[col];
       auto pick = [&](const char* key, std::size_t idx) -> std::string {
         auto it = seg.header.find(key);
         if (it == seg.header.end()) return "";
         // Multi X columns: one entry per channel pair (value, blank).
-        const std::size_t k = xcols == "Multi" ? idx * 2 : idx;
+        const std::size_t k = xcols_ == "Multi" ? idx * 2 : idx;
         return k < it->second.size() ? it->second[k] : "";
       };
       seg.channels[c].unit = pick("Y_Unit_Label", c);
       const std::string x0 = pick("X0", c), dx = pick("Delta_X", c);
-      seg.channels[c].x0 = x0.empty() ? 0.0 : parse_number(x0, dec, name, key_line["X0"]);
-      seg.channels[c].delta_x = dx.empty() ? 0.0 : parse_number(dx, dec, name, key_line["Delta_X"]);
+      seg.channels[c].x0 = x0.empty() ? 0.0 : parse_number(x0, dec_, name_, key_line_["X0"]);
+      seg.channels[c].delta_x = dx.empty() ? 0.0 : parse_number(dx, dec_, name_, key_line_["Delta_X"]);
     }
+  }
+
+  // One data row into the segment's channels and comments.
+  void data_row(const std::string& line, LvmSegment& seg, std::size_t names_line, bool has_comment) {
+    const std::size_t channels = seg.channels.size();
+    const auto fields = split(line, sep_);
+    if (seg.comments.empty()) seg.first_data_line = ln_;
+    // A row short of its channels is a cut one (LabVIEW keeps the separators
+    // of empty fields; only the Comment field may be absent).
+    const std::size_t needed = first_ + channels * stride_;
+    if (fields.size() < needed)
+      fail(name_, ln_, "a row of " + std::to_string(fields.size()) + " fields where the column names (line " +
+                           std::to_string(names_line) + ") need " + std::to_string(needed) +
+                           (in_.peek() == EOF ? ": the file ends inside it (cut short?)" : ": a cut or damaged row"));
+    for (std::size_t c = 0; c < channels; ++c) {
+      const std::size_t ycol = first_ + c * stride_ + (stride_ - 1);
+      const double y = ycol < fields.size() ? parse_number(fields[ycol], dec_, name_, ln_) : std::nan("");
+      seg.channels[c].y.push_back(y);
+      if (xcols_ == "Multi") seg.channels[c].x.push_back(c * 2 < fields.size() ? parse_number(fields[c * 2], dec_, name_, ln_) : std::nan(""));
+      else if (xcols_ == "One") seg.channels[c].x.push_back(fields.empty() ? std::nan("") : parse_number(fields[0], dec_, name_, ln_));
+    }
+    const std::size_t ccol = first_ + channels * stride_;
+    seg.comments.push_back(has_comment && ccol < fields.size() ? fields[ccol] : "");
+  }
+
+  // The next segment; false when the file has none left.
+  bool segment() {
+    std::string line;
+    // Skip blank lines before a channel header.
+    bool have = false;
+    while (next(line)) {
+      bool blank = true;
+      for (char c : line) if (c != sep_ && c != ' ' && c != '\t') blank = false;
+      if (!blank) { have = true; break; }
+    }
+    if (!have) return false;
+    LvmSegment seg;
+    key_line_.clear();
+    const std::size_t channels = channel_header(line, seg);
+    if (!next(line)) return false;
+    const std::size_t names_line = ln_;
+    const auto names = split(line, sep_);
+    const bool has_comment = !names.empty() && names.back() == "Comment";
+    seg.channels.resize(channels);
+    name_channels(names, seg);
     // Data rows until a blank line or the next segment's header.
-    std::streampos mark = in.tellg();
-    std::size_t mark_ln = ln;
+    std::streampos mark = in_.tellg();
+    std::size_t mark_ln = ln_;
     while (next(line)) {
       if (line.rfind("Channels", 0) == 0 || line.rfind("Notes", 0) == 0) {  // a new segment
-        in.seekg(mark);
-        ln = mark_ln;
+        in_.seekg(mark);
+        ln_ = mark_ln;
         break;
       }
       bool blank = true;
-      for (char c : line) if (c != sep && c != ' ') blank = false;
+      for (char c : line) if (c != sep_ && c != ' ') blank = false;
       if (blank) break;
-      const auto fields = split(line, sep);
-      if (seg.comments.empty()) seg.first_data_line = ln;
-      // A row short of its channels is a cut one (LabVIEW keeps the
-      // separators of empty fields; only the Comment field may be absent).
-      const std::size_t needed = first + channels * stride;
-      if (fields.size() < needed)
-        fail(name, ln, "a row of " + std::to_string(fields.size()) + " fields where the column names (line " +
-                           std::to_string(names_line) + ") need " + std::to_string(needed) +
-                           (in.peek() == EOF ? ": the file ends inside it (cut short?)" : ": a cut or damaged row"));
-      for (std::size_t c = 0; c < channels; ++c) {
-        const std::size_t ycol = first + c * stride + (stride - 1);
-        const double y = ycol < fields.size() ? parse_number(fields[ycol], dec, name, ln) : std::nan("");
-        seg.channels[c].y.push_back(y);
-        if (xcols == "Multi") seg.channels[c].x.push_back(c * 2 < fields.size() ? parse_number(fields[c * 2], dec, name, ln) : std::nan(""));
-        else if (xcols == "One") seg.channels[c].x.push_back(fields.empty() ? std::nan("") : parse_number(fields[0], dec, name, ln));
-      }
-      const std::size_t ccol = first + channels * stride;
-      seg.comments.push_back(has_comment && ccol < fields.size() ? fields[ccol] : "");
-      mark = in.tellg();
-      mark_ln = ln;
+      data_row(line, seg, names_line, has_comment);
+      mark = in_.tellg();
+      mark_ln = ln_;
     }
-    f.segments.push_back(std::move(seg));
+    f_.segments.push_back(std::move(seg));
+    return true;
   }
-  if (f.segments.empty()) fail(name, ln, "no data segment after the file header");
-  return f;
-}
 
+  std::istringstream in_;
+  const std::string& name_;
+  std::size_t ln_ = 0;
+  LvmFile f_;
+  std::string xcols_;
+  char sep_ = '\t', dec_ = '.';
+  std::size_t stride_ = 1, first_ = 1;
+  std::map<std::string, std::size_t> key_line_;  // where each channel-header row is, for messages
+};
+
+}  // namespace
+
+LvmFile parse_lvm(const std::string& text, const std::string& name) {
+  // A text log holds no NUL byte: one means binary data or a torn write.
+  if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + nul, '\n'));
+    fail(name, line, "a NUL byte at offset " + std::to_string(nul) + " (binary data in a text log)");
+  }
+  return LvmParser(text, name).parse();
+}
 
 LvmFile read_lvm(const std::string& path) { return parse_lvm(read_log_text(path, "a LabVIEW measurement file"), path); }
 

@@ -163,50 +163,34 @@ void Acquisition::end_record(double max_gap) {
   for (auto& r : recorders_) r.end_record(max_gap);
 }
 
-AcquisitionResult Acquisition::finish() const {
-  AcquisitionResult result;
-  result.start_time = start_time_;
-  result.pre_record = spec_.pre_record;
-  result.sample_rate = spec_.sample_rate;
-  result.tare_samples = static_cast<std::size_t>(std::llround(spec_.tare * spec_.sample_rate));
-  result.rows = recorders_.empty() ? 0 : recorders_[0].samples();
-  for (const auto& r : recorders_) result.rows = std::min(result.rows, r.samples());
-  // One mains for the whole rig, from its own stream: every gauge hears it.
-  int harmonics = 0;
-  for (const PathSensors& ps : spec_.paths) harmonics = std::max(harmonics, ps.noise.harmonics);
-  const std::vector<double> mains =
-      sensors::mains_phases(common::Xoshiro256::stream(spec_.seed, spec_.realization, 1000003), harmonics);
-  for (std::size_t k = 0; k < recorders_.size(); ++k) {
-    const PathSensors& ps = spec_.paths[k];
-    PathChannels pc;
-    pc.name = ps.path.name;
-    pc.record = recorders_[k].record();
-    pc.anti_aliasing = recorders_[k].anti_aliasing();
-    for (int g = 0; g < 2; ++g) {
-      sensors::GaugeSpec& gs = pc.gauge[g];
-      gs.name = ps.path.name + " gauge " + std::to_string(g + 1);
-      gs.bridge = ps.bridge;
-      gs.adc = ps.adc;
-      gs.noise = ps.noise;
-      // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
-      gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(2.0);
-      pc.rng[g] = common::Xoshiro256::stream(spec_.seed, spec_.realization, 2 * k + g);
-      gs.mains_phase = mains;
-    }
-    result.paths.push_back(std::move(pc));
+namespace {
+
+// A path's two gauge chains: its sensors' bridge, ADC and noise, each gauge
+// with its own random stream and the rig's one mains.
+void set_gauges(PathChannels& pc, const PathSensors& ps, const AcquisitionSpec& spec, std::size_t k, const std::vector<double>& mains) {
+  for (int g = 0; g < 2; ++g) {
+    sensors::GaugeSpec& gs = pc.gauge[g];
+    gs.name = ps.path.name + " gauge " + std::to_string(g + 1);
+    gs.bridge = ps.bridge;
+    gs.adc = ps.adc;
+    gs.noise = ps.noise;
+    // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
+    gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(2.0);
+    pc.rng[g] = common::Xoshiro256::stream(spec.seed, spec.realization, 2 * k + g);
+    gs.mains_phase = mains;
   }
-  // Each step's window [a, e) in samples: its averaging window, cut at the
-  // samples complete when the step ended.
-  const std::size_t steps = spec_.steps.size(), paths = recorders_.size();
-  std::vector<std::size_t> from(steps), to(steps);
-  for (std::size_t s = 0; s < steps; ++s) {
-    from[s] = result.sample_of(spec_.steps[s].average_from);
-    to[s] = std::min(result.sample_of(spec_.steps[s].end), result.rows);
-    if (step_end_samples_[s] >= 0) to[s] = std::min(to[s], static_cast<std::size_t>(step_end_samples_[s]));
-  }
-  // One pass over the record: per step and path the sums of the lab value
-  // (shifted by its first value, for an exact spread) and of the DEM load.
-  struct Sums { double shift = 0.0, sum = 0.0, sum2 = 0.0, truth = 0.0; bool started = false; };
+}
+
+// Per step and path, the sums over its window [from, to) of the lab value
+// (shifted by its first value, for an exact spread) and of the DEM load; one
+// pass over the record, which also counts the gauges' clipped samples and
+// takes their tares.
+struct Sums {
+  double shift = 0.0, sum = 0.0, sum2 = 0.0, truth = 0.0;
+  bool started = false;
+};
+std::vector<Sums> window_sums(AcquisitionResult& result, const std::vector<std::size_t>& from, const std::vector<std::size_t>& to) {
+  const std::size_t steps = from.size(), paths = result.paths.size();
   std::vector<Sums> sums(steps * paths);
   RecordReader reader(result);
   std::vector<PathRecord> block;
@@ -231,6 +215,42 @@ AcquisitionResult Acquisition::finish() const {
   }
   for (std::size_t q = 0; q < paths; ++q)
     for (int g = 0; g < 2; ++g) result.paths[q].tare_kg[g] = reader.tare(q, g);  // the same for any reader of this record
+  return sums;
+}
+
+}  // namespace
+
+AcquisitionResult Acquisition::finish() const {
+  AcquisitionResult result;
+  result.start_time = start_time_;
+  result.pre_record = spec_.pre_record;
+  result.sample_rate = spec_.sample_rate;
+  result.tare_samples = static_cast<std::size_t>(std::llround(spec_.tare * spec_.sample_rate));
+  result.rows = recorders_.empty() ? 0 : recorders_[0].samples();
+  for (const auto& r : recorders_) result.rows = std::min(result.rows, r.samples());
+  // One mains for the whole rig, from its own stream: every gauge hears it.
+  int harmonics = 0;
+  for (const PathSensors& ps : spec_.paths) harmonics = std::max(harmonics, ps.noise.harmonics);
+  const std::vector<double> mains =
+      sensors::mains_phases(common::Xoshiro256::stream(spec_.seed, spec_.realization, 1000003), harmonics);
+  for (std::size_t k = 0; k < recorders_.size(); ++k) {
+    PathChannels pc;
+    pc.name = spec_.paths[k].path.name;
+    pc.record = recorders_[k].record();
+    pc.anti_aliasing = recorders_[k].anti_aliasing();
+    set_gauges(pc, spec_.paths[k], spec_, k, mains);
+    result.paths.push_back(std::move(pc));
+  }
+  // Each step's window [a, e) in samples: its averaging window, cut at the
+  // samples complete when the step ended.
+  const std::size_t steps = spec_.steps.size(), paths = recorders_.size();
+  std::vector<std::size_t> from(steps), to(steps);
+  for (std::size_t s = 0; s < steps; ++s) {
+    from[s] = result.sample_of(spec_.steps[s].average_from);
+    to[s] = std::min(result.sample_of(spec_.steps[s].end), result.rows);
+    if (step_end_samples_[s] >= 0) to[s] = std::min(to[s], static_cast<std::size_t>(step_end_samples_[s]));
+  }
+  const std::vector<Sums> sums = window_sums(result, from, to);
   for (std::size_t s = 0; s < steps; ++s) {
     StepSummary sum;
     sum.index = static_cast<int>(s) + 1;
@@ -244,12 +264,11 @@ AcquisitionResult Acquisition::finish() const {
       sum.lab_sd_kg.push_back(e > a + 1 ? std::sqrt(std::max(0.0, u.sum2 - n * m * m) / (n - 1)) : 0.0);
       sum.truth_mean_kg.push_back(u.truth / n / common::kGravity);
     }
-    if (layer_wall_ >= 0 && layer_time_[s] > 0.0) {
+    if (layer_wall_ >= 0 && layer_time_[s] > 0.0)
       for (int q = 0; q < spec_.layers.count; ++q) {
         sum.layer_z_force.push_back(layer_z_[s][q] / layer_time_[s]);
         sum.layer_normal_force.push_back(layer_normal_[s][q] / layer_time_[s]);
       }
-    }
     result.steps.push_back(sum);
   }
   return result;
