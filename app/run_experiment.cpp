@@ -67,18 +67,9 @@ void print_header(const protocols::Experiment& e, const std::string& out_dir, in
   std::printf("protocol     %d steps of %.4g kg (%d grains) at %.4g kg/s (%.3g s pour), %.4g s per step, mean of the last %.4g s\n",
               e.step_count(), e.step_mass(), static_cast<int>(std::llround(e.step_mass() / e.particle_mass())), e.flux(),
               e.pour_duration(), e.pour_duration() + e.protocol.waiting_time, e.protocol.averaging_window);
-  std::printf("time step    %g s; %d realization(s); a team of %d thread(s)%s\n", protocols::experiment_timestep(e),
-              e.realizations, threads, measured && threads > 1 ? ", run by one or all, as measured" : "");
-  // The numerics the run resolved: the bound the step keeps to, the law and how wide it runs.
-  const sim::ContactKernel kernel = sim::contact_kernel();
-  const double stable = protocols::experiment_stable_timestep(e);
-  const auto& dem = e.shortcuts.dem;
-  char adaptive[80] = "", width[80] = "one contact at a time";
-  if (dem.adaptive_timestep)
-    std::snprintf(adaptive, sizeof adaptive, ", adaptive step up to %g s", dem.max_timestep > 0 ? dem.max_timestep : stable);
-  if (kernel.lanes > 0) std::snprintf(width, sizeof width, "%d contacts at a time (%s)", kernel.lanes, kernel.target);
-  std::printf("numerics     stable bound %g s%s; contact law %s, %s\n", stable, adaptive,
-              e.law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected", width);
+  std::printf("runs         %d realization(s), each on a team of %d thread(s)%s\n", e.realizations, threads,
+              measured && threads > 1 ? ", run by one or all, as measured" : "");
+  std::printf("numerics     %s\n", protocols::resolve_numerics(e, threads).text().c_str());
   std::printf("outputs      %s (acquisition files about %.0f MB)\n", out_dir.c_str(), bytes / 1e6);
   std::printf("shortcuts   %s\n", shortcut_list(e).c_str());
 }
@@ -115,7 +106,7 @@ class ExperimentRun {
       : e_(e), out_dir_(out_dir), resolved_(protocols::resolved_yaml(e)), requested_threads_(requested_threads),
         // 0 = all cores (a resumed realization: as many as it was run with).
         threads_(requested_threads > 0 ? requested_threads : all_cores()), resume_(resume),
-        checkpoint_seconds_(checkpoint_seconds), progress_(e, quiet), all_(e.realizations) {}
+        checkpoint_seconds_(checkpoint_seconds), progress_(e, quiet), all_(e.realizations), team_(e.realizations, threads_) {}
 
   int run() {
     const double bytes = estimated_output_bytes(e_);
@@ -142,6 +133,7 @@ class ExperimentRun {
   const double checkpoint_seconds_;
   RunProgress progress_;
   StepTable all_;
+  std::vector<int> team_;  // per realization: the team it runs with (a resumed one: as it was run)
 
   std::string dir(int k) const { return out_dir_ + "/realization_" + std::to_string(k + 1); }
 
@@ -152,6 +144,7 @@ class ExperimentRun {
 
   void write_checkpoint(int k, const common::StateArchive& st, std::size_t steps_completed, bool inside_step) const {
     std::map<std::string, std::string> attrs = {{"creator", "rig run"}, {"experiment", resolved_},
+                                                {"numerics", protocols::resolve_numerics(e_, team_[k]).text()},
                                                 {"realization", std::to_string(k + 1)},
                                                 {"steps_completed", std::to_string(steps_completed)}};
     if (inside_step) attrs["inside_step"] = "yes";
@@ -176,7 +169,12 @@ class ExperimentRun {
       throw common::InputError(checkpoint + ": the checkpoint is of another experiment than " + out_dir_ + "/experiment.yaml");
     const int saved_threads = state.get_value<std::int32_t>("protocol/threads");
     if (requested_threads_ <= 0) threads = saved_threads;
-    if (saved_threads != threads)
+    // Another team or kernel width: valid, but the force sums run in another order.
+    const std::string now = protocols::resolve_numerics(e_, threads).text();
+    if (attrs.count("numerics") && attrs["numerics"] != now)
+      std::fprintf(stderr, "rig: note: realization %d was run with the numerics\n  %s\nand continues with\n  %s\nthe result "
+                           "is valid but not bit-identical to an uninterrupted run\n", k + 1, attrs["numerics"].c_str(), now.c_str());
+    else if (!attrs.count("numerics") && saved_threads != threads)
       std::fprintf(stderr, "rig: note: realization %d was run with %d thread(s) and continues with %d: the result is "
                            "valid but not bit-identical to an uninterrupted run\n", k + 1, saved_threads, threads);
     all_[k] = protocols::checkpoint_steps(state);
@@ -226,6 +224,7 @@ class ExperimentRun {
       if (!pick_up(k, state, threads)) return false;
       control.resume = &state;
     }
+    team_[k] = threads;
     control.on_step = [this, k](const common::StateArchive& st, const protocols::RealizationResult& r) { step_done(k, st, r); };
     control.on_failure = [d](const common::StateArchive& st, const sim::DemSystem& sys, const std::string& message) {
       write_failure(d, st, sys, message);

@@ -9,6 +9,7 @@
 #include "protocols/hopper.hpp"
 #include "protocols/run_cost.hpp"
 #include "sim/timestep.hpp"
+#include "sim/wide_law.hpp"
 
 namespace protocols {
 
@@ -38,6 +39,32 @@ std::string beyond_bound(const Experiment& e, const char* key, double value, con
 }  // namespace
 
 double experiment_stable_timestep(const Experiment& e) { return experiment_bound(e).stable; }
+
+Numerics resolve_numerics(const Experiment& e, int team) {
+  Numerics n;
+  n.timestep = experiment_timestep(e);
+  n.stable_bound = experiment_stable_timestep(e);
+  n.adaptive = e.shortcuts.dem.adaptive_timestep;
+  n.timestep_cap = e.shortcuts.dem.max_timestep > 0 ? e.shortcuts.dem.max_timestep : n.stable_bound;
+  n.law = e.law;
+  const sim::ContactKernel kernel = sim::contact_kernel();
+  n.kernel_lanes = kernel.lanes;
+  n.kernel_target = kernel.target;
+  n.team = team;
+  return n;
+}
+
+std::string Numerics::text() const {
+  std::ostringstream o;
+  o.precision(6);
+  o << "dt " << timestep << " s (stable bound " << stable_bound << " s";
+  if (adaptive) o << ", adaptive up to " << timestep_cap << " s";
+  o << "); law " << (law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected") << ", ";
+  if (kernel_lanes > 0) o << kernel_lanes << " contacts at a time (" << kernel_target << ")";
+  else o << "one contact at a time";
+  o << "; team of " << team;
+  return o.str();
+}
 
 std::vector<std::string> experiment_warnings(const Experiment& e) {
   std::vector<std::string> out;

@@ -384,8 +384,9 @@ TEST(StepFilling, ResumeRefusesWhatIsNotAResultDirectory) {
 }
 
 // A checkpoint names its experiment in the resolved YAML of the build that
-// wrote it. Another layout of the same experiment (an earlier build's writer)
-// resumes; another experiment is refused.
+// wrote it, and the numerics it ran with. Another layout of the same
+// experiment (an earlier build's writer) resumes; other numerics resume with a
+// note; another experiment is refused.
 TEST(StepFilling, ResumeJudgesTheCheckpointsExperimentByContentNotLayout) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("rig_layout_" + std::to_string(::getpid()));
@@ -398,6 +399,9 @@ TEST(StepFilling, ResumeJudgesTheCheckpointsExperimentByContentNotLayout) {
   std::map<std::string, std::string> attrs;
   const common::StateArchive state = formats::read_checkpoint(ck, &attrs);
   const std::string resolved = attrs["experiment"];
+  // The numerics the run resolved are on record with it.
+  EXPECT_NE(attrs["numerics"].find("dt "), std::string::npos) << attrs["numerics"];
+  EXPECT_NE(attrs["numerics"].find("team of 1"), std::string::npos) << attrs["numerics"];
   // The same content in yaml-cpp's own block layout, every flow map unfolded.
   YAML::Emitter relaid;
   relaid << YAML::Load(resolved);
@@ -406,6 +410,13 @@ TEST(StepFilling, ResumeJudgesTheCheckpointsExperimentByContentNotLayout) {
   formats::write_checkpoint(ck, state, attrs);
   const std::string resume = std::string(RIG_BINARY) + " run --resume " + dir.string() + " -q > " + (dir / "msg.txt").string() + " 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(resume.c_str())), 0) << read_text(dir / "msg.txt");
+  // Other numerics (another machine's kernel width): resumed, with a note saying so.
+  const std::string numerics = attrs["numerics"];
+  attrs["numerics"] = "dt 1e-07 s (stable bound 1e-06 s); law liggghts, 4 contacts at a time (AVX2); team of 2";
+  formats::write_checkpoint(ck, state, attrs);
+  EXPECT_EQ(WEXITSTATUS(std::system(resume.c_str())), 0) << read_text(dir / "msg.txt");
+  EXPECT_NE(read_text(dir / "msg.txt").find("was run with the numerics"), std::string::npos) << read_text(dir / "msg.txt");
+  attrs["numerics"] = numerics;
   // Another experiment: a different step mass.
   std::string other = resolved;
   const auto at = other.find("step_mass: ");
