@@ -57,12 +57,17 @@ class Section {
     f.write = [access, scale](const S& s) { return std::optional<std::string>(number_text(cref(access, s) / scale)); };
     return *this;
   }
+  // `zero_is_rule`: a 0 in the file also leaves it to its rule (files that
+  // spelt "unset" as 0 still read).
   template <class A>
-  Section& optional_number(const char* key, A access, Range range, const char* default_rule, const char* doc) {
+  Section& optional_number(const char* key, A access, Range range, const char* default_rule, const char* doc,
+                           bool zero_is_rule = false) {
     Field<S>& f = add(key, "number", range.unit, range_text(range), doc);
     f.default_rule = default_rule;
-    f.read = [access, range](const YamlReader& r, const YAML::Node& n, const std::string& path, S& s) {
-      ref(access, s) = r.number(n, path, range);
+    f.read = [access, range, zero_is_rule](const YamlReader& r, const YAML::Node& n, const std::string& path, S& s) {
+      const double v = r.number(n, path, range);
+      if (zero_is_rule && v == 0.0) ref(access, s).reset();
+      else ref(access, s) = v;
     };
     f.write = [access](const S& s) -> std::optional<std::string> {
       const auto& v = cref(access, s);

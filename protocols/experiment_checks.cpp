@@ -45,7 +45,7 @@ Numerics resolve_numerics(const Experiment& e, int team) {
   n.timestep = experiment_timestep(e);
   n.stable_bound = experiment_stable_timestep(e);
   n.adaptive = e.shortcuts.dem.adaptive_timestep;
-  n.timestep_cap = e.shortcuts.dem.max_timestep > 0 ? e.shortcuts.dem.max_timestep : n.stable_bound;
+  n.timestep_cap = e.shortcuts.dem.max_timestep.value_or(n.stable_bound);
   n.law = e.law;
   const sim::ContactKernel kernel = sim::contact_kernel();
   n.kernel_lanes = kernel.lanes;
@@ -69,13 +69,13 @@ std::string Numerics::text() const {
 std::vector<std::string> experiment_warnings(const Experiment& e) {
   std::vector<std::string> out;
   const sim::TimestepBound b = experiment_bound(e);
-  const double cap = e.shortcuts.dem.max_timestep;
+  const double cap = e.shortcuts.dem.max_timestep.value_or(b.stable);
   if (e.shortcuts.dem.adaptive_timestep && cap > b.stable) {
     // Allowed on purpose (the benchmark measures it), but then only the
     // adaptive step's oscillation and Hertz bounds keep the run stable.
     out.push_back(beyond_bound(e, "shortcuts.max_timestep", cap, "is above", b) +
                   "; the adaptive step may then exceed the bound, kept stable only by "
-                  "shortcuts.oscillation_fraction and shortcuts.hertz_fraction; 0 means the stable bound");
+                  "shortcuts.oscillation_fraction and shortcuts.hertz_fraction; without it (or 0) the cap is the stable bound");
   }
   // SI units throughout: a tube or a grain measured in millimetres by mistake
   // validates (its numbers are consistent), so a size no rig has is said.

@@ -110,8 +110,8 @@ const common::Section<ShortcutSpec>& shortcut_fields() {
     t.flag("ballistic", [](S& s) -> bool& { return s.dem.ballistic; }, "falling grains far from everything fly on their parabola");
     t.flag("adaptive_timestep", [](S& s) -> bool& { return s.dem.adaptive_timestep; },
            "dt from the stiffest contact and the fastest grain ...");
-    t.number("max_timestep", [](S& s) -> double& { return s.dem.max_timestep; }, non_negative("s"),
-             "... never above this; 0: the stable bound");
+    t.optional_number("max_timestep", [](S& s) -> std::optional<double>& { return s.dem.max_timestep; }, non_negative("s"),
+                      "the stable bound", "... never above this (0: the stable bound)", true);
     t.number("oscillation_fraction", [](S& s) -> double& { return s.dem.oscillation_fraction; }, share,
              "dt at most this over the stiffest contact's frequency");
     t.number("hertz_fraction", [](S& s) -> double& { return s.dem.hertz_fraction; }, share,

@@ -25,7 +25,7 @@ sim::SimulationSettings dem_settings(const Experiment& e, int threads, const Rea
   set.min_grains_per_thread = 1000;  // measured: 2 threads pay off from about 2000 grains
   set.sort_every = 20;               // poured grains arrive in time order, not in space order
   set.shortcuts = e.shortcuts.dem;
-  if (set.shortcuts.max_timestep <= 0.0) set.shortcuts.max_timestep = experiment_stable_timestep(e);
+  if (!set.shortcuts.max_timestep) set.shortcuts.max_timestep = experiment_stable_timestep(e);
   return set;
 }
 

@@ -61,7 +61,7 @@ void DemSystem::return_isolated_to_flight() {
 // build every few tens of steps.)
 void DemSystem::check_ballistic_joins() {
   if (ballistic_.empty()) return;
-  const double skin = settings_.skin > 0.0 ? settings_.skin : automatic_skin(2.0 * p_.radius[ballistic_[0]]);
+  const double skin = settings_.skin ? *settings_.skin : automatic_skin(2.0 * p_.radius[ballistic_[0]]);
   const std::size_t nb = ballistic_.size();
   // Pairs on course to touch, each pair tested once, in order of height: a
   // pair further apart in z than the largest cutoff ends the inner loop, so

@@ -58,7 +58,7 @@ void DemSystem::sort_grains_by_cell() {
   }
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(lo[a]) || !std::isfinite(hi[a])) return;  // the list build reports it
-  const double cell = 2.0 * rmax + settings_.skin;
+  const double cell = 2.0 * rmax + settings_.skin.value_or(automatic_skin(2.0 * rmax));
   long dim[3];
   for (int a = 0; a < 3; ++a) dim[a] = std::min(1L << 20, static_cast<long>((hi[a] - lo[a]) / cell) + 1);
   const long cells = dim[0] * dim[1] * dim[2];
@@ -116,7 +116,7 @@ void DemSystem::save_state(StateArchive& a, const std::string& pre) const {
   list_.save(a, pre + "neighbors/");
   visit_state_arrays(*this, [&](const char* name, const auto& v) { a.put(pre + name, v); });
   a.put(pre + "scalars",
-        std::vector<double>{top_at_build_, hertz_coefficient_, omega2_max_, last_dt_, time_, settings_.skin, wake_floor_});
+        std::vector<double>{top_at_build_, hertz_coefficient_, omega2_max_, last_dt_, time_, settings_.skin.value_or(0.0), wake_floor_});  // 0: no skin fixed yet
   a.put_value(pre + "steps", static_cast<std::int64_t>(steps_));
   a.put(pre + "flags", std::vector<char>{static_cast<char>(need_rebuild_), static_cast<char>(forces_valid_)});
   a.put_value(pre + "diagnostics", diag_);
@@ -157,7 +157,8 @@ void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
   std::vector<double> sc;
   a.get(pre + "scalars", sc);
   if (sc.size() != 7) throw std::runtime_error("checkpoint: DEM scalars have the wrong shape");
-  top_at_build_ = sc[0]; hertz_coefficient_ = sc[1]; omega2_max_ = sc[2]; last_dt_ = sc[3]; time_ = sc[4]; settings_.skin = sc[5];
+  top_at_build_ = sc[0]; hertz_coefficient_ = sc[1]; omega2_max_ = sc[2]; last_dt_ = sc[3]; time_ = sc[4];
+  settings_.skin = sc[5] > 0.0 ? std::optional<double>(sc[5]) : std::nullopt;
   wake_floor_ = sc[6];
   steps_ = a.get_value<std::int64_t>(pre + "steps");
   std::vector<char> flags;

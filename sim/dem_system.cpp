@@ -19,7 +19,7 @@ DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
   workers_ = settings_.threads;
   last_dt_ = settings_.timestep;
   Shortcuts& sc = settings_.shortcuts;
-  if (sc.max_timestep <= 0.0) sc.max_timestep = settings_.timestep;
+  if (!sc.max_timestep) sc.max_timestep = settings_.timestep;
 }
 
 void DemSystem::wake_all() {
@@ -97,7 +97,7 @@ void DemSystem::note_one_material() {
 
 void DemSystem::rebuild_neighbors() {
   ++sleep_epoch_;  // new rows (and the grains may be renumbered)
-  if (settings_.skin <= 0.0 && p_.size() > 0) {
+  if (!settings_.skin && p_.size() > 0) {
     // Fixed once, from the grains of the first build (an empty system has
     // no pairs whatever the skin, so it waits for grains).
     double rmax = 0.0;
@@ -107,7 +107,7 @@ void DemSystem::rebuild_neighbors() {
   if (settings_.sort_every > 0 && diag_.neighbor_rebuilds % settings_.sort_every == 0) sort_grains_by_cell();
   const bool mask = settings_.shortcuts.ballistic;
   try {
-    list_.build(p_, settings_.skin, team_, workers(), mask ? in_list_.data() : nullptr);
+    list_.build(p_, settings_.skin.value_or(0.0), team_, workers(), mask ? in_list_.data() : nullptr);
     note_one_material();
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
@@ -118,7 +118,7 @@ void DemSystem::rebuild_neighbors() {
     cand.clear();
     for (std::size_t i = 0; i < n; ++i) {
       if ((!mask || in_list_[i]) &&
-          walls_[w].candidate_gap(p_.position(i), p_.radius[i], settings_.skin) < settings_.skin) {
+          walls_[w].candidate_gap(p_.position(i), p_.radius[i], *settings_.skin) < *settings_.skin) {
         cand.push_back(static_cast<int>(i));
       } else {
         wall_shear_[w][i] = Vec3{};  // cannot touch before the next rebuild
@@ -168,7 +168,7 @@ double DemSystem::choose_timestep() {
                                       hertz_contact_time(materials_.pair(a.first, w.material).effective_youngs, a.second, ma, 1.0));
     }
   }
-  double dt = sc.max_timestep;
+  double dt = *sc.max_timestep;
   if (omega2_max_ > 0.0) dt = std::min(dt, sc.oscillation_fraction / std::sqrt(omega2_max_));
   const double v = 2.0 * diag_.max_speed;  // closing speed of two grains at most
   if (v > 0.0 && hertz_coefficient_ < 1e300) dt = std::min(dt, sc.hertz_fraction * hertz_coefficient_ * std::pow(v, -0.2));

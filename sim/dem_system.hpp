@@ -2,6 +2,7 @@
 // velocity-Verlet integrator (as LIGGGHTS' nve/sphere: half kick, drift, forces
 // from x(n+1) and v(n+1/2), half kick).
 #pragma once
+#include <optional>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -42,7 +43,7 @@ struct Shortcuts {
   // hertz_fraction * t_Hertz(2 v_max)) from the stiffest current contact and
   // the fastest grain, never above max_timestep (the hard bound).
   bool adaptive_timestep = false;
-  double max_timestep = 0.0;        // s; 0 = the nominal time step (no gain)
+  std::optional<double> max_timestep;  // s; unset: the nominal time step (no gain)
   double oscillation_fraction = 0.2;
   double hertz_fraction = 0.1;
 };
@@ -51,7 +52,7 @@ struct SimulationSettings {
   double timestep = 0.0;          // s
   Vec3 gravity{0.0, 0.0, -common::kGravity};  // m/s^2
   ContactLaw law = ContactLaw::Liggghts;
-  double skin = 0.0;              // m; 0 = automatic_skin() of the largest grain at the first list build
+  std::optional<double> skin;     // m; unset: automatic_skin() of the largest grain, fixed at the first list build
   // The team: the force evaluation is cut into this many blocks, and the
   // results are deterministic for it (bit for bit, whichever threads run it).
   int threads = 1;

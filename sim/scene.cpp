@@ -89,7 +89,7 @@ void read_scene_section(const YamlReader& r, const YAML::Node& sc, Scene& s) {
     else if (law == "corrected") s.law = ContactLaw::Corrected;
     else r.fail(sc["contact_law"], "scene.contact_law", "unknown law '" + law + "' (allowed: liggghts, corrected)");
   }
-  s.skin = r.number(sc, "skin", "scene", non_negative("m"), 0.0);
+  if (sc["skin"].IsDefined()) s.skin = r.number(sc["skin"], "scene.skin", positive("m"));
   if (sc["sort_every"].IsDefined()) s.sort_every = static_cast<int>(r.integer(sc["sort_every"], "scene.sort_every", 0, 1000000));
   Range frac;
   frac.lo = 0.0; frac.lo_open = false; frac.hi = 0.05; frac.hi_open = false;
@@ -271,7 +271,7 @@ void write_scene_state(const Scene& scene, const DemSystem& sys, double duration
   if (scene.timestep) std::fprintf(f, "  timestep: %.17g\n", *scene.timestep);
   std::fprintf(f, "  gravity: [%.17g, %.17g, %.17g]\n  contact_law: %s\n", scene.gravity.x, scene.gravity.y,
                scene.gravity.z, scene.law == ContactLaw::Liggghts ? "liggghts" : "corrected");
-  if (scene.skin > 0) std::fprintf(f, "  skin: %.17g\n", scene.skin);
+  if (scene.skin) std::fprintf(f, "  skin: %.17g\n", *scene.skin);
   if (scene.sort_every > 0) std::fprintf(f, "  sort_every: %d\n", scene.sort_every);
   std::fprintf(f, "  allowed_initial_overlap: 0.05  # static contacts of the saved state\n");
   if (scene.max_impact_speed) std::fprintf(f, "  max_impact_speed: %.17g\n", *scene.max_impact_speed);

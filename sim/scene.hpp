@@ -28,7 +28,7 @@ struct Scene {
   std::optional<double> timestep;  // user-given; otherwise the recommended bound
   Vec3 gravity{0.0, 0.0, -common::kGravity};
   ContactLaw law = ContactLaw::Liggghts;
-  double skin = 0.0;  // 0 = automatic
+  std::optional<double> skin;  // m; unset: automatic
   int sort_every = 0;  // list builds between renumberings of the grains in cell order (0 = never)
   std::optional<double> max_impact_speed;
   // Initial overlaps accepted, as a fraction of the smaller radius (a settled

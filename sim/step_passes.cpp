@@ -117,7 +117,8 @@ void DemSystem::forces_after_drift(const Drift& d) {
     DemSystem& s;
     ~ForgetPacked() { s.rows_packed_ = false; }
   } forget{*this};
-  const double limit = 0.25 * settings_.skin * settings_.skin;
+  // Without a skin yet (no grains listed so far) every step rebuilds.
+  const double skin = settings_.skin.value_or(0.0), limit = 0.25 * skin * skin;
   const bool moved_too_far = !(d.moved <= limit);  // NaN counts as moved
   const bool rebuild = need_rebuild_ || moved_too_far || !d.have_reference;
   if (settings_.shortcuts.ballistic && !rebuild && !(d.spring_clock <= limit)) forget_separated_springs();

@@ -72,7 +72,7 @@ TEST(KeyTables, TheReferenceFileRunsAsTheEmbeddedDefault) {
   EXPECT_EQ(body(resolved_yaml(from_ref)), body(resolved_yaml(embedded)));
   const std::string md = experiment_keys_markdown();
   for (const auto& key : protocol_fields().keys()) EXPECT_NE(md.find("| `" + key + "` |"), std::string::npos) << key;
-  for (const auto& key : shortcut_fields().keys()) EXPECT_NE(ref.find("  " + key + ": "), std::string::npos) << key;
+  for (const auto& key : shortcut_fields().keys()) EXPECT_NE(ref.find(" " + key + ": "), std::string::npos) << key;  // set, or "# key: rule"
   for (const auto& key : rig::noise_fields().keys()) EXPECT_NE(ref.find(key + ": "), std::string::npos) << key;
 }
 

@@ -137,6 +137,7 @@ TEST(Skin, ChosenFromTheGrainsNotFromAnEmptySystem) {
   sys.add_particle({0, 0, 0.01}, {}, {}, 0.002, ref.glass);
   sys.add_particle({0.0043, 0, 0.01}, {}, {}, 0.0015, ref.glass);
   sys.step();
-  EXPECT_DOUBLE_EQ(sys.settings().skin, sim::automatic_skin(0.004));
+  ASSERT_TRUE(sys.settings().skin.has_value());
+  EXPECT_DOUBLE_EQ(*sys.settings().skin, sim::automatic_skin(0.004));
   EXPECT_DOUBLE_EQ(sim::automatic_skin(0.004), 4e-4);
 }
