@@ -255,7 +255,7 @@ int compare(const CompareOptions& o) {
   double noise_kg[2] = {0.0, 0.0};  // wall, base
   for (const auto& ps : e.sensors.paths)
     for (int q = 0; q < 2; ++q)
-      if (ps.path.name == (q == 0 ? "wall" : "base"))
+      if (ps.path.role() == (q == 0 ? rig::PathRole::Tube : rig::PathRole::Base))
         noise_kg[q] = rig::step_noise_sd(e.sensors, ps, static_cast<int>(steps), d.expected_window_s, d.averaging_s, 4);
   const double mass_noise = std::hypot(noise_kg[0], noise_kg[1]);
   char given[160];

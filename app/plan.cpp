@@ -172,7 +172,7 @@ void ranges_and_files(const protocols::Experiment& full, const rig::PathSensors*
     if (!ps) continue;
     // A gauge carries half its path; the base carries the whole fill, the wall
     // at most a fraction of it (take half, beyond the paper's largest).
-    const double load_kg = 0.5 * (ps->path.name == "base" ? 1.1 * total_mass : 0.5 * total_mass);
+    const double load_kg = 0.5 * (ps->path.role() == rig::PathRole::Base ? 1.1 * total_mass : 0.5 * total_mass);
     const double volts = load_kg * common::kGravity * ps->bridge.volts_per_newton();
     rep.say("- %s gauges: up to %.3g kg each, %.3g mV at the ADC against a range of +-%.3g mV: %s.\n",
             ps->path.name.c_str(), load_kg, volts * 1e3, ps->adc.range * 1e3,
@@ -208,8 +208,8 @@ int plan(const protocols::Experiment& full, const PlanOptions& o) {
   const rig::PathSensors* wall = nullptr;
   const rig::PathSensors* base = nullptr;
   for (const auto& ps : full.sensors.paths) {
-    if (ps.path.name == "wall") wall = &ps;
-    if (ps.path.name == "base") base = &ps;
+    if (ps.path.role() == rig::PathRole::Tube && !wall) wall = &ps;
+    if (ps.path.role() == rig::PathRole::Base && !base) base = &ps;
   }
   auto noise_of = [&](const rig::PathSensors* ps) {
     return ps ? rig::step_noise_sd(full.sensors, *ps, steps, step_time, full.protocol.averaging_window, 4) : 0.0;

@@ -219,7 +219,7 @@ int plan_campaign(const std::string& campaign, const protocols::Experiment& e, c
   // The gauges' noise alone on a step value, from the experiment's sensors.
   const rig::PathSensors* wall = nullptr;
   for (const auto& ps : e.sensors.paths)
-    if (ps.path.name == "wall") wall = &ps;
+    if (ps.path.role() == rig::PathRole::Tube && !wall) wall = &ps;
   const double step_time = e.pour_duration() + e.protocol.waiting_time;
   const double noise_kg =
       wall ? rig::step_noise_sd(e.sensors, *wall, e.step_count(), step_time, e.protocol.averaging_window, 4) : 0.0;

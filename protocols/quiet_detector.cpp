@@ -2,12 +2,14 @@
 
 #include <algorithm>
 
+#include "rig/load_path.hpp"
+
 namespace protocols {
 
 QuietDetector::QuietDetector(const ShortcutSpec& spec, const sim::DemSystem& sys) : spec_(spec) {
   for (std::size_t w = 0; w < sys.walls().size(); ++w) {
-    if (sys.walls()[w].name == "tube") wall_[0] = static_cast<int>(w);
-    if (sys.walls()[w].name == "base") wall_[1] = static_cast<int>(w);
+    if (sys.walls()[w].name == rig::kTubeWall) wall_[0] = static_cast<int>(w);
+    if (sys.walls()[w].name == rig::kBaseWall) wall_[1] = static_cast<int>(w);
   }
 }
 

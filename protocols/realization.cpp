@@ -74,8 +74,9 @@ Realization::Realization(const Experiment& exp, int index_, int threads_, const 
   if (e.tube.hanging) {
     for (const rig::PathSensors& ps : acq.spec().paths)
       for (std::size_t w = 0; w < sys.walls().size(); ++w)
-        if (ps.path.name == "wall" && sys.walls()[w].name == ps.path.wall) hanging.emplace(sys, w, ps.path.mount);
-    if (!hanging) throw common::InputError(e.source + ": tube.hanging needs a sensors path named wall (its mount)");
+        if (!hanging && ps.path.role() == rig::PathRole::Tube && sys.walls()[w].name == ps.path.wall)
+          hanging.emplace(sys, w, ps.path.mount);
+    if (!hanging) throw common::InputError(e.source + ": tube.hanging needs a sensors path on the tube (wall: tube; its mount)");
   }
   if (!control.snapshot_dir.empty() && e.snapshot_interval > 0) {
     vtk.emplace(control.snapshot_dir, "grains");

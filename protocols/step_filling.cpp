@@ -32,11 +32,16 @@ void summarise(RealizationResult& out, const rig::Acquisition& acq, bool check_f
   // Step values from the acquisition: the gauges' and the DEM's window means.
   for (std::size_t k = 0; k < out.steps.size() && k < out.acquisition.steps.size(); ++k) {
     const auto& st = out.acquisition.steps[k];
+    // The first path on each of the rig's walls is the one steps.csv reports.
+    bool tube_seen = false, base_seen = false;
     for (std::size_t q = 0; q < acq_spec.paths.size(); ++q) {
-      if (acq_spec.paths[q].path.name == "wall") {
+      const rig::PathRole role = acq_spec.paths[q].path.role();
+      if (role == rig::PathRole::Tube && !tube_seen) {
+        tube_seen = true;
         out.steps[k].wall_force_kg = st.lab_mean_kg[q];
         out.steps[k].dem_wall_force_kg = st.truth_mean_kg[q];
-      } else if (acq_spec.paths[q].path.name == "base") {
+      } else if (role == rig::PathRole::Base && !base_seen) {
+        base_seen = true;
         out.steps[k].base_force_kg = st.lab_mean_kg[q];
         out.steps[k].dem_base_force_kg = st.truth_mean_kg[q];
       }

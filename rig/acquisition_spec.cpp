@@ -12,13 +12,13 @@ AcquisitionSpec default_acquisition() {
   AcquisitionSpec a;
   PathSensors wall;
   wall.path.name = "wall";
-  wall.path.wall = "tube";
+  wall.path.wall = kTubeWall;
   wall.path.sign = +1.0;  // F_w,z: positive when the grains push the tube up
   wall.path.mount = {40.0, 0.05, 0.4};
   wall.resolution_kg = 0.001;
   PathSensors base;
   base.path.name = "base";
-  base.path.wall = "base";
+  base.path.wall = kBaseWall;
   base.path.sign = -1.0;  // the base is loaded downwards
   base.path.mount = {80.0, 0.05, 1.0};
   base.resolution_kg = 0.0023;
@@ -49,7 +49,7 @@ const common::Section<AcquisitionSpec>& sensors_fields() {
 const common::Section<PathSensors>& path_fields() {
   static const auto table = [] {
     common::Section<PathSensors> t("sensors.paths[]", "One load path (`sensors.paths`): a wall, its mount, its two gauges. "
-                                                      "A path named base starts from the base's defaults, any other from the wall's.");
+                                                      "A path on the base plate (wall: base) starts from the base's defaults, any other from the wall's.");
     t.text("name", [](PathSensors& p) -> std::string& { return p.path.name; }, "names its channels and files").required();
     t.text("wall", [](PathSensors& p) -> std::string& { return p.path.wall; }, "the DEM wall whose force it reads (tube, base)").required();
     t.choice("direction", [](PathSensors& p) -> double& { return p.path.sign; },
@@ -110,8 +110,9 @@ namespace {
 PathSensors read_path(const common::YamlReader& r, const YAML::Node& n, const std::string& q,
                       const std::vector<PathSensors>& defaults) {
   r.expect_map(n, q);
-  const std::string name = r.string(r.require(n, "name", q), q + ".name");
-  PathSensors ps = name == "base" ? defaults[1] : defaults[0];
+  // The base plate's path starts from the base's defaults (its mount, its resolution), any other from the wall's.
+  const std::string wall = r.string(r.require(n, "wall", q), q + ".wall");
+  PathSensors ps = wall == kBaseWall ? defaults[1] : defaults[0];
   path_fields().read(r, n, ps, q, {"noise"});
   if (n["noise"].IsDefined()) {
     const std::string qn = q + ".noise";

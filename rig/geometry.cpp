@@ -1,5 +1,7 @@
 #include "rig/geometry.hpp"
 
+#include "rig/load_path.hpp"
+
 #include <stdexcept>
 
 namespace rig {
@@ -57,13 +59,13 @@ std::vector<sim::Wall> rig_walls(const RigGeometry& g, const sim::MaterialTable&
   if (tube_mat < 0) throw std::invalid_argument("rig geometry: unknown tube material '" + g.tube_contact_material() + "'");
   if (base_mat < 0) throw std::invalid_argument("rig geometry: unknown base material '" + g.base_material + "'");
   sim::Wall base;
-  base.name = "base";
+  base.name = kBaseWall;
   base.shape = sim::WallShape::Plane;
   base.point = {0, 0, 0};
   base.direction = {0, 0, 1};
   base.material = base_mat;
   sim::Wall tube;
-  tube.name = "tube";
+  tube.name = kTubeWall;
   tube.shape = sim::WallShape::Cylinder;
   tube.point = {0, 0, 0};
   tube.direction = {0, 0, 1};

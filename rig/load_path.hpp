@@ -18,11 +18,18 @@
 
 namespace rig {
 
+// The DEM walls the rig builds (rig_walls), and what a load path carries by
+// the wall it reads: the tube's, the base plate's, or another wall of a scene.
+inline constexpr const char* kTubeWall = "tube";
+inline constexpr const char* kBaseWall = "base";
+enum class PathRole { Tube, Base, Other };
+
 struct LoadPathSpec {
-  std::string name;        // e.g. "wall", "base"
+  std::string name;        // names its channels and files, e.g. "wall", "base"
   std::string wall;        // the DEM wall whose tally feeds it
   double sign = 1.0;       // +1: load = F_z on the wall (wall: positive up); -1: load = -F_z (base: positive down)
   MountSpec mount;
+  PathRole role() const { return wall == kTubeWall ? PathRole::Tube : wall == kBaseWall ? PathRole::Base : PathRole::Other; }
 };
 
 class LoadPathRecorder {

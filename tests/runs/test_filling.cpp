@@ -429,6 +429,31 @@ TEST(StepFilling, ResumeJudgesTheCheckpointsExperimentByContentNotLayout) {
   fs::remove_all(dir);
 }
 
+// A load path's role comes from the wall it reads, not from its name: the
+// paths renamed, steps.csv reports the same wall and base forces, and the
+// base plate's path starts from the base's defaults (its 80 Hz mount).
+TEST(StepFilling, ALoadPathsRoleIsItsWallNotItsName) {
+  const std::vector<std::string> common = {"protocol.steps=1", "protocol.waiting_time=0.05", "protocol.averaging_window=0.01"};
+  auto with = [&](const std::string& paths) {
+    std::vector<std::string> sets = common;
+    sets.push_back("sensors.paths=" + paths);
+    return load_experiment_text(tiny_text(), "tiny.yaml", sets);
+  };
+  const Experiment named = with("[{name: wall, wall: tube}, {name: base, wall: base}]");
+  const Experiment renamed = with("[{name: tube gauges, wall: tube}, {name: plate, wall: base}]");
+  EXPECT_EQ(renamed.sensors.paths[1].path.role(), rig::PathRole::Base);
+  EXPECT_DOUBLE_EQ(renamed.sensors.paths[1].path.mount.natural_frequency, named.sensors.paths[1].path.mount.natural_frequency);
+  EXPECT_DOUBLE_EQ(renamed.sensors.paths[1].path.mount.natural_frequency, 80.0);
+  EXPECT_DOUBLE_EQ(renamed.sensors.paths[1].resolution_kg, 0.0023);
+  const RealizationResult a = run_realization(named, 0, 1), b = run_realization(renamed, 0, 1);
+  ASSERT_EQ(a.steps.size(), 1u);
+  ASSERT_EQ(b.steps.size(), 1u);
+  EXPECT_NE(a.steps[0].base_force_kg, 0.0);
+  EXPECT_EQ(a.steps[0].wall_force_kg, b.steps[0].wall_force_kg);
+  EXPECT_EQ(a.steps[0].base_force_kg, b.steps[0].base_force_kg);
+  EXPECT_EQ(a.steps[0].dem_wall_force_kg, b.steps[0].dem_wall_force_kg);
+}
+
 // A checkpoint taken inside a step by an earlier build keeps the step's place
 // in a layout this build does not read: it is refused, never misread.
 TEST(StepFilling, AnEarlierBuildsMidStepCheckpointIsRefused) {
