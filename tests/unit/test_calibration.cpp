@@ -217,3 +217,12 @@ TEST(Calibration, FreeDecaysAreLocatedAfterEachPoursLastImpact) {
 }
 
 }  // namespace
+
+// The Student point that covers what one standard error covers for a normal
+// (0.8413), against the t distribution's quantiles (scipy.stats.t.ppf).
+TEST(Calibration, TheStudentFactorForFewDecaysIsTheTQuantile) {
+  EXPECT_NEAR(sensors::one_sigma_student(1), 1.8373, 2e-4);
+  EXPECT_NEAR(sensors::one_sigma_student(2), 1.3213, 2e-4);
+  EXPECT_NEAR(sensors::one_sigma_student(3), 1.1969, 2e-4);
+  EXPECT_NEAR(sensors::one_sigma_student(10), 1.0526, 2e-4);
+}
