@@ -375,7 +375,8 @@ RingDownFit fit_ring_down(const std::vector<double>& x, const std::vector<std::p
 double one_sigma_student(int dof) {
   if (dof <= 0) return std::numeric_limits<double>::infinity();
   if (dof == 1) return 1.8373;
-  // Cornish-Fisher series about z = 1, within 2e-4 from two degrees of freedom.
+  if (dof == 2) return 1.3213;
+  // Cornish-Fisher series about z = 1, within 2e-4 from three degrees of freedom.
   const double n = dof;
   return 1.0 + 0.5 / n + 0.25 / (n * n) + 0.0625 / (n * n * n);
 }
