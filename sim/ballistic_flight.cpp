@@ -18,7 +18,7 @@ namespace sim {
 // the pairs not touching, as that build would have, without building.
 void DemSystem::forget_separated_springs() {
   list_.forget_separated();
-  x_at_forget_ = p_.x; y_at_forget_ = p_.y; z_at_forget_ = p_.z;
+  flight_.x_at_forget = p_.x; flight_.y_at_forget = p_.y; flight_.z_at_forget = p_.z;
   ++diag_.spring_forgets;
 }
 
@@ -32,23 +32,23 @@ void DemSystem::forget_separated_springs() {
 // no wall within a skin.
 void DemSystem::return_isolated_to_flight() {
   const int n = static_cast<int>(p_.size());
-  std::vector<int>& entries = entries_of_grain_;
+  std::vector<int>& entries = flight_.entries_of_grain;
   entries.assign(n, 0);
   const std::size_t m = list_.pairs();
   for (std::size_t k = 0; k < m; ++k) { ++entries[list_.row[k]]; ++entries[list_.neighbor[k]]; }
-  for (const std::vector<int>& cand : wall_candidates_)  // within a skin of a wall (this build's lists)
-    for (int i : cand) ++entries[i];
+  for (const WallGrains& wg : wall_grains_)  // within a skin of a wall (this build's lists)
+    for (int i : wg.candidates) ++entries[i];
   constexpr char kAwake = static_cast<char>(GrainState::Awake);
   bool any = false;
   for (int i = 0; i < n; ++i) {
-    if (state_[i] != kAwake || !in_list_[i] || entries[i] != 0) continue;
+    if (state_[i] != kAwake || !flight_.in_list[i] || entries[i] != 0) continue;
     state_[i] = static_cast<char>(GrainState::Ballistic);
-    in_list_[i] = 0;
-    quiet_time_[i] = 0.0;
-    ballistic_.push_back(i);
+    flight_.in_list[i] = 0;
+    sleep_.quiet_time[i] = 0.0;
+    flight_.grains.push_back(i);
     any = true;
   }
-  if (any) std::sort(ballistic_.begin(), ballistic_.end());
+  if (any) std::sort(flight_.grains.begin(), flight_.grains.end());
 }
 
 // A ballistic grain joins the DEM (the list is rebuilt this step) when it comes
@@ -60,27 +60,27 @@ void DemSystem::return_isolated_to_flight() {
 // touching: joined high up, they would fall through the list and force a list
 // build every few tens of steps.)
 void DemSystem::check_ballistic_joins() {
-  if (ballistic_.empty()) return;
-  const double skin = settings_.skin ? *settings_.skin : automatic_skin(2.0 * p_.radius[ballistic_[0]]);
-  const std::size_t nb = ballistic_.size();
+  if (flight_.grains.empty()) return;
+  const double skin = settings_.skin ? *settings_.skin : automatic_skin(2.0 * p_.radius[flight_.grains[0]]);
+  const std::size_t nb = flight_.grains.size();
   // Pairs on course to touch, each pair tested once, in order of height: a
   // pair further apart in z than the largest cutoff ends the inner loop, so
   // the stream of poured grains costs about one test per grain, not nb^2.
-  std::vector<int>& order = ballistic_order_;  // reused: no allocation in the step
+  std::vector<int>& order = flight_.order;  // reused: no allocation in the step
   order.resize(nb);
   double rmax = 0.0;
-  for (std::size_t a = 0; a < nb; ++a) { order[a] = static_cast<int>(a); rmax = std::max(rmax, p_.radius[ballistic_[a]]); }
+  for (std::size_t a = 0; a < nb; ++a) { order[a] = static_cast<int>(a); rmax = std::max(rmax, p_.radius[flight_.grains[a]]); }
   std::sort(order.begin(), order.end(), [&](int a, int b) {
-    const double za = p_.z[ballistic_[a]], zb = p_.z[ballistic_[b]];
+    const double za = p_.z[flight_.grains[a]], zb = p_.z[flight_.grains[b]];
     return za < zb || (za == zb && a < b);
   });
-  std::vector<char>& on_course = ballistic_on_course_;
+  std::vector<char>& on_course = flight_.on_course;
   on_course.assign(nb, 0);
   const double cut_max = 2.0 * rmax + skin;
   for (std::size_t a = 0; a < nb; ++a) {
-    const int i = ballistic_[order[a]];
+    const int i = flight_.grains[order[a]];
     for (std::size_t b = a + 1; b < nb; ++b) {
-      const int j = ballistic_[order[b]];
+      const int j = flight_.grains[order[b]];
       const double dz = p_.z[i] - p_.z[j];
       if (!(-dz < cut_max)) break;
       const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], cut = p_.radius[i] + p_.radius[j] + skin;
@@ -96,25 +96,25 @@ void DemSystem::check_ballistic_joins() {
       if (closest2 < touch * touch) on_course[order[a]] = on_course[order[b]] = 1;
     }
   }
-  std::vector<int>& keep = ballistic_keep_;
+  std::vector<int>& keep = flight_.keep;
   keep.clear();
   bool joined = false;
   for (std::size_t a = 0; a < nb; ++a) {
-    const int i = ballistic_[a];
+    const int i = flight_.grains[a];
     const Vec3 c = p_.position(i);
     const double ri = p_.radius[i];
     bool near = on_course[a] != 0;
     for (std::size_t w = 0; w < walls_.size() && !near; ++w) near = walls_[w].candidate_gap(c, ri, skin) < skin;
-    if (!near && c.z - ri < top_at_build_ + 1.5 * skin) near = list_.any_within(p_, c, ri, skin, 0.5 * skin, in_list_.data());
+    if (!near && c.z - ri < top_at_build_ + 1.5 * skin) near = list_.any_within(p_, c, ri, skin, 0.5 * skin, flight_.in_list.data());
     if (near) {
       state_[i] = static_cast<char>(GrainState::Awake);
-      in_list_[i] = 1;
+      flight_.in_list[i] = 1;
       joined = true;
     } else {
       keep.push_back(i);
     }
   }
-  ballistic_.swap(keep);
+  flight_.grains.swap(keep);
   if (joined) need_rebuild_ = true;
 }
 

@@ -65,17 +65,17 @@ class ForcePass {
   const PairCoefficients* one_kind_ = nullptr;
 
   void prepare() {
-    s_.thread_buffers_.resize(team_);
-    s_.thread_tallies_.resize(team_);
-    for (auto& t : s_.thread_tallies_) t.resize(s_.walls_.size());
-    s_.pair_scratch_.resize(team_);
-    s_.wall_touch_.resize(team_);
+    s_.threads_.buffers.resize(team_);
+    s_.threads_.tallies.resize(team_);
+    for (auto& t : s_.threads_.tallies) t.resize(s_.walls_.size());
+    s_.threads_.pair_scratch.resize(team_);
+    s_.threads_.wall_touch.resize(team_);
     // The shortcut variant runs the wide kernel too: its extra duties are
     // the reference loads and the stiffest contact, which the kernel keeps,
     // and the wake tests of pairs with a sleeping grain, which rows near a
     // sleeping grain leave to the one-pair-at-a-time loop.
     none_asleep_ = !sleeping_ || n_ == 0 || std::memchr(state_, kAsleep, static_cast<std::size_t>(n_)) == nullptr;
-    if (four_wide_ && !none_asleep_ && s_.row_near_sleeper_epoch_ != s_.sleep_epoch_) mark_rows_near_sleepers();
+    if (four_wide_ && !none_asleep_ && s_.sleep_.rows_epoch != s_.sleep_.epoch) mark_rows_near_sleepers();
     one_kind_ = s_.one_material_ >= 0 ? &s_.materials_.pair(s_.one_material_, s_.one_material_) : nullptr;
     // The half kick and drift just before may have packed the rows and
     // started the packed sums at the weight (kick_drift_pack); that holds for
@@ -94,19 +94,19 @@ class ForcePass {
     // and a block that read it while it was rewritten would miss grains
     // (rare: the first evaluation, and after the grains are sorted).
     repack_ = four_wide_ && !rows_packed_;
-    s_.thread_max_overlap_.assign(team_, 0.0);
-    s_.thread_omega2_.assign(team_, 0.0);
+    s_.threads_.max_overlap.assign(team_, 0.0);
+    s_.threads_.omega2.assign(team_, 0.0);
   }
 
   void mark_rows_near_sleepers() {
     const NeighborList& list = s_.list_;
-    s_.row_near_sleeper_.assign(static_cast<std::size_t>(std::max(rows_, 0)), 0);
+    s_.sleep_.row_near_sleeper.assign(static_cast<std::size_t>(std::max(rows_, 0)), 0);
     for (int i = 0; i < rows_; ++i) {
       bool t = state_[i] == kAsleep;
       for (int k = list.offset[i]; k < list.offset[i + 1]; ++k) t |= state_[list.neighbor[k]] == kAsleep;
-      s_.row_near_sleeper_[i] = t;
+      s_.sleep_.row_near_sleeper[i] = t;
     }
-    s_.row_near_sleeper_epoch_ = s_.sleep_epoch_;
+    s_.sleep_.rows_epoch = s_.sleep_.epoch;
   }
 
   void pack(int b, int e) {
@@ -118,14 +118,14 @@ class ForcePass {
   }
 
   void make_split() {
-    if (team_ > 1 && s_.split_.team != team_) s_.split_team(team_);
+    if (team_ > 1 && s_.threads_.split.team != team_) s_.split_team(team_);
   }
 
   // The work is cut into team_ blocks (the split, which fixes every sum's
   // order) and run by up to that many threads (the workers); a worker runs
   // blocks w, w + workers, ... So the results depend on the team alone.
   void run_blocks() {
-    const int workers = std::min(team_, s_.workers_);
+    const int workers = std::min(team_, s_.threads_.workers);
     if (workers <= 1) {
       // One thread runs every block in order: the sums of a team of team_.
       if (repack_) pack(0, n_);
@@ -136,8 +136,8 @@ class ForcePass {
       return;
     }
     // split_team_was is read before the team, so every thread takes the same branch.
-    const int split_team_was = s_.split_.team;
-    s_.team_.run(workers, [&](int w, int nw) {
+    const int split_team_was = s_.threads_.split.team;
+    s_.threads_.team.run(workers, [&](int w, int nw) {
       if (repack_)
         for (int b = w; b < team_; b += nw) {
           int pb, pe;
@@ -150,10 +150,10 @@ class ForcePass {
       // kick-drift pass wrote before this team began.
       if (repack_ || split_team_was != team_) {
         if (w == 0) make_split();
-        s_.team_.barrier();
+        s_.threads_.team.barrier();
       }
       for (int b = w; b < team_; b += nw) block(b);
-      s_.team_.barrier();
+      s_.threads_.team.barrier();
       for (int b = w; b < team_; b += nw) seam(b);
     });
   }
@@ -171,12 +171,12 @@ class ForcePass {
     buffer.f4 = buffer.t4 = nullptr;
     int begin = 0, end = rows_, band = rows_, own_end = n_;
     if (!direct) {
-      begin = s_.split_.own[tid];
-      end = s_.split_.own[tid + 1];
-      band = s_.split_.band[tid];
+      begin = s_.threads_.split.own[tid];
+      end = s_.threads_.split.own[tid + 1];
+      band = s_.threads_.split.band[tid];
       own_end = tid + 1 == team_ ? n_ : end;  // grains without a row (in flight) go to the last block
       // Kept zero between steps: the owners clear what they have added.
-      std::vector<double>& buf = s_.thread_buffers_[tid];
+      std::vector<double>& buf = s_.threads_.buffers[tid];
       if (buf.size() != 6 * static_cast<std::size_t>(n_)) buf.assign(6 * static_cast<std::size_t>(n_), 0.0);
       buffer.fx = buf.data();
       buffer.fy = buffer.fx + n_; buffer.fz = buffer.fy + n_;
@@ -199,8 +199,8 @@ class ForcePass {
       one_pair_rows(begin, band, grains, max_ratio, omega2);
       one_pair_rows(band, end, buffer, max_ratio, omega2);
     }
-    s_.thread_max_overlap_[tid] = max_ratio;
-    s_.thread_omega2_[tid] = omega2;
+    s_.threads_.max_overlap[tid] = max_ratio;
+    s_.threads_.omega2[tid] = omega2;
     walls(tid, begin, own_end, direct);
   }
 
@@ -227,7 +227,7 @@ class ForcePass {
       kernel_rows(tid, rb, re, out, max_ratio, omega2);
       return;
     }
-    const char* near = s_.row_near_sleeper_.data();
+    const char* near = s_.sleep_.row_near_sleeper.data();
     for (int r = rb; r < re;) {
       int a = r;
       while (a < re && !near[a]) ++a;
@@ -248,7 +248,7 @@ class ForcePass {
         p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.radius.data(), p_.mass.data(), p_.material.data(),
         list.offset.data(), list.row.data(), list.neighbor.data(), list.touching.data(), list.shear_x.data(),
         list.shear_y.data(), list.shear_z.data(), s_.materials_.pair_data(), s_.materials_.pair_stride(), one_kind_, out.fx,
-        out.fy, out.fz, out.tx, out.ty, out.tz, out.f4, out.t4, s_.pair_scratch_[tid], rb, re, dt_, update_history_,
+        out.fy, out.fz, out.tx, out.ty, out.tz, out.f4, out.t4, s_.threads_.pair_scratch[tid], rb, re, dt_, update_history_,
         sleeping_ ? list.normal_ref.data() : nullptr, p_.inv_mass.data(), omega2);
     max_ratio = std::max(max_ratio, r);
   }
@@ -275,7 +275,7 @@ class ForcePass {
     }
   }
 
-  void request_wake(int i) { std::atomic_ref<char>(s_.wake_[i]).store(1, std::memory_order_relaxed); }
+  void request_wake(int i) { std::atomic_ref<char>(s_.sleep_.wake[i]).store(1, std::memory_order_relaxed); }
 
   // LIGGGHTS 3.8 keeps a separated pair's spring until the next rebuild (a
   // quick re-contact resumes it); the corrected law forgets it at once.
@@ -347,14 +347,14 @@ class ForcePass {
   void walls(int tid, int begin, int own_end, bool direct) {
     double wall_ratio = 0.0, wall_w2 = 0.0;
     for (std::size_t w = 0; w < s_.walls_.size(); ++w) {
-      const std::vector<int>& cand = s_.wall_candidates_[w];
+      const std::vector<int>& cand = s_.wall_grains_[w].candidates;
       int cb = 0, ce = static_cast<int>(cand.size());
       if (!direct) {
         cb = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), begin) - cand.begin());
         ce = static_cast<int>(std::lower_bound(cand.begin(), cand.end(), own_end) - cand.begin());
       }
       WallTally& whole = s_.walls_[w].tally;
-      WallTally& tally = direct ? whole : s_.thread_tallies_[tid][w];
+      WallTally& tally = direct ? whole : s_.threads_.tallies[tid][w];
       if (!direct) {
         tally.bin_z0 = whole.bin_z0;
         tally.bin_dz = whole.bin_dz;
@@ -363,18 +363,18 @@ class ForcePass {
       }
       wall_ratio = std::max(wall_ratio, s_.wall_contacts<Law, Shortcut>(w, cb, ce, tid, update_history_, wall_w2, tally));
     }
-    s_.thread_max_overlap_[tid] = std::max(s_.thread_max_overlap_[tid], wall_ratio);
-    s_.thread_omega2_[tid] = std::max(s_.thread_omega2_[tid], wall_w2);
+    s_.threads_.max_overlap[tid] = std::max(s_.threads_.max_overlap[tid], wall_ratio);
+    s_.threads_.omega2[tid] = std::max(s_.threads_.omega2[tid], wall_w2);
   }
 
   // Once every block's pairs are in: each owner adds the buffered pairs of
   // its grains, in block order (deterministic for a given team), and clears them.
   void seam(int tid) {
     double* const grains[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
-    const int begin = s_.split_.own[tid], own_end = tid + 1 == team_ ? n_ : s_.split_.own[tid + 1];
+    const int begin = s_.threads_.split.own[tid], own_end = tid + 1 == team_ ? n_ : s_.threads_.split.own[tid + 1];
     for (int t = 0; t < team_; ++t) {
-      const int lo = std::max(begin, s_.split_.band[t]), hi = std::min(own_end, s_.split_.reach[t]);
-      double* b = s_.thread_buffers_[t].data();
+      const int lo = std::max(begin, s_.threads_.split.band[t]), hi = std::min(own_end, s_.threads_.split.reach[t]);
+      double* b = s_.threads_.buffers[t].data();
       for (int c = 0; c < 6; ++c) {
         double* __restrict bc = b + static_cast<std::size_t>(c) * n_;
         double* __restrict fc = grains[c];
@@ -395,7 +395,7 @@ class ForcePass {
       WallTally& tally = s_.walls_[w].tally;
       DemSystem::clear_tally(tally);
       for (int t = 0; t < team_; ++t) {
-        const WallTally& part = s_.thread_tallies_[t][w];
+        const WallTally& part = s_.threads_.tallies[t][w];
         tally.force += part.force;
         tally.torque += part.torque;
         tally.contacts += part.contacts;
@@ -410,8 +410,8 @@ class ForcePass {
   void finish() {
     double m = 0.0, w2 = 0.0;
     for (int t = 0; t < team_; ++t) {
-      m = std::max(m, s_.thread_max_overlap_[t]);
-      w2 = std::max(w2, s_.thread_omega2_[t]);
+      m = std::max(m, s_.threads_.max_overlap[t]);
+      w2 = std::max(w2, s_.threads_.omega2[t]);
     }
     s_.diag_.max_overlap_ratio = m;
     s_.omega2_max_ = w2;

@@ -40,7 +40,7 @@ std::string DemSystem::describe_overlap(double worst_ratio) const {
                "grains " + std::to_string(p_.id[i]) + " and " + std::to_string(p_.id[j]));
     }
   for (std::size_t w = 0; w < walls_.size(); ++w)
-    for (int i : wall_candidates_[w]) {
+    for (int i : wall_grains_[w].candidates) {
       Vec3 n;
       const double gap = walls_[w].surface_gap(p_.position(i), p_.radius[i], n);
       if (gap >= 0.0) continue;
@@ -77,11 +77,11 @@ double DemSystem::elastic_energy() const {
       e += HertzHistory::elastic_energy(pc, r_eff, delta, xi2);
     }
   for (std::size_t w = 0; w < walls_.size(); ++w)
-    for (int i : wall_candidates_[w]) {
+    for (int i : wall_grains_[w].candidates) {
       Vec3 n;
       const double gap = walls_[w].surface_gap(p_.position(i), p_.radius[i], n);
       if (gap >= 0.0) continue;
-      const Vec3& xi = wall_shear_[w][i];
+      const Vec3& xi = wall_grains_[w].shear[i];
       e += HertzHistory::elastic_energy(materials_.pair(p_.material[i], walls_[w].material), p_.radius[i], -gap, dot(xi, xi));
     }
   return e;
@@ -101,7 +101,7 @@ std::vector<double> DemSystem::contact_load() const {
       load[j] += f;
     }
   for (std::size_t w = 0; w < walls_.size(); ++w)
-    for (int i : wall_candidates_[w]) {
+    for (int i : wall_grains_[w].candidates) {
       Vec3 n;
       const double gap = walls_[w].surface_gap(p_.position(i), p_.radius[i], n);
       if (gap >= 0.0) continue;
@@ -117,16 +117,16 @@ void DemSystem::check_energy() {
     check_finite();  // names the grain
     throw SimulationError("the energy is not finite at t = " + std::to_string(time_) + " s (blow-up)");
   }
-  if (energy_ref_valid_) {
+  if (energy_.valid) {
     // Floor: a millionth of the grains' weight times their radius (a bed at rest).
     double floor = 0.0;
     for (std::size_t i = 0; i < p_.size(); ++i) floor += 1e-6 * p_.mass[i] * norm(settings_.gravity) * p_.radius[i];
-    const double rise = e - energy_ref_, allowed = settings_.energy_tolerance * energy_ref_scale_ + floor;
+    const double rise = e - energy_.reference, allowed = settings_.energy_tolerance * energy_.scale + floor;
     if (rise > allowed) {
       std::ostringstream os;
       os.precision(3);
-      os << "energy rose by " << rise << " J without a source between step " << energy_ref_step_ << " and step " << steps_
-         << " (t = " << time_ << " s); the kinetic + elastic energy was " << energy_ref_scale_ << " J (tolerance "
+      os << "energy rose by " << rise << " J without a source between step " << energy_.step << " and step " << steps_
+         << " (t = " << time_ << " s); the kinetic + elastic energy was " << energy_.scale << " J (tolerance "
          << settings_.energy_tolerance * 100.0 << "%). ";
       // Likely cause: the step against the Hertz bound of the fastest grain on the stiffest pair.
       double vmax = 0.0;
@@ -147,10 +147,10 @@ void DemSystem::check_energy() {
       throw SimulationError(os.str());
     }
   }
-  energy_ref_ = e;
-  energy_ref_scale_ = kinetic + elastic;
-  energy_ref_valid_ = true;
-  energy_ref_step_ = steps_;
+  energy_.reference = e;
+  energy_.scale = kinetic + elastic;
+  energy_.valid = true;
+  energy_.step = steps_;
 }
 
 double DemSystem::kinetic_energy() const {

@@ -34,13 +34,13 @@ void DemSystem::visit_state_arrays(Self& self, F&& f) {
   f("y_at_build", self.y_at_build_);
   f("z_at_build", self.z_at_build_);
   f("grain_state", self.state_);
-  f("wake", self.wake_);
-  f("quiet_time", self.quiet_time_);
-  f("ballistic", self.ballistic_);
-  f("in_list", self.in_list_);
-  f("x_at_forget", self.x_at_forget_);
-  f("y_at_forget", self.y_at_forget_);
-  f("z_at_forget", self.z_at_forget_);
+  f("wake", self.sleep_.wake);
+  f("quiet_time", self.sleep_.quiet_time);
+  f("ballistic", self.flight_.grains);
+  f("in_list", self.flight_.in_list);
+  f("x_at_forget", self.flight_.x_at_forget);
+  f("y_at_forget", self.flight_.y_at_forget);
+  f("z_at_forget", self.flight_.z_at_forget);
 }
 
 // Renumbers the grains in the order of their cells (a stable counting sort), so
@@ -91,9 +91,9 @@ void DemSystem::sort_grains_by_cell() {
   visit_state_arrays(*this, [&](const char* name, auto& v) {
     if (std::strcmp(name, "ballistic") != 0) permute(v);  // indices, remapped below
   });
-  for (auto& s : wall_shear_) permute(s);
-  for (int& b : ballistic_) b = new_of_old[b];
-  std::sort(ballistic_.begin(), ballistic_.end());
+  for (WallGrains& wg : wall_grains_) permute(wg.shear);
+  for (int& b : flight_.grains) b = new_of_old[b];
+  std::sort(flight_.grains.begin(), flight_.grains.end());
   list_.renumber(new_of_old);
   need_rebuild_ = true;
   rows_packed_ = false;  // packed in the old order
@@ -109,21 +109,21 @@ void DemSystem::save_state(StateArchive& a, const std::string& pre) const {
     a.put_value(q + "tally_contacts", static_cast<std::int32_t>(t.contacts));
     a.put(q + "tally_bin_force", t.bin_force);
     a.put(q + "tally_bin_normal_force", t.bin_normal_force);
-    a.put(q + "candidates", wall_candidates_[w]);
-    a.put(q + "shear", wall_shear_[w]);
-    a.put(q + "hits", wall_hits_[w]);
+    a.put(q + "candidates", wall_grains_[w].candidates);
+    a.put(q + "shear", wall_grains_[w].shear);
+    a.put(q + "hits", wall_grains_[w].hits);
   }
   list_.save(a, pre + "neighbors/");
   visit_state_arrays(*this, [&](const char* name, const auto& v) { a.put(pre + name, v); });
   a.put(pre + "scalars",
-        std::vector<double>{top_at_build_, hertz_coefficient_, omega2_max_, last_dt_, time_, settings_.skin.value_or(0.0), wake_floor_});  // 0: no skin fixed yet
+        std::vector<double>{top_at_build_, hertz_coefficient_, omega2_max_, last_dt_, time_, settings_.skin.value_or(0.0), sleep_.wake_floor});  // 0: no skin fixed yet
   a.put_value(pre + "steps", static_cast<std::int64_t>(steps_));
   a.put(pre + "flags", std::vector<char>{static_cast<char>(need_rebuild_), static_cast<char>(forces_valid_)});
   a.put_value(pre + "diagnostics", diag_);
 }
 
 void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
-  ++sleep_epoch_;
+  ++sleep_.epoch;
   for_each_grain_array(p_, [&](const char* name, auto& v) { a.get(pre + "grains/" + name, v); });
   const std::size_t n = p_.x.size();
   for_each_grain_array(p_, [&](const char* name, const auto& v) {
@@ -142,24 +142,24 @@ void DemSystem::load_state(const StateArchive& a, const std::string& pre) {
     t.contacts = a.get_value<std::int32_t>(q + "tally_contacts");
     a.get(q + "tally_bin_force", t.bin_force);
     a.get(q + "tally_bin_normal_force", t.bin_normal_force);
-    a.get(q + "candidates", wall_candidates_[w]);
-    a.get(q + "shear", wall_shear_[w]);
-    a.get(q + "hits", wall_hits_[w]);
-    if (wall_shear_[w].size() != n || wall_hits_[w].size() != wall_candidates_[w].size())
+    a.get(q + "candidates", wall_grains_[w].candidates);
+    a.get(q + "shear", wall_grains_[w].shear);
+    a.get(q + "hits", wall_grains_[w].hits);
+    if (wall_grains_[w].shear.size() != n || wall_grains_[w].hits.size() != wall_grains_[w].candidates.size())
       throw std::runtime_error("checkpoint: wall contact history is inconsistent");
   }
   list_.load(a, pre + "neighbors/");
-  split_.team = 0;  // made again from the loaded list
+  threads_.split.team = 0;  // made again from the loaded list
   note_one_material();
   visit_state_arrays(*this, [&](const char* name, auto& v) { a.get(pre + name, v); });
-  if (state_.size() != n || wake_.size() != n || quiet_time_.size() != n || in_list_.size() != n)
+  if (state_.size() != n || sleep_.wake.size() != n || sleep_.quiet_time.size() != n || flight_.in_list.size() != n)
     throw std::runtime_error("checkpoint: grain states are inconsistent");
   std::vector<double> sc;
   a.get(pre + "scalars", sc);
   if (sc.size() != 7) throw std::runtime_error("checkpoint: DEM scalars have the wrong shape");
   top_at_build_ = sc[0]; hertz_coefficient_ = sc[1]; omega2_max_ = sc[2]; last_dt_ = sc[3]; time_ = sc[4];
   settings_.skin = sc[5] > 0.0 ? std::optional<double>(sc[5]) : std::nullopt;
-  wake_floor_ = sc[6];
+  sleep_.wake_floor = sc[6];
   steps_ = a.get_value<std::int64_t>(pre + "steps");
   std::vector<char> flags;
   a.get(pre + "flags", flags);

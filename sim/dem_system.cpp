@@ -16,16 +16,16 @@ DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
     : materials_(std::move(materials)), settings_(settings) {
   if (!(settings_.timestep > 0.0)) throw std::invalid_argument("time step must be positive");
   settings_.threads = std::max(1, settings_.threads);
-  workers_ = settings_.threads;
+  threads_.workers = settings_.threads;
   last_dt_ = settings_.timestep;
   Shortcuts& sc = settings_.shortcuts;
   if (!sc.max_timestep) sc.max_timestep = settings_.timestep;
 }
 
 void DemSystem::wake_all() {
-  ++sleep_epoch_;
+  ++sleep_.epoch;
   for (std::size_t i = 0; i < state_.size(); ++i)
-    if (state_[i] == static_cast<char>(GrainState::Asleep)) { state_[i] = static_cast<char>(GrainState::Woken); quiet_time_[i] = 0.0; }
+    if (state_[i] == static_cast<char>(GrainState::Asleep)) { state_[i] = static_cast<char>(GrainState::Woken); sleep_.quiet_time[i] = 0.0; }
 }
 
 std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3& omega, double radius,
@@ -39,18 +39,16 @@ std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3
     if (!materials_.has_pair(material, m)) throw std::invalid_argument("no interaction between two particle materials");
   const auto id = static_cast<std::int64_t>(p_.size());
   const std::size_t i = p_.add(id, pos, vel, omega, radius, materials_.material(material).density, material);
-  for (auto& s : wall_shear_) s.emplace_back();
+  for (WallGrains& wg : wall_grains_) wg.shear.emplace_back();
   state_.push_back(static_cast<char>(settings_.shortcuts.ballistic ? GrainState::Ballistic : GrainState::Awake));
-  ++sleep_epoch_;
-  if (settings_.shortcuts.ballistic) ballistic_.push_back(static_cast<int>(i));
-  wake_.push_back(0);
-  quiet_time_.push_back(0.0);
-  in_list_.push_back(settings_.shortcuts.ballistic ? 0 : 1);
+  ++sleep_.epoch;
+  if (settings_.shortcuts.ballistic) flight_.grains.push_back(static_cast<int>(i));
+  sleep_.wake.push_back(0);
+  sleep_.quiet_time.push_back(0.0);
+  flight_.in_list.push_back(settings_.shortcuts.ballistic ? 0 : 1);
   hertz_coefficient_ = 0.0;  // recomputed for the new grain kinds
-  if (energy_ref_valid_) {  // a source: the new grain's energy
-    const double m = p_.mass[i];
-    energy_ref_ += 0.5 * m * dot(vel, vel) + 0.5 * dot(omega, omega) / p_.inv_inertia[i] - m * dot(settings_.gravity, pos);
-  }
+  const double m = p_.mass[i];  // a source: the new grain's energy
+  energy_.add(0.5 * m * dot(vel, vel) + 0.5 * dot(omega, omega) / p_.inv_inertia[i] - m * dot(settings_.gravity, pos));
   if (!settings_.shortcuts.ballistic) {
     invalidate_neighbors();
   } else {
@@ -61,7 +59,7 @@ std::size_t DemSystem::add_particle(const Vec3& pos, const Vec3& vel, const Vec3
     p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
     if (x_at_build_.size() + 1 == p_.size()) {
       x_at_build_.push_back(pos.x); y_at_build_.push_back(pos.y); z_at_build_.push_back(pos.z);
-      x_at_forget_.push_back(pos.x); y_at_forget_.push_back(pos.y); z_at_forget_.push_back(pos.z);
+      flight_.x_at_forget.push_back(pos.x); flight_.y_at_forget.push_back(pos.y); flight_.z_at_forget.push_back(pos.z);
     } else {
       need_rebuild_ = true;
     }
@@ -73,9 +71,8 @@ std::size_t DemSystem::add_wall(const Wall& wall) {
   for (int m : p_.material)
     if (!materials_.has_pair(m, wall.material)) throw std::invalid_argument("no interaction for wall " + wall.name);
   walls_.push_back(wall);
-  wall_shear_.emplace_back(p_.size());
-  wall_candidates_.emplace_back();
-  wall_hits_.emplace_back();
+  wall_grains_.emplace_back();
+  wall_grains_.back().shear.resize(p_.size());
   invalidate_neighbors();
   return walls_.size() - 1;
 }
@@ -96,7 +93,7 @@ void DemSystem::note_one_material() {
 }
 
 void DemSystem::rebuild_neighbors() {
-  ++sleep_epoch_;  // new rows (and the grains may be renumbered)
+  ++sleep_.epoch;  // new rows (and the grains may be renumbered)
   if (!settings_.skin && p_.size() > 0) {
     // Fixed once, from the grains of the first build (an empty system has
     // no pairs whatever the skin, so it waits for grains).
@@ -107,35 +104,35 @@ void DemSystem::rebuild_neighbors() {
   if (settings_.sort_every > 0 && diag_.neighbor_rebuilds % settings_.sort_every == 0) sort_grains_by_cell();
   const bool mask = settings_.shortcuts.ballistic;
   try {
-    list_.build(p_, settings_.skin.value_or(0.0), team_, workers(), mask ? in_list_.data() : nullptr);
+    list_.build(p_, settings_.skin.value_or(0.0), threads_.team, workers(), mask ? flight_.in_list.data() : nullptr);
     note_one_material();
   } catch (const std::runtime_error& e) {
     throw SimulationError(std::string(e.what()) + " at t = " + std::to_string(time_) + " s");
   }
   const std::size_t n = p_.size();
   for (std::size_t w = 0; w < walls_.size(); ++w) {
-    auto& cand = wall_candidates_[w];
+    auto& cand = wall_grains_[w].candidates;
     cand.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      if ((!mask || in_list_[i]) &&
+      if ((!mask || flight_.in_list[i]) &&
           walls_[w].candidate_gap(p_.position(i), p_.radius[i], *settings_.skin) < *settings_.skin) {
         cand.push_back(static_cast<int>(i));
       } else {
-        wall_shear_[w][i] = Vec3{};  // cannot touch before the next rebuild
+        wall_grains_[w].shear[i] = Vec3{};  // cannot touch before the next rebuild
       }
     }
-    wall_hits_[w].assign(cand.size(), WallHit{});
+    wall_grains_[w].hits.assign(cand.size(), WallHit{});
   }
   // After the wall candidates: a grain on none of their lists is far from
   // every wall, and a grain it returns to flight is on none of them.
   if (mask) return_isolated_to_flight();
   top_at_build_ = -1e300;
   for (std::size_t i = 0; i < n; ++i)
-    if (!mask || in_list_[i]) top_at_build_ = std::max(top_at_build_, p_.z[i] + p_.radius[i]);
+    if (!mask || flight_.in_list[i]) top_at_build_ = std::max(top_at_build_, p_.z[i] + p_.radius[i]);
   x_at_build_ = p_.x; y_at_build_ = p_.y; z_at_build_ = p_.z;
-  if (mask) { x_at_forget_ = p_.x; y_at_forget_ = p_.y; z_at_forget_ = p_.z; }
+  if (mask) { flight_.x_at_forget = p_.x; flight_.y_at_forget = p_.y; flight_.z_at_forget = p_.z; }
   need_rebuild_ = false;
-  split_.team = 0;  // made again from this list at the next force evaluation
+  threads_.split.team = 0;  // made again from this list at the next force evaluation
   ++diag_.neighbor_rebuilds;
   diag_.neighbor_pairs = list_.pairs();
 }

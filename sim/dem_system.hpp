@@ -10,6 +10,7 @@
 
 #include "common/units.hpp"
 #include "sim/contact_law.hpp"
+#include "sim/dem_parts.hpp"
 #include "sim/material.hpp"
 #include "sim/neighbor_list.hpp"
 #include "sim/packed_rows.hpp"
@@ -104,46 +105,6 @@ struct StepDiagnostics {
   double max_speed = 0.0;                  // largest grain speed after the last step, m/s
 };
 
-namespace detail {
-// Scratch of the brute-force pair kernel, per thread: the touching entries of a
-// chunk of rows. (Per-thread scratch is aligned to a cache line: two threads'
-// objects side by side in a vector would share one, and each write of one
-// would cost the other a transfer between cores.)
-struct alignas(64) PairScratch {
-  std::vector<int> k;
-  void reserve(std::size_t n) {
-    if (k.size() < n) k.resize(n);
-  }
-};
-// The touching wall contacts of a thread's candidates (the wide wall law):
-// candidate index, grain, normal and overlap in; force and n x F_t out. Sized
-// once per wall block and written by index, so a contact costs a few stores
-// and no capacity tests.
-struct alignas(64) WallTouchScratch {
-  std::vector<int> c, grain;
-  std::vector<double> nx, ny, nz, overlap, fx, fy, fz, qx, qy, qz;
-  int size = 0;
-  void start(int candidates) {
-    const std::size_t need = static_cast<std::size_t>(candidates);
-    if (c.size() < need) {
-      c.resize(need);
-      grain.resize(need);
-      for (auto* v : {&nx, &ny, &nz, &overlap, &fx, &fy, &fz, &qx, &qy, &qz}) v->resize(need);
-    }
-    size = 0;
-  }
-  void push(int cand, int i, const Vec3& n, double d) {
-    c[size] = cand; grain[size] = i; nx[size] = n.x; ny[size] = n.y; nz[size] = n.z; overlap[size] = d;
-    ++size;
-  }
-};
-// A block's share of a wall tally's sums, kept in registers and stored once
-// at the block's end (not a load and store of the tally per contact).
-struct TallySums {
-  Vec3 force, torque;
-  int contacts = 0;
-};
-}  // namespace detail
 
 template <ContactLaw Law, bool Shortcut>
 class ForcePass;  // one force evaluation, in stages (sim/contact_forces.cpp)
@@ -171,16 +132,16 @@ class DemSystem {
   void wake_all();
   // Sleeping grains whose centre lies below z ignore wake requests (the
   // deep-bed rest while a step pours); -infinity (the default) lifts it.
-  void set_wake_floor(double z) { wake_floor_ = z; }
-  double wake_floor() const { return wake_floor_; }
+  void set_wake_floor(double z) { sleep_.wake_floor = z; }
+  double wake_floor() const { return sleep_.wake_floor; }
   std::int64_t step_count() const { return steps_; }
   const SimulationSettings& settings() const { return settings_; }
   const MaterialTable& materials() const { return materials_; }
   const ParticleArrays& particles() const { return p_; }
   // Changing positions or velocities only; add grains with add_particle().
-  ParticleArrays& particles_mutable() { invalidate_neighbors(); energy_ref_valid_ = false; return p_; }
+  ParticleArrays& particles_mutable() { invalidate_neighbors(); energy_.valid = false; return p_; }
   const std::vector<Wall>& walls() const { return walls_; }
-  Wall& wall(std::size_t k) { invalidate_neighbors(); energy_ref_valid_ = false; return walls_[k]; }
+  Wall& wall(std::size_t k) { invalidate_neighbors(); energy_.valid = false; return walls_[k]; }
   // Moves wall k rigidly to `point` at `velocity`, by far less than the
   // neighbour skin (a tube on its mount moves micrometres): the contact lists
   // stay valid, and the energy guard counts the wall's work.
@@ -192,10 +153,10 @@ class DemSystem {
 
   // Threads running the team's blocks (1 to team_threads()): the run time
   // depends on it, the results do not.
-  int workers() const { return std::max(1, std::min(workers_, team_threads())); }
+  int workers() const { return std::max(1, std::min(threads_.workers, team_threads())); }
   // Fixes the workers (until the next choice, when choose_workers is on).
-  void set_workers(int w) { workers_ = std::max(1, w); }
-  const WorkerChoice& worker_choice() const { return worker_choice_; }
+  void set_workers(int w) { threads_.workers = std::max(1, w); }
+  const WorkerChoice& worker_choice() const { return threads_.choice; }
   // The team for the current grain count.
   int team_threads() const {
     const int nt = settings_.threads;
@@ -257,23 +218,10 @@ class DemSystem {
   SimulationSettings settings_;
   ParticleArrays p_;
   std::vector<Wall> walls_;
+  std::vector<WallGrains> wall_grains_;  // per wall
   NeighborList list_;
-  // Per wall: particles within the skin at the last rebuild, and per-particle history.
-  std::vector<std::vector<int>> wall_candidates_;
-  std::vector<std::vector<Vec3>> wall_shear_;
-  // Per wall and candidate, written by the contact loop and read by the tally,
-  // so the tally does not recompute the geometry.
-  struct WallHit {
-    Vec3 force;   // exerted on the wall
-    Vec3 point;   // contact point
-    Vec3 normal;  // from the wall into the grain
-    bool touching = false;
-    bool valid = false;  // computed since the last rebuild (a sleeping grain's is reused)
-  };
-  std::vector<std::vector<WallHit>> wall_hits_;
   std::vector<double> x_at_build_, y_at_build_, z_at_build_;
-  std::vector<std::vector<double>> thread_buffers_;  // per-thread f and torque, 6N (zero outside a step)
-  std::vector<std::vector<WallTally>> thread_tallies_;  // per thread and wall: its grains' share of the tally
+  double top_at_build_ = -1e300;   // highest grain top (z + r) in the list at the last rebuild
   static void clear_tally(WallTally& tally);
   // Wall w's contacts with its candidates [cb, ce) (sim/wall_contacts.cpp),
   // added to their grains, and their share of the wall's tally (cleared
@@ -283,24 +231,7 @@ class DemSystem {
   template <ContactLaw Law, bool Shortcut>
   double wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, detail::TallySums& sums,
                           WallTally& tally);
-  // How a team of two or more splits a force evaluation. Thread t owns the
-  // grains [own[t], own[t+1]) (the last one up to the grain count): their
-  // forces start at the weight (in the kick-drift pass, on the same blocks),
-  // and it adds its rows' pairs and its grains' wall contacts straight into
-  // them. The list is a half list (j > i), so only the
-  // rows from band[t] on reach grains of later threads: those go to its
-  // buffer (grains [band[t], reach[t])), which the owners add after the
-  // team's one barrier. The split balances list entries and wall candidates
-  // (the seam rows' entries weighed more), and is made from the list and the
-  // candidates alone (so a restart makes the same one). Without it each
-  // thread's buffer took all its pairs, and summing and clearing the 6N
-  // buffers across the cores cost as much as the contacts saved.
-  struct TeamSplit {
-    int team = 0;  // 0: none made since the last list build or load
-    std::vector<int> own, band, reach;
-    std::vector<std::int64_t> cost;  // scratch: running cost of the rows
-  };
-  TeamSplit split_;
+  ThreadSchedule threads_;
   void split_team(int team);
   // Thread tid's grains in the per-grain passes (kick, drift, packing): its
   // block of the force split when one is made for this team, so that a core
@@ -320,44 +251,18 @@ class DemSystem {
   // rows above are packed, and the packed sums start at the weight.
   bool rows_packed_ = false;
   int one_material_ = -1;  // every grain's material at the last list build or load, -1 if mixed
-  std::vector<detail::WallTouchScratch> wall_touch_;  // per thread, for the wide wall law
-  std::vector<detail::PairScratch> pair_scratch_;     // per thread, for the brute-force pair kernel
-  std::vector<double> thread_max_overlap_;
-  std::vector<char> state_;        // GrainState per grain
-  std::vector<char> wake_;         // wake requests raised by the contact loop
-  // Which list rows touch a sleeping grain (the row's grain or a neighbour),
-  // for the contact pass's choice of loop. It changes only when a grain falls
-  // asleep or wakes, or the list or the grains change: each of those bumps
-  // sleep_epoch_, and the flags are made again when their epoch is older.
-  std::vector<char> row_near_sleeper_;
-  std::uint64_t sleep_epoch_ = 1, row_near_sleeper_epoch_ = 0;
-  std::uint64_t asleep_count_epoch_ = 0;  // epoch of diag_.asleep (the count is redone when older)
-  std::vector<double> quiet_time_; // how long each awake grain has met the sleep test
-  std::vector<int> ballistic_;     // indices of ballistic grains
-  std::vector<int> ballistic_keep_, ballistic_order_;  // scratch for check_ballistic_joins()
-  std::vector<char> ballistic_on_course_;
-  std::vector<int> entries_of_grain_;  // scratch for return_isolated_to_flight()
-  // Positions at the last list build or spring forget (ballistic flight).
-  std::vector<double> x_at_forget_, y_at_forget_, z_at_forget_;
-  std::vector<char> in_list_;      // mask for the neighbour list (not ballistic)
-  double top_at_build_ = -1e300;   // highest grain top (z + r) in the list at the last rebuild
-  std::vector<double> thread_omega2_;  // largest contact omega^2 per thread (adaptive dt)
+  std::vector<char> state_;  // GrainState per grain
+  SleepSets sleep_;
+  BallisticFlight flight_;
+  EnergyGuard energy_;
   double hertz_coefficient_ = 0.0; // t_Hertz(v) = coefficient * v^-1/5 for the stiffest pair
   double omega2_max_ = 0.0;
   double last_dt_ = 0.0;
-  double wake_floor_ = -1e300;     // see set_wake_floor()
-  double energy_ref_ = 0.0;        // mechanical energy at the last check, plus grains added and moving walls' work since
-  double energy_ref_scale_ = 0.0;  // kinetic + elastic energy then
-  bool energy_ref_valid_ = false;
-  std::int64_t energy_ref_step_ = 0;
   Vec3 domain_lo_, domain_hi_;
   bool has_domain_ = false;
   StepDiagnostics diag_;
   double time_ = 0.0;
   std::int64_t steps_ = 0;
-  int workers_ = 1;
-  WorkerChoice worker_choice_;
-  ThreadTeam team_;  // the threads that run the passes (workers_ of them)
   bool need_rebuild_ = true;
   bool forces_valid_ = false;
 };

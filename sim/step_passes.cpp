@@ -17,7 +17,7 @@ using namespace detail;
 void DemSystem::step() {
   if (settings_.choose_workers) {
     const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-    workers_ = worker_choice_.at_step(now, team_threads());
+    threads_.workers = threads_.choice.at_step(now, team_threads());
   }
   if (!forces_valid_) {
     // First evaluation (as LIGGGHTS' setup): forces without advancing history.
@@ -31,15 +31,14 @@ void DemSystem::step() {
   forces_after_drift(drift);
   const double quiet_max = second_half_kick(dt);
   if (settings_.shortcuts.sleeping) sleep_transitions(quiet_max);
-  diag_.ballistic = ballistic_.size();
+  diag_.ballistic = flight_.grains.size();
   // A moving wall is a source: the work it does on the grains this step.
-  if (energy_ref_valid_)
-    for (const Wall& w : walls_)
-      if (w.velocity.x != 0.0 || w.velocity.y != 0.0 || w.velocity.z != 0.0) energy_ref_ -= dot(w.tally.force, w.velocity) * dt;
+  for (const Wall& w : walls_)
+    if (w.velocity.x != 0.0 || w.velocity.y != 0.0 || w.velocity.z != 0.0) energy_.add(-dot(w.tally.force, w.velocity) * dt);
   time_ += dt;
   ++steps_;
   // The first step sets the guard's reference (so even a short run is checked).
-  if (settings_.energy_check_interval > 0 && (!energy_ref_valid_ || steps_ % settings_.energy_check_interval == 0)) check_energy();
+  if (settings_.energy_check_interval > 0 && (!energy_.valid || steps_ % settings_.energy_check_interval == 0)) check_energy();
 }
 
 // Half kick and drift; the largest displacement since the last list build
@@ -75,15 +74,15 @@ DemSystem::Drift DemSystem::first_half_kick_and_drift(double dt) {
 #ifdef __AVX2__
     if (settings_.four_wide_contacts) {
       const DriftOutputs o = packing();
-      d.moved = parallel_blocks_max(team_, n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
+      d.moved = parallel_blocks_max(threads_.team, n, nt, [&](int b, int e) { return kick_drift_pack(a, o, b, e, dt, have_reference); }, owners);
       rows_packed_ = true;
       return d;
     }
 #endif
-    d.moved = parallel_blocks_max(team_, n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); }, owners);
+    d.moved = parallel_blocks_max(threads_.team, n, nt, [&](int b, int e) { return kick_drift(a, b, e, dt, have_reference); }, owners);
     return d;
   }
-  const bool clock = sc.ballistic && x_at_forget_.size() == p_.size();
+  const bool clock = sc.ballistic && flight_.x_at_forget.size() == p_.size();
   const DriftOutputs* pack = nullptr;
 #ifdef __AVX2__
   DriftOutputs o{};
@@ -93,13 +92,13 @@ DemSystem::Drift DemSystem::first_half_kick_and_drift(double dt) {
   }
 #endif
   char* state = state_.data();
-  const auto m2 = parallel_blocks_max2(team_, n, nt, [&](int b, int e) {
+  const auto m2 = parallel_blocks_max2(threads_.team, n, nt, [&](int b, int e) {
     return kick_drift_states_block(p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
                                    p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(),
                                    p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), p_.inv_mass.data(),
                                    p_.inv_inertia.data(), x_at_build_.data(), y_at_build_.data(),
-                                   z_at_build_.data(), clock ? x_at_forget_.data() : nullptr,
-                                   y_at_forget_.data(), z_at_forget_.data(), state, b, e, dt, have_reference, pack);
+                                   z_at_build_.data(), clock ? flight_.x_at_forget.data() : nullptr,
+                                   flight_.y_at_forget.data(), flight_.z_at_forget.data(), state, b, e, dt, have_reference, pack);
   }, owners);
   d.moved = m2.first;
   d.spring_clock = m2.second;
@@ -143,7 +142,7 @@ double DemSystem::second_half_kick(double dt) {
     if (nt <= 1) {
       kick(0, n);
     } else {
-      team_.run(nt, [&](int tid, int nw) {
+      threads_.team.run(nt, [&](int tid, int nw) {
         int b, e;
         owner_block(n, tid, nw, b, e);
         kick(b, e);
@@ -155,11 +154,11 @@ double DemSystem::second_half_kick(double dt) {
   const double vs2 = sc.sleep_speed * sc.sleep_speed, as = sc.sleep_acceleration * g;
   const char* state = state_.data();
   const auto owners = [&](int tid, int team, int& b, int& e) { owner_block(n, tid, team, b, e); };
-  const auto [v2max, quiet_max] = parallel_blocks_max2(team_, n, nt, [&](int b, int e) {
+  const auto [v2max, quiet_max] = parallel_blocks_max2(threads_.team, n, nt, [&](int b, int e) {
     return kick_sleep_test_block(p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
                                  p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(),
                                  p_.inv_mass.data(), p_.inv_inertia.data(), p_.mass.data(), p_.radius.data(),
-                                 quiet_time_.data(), state, b, e, dt, sc.sleeping, vs2, as);
+                                 sleep_.quiet_time.data(), state, b, e, dt, sc.sleeping, vs2, as);
   }, owners);
   diag_.max_speed = std::sqrt(v2max);
   return quiet_max;
@@ -172,27 +171,27 @@ double DemSystem::second_half_kick(double dt) {
 void DemSystem::sleep_transitions(double quiet_max) {
   const Shortcuts& sc = settings_.shortcuts;
   const int n = static_cast<int>(p_.size());
-  const bool no_transition = asleep_count_epoch_ == sleep_epoch_ && quiet_max < sc.sleep_time &&
-                             (n == 0 || std::memchr(wake_.data(), 1, static_cast<std::size_t>(n)) == nullptr);
+  const bool no_transition = sleep_.count_epoch == sleep_.epoch && quiet_max < sc.sleep_time &&
+                             (n == 0 || std::memchr(sleep_.wake.data(), 1, static_cast<std::size_t>(n)) == nullptr);
   if (no_transition) return;
   char* state = state_.data();
   std::size_t asleep = 0;
   for (int i = 0; i < n; ++i) {
-    if (wake_[i]) {
-      wake_[i] = 0;
-      if (state[i] == kAsleepState && p_.z[i] >= wake_floor_) {
-        state[i] = kWokenState; quiet_time_[i] = 0.0; ++diag_.wakes; ++sleep_epoch_;
+    if (sleep_.wake[i]) {
+      sleep_.wake[i] = 0;
+      if (state[i] == kAsleepState && p_.z[i] >= sleep_.wake_floor) {
+        state[i] = kWokenState; sleep_.quiet_time[i] = 0.0; ++diag_.wakes; ++sleep_.epoch;
       }
-    } else if (state[i] == kAwakeState && quiet_time_[i] >= sc.sleep_time) {
+    } else if (state[i] == kAwakeState && sleep_.quiet_time[i] >= sc.sleep_time) {
       state[i] = kAsleepState;
       p_.vx[i] = p_.vy[i] = p_.vz[i] = 0.0;
       p_.wx[i] = p_.wy[i] = p_.wz[i] = 0.0;
-      ++diag_.sleeps; ++sleep_epoch_;
+      ++diag_.sleeps; ++sleep_.epoch;
     }
     asleep += state[i] == kAsleepState;
   }
   diag_.asleep = asleep;
-  asleep_count_epoch_ = sleep_epoch_;
+  sleep_.count_epoch = sleep_.epoch;
 }
 
 }  // namespace sim

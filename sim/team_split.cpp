@@ -1,4 +1,4 @@
-// How a team of threads splits a force evaluation (see DemSystem::TeamSplit):
+// How a team of threads splits a force evaluation (see TeamSplit in sim/dem_parts.hpp):
 // the rows and grains each block owns, balanced by list entries and wall
 // candidates, and the seam rows whose sums go through a buffer.
 #include "sim/dem_system.hpp"
@@ -18,7 +18,7 @@ namespace sim {
 void DemSystem::split_team(int team) {
   constexpr int kWallWeight = 4;
   const int rows = static_cast<int>(list_.offset.size()) - 1;
-  TeamSplit& s = split_;
+  TeamSplit& s = threads_.split;
   s.team = team;
   s.own.assign(team + 1, 0);
   s.band.assign(team, 0);
@@ -26,8 +26,8 @@ void DemSystem::split_team(int team) {
   std::vector<std::int64_t>& cost = s.cost;  // kept: no allocation at each list build
   cost.assign(rows + 1, 0);
   for (int i = 0; i < rows; ++i) cost[i + 1] = list_.offset[i + 1] - list_.offset[i];
-  for (const std::vector<int>& cand : wall_candidates_)
-    for (int i : cand)
+  for (const WallGrains& wg : wall_grains_)
+    for (int i : wg.candidates)
       if (i < rows) cost[i + 1] += kWallWeight;
   auto cut = [&] {
     for (int t = 1; t < team; ++t) {
@@ -72,9 +72,9 @@ void DemSystem::split_team(int team) {
 }
 
 void DemSystem::owner_block(int n, int tid, int team, int& b, int& e) const {
-  if (team > 1 && split_.team == team && static_cast<int>(split_.own.size()) == team + 1) {
-    b = std::min(split_.own[tid], n);
-    e = tid + 1 == team ? n : std::min(split_.own[tid + 1], n);  // grains without a row go to the last thread
+  if (team > 1 && threads_.split.team == team && static_cast<int>(threads_.split.own.size()) == team + 1) {
+    b = std::min(threads_.split.own[tid], n);
+    e = tid + 1 == team ? n : std::min(threads_.split.own[tid + 1], n);  // grains without a row go to the last thread
   } else {
     thread_range(n, tid, team, b, e);
   }

@@ -9,7 +9,7 @@
 // so an idle team takes no CPU.
 //
 // Which thread runs which block never changes a result: the callers cut the
-// work into blocks that fix every sum's order (see DemSystem::TeamSplit).
+// work into blocks that fix every sum's order (see TeamSplit in sim/dem_parts.hpp).
 #pragma once
 #include <memory>
 #include <type_traits>

@@ -70,14 +70,14 @@ template <ContactLaw Law, bool Shortcut>
 double DemSystem::wall_contact_one(std::size_t w, int c, bool update_history, double& omega2, TallySums& sums,
                                    WallTally& tally) {
   const Wall& wall = walls_[w];
-  const int i = wall_candidates_[w][c];
-  WallHit& hit = wall_hits_[w][c];
+  const int i = wall_grains_[w].candidates[c];
+  WallHit& hit = wall_grains_[w].hits[c];
   const bool frozen = Shortcut && settings_.shortcuts.sleeping && state_[i] == static_cast<char>(GrainState::Asleep);
   const double ri = p_.radius[i];
   Vec3 nrm;
   const double gap = wall.surface_gap(p_.position(i), ri, nrm);
   if (gap >= 0.0) {
-    wall_shear_[w][i] = Vec3{};
+    wall_grains_[w].shear[i] = Vec3{};
     hit.touching = false;
     hit.valid = true;
     return 0.0;
@@ -92,7 +92,7 @@ double DemSystem::wall_contact_one(std::size_t w, int c, bool update_history, do
   s.r_eff = ri;
   s.m_eff = p_.mass[i];
   const PairCoefficients& pc = materials_.pair(p_.material[i], wall.material);
-  const ContactForce cf = hertz_history<Law>(pc, s, last_dt_, wall_shear_[w][i], update_history && !frozen);
+  const ContactForce cf = hertz_history<Law>(pc, s, last_dt_, wall_grains_[w].shear[i], update_history && !frozen);
   if (Shortcut && settings_.shortcuts.adaptive_timestep)
     omega2 = std::max(omega2, pc.step_stiffness * std::sqrt(s.r_eff * overlap) / s.m_eff);
   const Vec3 tq = cross(s.normal, cf.tangential);
@@ -106,9 +106,9 @@ template <ContactLaw Law, bool Shortcut>
 double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool update_history, double& omega2,
                                 WallTally& tally) {
   const Wall& wall = walls_[w];
-  const std::vector<int>& cand = wall_candidates_[w];
-  std::vector<Vec3>& shear = wall_shear_[w];
-  std::vector<WallHit>& hits = wall_hits_[w];
+  const std::vector<int>& cand = wall_grains_[w].candidates;
+  std::vector<Vec3>& shear = wall_grains_[w].shear;
+  std::vector<WallHit>& hits = wall_grains_[w].hits;
   const bool sleeping = Shortcut && settings_.shortcuts.sleeping;
   const char* state = state_.data();
   constexpr char kAsleep = static_cast<char>(GrainState::Asleep);
@@ -123,7 +123,7 @@ double DemSystem::wall_contacts(std::size_t w, int cb, int ce, int tid, bool upd
     return true;
   };
   if (settings_.four_wide_contacts && wide_law_lanes() > 0) {
-    WallTouchScratch& t = wall_touch_[tid];
+    WallTouchScratch& t = threads_.wall_touch[tid];
     t.start(ce - cb);
     const double* xr = packed_rows_.data();
     // The gaps, the shape's formula chosen once for the loop (surface_gap's
