@@ -166,6 +166,74 @@ void text_dataset(H5::Group& g, const std::string& name, const std::vector<std::
   if (n > 0) d.write(p.data(), type);
 }
 
+// The axes: each one's key and values, and a cases axis's overrides.
+void write_axes(H5::Group axes, const protocols::Sweep& w) {
+  for (std::size_t a = 0; a < w.axes.size(); ++a) {
+    H5::Group g = axes.createGroup(std::to_string(a));
+    text_attribute(g, "key", w.axes[a].key);
+    text_dataset(g, "values", w.axes[a].values);
+    if (!w.axes[a].is_cases()) continue;
+    std::vector<std::string> sets;
+    for (const auto& c : w.axes[a].cases) {
+      std::string t;
+      for (const auto& o : c) {
+        if (!t.empty()) t += "; ";
+        t += o;
+      }
+      sets.push_back(t);
+    }
+    text_dataset(g, "overrides", sets);
+  }
+}
+
+// Each point's values and its finished realizations' steps.csv columns.
+void write_points(H5::Group points, const protocols::Sweep& w, const std::vector<JobSteps>& jobs) {
+  for (int p = 0; p < w.points(); ++p) {
+    char name[16];
+    std::snprintf(name, sizeof name, "p%02d", p + 1);
+    H5::Group g = points.createGroup(name);
+    const auto v = w.point_values(p);
+    for (std::size_t a = 0; a < v.size(); ++a) text_attribute(g, w.axes[a].key, v[a]);
+    for (const auto& s : jobs) {
+      if (s.job.point != p) continue;
+      char rname[16];
+      std::snprintf(rname, sizeof rname, "r%d", s.job.realization);
+      H5::Group r = g.createGroup(rname);
+      integer_attribute(r, "seed", s.job.seed);
+      for (std::size_t c = 0; c < s.columns.size(); ++c) number_dataset(r, s.columns[c], s.values[c]);
+    }
+  }
+}
+
+// summary.csv's table, a dataset per column.
+void write_summary(H5::Group summary, const protocols::Sweep& w, const std::vector<SummaryRow>& rows) {
+  std::vector<double> point, step, n;
+  for (const auto& row : rows) {
+    point.push_back(row.point + 1);
+    step.push_back(row.step);
+    n.push_back(row.realizations);
+  }
+  number_dataset(summary, "point", point);
+  for (std::size_t a = 0; a < w.axes.size(); ++a) {
+    std::vector<std::string> v;
+    for (const auto& row : rows) v.push_back(w.point_values(row.point)[a]);
+    text_dataset(summary, w.axes[a].key, v);
+  }
+  number_dataset(summary, "step", step);
+  number_dataset(summary, "realizations", n);
+  for (int k = 0; k < kQuantityCount; ++k) {
+    std::vector<double> mean, sd, se;
+    for (const auto& row : rows) {
+      mean.push_back(row.mean[k]);
+      sd.push_back(row.sd[k]);
+      se.push_back(row.se[k]);
+    }
+    number_dataset(summary, std::string(kQuantities[k]) + "_mean", mean);
+    number_dataset(summary, std::string(kQuantities[k]) + "_sd", sd);
+    number_dataset(summary, std::string(kQuantities[k]) + "_se", se);
+  }
+}
+
 void write_campaign_h5(const protocols::Sweep& w, const std::vector<JobSteps>& jobs, const std::vector<SummaryRow>& rows,
                        const fs::path& path) {
   const fs::path tmp = path.string() + ".part";
@@ -179,69 +247,9 @@ void write_campaign_h5(const protocols::Sweep& w, const std::vector<JobSteps>& j
     integer_attribute(sweep, "realizations", w.realizations);
     integer_attribute(sweep, "seed", w.seed);
     text_dataset(sweep, "text", {common::read_text_file(w.file)});
-
-    H5::Group axes = file.createGroup("axes");
-    for (std::size_t a = 0; a < w.axes.size(); ++a) {
-      H5::Group g = axes.createGroup(std::to_string(a));
-      text_attribute(g, "key", w.axes[a].key);
-      text_dataset(g, "values", w.axes[a].values);
-      if (w.axes[a].is_cases()) {
-        std::vector<std::string> sets;
-        for (const auto& c : w.axes[a].cases) {
-          std::string t;
-          for (const auto& o : c) {
-            if (!t.empty()) t += "; ";
-            t += o;
-          }
-          sets.push_back(t);
-        }
-        text_dataset(g, "overrides", sets);
-      }
-    }
-
-    H5::Group points = file.createGroup("points");
-    for (int p = 0; p < w.points(); ++p) {
-      char name[16];
-      std::snprintf(name, sizeof name, "p%02d", p + 1);
-      H5::Group g = points.createGroup(name);
-      const auto v = w.point_values(p);
-      for (std::size_t a = 0; a < v.size(); ++a) text_attribute(g, w.axes[a].key, v[a]);
-      for (const auto& s : jobs) {
-        if (s.job.point != p) continue;
-        char rname[16];
-        std::snprintf(rname, sizeof rname, "r%d", s.job.realization);
-        H5::Group r = g.createGroup(rname);
-        integer_attribute(r, "seed", s.job.seed);
-        for (std::size_t c = 0; c < s.columns.size(); ++c) number_dataset(r, s.columns[c], s.values[c]);
-      }
-    }
-
-    H5::Group summary = file.createGroup("summary");
-    std::vector<double> point, step, n;
-    for (const auto& row : rows) {
-      point.push_back(row.point + 1);
-      step.push_back(row.step);
-      n.push_back(row.realizations);
-    }
-    number_dataset(summary, "point", point);
-    for (std::size_t a = 0; a < w.axes.size(); ++a) {
-      std::vector<std::string> v;
-      for (const auto& row : rows) v.push_back(w.point_values(row.point)[a]);
-      text_dataset(summary, w.axes[a].key, v);
-    }
-    number_dataset(summary, "step", step);
-    number_dataset(summary, "realizations", n);
-    for (int k = 0; k < kQuantityCount; ++k) {
-      std::vector<double> mean, sd, se;
-      for (const auto& row : rows) {
-        mean.push_back(row.mean[k]);
-        sd.push_back(row.sd[k]);
-        se.push_back(row.se[k]);
-      }
-      number_dataset(summary, std::string(kQuantities[k]) + "_mean", mean);
-      number_dataset(summary, std::string(kQuantities[k]) + "_sd", sd);
-      number_dataset(summary, std::string(kQuantities[k]) + "_se", se);
-    }
+    write_axes(file.createGroup("axes"), w);
+    write_points(file.createGroup("points"), w, jobs);
+    write_summary(file.createGroup("summary"), w, rows);
   } catch (const H5::Exception& e) {
     throw common::InputError(tmp.string() + ": cannot write the HDF5 file (" + e.getDetailMsg() + ")");
   }

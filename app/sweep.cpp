@@ -193,33 +193,30 @@ void print_sweep_estimate(const protocols::Sweep& w, int workers, const std::str
               clock_text(*std::max_element(free_at.begin(), free_at.end())).c_str());
 }
 
-int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers, bool quiet,
-              const std::string& self_exe) {
-  const fs::path out(out_dir);
-  const auto jobs = w.jobs();
-  const std::vector<std::size_t> pending = prepare_sweep_dir(w, out_dir);
-  int done = static_cast<int>(jobs.size() - pending.size());
-  const int kept = done;
-  if (!quiet)
-    std::printf("sweep %s: %d points x %d realizations = %zu jobs, %d finished before, %d workers of 1 thread\n",
-                w.file.c_str(), w.points(), w.realizations, jobs.size(), kept, workers);
-  g_stop = false;
-  std::signal(SIGINT, [](int) { g_stop = true; });
-  std::signal(SIGTERM, [](int) { g_stop = true; });
-  struct Running {
-    std::size_t job;
-    std::chrono::steady_clock::time_point start;
-  };
-  std::map<pid_t, Running> running;
+namespace {
+
+struct RunningJob {
+  std::size_t job;
+  std::chrono::steady_clock::time_point start;
+};
+
+// The sweep's state while it runs, and its progress line (every 30 s, and
+// when a job ends). The time to go is the expected CPU time of what is left
+// (protocols/run_cost.hpp), scaled by how the finished jobs' times compared
+// with their expectation.
+struct SweepRun {
+  const std::vector<protocols::SweepJob>& jobs;
+  const std::vector<std::size_t>& pending;
+  int workers;
+  bool quiet;
+  std::map<pid_t, RunningJob> running;
   std::size_t next = 0;
-  int failed = 0;
-  // The time to go: the expected CPU time of what is left (protocols/run_cost.hpp),
-  // scaled by how the finished jobs' times compared with their expectation.
+  int done = 0, failed = 0;
   double job_seconds = 0.0, job_expected = 0.0;
-  const double probe_ratio = cached_machine_speed_ratio();  // 1 with no probe cached
-  const auto t0 = std::chrono::steady_clock::now();
-  auto last_line = t0;
-  auto progress = [&](bool force) {
+  double probe_ratio = cached_machine_speed_ratio();  // 1 with no probe cached
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now(), last_line = t0;
+
+  void progress(bool force) {
     const auto now = std::chrono::steady_clock::now();
     if (quiet || (!force && now - last_line < std::chrono::seconds(30))) return;
     last_line = now;
@@ -231,25 +228,12 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
     const std::string eta = clock_text(left / workers) + (job_expected > 0.0 ? "" : " (estimated)");
     std::printf("sweep: %d of %zu jobs done, %zu running, %d failed; %s elapsed, about %s to go\n", done, jobs.size(),
                 running.size(), failed, clock_text(std::chrono::duration<double>(now - t0).count()).c_str(), eta.c_str());
-  };
-  while ((next < pending.size() && !g_stop) || !running.empty()) {
-    while (!g_stop && next < pending.size() && static_cast<int>(running.size()) < workers) {
-      const std::size_t k = pending[next++];
-      running[start_job(w, jobs[k], out_dir, self_exe)] = {k, std::chrono::steady_clock::now()};
-    }
-    if (g_stop)
-      for (const auto& [pid, r] : running) kill(pid, SIGTERM);  // each stops at a checkpoint
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, g_stop ? 0 : WNOHANG);
-    if (pid <= 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-      progress(false);
-      continue;
-    }
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const auto& job = jobs[it->second.job];
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.start).count();
+  }
+
+  // A job's process ended: done (and the campaign's outputs rewritten), or failed.
+  void ended(const protocols::Sweep& w, const std::string& out_dir, const RunningJob& r, int status) {
+    const auto& job = jobs[r.job];
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !g_stop) {
       mark_job_done(job, out_dir, secs);
       ++done;
@@ -260,20 +244,56 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
       ++failed;
       std::fprintf(stderr, "rig sweep: job %s failed (%s %d); its output: %s\n", job_name(job).c_str(),
                    WIFEXITED(status) ? "exit status" : "signal", WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status),
-                   (out / "logs").string().c_str());
+                   (fs::path(out_dir) / "logs").string().c_str());
     }
-    running.erase(it);
-    progress(true);
+  }
+};
+
+}  // namespace
+
+int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers, bool quiet,
+              const std::string& self_exe) {
+  const fs::path out(out_dir);
+  const auto jobs = w.jobs();
+  const std::vector<std::size_t> pending = prepare_sweep_dir(w, out_dir);
+  SweepRun run{jobs, pending, workers, quiet};
+  run.done = static_cast<int>(jobs.size() - pending.size());
+  const int kept = run.done;
+  if (!quiet)
+    std::printf("sweep %s: %d points x %d realizations = %zu jobs, %d finished before, %d workers of 1 thread\n",
+                w.file.c_str(), w.points(), w.realizations, jobs.size(), kept, workers);
+  g_stop = false;
+  std::signal(SIGINT, [](int) { g_stop = true; });
+  std::signal(SIGTERM, [](int) { g_stop = true; });
+  while ((run.next < pending.size() && !g_stop) || !run.running.empty()) {
+    while (!g_stop && run.next < pending.size() && static_cast<int>(run.running.size()) < workers) {
+      const std::size_t k = pending[run.next++];
+      run.running[start_job(w, jobs[k], out_dir, self_exe)] = {k, std::chrono::steady_clock::now()};
+    }
+    if (g_stop)
+      for (const auto& [pid, r] : run.running) kill(pid, SIGTERM);  // each stops at a checkpoint
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, g_stop ? 0 : WNOHANG);
+    if (pid <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      run.progress(false);
+      continue;
+    }
+    const auto it = run.running.find(pid);
+    if (it == run.running.end()) continue;
+    run.ended(w, out_dir, it->second, status);
+    run.running.erase(it);
+    run.progress(true);
   }
   const int finished = write_campaign_outputs(w, out_dir);
   if (!quiet)
     std::printf("sweep: %d of %zu jobs finished (%d this run), %d failed; wrote %s\n", finished, jobs.size(),
-                finished - kept, failed, (out / "summary.csv").string().c_str());
+                finished - kept, run.failed, (out / "summary.csv").string().c_str());
   if (g_stop) {
     std::fprintf(stderr, "rig sweep: stopped; the running jobs were checkpointed, and the same command resumes\n");
     return 130;
   }
-  return failed > 0 || finished < static_cast<int>(jobs.size()) ? 1 : 0;
+  return run.failed > 0 || finished < static_cast<int>(jobs.size()) ? 1 : 0;
 }
 
 }  // namespace rig_app

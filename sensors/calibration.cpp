@@ -49,50 +49,48 @@ double slope_standard_error(std::size_t n, double rate, double white, double pin
   return std::sqrt(var);
 }
 
-NoiseEstimate estimate_noise(const std::vector<double>& x, double rate, const NoiseModelBasis& basis) {
-  NoiseEstimate e;
+namespace {
+
+// The linear drift by least squares (its slope, per second) and the residual.
+std::vector<double> remove_drift(const std::vector<double>& x, double rate, double& slope) {
   const std::size_t n = x.size();
-  e.seconds = n / rate;
-  if (n < 64) return e;
-  // Linear drift by least squares, then the residual's spread.
   double st = 0, sx = 0, stt = 0, stx = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double t = i / rate;
     st += t; sx += x[i]; stt += t * t; stx += t * x[i];
   }
-  const double slope = (n * stx - st * sx) / (n * stt - st * st), icpt = (sx - slope * st) / n;
+  slope = (n * stx - st * sx) / (n * stt - st * st);
+  const double icpt = (sx - slope * st) / n;
   std::vector<double> r(n);
   for (std::size_t i = 0; i < n; ++i) r[i] = x[i] - icpt - slope * (i / rate);
-  e.drift_per_second = slope;
-  e.sigma = standard_deviation(r);
-  // Welch PSD with about 0.25 Hz bins where the stretch allows (at least 8 segments).
-  std::size_t seg = 1;
-  while (seg * 2 <= std::min<std::size_t>(n / 4, static_cast<std::size_t>(4.0 * rate))) seg *= 2;
-  const Spectrum s = welch_psd(r, rate, seg);
-  const double df = rate / seg, nyq = 0.5 * rate;
-  // Mains: a line at 50 or 60 Hz well above its neighbourhood.
+  return r;
+}
+
+// Mains: a line at 50 or 60 Hz well above its neighbourhood, and how many of
+// its harmonics stand out too.
+void find_mains(const Spectrum& s, double df, double nyq, NoiseEstimate& e) {
+  auto peak_ratio = [&](double f) {
+    const std::size_t k = static_cast<std::size_t>(std::llround(f / df));
+    if (k + 8 >= s.density.size() || k < 8) return 0.0;
+    double peak = 0.0;
+    for (std::size_t q = k - 2; q <= k + 2; ++q) peak = std::max(peak, s.density[q]);
+    double around = 0.0;
+    for (std::size_t q = k - 8; q <= k + 8; ++q)
+      if (q + 4 < k || q > k + 4) around += s.density[q];
+    return peak / (around / 10.0);
+  };
   for (double f0 : {50.0, 60.0}) {
-    auto peak_ratio = [&](double f) {
-      const std::size_t k = static_cast<std::size_t>(std::llround(f / df));
-      if (k + 8 >= s.density.size() || k < 8) return 0.0;
-      double peak = 0.0;
-      for (std::size_t q = k - 2; q <= k + 2; ++q) peak = std::max(peak, s.density[q]);
-      double around = 0.0;
-      for (std::size_t q = k - 8; q <= k + 8; ++q)
-        if (q + 4 < k || q > k + 4) around += s.density[q];
-      return peak / (around / 10.0);
-    };
     if (peak_ratio(f0) > 20.0) {
       e.mains_hz = f0;
       for (int h = 1; h <= 10 && h * f0 < nyq - 5 * df; ++h)
         if (peak_ratio(h * f0) > 5.0) e.harmonics = h;
-      break;
+      return;
     }
   }
-  const double guard = 4.0 * df;
-  // White floor: the top of the band (the 1/f part is negligible there).
-  e.white_floor = band_mean(s, 0.5 * nyq, 0.9 * nyq, e.mains_hz, guard);
-  // 1/f level C from (PSD - floor) f over the low band.
+}
+
+// The 1/f level C from (PSD - floor) f over the low band, away from the mains lines.
+double pink_level(const Spectrum& s, double df, double guard, const NoiseEstimate& e) {
   double c = 0.0;
   int m = 0;
   for (std::size_t k = 1; k < s.frequency.size(); ++k) {
@@ -105,18 +103,45 @@ NoiseEstimate estimate_noise(const std::vector<double>& x, double rate, const No
     c += (s.density[k] - e.white_floor) * f;
     ++m;
   }
-  e.pink_level = m ? std::max(0.0, c / m) : 0.0;
-  // Hum: the lines' power above the floor.
+  return m ? std::max(0.0, c / m) : 0.0;
+}
+
+// Hum: the mains lines' power above the white and 1/f floor.
+double hum_power(const Spectrum& s, double df, const NoiseEstimate& e) {
   double hum = 0.0;
-  if (e.mains_hz > 0.0) {
-    for (int h = 1; h <= e.harmonics; ++h) {
-      const std::size_t k = static_cast<std::size_t>(std::llround(h * e.mains_hz / df));
-      for (std::size_t q = k - 4; q <= k + 4 && q < s.density.size(); ++q) {
-        const double f = s.frequency[q];
-        hum += std::max(0.0, s.density[q] - e.white_floor - e.pink_level / f) * df;
-      }
+  if (e.mains_hz <= 0.0) return hum;
+  for (int h = 1; h <= e.harmonics; ++h) {
+    const std::size_t k = static_cast<std::size_t>(std::llround(h * e.mains_hz / df));
+    for (std::size_t q = k - 4; q <= k + 4 && q < s.density.size(); ++q) {
+      const double f = s.frequency[q];
+      hum += std::max(0.0, s.density[q] - e.white_floor - e.pink_level / f) * df;
     }
   }
+  return hum;
+}
+
+}  // namespace
+
+NoiseEstimate estimate_noise(const std::vector<double>& x, double rate, const NoiseModelBasis& basis) {
+  NoiseEstimate e;
+  const std::size_t n = x.size();
+  e.seconds = n / rate;
+  if (n < 64) return e;
+  double slope = 0.0;
+  const std::vector<double> r = remove_drift(x, rate, slope);
+  e.drift_per_second = slope;
+  e.sigma = standard_deviation(r);
+  // Welch PSD with about 0.25 Hz bins where the stretch allows (at least 8 segments).
+  std::size_t seg = 1;
+  while (seg * 2 <= std::min<std::size_t>(n / 4, static_cast<std::size_t>(4.0 * rate))) seg *= 2;
+  const Spectrum s = welch_psd(r, rate, seg);
+  const double df = rate / seg, nyq = 0.5 * rate;
+  find_mains(s, df, nyq, e);
+  const double guard = 4.0 * df;
+  // White floor: the top of the band (the 1/f part is negligible there).
+  e.white_floor = band_mean(s, 0.5 * nyq, 0.9 * nyq, e.mains_hz, guard);
+  e.pink_level = pink_level(s, df, guard, e);
+  const double hum = hum_power(s, df, e);
   // The emulator sets its 1/f level so that C / f integrates to the pink
   // variance over [f_low, nyq]: C ln(nyq / f_low).
   const double f_low = basis.pink_low_hz;
