@@ -71,7 +71,7 @@ void print_acquisition(const rig::AcquisitionSpec& spec, const rig::AcquisitionR
         }
   for (std::size_t q = 0; q < records.size(); ++q)
     std::printf("  %-6s gauges %+.5f kg, DEM truth %+.5f kg, clipped samples %zu\n", records[q].name.c_str(),
-                lab[q] / (n - k0), truth[q] / (n - k0), records[q].clipped[0] + records[q].clipped[1]);
+                lab[q] / (n - k0), truth[q] / (n - k0), records[q].clipped());
   for (const auto& st : result.steps) {
     std::printf("  step %d, mean over [%g, %g) s:", st.index, st.window.average_from, st.window.end);
     for (std::size_t k = 0; k < records.size(); ++k)

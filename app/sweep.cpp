@@ -205,6 +205,8 @@ struct RunningJob {
 // (protocols/run_cost.hpp), scaled by how the finished jobs' times compared
 // with their expectation.
 struct SweepRun {
+  SweepRun(const std::vector<protocols::SweepJob>& j, const std::vector<std::size_t>& p, int w, bool q)
+      : jobs(j), pending(p), workers(w), quiet(q) {}
   const std::vector<protocols::SweepJob>& jobs;
   const std::vector<std::size_t>& pending;
   int workers;
@@ -256,7 +258,7 @@ int run_sweep(const protocols::Sweep& w, const std::string& out_dir, int workers
   const fs::path out(out_dir);
   const auto jobs = w.jobs();
   const std::vector<std::size_t> pending = prepare_sweep_dir(w, out_dir);
-  SweepRun run{jobs, pending, workers, quiet};
+  SweepRun run(jobs, pending, workers, quiet);
   run.done = static_cast<int>(jobs.size() - pending.size());
   const int kept = run.done;
   if (!quiet)

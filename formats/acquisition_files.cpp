@@ -31,7 +31,7 @@ std::vector<std::pair<std::size_t, std::size_t>> step_rows(const AcquisitionResu
   return rows;
 }
 
-// The channels (two gauges and the path's sum per load path, then the step
+// The channels (each gauge and the path's sum per load path, then the step
 // index) and the comments of the marked rows.
 LvmColumns columns_of(const AcquisitionSpec& spec, const AcquisitionResult& result) {
   const std::size_t rows = result.rows;
@@ -54,7 +54,7 @@ LvmColumns columns_of(const AcquisitionSpec& spec, const AcquisitionResult& resu
   LvmColumns t;
   t.rate_hz = spec.sample_rate;
   for (const rig::PathChannels& r : result.paths) {
-    for (int g = 0; g < 2; ++g) {
+    for (std::size_t g = 0; g < r.gauges.size(); ++g) {
       t.names.push_back(rows == 0 ? r.name : r.name + " gauge " + std::to_string(g + 1));
       t.units.push_back("kg");
     }
@@ -135,7 +135,7 @@ void write_acquisition_files(const std::string& dir, const AcquisitionSpec& spec
     const std::size_t b0 = reader.first_row(), m = block[0].truth_n.size();
     columns.clear();
     for (const rig::PathRecord& r : block) {
-      for (int g = 0; g < 2; ++g) columns.emplace_back(r.gauge[g].value);
+      for (const sensors::GaugeRecord& g : r.gauges) columns.emplace_back(g.value);
       columns.emplace_back(r.value_kg);
     }
     if (!result.steps.empty()) {

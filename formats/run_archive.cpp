@@ -121,20 +121,20 @@ void write_parameters(H5::H5File& file, const AcquisitionSpec& spec, const std::
 void write_series(H5::Group& obs, const AcquisitionSpec& spec, const AcquisitionResult& result) {
   const double period = 1.0 / spec.sample_rate;
   const hsize_t n = result.rows;
-  // Per path: truth, mount, gauge 1 value and code, gauge 2 value and code, lab.
+  // Per path: truth, mount, each gauge's value and code, lab.
   std::vector<std::vector<H5::DataSet>> sets;
   for (const PathChannels& r : result.paths) {
     H5::Group g = obs.createGroup(r.name);
     std::vector<H5::DataSet> d;
     d.push_back(series(g, "truth", n, H5::PredType::NATIVE_DOUBLE, "N", period));
     d.push_back(series(g, "mount", n, H5::PredType::NATIVE_DOUBLE, "N", period));
-    for (int k = 0; k < 2; ++k) {
+    for (std::size_t k = 0; k < r.gauges.size(); ++k) {
       const std::string name = "gauge_" + std::to_string(k + 1);
       d.push_back(series(g, name, n, H5::PredType::NATIVE_DOUBLE, "kg", period));
       H5::Group gg = g.openGroup(name);
       d.push_back(chunked_dataset(gg, "adc_code", n, H5::PredType::NATIVE_INT32));
-      number_attribute(gg, "clipped", static_cast<double>(r.clipped[k]));
-      number_attribute(gg, "tare_kg", r.tare_kg[k]);
+      number_attribute(gg, "clipped", static_cast<double>(r.gauges[k].clipped));
+      number_attribute(gg, "tare_kg", r.gauges[k].tare_kg);
     }
     d.push_back(series(g, "lab", n, H5::PredType::NATIVE_DOUBLE, "kg", period));
     sets.push_back(std::move(d));
@@ -149,11 +149,11 @@ void write_series(H5::Group& obs, const AcquisitionSpec& spec, const Acquisition
         std::vector<H5::DataSet>& d = sets[q];
         write_rows(d[0], r.truth_n.data(), H5::PredType::NATIVE_DOUBLE, first, m);
         write_rows(d[1], r.mount_n.data(), H5::PredType::NATIVE_DOUBLE, first, m);
-        for (int k = 0; k < 2; ++k) {
-          write_rows(d[2 + 2 * k], r.gauge[k].value.data(), H5::PredType::NATIVE_DOUBLE, first, m);
-          write_rows(d[3 + 2 * k], r.gauge[k].code.data(), H5::PredType::NATIVE_INT32, first, m);
+        for (std::size_t k = 0; k < r.gauges.size(); ++k) {
+          write_rows(d[2 + 2 * k], r.gauges[k].value.data(), H5::PredType::NATIVE_DOUBLE, first, m);
+          write_rows(d[3 + 2 * k], r.gauges[k].code.data(), H5::PredType::NATIVE_INT32, first, m);
         }
-        write_rows(d[6], r.value_kg.data(), H5::PredType::NATIVE_DOUBLE, first, m);
+        write_rows(d.back(), r.value_kg.data(), H5::PredType::NATIVE_DOUBLE, first, m);
       }
     }
   }

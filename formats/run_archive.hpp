@@ -8,7 +8,7 @@
 //   /observables/<path>/mount      mount reading per sample period, N
 //   /observables/<path>/gauge_<k>  calibrated, tared gauge value, kg; adc_code dataset,
 //                                  clipped and tare attributes
-//   /observables/<path>/lab        the lab's path value (gauge 1 + gauge 2), kg
+//   /observables/<path>/lab        the lab's path value (the sum of its gauges), kg
 //   /observables/steps             per step: start, average_from, end (s, DEM time),
 //                                  <path>_lab_mean, <path>_lab_sd, <path>_truth_mean (kg);
 //                                  layer_z_force, layer_radial_force [step][layer] (N,

@@ -44,10 +44,6 @@ void Acquisition::end_step(int index) {
   step_end_samples_[index] = static_cast<std::int64_t>(n);
 }
 
-std::size_t AcquisitionResult::sample_of(double dem_time) const {
-  return static_cast<std::size_t>(std::llround((pre_record + dem_time) * sample_rate));
-}
-
 void Acquisition::after_step(const sim::DemSystem& sys) {
   const double dt = sys.last_timestep();
   for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].add_step(sys.walls()[wall_index_[k]].tally.force.z, dt);
@@ -97,86 +93,27 @@ void Acquisition::record_to(const std::string& dir, bool resume) {
   for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].record_to(record_file(dir, spec_.paths[k].path.name), resume);
 }
 
-RecordReader::RecordReader(const AcquisitionResult& r, std::size_t block_rows)
-    : result_(r), block_(std::max<std::size_t>(1, block_rows)), rows_(r.rows) {
-  for (const PathChannels& pc : r.paths)
-    for (int g = 0; g < 2; ++g) chains_.emplace_back(pc.gauge[g], r.sample_rate, pc.anti_aliasing, pc.rng[g]);
-  // Taring, as the lab zeroes its channels: the mean of each gauge's first
-  // tare_samples values, from a copy of its chain.
-  tare_.assign(chains_.size(), 0.0);
-  const std::size_t nt = std::min(r.tare_samples, rows_);
-  if (nt == 0) return;
-  std::vector<double> half(nt), value(nt);
-  std::vector<std::int32_t> code(nt);
-  for (std::size_t q = 0; q < r.paths.size(); ++q) {
-    raw_.resize(nt * LoadPathRecorder::kColumns);
-    r.paths[q].record->read(0, nt, raw_.data());
-    for (std::size_t i = 0; i < nt; ++i) half[i] = 0.5 * raw_[i * LoadPathRecorder::kColumns + LoadPathRecorder::kFiltered];
-    for (int g = 0; g < 2; ++g) {
-      sensors::GaugeChain copy = chains_[2 * q + g];
-      copy.process(half, code, value);
-      tare_[2 * q + g] = sensors::mean(value, 0, nt);
-    }
-  }
-}
-
-bool RecordReader::next(std::vector<PathRecord>& out) {
-  if (next_ >= rows_) return false;
-  const std::size_t m = std::min(block_, rows_ - next_);
-  constexpr int w = LoadPathRecorder::kColumns;
-  out.resize(result_.paths.size());
-  half_.resize(m);
-  raw_.resize(m * w);
-  for (std::size_t q = 0; q < result_.paths.size(); ++q) {
-    const PathChannels& pc = result_.paths[q];
-    PathRecord& rec = out[q];
-    rec.name = pc.name;
-    pc.record->read(next_, m, raw_.data());
-    rec.truth_n.resize(m);
-    rec.mount_n.resize(m);
-    for (std::size_t i = 0; i < m; ++i) {
-      rec.truth_n[i] = raw_[i * w + LoadPathRecorder::kTruth];
-      rec.mount_n[i] = raw_[i * w + LoadPathRecorder::kMount];
-      // Symmetric mount: each gauge carries half the load and is calibrated for it.
-      half_[i] = 0.5 * raw_[i * w + LoadPathRecorder::kFiltered];
-    }
-    for (int g = 0; g < 2; ++g) {
-      sensors::GaugeChain& chain = chains_[2 * q + g];
-      sensors::GaugeRecord& gr = rec.gauge[g];
-      gr.code.resize(m);
-      gr.value.resize(m);
-      const std::size_t clipped_before = chain.clipped();
-      chain.process(half_, gr.code, gr.value);
-      gr.clipped = chain.clipped() - clipped_before;
-      gr.tare = tare_[2 * q + g];
-      for (double& v : gr.value) v -= gr.tare;
-    }
-    rec.value_kg.resize(m);
-    for (std::size_t i = 0; i < m; ++i) rec.value_kg[i] = rec.gauge[0].value[i] + rec.gauge[1].value[i];
-  }
-  first_ = next_;
-  next_ += m;
-  return true;
-}
-
 void Acquisition::end_record(double max_gap) {
   for (auto& r : recorders_) r.end_record(max_gap);
 }
 
 namespace {
 
-// A path's two gauge chains: its sensors' bridge, ADC and noise, each gauge
-// with its own random stream and the rig's one mains.
-void set_gauges(PathChannels& pc, const PathSensors& ps, const AcquisitionSpec& spec, std::size_t k, const std::vector<double>& mains) {
-  for (int g = 0; g < 2; ++g) {
-    sensors::GaugeSpec& gs = pc.gauge[g];
+// A path's gauge chains: its sensors' bridge, ADC and noise, each gauge with
+// its own random stream (numbered on from the previous paths' gauges) and the
+// rig's one mains.
+void set_gauges(PathChannels& pc, const PathSensors& ps, const AcquisitionSpec& spec, std::uint64_t first_stream,
+                const std::vector<double>& mains) {
+  pc.gauges.resize(static_cast<std::size_t>(ps.gauges));
+  for (std::size_t g = 0; g < pc.gauges.size(); ++g) {
+    sensors::GaugeSpec& gs = pc.gauges[g].spec;
     gs.name = ps.path.name + " gauge " + std::to_string(g + 1);
     gs.bridge = ps.bridge;
     gs.adc = ps.adc;
     gs.noise = ps.noise;
-    // Path value = g1 + g2 with independent noise: each gauge gets resolution / sqrt(2).
-    gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(2.0);
-    pc.rng[g] = common::Xoshiro256::stream(spec.seed, spec.realization, 2 * k + g);
+    // The path's value sums its gauges' independent noise: each gets resolution / sqrt(gauges).
+    gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(static_cast<double>(ps.gauges));
+    pc.gauges[g].rng = common::Xoshiro256::stream(spec.seed, spec.realization, first_stream + g);
     gs.mains_phase = mains;
   }
 }
@@ -197,7 +134,7 @@ std::vector<Sums> window_sums(AcquisitionResult& result, const std::vector<std::
   while (reader.next(block)) {
     const std::size_t b0 = reader.first_row(), b1 = b0 + block[0].truth_n.size();
     for (std::size_t q = 0; q < paths; ++q)
-      for (int g = 0; g < 2; ++g) result.paths[q].clipped[g] += block[q].gauge[g].clipped;
+      for (std::size_t g = 0; g < block[q].gauges.size(); ++g) result.paths[q].gauges[g].clipped += block[q].gauges[g].clipped;
     for (std::size_t s = 0; s < steps; ++s) {
       const std::size_t i0 = std::max(from[s], b0), i1 = std::min(to[s], b1);
       for (std::size_t q = 0; q < paths && i0 < i1; ++q) {
@@ -214,7 +151,8 @@ std::vector<Sums> window_sums(AcquisitionResult& result, const std::vector<std::
     }
   }
   for (std::size_t q = 0; q < paths; ++q)
-    for (int g = 0; g < 2; ++g) result.paths[q].tare_kg[g] = reader.tare(q, g);  // the same for any reader of this record
+    for (std::size_t g = 0; g < result.paths[q].gauges.size(); ++g)
+      result.paths[q].gauges[g].tare_kg = reader.tare(q, g);  // the same for any reader of this record
   return sums;
 }
 
@@ -233,12 +171,14 @@ AcquisitionResult Acquisition::finish() const {
   for (const PathSensors& ps : spec_.paths) harmonics = std::max(harmonics, ps.noise.harmonics);
   const std::vector<double> mains =
       sensors::mains_phases(common::Xoshiro256::stream(spec_.seed, spec_.realization, 1000003), harmonics);
+  std::uint64_t stream = 0;
   for (std::size_t k = 0; k < recorders_.size(); ++k) {
     PathChannels pc;
     pc.name = spec_.paths[k].path.name;
     pc.record = recorders_[k].record();
     pc.anti_aliasing = recorders_[k].anti_aliasing();
-    set_gauges(pc, spec_.paths[k], spec_, k, mains);
+    set_gauges(pc, spec_.paths[k], spec_, stream, mains);
+    stream += pc.gauges.size();
     result.paths.push_back(std::move(pc));
   }
   // Each step's window [a, e) in samples: its averaging window, cut at the

@@ -48,13 +48,14 @@ const common::Section<AcquisitionSpec>& sensors_fields() {
 
 const common::Section<PathSensors>& path_fields() {
   static const auto table = [] {
-    common::Section<PathSensors> t("sensors.paths[]", "One load path (`sensors.paths`): a wall, its mount, its two gauges. "
+    common::Section<PathSensors> t("sensors.paths[]", "One load path (`sensors.paths`): a wall, its mount, its gauges. "
                                                       "A path on the base plate (wall: base) starts from the base's defaults, any other from the wall's.");
     t.text("name", [](PathSensors& p) -> std::string& { return p.path.name; }, "names its channels and files").required();
     t.text("wall", [](PathSensors& p) -> std::string& { return p.path.wall; }, "the DEM wall whose force it reads (tube, base)").required();
     t.choice("direction", [](PathSensors& p) -> double& { return p.path.sign; },
              std::vector<std::pair<std::string, double>>{{"up", 1.0}, {"down", -1.0}}, "up: load = F_z (the wall); down: load = -F_z (the base)");
-    t.number("resolution", &PathSensors::resolution_kg, common::non_negative("kg"), "std of the tared unloaded signal, both gauges");
+    t.integer("gauges", &PathSensors::gauges, 1, 8, "strain gauges, each carrying an equal share of the load; the path's value is their sum");
+    t.number("resolution", &PathSensors::resolution_kg, common::non_negative("kg"), "std of the tared unloaded signal, all gauges summed");
     t.number("natural_frequency", [](PathSensors& p) -> double& { return p.path.mount.natural_frequency; }, common::positive("Hz"),
              "the mount's ring");
     t.number("damping_ratio", [](PathSensors& p) -> double& { return p.path.mount.damping_ratio; }, Range{0.0, 1.0, false, true, ""},

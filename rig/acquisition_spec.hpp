@@ -15,7 +15,8 @@ namespace rig {
 
 struct PathSensors {
   LoadPathSpec path;
-  double resolution_kg = 0.001;  // std of the 2000 Hz tared signal of the unloaded path (both gauges)
+  int gauges = 2;                // strain gauges on the path, each carrying an equal share of its load
+  double resolution_kg = 0.001;  // std of the 2000 Hz tared signal of the unloaded path (all its gauges)
   sensors::BridgeSpec bridge;
   sensors::AdcSpec adc;
   sensors::NoiseSpec noise;      // per gauge; sigma derived from resolution_kg

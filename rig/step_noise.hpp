@@ -11,7 +11,7 @@ namespace rig {
 
 // Standard deviation (kg) of a path's mean over each step's last `averaging`
 // seconds, from `records` noise-only records of the planned length
-// (pre-record + steps x step_time), each path the sum of its two gauges.
+// (pre-record + steps x step_time), each path the sum of its gauges.
 double step_noise_sd(const AcquisitionSpec& spec, const PathSensors& ps, int steps, double step_time, double averaging, int records);
 
 }  // namespace rig

@@ -18,7 +18,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string scene(double wall_res, double base_res, bool steps = false) {
+// gauges: each path's strain gauges (0: the default, two).
+std::string scene(double wall_res, double base_res, bool steps = false, int wall_gauges = 0, int base_gauges = 0) {
+  auto count = [](int g) { return g > 0 ? ", gauges: " + std::to_string(g) : std::string(); };
   std::ostringstream s;
   s << R"(scene:
   duration: 0.25
@@ -40,8 +42,8 @@ sensors:
   pre_record: 1.0
   tare: 0.5
   paths:
-    - {name: wall, wall: tube, direction: up, resolution: )" << wall_res << R"(}
-    - {name: base, wall: base, direction: down, resolution: )" << base_res << R"(}
+    - {name: wall, wall: tube, direction: up, resolution: )" << wall_res << count(wall_gauges) << R"(}
+    - {name: base, wall: base, direction: down, resolution: )" << base_res << count(base_gauges) << R"(}
 )";
   if (steps)  // a narrow column, so that the grains press on the tube
     s << R"(  steps:
@@ -117,6 +119,36 @@ TEST(Acquisition, EveryGaugeHearsTheSameMains) {
   EXPECT_NEAR(std::abs(w), std::abs(w1) + std::abs(w2), 0.15 * std::abs(w));
   EXPECT_NEAR(std::abs(b), std::abs(b1) + std::abs(b2), 0.15 * std::abs(b));
   fs::remove_all(dir);
+}
+
+// A path's gauges share its load equally and their noise sums to its
+// resolution, however many there are: one on the wall, three on the base.
+TEST(Acquisition, AnyNumberOfGaugesSharesThePathsLoadAndResolution) {
+  const fs::path exact = run(scene(0.0, 0.0, false, 1, 3), "gauges_exact");
+  const auto lvm = formats::read_lvm((exact / "out" / "acquisition.lvm").string());
+  const auto& ch = lvm.segments.at(0).channels;
+  ASSERT_EQ(ch.size(), 6u);  // wall gauge 1, wall, base gauges 1-3, base
+  EXPECT_EQ(ch[0].name, "wall gauge 1");
+  EXPECT_EQ(ch[1].name, "wall");
+  EXPECT_EQ(ch[2].name, "base gauge 1");
+  EXPECT_EQ(ch[4].name, "base gauge 3");
+  EXPECT_EQ(ch[5].name, "base");
+  const std::size_t n = ch[5].y.size();
+  const double bed = 60 * 2500.0 * 4.0 / 3.0 * M_PI * 8e-9;  // kg
+  const double base = sensors::mean(ch[5].y, n - 100), wall = sensors::mean(ch[1].y, n - 100);
+  std::printf("1 + 3 gauges, settled: base %.6f kg + wall %.6f kg, bed %.6f kg\n", base, wall, bed);
+  EXPECT_NEAR(base + wall, bed, 1e-4);  // as with two gauges each (SettledBaseReadsTheBedMassThroughTheWholeChain)
+  // Each base gauge carries a third of the bed (within two of its ADC steps).
+  for (int g = 2; g < 5; ++g) EXPECT_NEAR(sensors::mean(ch[g].y, n - 100), base / 3.0, 3e-5);
+  fs::remove_all(exact);
+  const fs::path noisy = run(scene(0.001, 0.0023, false, 1, 3), "gauges_noise");
+  const auto lvm_n = formats::read_lvm((noisy / "out" / "acquisition.lvm").string());
+  const auto& cn = lvm_n.segments.at(0).channels;
+  const double ws = sensors::standard_deviation(cn[1].y, 0, 2000), bs = sensors::standard_deviation(cn[5].y, 0, 2000);
+  std::printf("1 + 3 gauges, unloaded 1 s: wall std %.5f kg (0.001), base std %.5f kg (0.0023)\n", ws, bs);
+  EXPECT_NEAR(ws, 0.001, 0.15 * 0.001);  // as UnloadedPathsShowTheConfiguredResolution
+  EXPECT_NEAR(bs, 0.0023, 0.15 * 0.0023);
+  fs::remove_all(noisy);
 }
 
 TEST(Acquisition, AWrongWallNameIsRefusedBeforeTheRun) {

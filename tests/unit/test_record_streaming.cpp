@@ -196,9 +196,10 @@ rig::AcquisitionResult synthetic_record(std::shared_ptr<rig::SampleStore> wall, 
     pc.name = q == 0 ? "wall" : "base";
     pc.record = q == 0 ? wall : base;
     pc.anti_aliasing = sensors::anti_aliasing(sensors::FilterSpec{}, kRate);
+    pc.gauges.resize(2);
     for (int g = 0; g < 2; ++g) {
-      pc.gauge[g] = noisy_gauge();
-      pc.rng[g] = common::Xoshiro256::stream(5, 0, 2 * q + g);
+      pc.gauges[g].spec = noisy_gauge();
+      pc.gauges[g].rng = common::Xoshiro256::stream(5, 0, 2 * q + g);
     }
     r.paths.push_back(pc);
   }
@@ -225,18 +226,18 @@ TEST(Acquisition, StreamedReadingsEqualTheWholeRecordChain) {
     wall->read(i, 1, row.data());
     half[i] = 0.5 * row[2];
   }
-  common::Xoshiro256 rng = in_memory.paths[0].rng[1];
+  common::Xoshiro256 rng = in_memory.paths[0].gauges[1].rng;
   const sensors::GaugeRecord whole =
-      sensors::acquire_filtered_gauge(in_memory.paths[0].gauge[1], kRate, half, in_memory.paths[0].anti_aliasing, rng, 0.5);
+      sensors::acquire_filtered_gauge(in_memory.paths[0].gauges[1].spec, kRate, half, in_memory.paths[0].anti_aliasing, rng, 0.5);
   for (std::size_t block : {8192u, 777u}) {
     rig::RecordReader reader(on_file, block);
     std::vector<rig::PathRecord> b;
     std::size_t at = 0;
     while (reader.next(b)) {
       ASSERT_EQ(reader.first_row(), at);
-      for (std::size_t i = 0; i < b[0].gauge[1].value.size(); ++i, ++at) {
-        ASSERT_EQ(b[0].gauge[1].code[i], whole.code[at]) << at;
-        ASSERT_EQ(b[0].gauge[1].value[i], whole.value[at]) << at;
+      for (std::size_t i = 0; i < b[0].gauges[1].value.size(); ++i, ++at) {
+        ASSERT_EQ(b[0].gauges[1].code[i], whole.code[at]) << at;
+        ASSERT_EQ(b[0].gauges[1].value[i], whole.value[at]) << at;
       }
     }
     EXPECT_EQ(at, rows);
