@@ -104,6 +104,17 @@ class Section {
     f.write = [access](const S& s) { return std::optional<std::string>(scalar_text(cref(access, s))); };
     return *this;
   }
+  // Three numbers, [x, y, z].
+  template <class A>
+  Section& vector3(const char* key, A access, const char* unit, const char* doc) {
+    Field<S>& f = add(key, "[x, y, z]", unit, "", doc);
+    f.read = [access](const YamlReader& r, const YAML::Node& n, const std::string& path, S& s) { ref(access, s) = r.vec3(n, path); };
+    f.write = [access](const S& s) {
+      const auto& v = cref(access, s);
+      return std::optional<std::string>("[" + number_text(v.x) + ", " + number_text(v.y) + ", " + number_text(v.z) + "]");
+    };
+    return *this;
+  }
   // One of named values (an enum, or a flag spelt as two words).
   template <class A, class E>
   Section& choice(const char* key, A access, std::vector<std::pair<std::string, E>> names, const char* doc) {

@@ -10,6 +10,7 @@
 #include "common/units.hpp"
 #include "common/yaml_reader.hpp"
 #include "sensors/strain_gauge.hpp"
+#include "sim/scene.hpp"
 #include "sim/scene_sections.hpp"
 
 namespace protocols {
@@ -300,6 +301,14 @@ std::string experiment_keys_markdown() {
   table(rig::noise_fields(), a.paths[0].noise);
   table(rig::step_window_fields(), rig::StepWindow{});
   table(rig::layer_fields(), a.layers);
+  // A scene file's own sections (its materials, interactions and sensors are the tables above).
+  const sim::Scene scene;
+  auto scene_table = [&](const auto& section, const auto& defaults) {
+    out += common::markdown_table("Scene files: `" + section.name() + "`", section.doc(), common::key_rows(section, defaults, true));
+  };
+  scene_table(sim::scene_fields(), scene);
+  scene_table(sim::particle_spec_fields(), sim::ParticleSpec{});
+  scene_table(sim::scene_output_fields(), scene);
   return out;
 }
 

@@ -76,28 +76,6 @@ void read_fill(const YamlReader& r, const YAML::Node& fills, Scene& s) {
   }
 }
 
-// The `scene:` section: run length, numerics and gravity.
-void read_scene_section(const YamlReader& r, const YAML::Node& sc, Scene& s) {
-  r.check_keys(sc, "scene", {"duration", "timestep", "gravity", "contact_law", "skin", "max_impact_speed",
-                              "allowed_initial_overlap", "sort_every"});
-  s.duration = r.number(r.require(sc, "duration", "scene"), "scene.duration", positive("s"));
-  if (sc["timestep"].IsDefined()) s.timestep = r.number(sc["timestep"], "scene.timestep", positive("s"));
-  if (sc["gravity"].IsDefined()) s.gravity = r.vec3(sc["gravity"], "scene.gravity");
-  if (sc["contact_law"].IsDefined()) {
-    const std::string law = r.string(sc["contact_law"], "scene.contact_law");
-    if (law == "liggghts") s.law = ContactLaw::Liggghts;
-    else if (law == "corrected") s.law = ContactLaw::Corrected;
-    else r.fail(sc["contact_law"], "scene.contact_law", "unknown law '" + law + "' (allowed: liggghts, corrected)");
-  }
-  if (sc["skin"].IsDefined()) s.skin = r.number(sc["skin"], "scene.skin", positive("m"));
-  if (sc["sort_every"].IsDefined()) s.sort_every = static_cast<int>(r.integer(sc["sort_every"], "scene.sort_every", 0, 1000000));
-  Range frac;
-  frac.lo = 0.0; frac.lo_open = false; frac.hi = 0.05; frac.hi_open = false;
-  s.allowed_initial_overlap = r.number(sc, "allowed_initial_overlap", "scene", frac, 0.0);
-  if (sc["max_impact_speed"].IsDefined())
-    s.max_impact_speed = r.number(sc["max_impact_speed"], "scene.max_impact_speed", positive("m/s"));
-}
-
 // The `particles:` list; returns each one's node (for messages about it).
 std::vector<YAML::Node> read_particles(const YamlReader& r, const YAML::Node& ps, Scene& s) {
   std::vector<YAML::Node> nodes;
@@ -105,25 +83,14 @@ std::vector<YAML::Node> read_particles(const YamlReader& r, const YAML::Node& ps
   for (std::size_t k = 0; k < ps.size(); ++k) {
     const std::string path = "particles[" + std::to_string(k) + "]";
     const YAML::Node pn = ps[k];
-    r.check_keys(pn, path, {"position", "velocity", "angular_velocity", "radius", "material"});
     ParticleSpec p;
-    p.position = r.vec3(r.require(pn, "position", path), path + ".position");
+    particle_spec_fields().read(r, pn, p, path, {"material"});
     if (!(norm(p.position) < 1e3)) r.fail(pn["position"], path + ".position", "must lie within 1000 m of the origin");
-    if (pn["velocity"].IsDefined()) p.velocity = r.vec3(pn["velocity"], path + ".velocity");
-    if (pn["angular_velocity"].IsDefined()) p.angular_velocity = r.vec3(pn["angular_velocity"], path + ".angular_velocity");
-    p.radius = r.number(r.require(pn, "radius", path), path + ".radius", positive("m"));
     p.material = material_index(r, s.materials, r.require(pn, "material", path), path + ".material");
     s.particles.push_back(p);
     nodes.push_back(pn);
   }
   return nodes;
-}
-
-void read_output(const YamlReader& r, const YAML::Node& o, Scene& s) {
-  r.check_keys(o, "output", {"trajectory_interval", "wall_force_interval", "final_state"});
-  if (o["final_state"].IsDefined()) s.write_final_state = r.boolean(o["final_state"], "output.final_state");
-  s.trajectory_interval = r.number(o, "trajectory_interval", "output", non_negative("s"), 0.0);
-  s.wall_force_interval = r.number(o, "wall_force_interval", "output", non_negative("s"), 0.0);
 }
 
 // Every pair that can meet needs an interaction.
@@ -197,14 +164,14 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector
   for (const std::string& name : other_sections)
     if (root[name].IsDefined()) s.other_sections[name].reset(root[name]);
   const YAML::Node sc = r.require(root, "scene", "");
-  read_scene_section(r, sc, s);
+  scene_fields().read(r, sc, s);
   s.materials = read_materials(r, r.require(root, "materials", ""), r.require(root, "interactions", ""));
   if (root["walls"].IsDefined()) s.walls = read_walls(r, root["walls"], s.materials);
   std::vector<YAML::Node> particle_nodes;
   if (root["particles"].IsDefined()) particle_nodes = read_particles(r, root["particles"], s);
   if (root["fill"].IsDefined()) read_fill(r, root["fill"], s);
   if (s.particles.empty()) r.fail(root, "particles", "the scene has no particles (give `particles:` or `fill:`)");
-  if (root["output"].IsDefined()) read_output(r, root["output"], s);
+  if (root["output"].IsDefined()) scene_output_fields().read(r, root["output"], s);
   check_interactions(r, root, s);
   check_initial_geometry(r, root, particle_nodes, s);
   check_timestep(r, sc, s);
@@ -212,6 +179,50 @@ Scene parse_scene(const YamlReader& r, const YAML::Node& root, const std::vector
 }
 
 }  // namespace
+
+const common::Section<Scene>& scene_fields() {
+  static const auto table = [] {
+    common::Section<Scene> t("scene", "A scene's run length, numerics and gravity.");
+    t.number("duration", &Scene::duration, positive("s"), "simulated time").required();
+    t.optional_number("timestep", &Scene::timestep, positive("s"), "the recommended bound", "the DEM step (checked against the bound)");
+    t.vector3("gravity", &Scene::gravity, "m/s^2", "the acceleration of gravity");
+    t.choice("contact_law", &Scene::law,
+             std::vector<std::pair<std::string, ContactLaw>>{{"liggghts", ContactLaw::Liggghts}, {"corrected", ContactLaw::Corrected}},
+             "LIGGGHTS 3.8's Hertz-Mindlin, or the corrected one");
+    t.optional_number("skin", &Scene::skin, positive("m"), "10 % of the largest grain diameter", "the neighbour list's margin");
+    t.optional_number("max_impact_speed", &Scene::max_impact_speed, positive("m/s"),
+                      "twice the fastest grain's speed plus a free fall over the scene's height",
+                      "the fastest impact the time step must resolve");
+    t.number("allowed_initial_overlap", &Scene::allowed_initial_overlap, Range{0.0, 0.05, false, false, ""},
+             "of the smaller radius (a saved state's static contacts)");
+    t.integer("sort_every", &Scene::sort_every, 0, 1000000, "list builds between renumberings of the grains in cell order (0: never)");
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<Scene>& scene_output_fields() {
+  static const auto table = [] {
+    common::Section<Scene> t("output", "What a scene run writes besides its summary.");
+    t.number("trajectory_interval", &Scene::trajectory_interval, non_negative("s"), "trajectory.csv's sample interval (0: none)");
+    t.number("wall_force_interval", &Scene::wall_force_interval, non_negative("s"), "wall_forces.csv's (0: none)");
+    t.flag("final_state", &Scene::write_final_state, "DIR/final_state.yaml, a scene to continue from");
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<ParticleSpec>& particle_spec_fields() {
+  static const auto table = [] {
+    common::Section<ParticleSpec> t("particles[]", "One grain of a scene, besides its `material` (a name from `materials`).");
+    t.vector3("position", &ParticleSpec::position, "m", "its centre").required();
+    t.vector3("velocity", &ParticleSpec::velocity, "m/s", "at the start");
+    t.vector3("angular_velocity", &ParticleSpec::angular_velocity, "rad/s", "at the start");
+    t.number("radius", &ParticleSpec::radius, positive("m"), "the sphere's").required();
+    return t;
+  }();
+  return table;
+}
 
 TimestepBound Scene::bound() const {
   std::vector<GrainKind> kinds;

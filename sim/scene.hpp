@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "common/fields.hpp"
 #include "common/units.hpp"
 #include "sim/dem_system.hpp"
 #include "sim/timestep.hpp"
@@ -48,6 +49,12 @@ struct Scene {
   TimestepBound bound() const;
   double effective_timestep() const;
 };
+
+// The scene file's own sections as key tables (common/fields.hpp): `scene:`,
+// `output:` and a `particles:` entry (its `material` is a name, read apart).
+const common::Section<Scene>& scene_fields();
+const common::Section<Scene>& scene_output_fields();
+const common::Section<ParticleSpec>& particle_spec_fields();
 
 // Parse and validate; throws InputError (file:line:col: key: message).
 // `other_sections`: top-level keys the scene may have that sim does not read.

@@ -8,6 +8,7 @@
 
 #include "protocols/experiment.hpp"
 #include "rig/acquisition_spec.hpp"
+#include "sim/scene.hpp"
 #include "sim/scene_sections.hpp"
 
 namespace fs = std::filesystem;
@@ -103,4 +104,50 @@ TEST(KeyTables, UnknownKeysAndOutOfRangeValuesAreRefusedByTheTable) {
   } catch (const common::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("[0, 45]"), std::string::npos) << e.what();
   }
+}
+
+// A scene file's own sections read through their tables: the values given,
+// the defaults of the struct, and the table's refusals with line and range.
+TEST(KeyTables, SceneSectionsReadThroughTheirTables) {
+  const std::string head = R"(scene:
+  duration: 0.01
+  gravity: [0, 0, -1.62]
+  contact_law: corrected
+  sort_every: 7
+materials:
+  glass: {youngs_modulus: 10.0e9, poisson_ratio: 0.2, density: 2500}
+interactions:
+  - {between: [glass, glass], friction: 0.4, restitution: 0.3}
+particles:
+  - {position: [0, 0, 0.01], velocity: [0.1, 0, 0], radius: 0.002, material: glass}
+)";
+  const sim::Scene s = sim::load_scene_text(head + "output: {wall_force_interval: 0.001}\n", "scene");
+  EXPECT_DOUBLE_EQ(s.duration, 0.01);
+  EXPECT_DOUBLE_EQ(s.gravity.z, -1.62);
+  EXPECT_EQ(s.law, sim::ContactLaw::Corrected);
+  EXPECT_EQ(s.sort_every, 7);
+  EXPECT_FALSE(s.skin.has_value());  // left to its rule
+  ASSERT_EQ(s.particles.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.particles[0].velocity.x, 0.1);
+  EXPECT_DOUBLE_EQ(s.particles[0].radius, 0.002);
+  EXPECT_DOUBLE_EQ(s.wall_force_interval, 0.001);
+  EXPECT_DOUBLE_EQ(s.trajectory_interval, 0.0);
+  auto refused = [&](const std::string& text, const std::string& expect) {
+    try {
+      (void)sim::load_scene_text(text, "scene");
+      ADD_FAILURE() << "accepted: " << expect;
+    } catch (const common::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  std::string bad = head;
+  bad.replace(bad.find("corrected"), 9, "hertz");
+  refused(bad, "allowed: liggghts, corrected");
+  bad = head;
+  bad.replace(bad.find("sort_every: 7"), 13, "sort_evry: 7");
+  refused(bad, "sort_every");  // the suggestion
+  refused(head + "output: {trajectory_interval: -1}\n", "[0, inf)");
+  bad = head;
+  bad.replace(bad.find("radius: 0.002"), 13, "radius: 0");
+  refused(bad, "particles[0].radius");
 }
