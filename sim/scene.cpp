@@ -36,20 +36,16 @@ void read_fill(const YamlReader& r, const YAML::Node& fills, Scene& s) {
   for (std::size_t k = 0; k < fills.size(); ++k) {
     const std::string path = "fill[" + std::to_string(k) + "]";
     const YAML::Node f = fills[k];
-    r.check_keys(f, path, {"count", "radius", "material", "center", "region_radius", "z_min", "z_max", "speed", "seed"});
-    const long long count = r.integer(r.require(f, "count", path), path + ".count", 1, 10000000);
-    const double radius = r.number(r.require(f, "radius", path), path + ".radius", positive("m"));
+    FillSpec fs;
+    fill_fields().read(r, f, fs, path, {"material", "center"});
+    const long long count = fs.count;
+    const double radius = fs.radius, rr = fs.region_radius, z0 = fs.z_min, z1 = fs.z_max, speed = fs.speed;
     const int mat = material_index(r, s.materials, r.require(f, "material", path), path + ".material");
     const YAML::Node c = r.require(f, "center", path);
     if (!c.IsSequence() || c.size() != 2) r.fail(c, path + ".center", "expected [x, y] of the region's axis, m");
     const double cx = r.number(c[0], path + ".center[0]", Range{}), cy = r.number(c[1], path + ".center[1]", Range{});
-    const double rr = r.number(r.require(f, "region_radius", path), path + ".region_radius", positive("m"));
-    const double z0 = r.number(r.require(f, "z_min", path), path + ".z_min", Range{});
-    const double z1 = r.number(r.require(f, "z_max", path), path + ".z_max", Range{});
-    const double speed = r.number(f, "speed", path, non_negative("m/s"), 0.0);
     if ((rr / radius) * (rr / radius) > 1e8) r.fail(f, path, "region_radius / radius is too large for a lattice fill (over 1e4)");
-    const long long seed = f["seed"].IsDefined() ? r.integer(f["seed"], path + ".seed", 0, (1LL << 62)) : 1;
-    common::SplitMix64 rng{static_cast<std::uint64_t>(seed)};
+    common::SplitMix64 rng{static_cast<std::uint64_t>(fs.seed)};
     const double a = 2.0 * radius * 1.05;  // lattice spacing leaves room for jitter
     const double jitter = 0.02 * radius;
     std::vector<Vec3> sites;
@@ -207,6 +203,22 @@ const common::Section<Scene>& scene_output_fields() {
     t.number("trajectory_interval", &Scene::trajectory_interval, non_negative("s"), "trajectory.csv's sample interval (0: none)");
     t.number("wall_force_interval", &Scene::wall_force_interval, non_negative("s"), "wall_forces.csv's (0: none)");
     t.flag("final_state", &Scene::write_final_state, "DIR/final_state.yaml, a scene to continue from");
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<FillSpec>& fill_fields() {
+  static const auto table = [] {
+    common::Section<FillSpec> t("fill[]", "Grains on a jittered lattice inside a vertical cylinder, besides its `material` (a name) "
+                                          "and `center` ([x, y] of the cylinder's axis, m).");
+    t.integer("count", &FillSpec::count, 1, 10000000, "grains").required();
+    t.number("radius", &FillSpec::radius, positive("m"), "each grain's").required();
+    t.number("region_radius", &FillSpec::region_radius, positive("m"), "the cylinder's").required();
+    t.number("z_min", &FillSpec::z_min, Range{}, "the region's bottom, m").required();
+    t.number("z_max", &FillSpec::z_max, Range{}, "its top, m").required();
+    t.number("speed", &FillSpec::speed, non_negative("m/s"), "each grain's speed is up to this, in a random direction");
+    t.integer("seed", &FillSpec::seed, 0, 1LL << 62, "the jitter's and the speeds' stream");
     return t;
   }();
   return table;

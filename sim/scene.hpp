@@ -23,6 +23,14 @@ struct ParticleSpec {
   int material = 0;
 };
 
+// A `fill:` entry's lattice (its material and the region's centre are read apart).
+struct FillSpec {
+  long long count = 0;
+  double radius = 0.0, region_radius = 0.0, z_min = 0.0, z_max = 0.0;  // m
+  double speed = 0.0;   // m/s, the largest
+  long long seed = 1;
+};
+
 struct Scene {
   std::string source;  // file name (or "<embedded ...>")
   double duration = 0.0;
@@ -51,10 +59,12 @@ struct Scene {
 };
 
 // The scene file's own sections as key tables (common/fields.hpp): `scene:`,
-// `output:` and a `particles:` entry (its `material` is a name, read apart).
+// `output:`, a `particles:` entry and a `fill:` entry (their `material` is a
+// name, read apart).
 const common::Section<Scene>& scene_fields();
 const common::Section<Scene>& scene_output_fields();
 const common::Section<ParticleSpec>& particle_spec_fields();
+const common::Section<FillSpec>& fill_fields();
 
 // Parse and validate; throws InputError (file:line:col: key: message).
 // `other_sections`: top-level keys the scene may have that sim does not read.

@@ -150,4 +150,9 @@ particles:
   bad = head;
   bad.replace(bad.find("radius: 0.002"), 13, "radius: 0");
   refused(bad, "particles[0].radius");
+  const std::string fill = "fill:\n  - {count: 0, radius: 0.002, material: glass, center: [0, 0], region_radius: 0.02, z_min: 0, z_max: 0.05}\n";
+  refused(head + fill, "[1, 10000000]");
+  std::string good_fill = fill;
+  good_fill.replace(good_fill.find("count: 0"), 8, "count: 5");
+  EXPECT_EQ(sim::load_scene_text(head + good_fill, "scene").particles.size(), 6u);  // the one listed and the five filled
 }
