@@ -309,6 +309,8 @@ std::string experiment_keys_markdown() {
   scene_table(sim::scene_fields(), scene);
   scene_table(sim::particle_spec_fields(), sim::ParticleSpec{});
   scene_table(sim::fill_fields(), sim::FillSpec{});
+  scene_table(sim::plane_wall_fields(), sim::Wall{});
+  scene_table(sim::cylinder_wall_fields(), sim::Wall{});
   scene_table(sim::scene_output_fields(), scene);
   return out;
 }

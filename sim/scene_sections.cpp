@@ -106,6 +106,31 @@ MaterialTable read_materials(const YamlReader& r, const YAML::Node& materials, c
   return table;
 }
 
+const common::Section<Wall>& plane_wall_fields() {
+  static const auto table = [] {
+    common::Section<Wall> t("walls[] (type: plane)", "A plane, besides its `type` and `material` (a name from `materials`).");
+    t.text("name", &Wall::name, "names it in wall_forces.csv and for a load path's `wall`").required();
+    t.vector3("point", &Wall::point, "m", "a point on it").required();
+    t.vector3("normal", &Wall::direction, "", "towards the grains (any length)").required();
+    return t;
+  }();
+  return table;
+}
+
+const common::Section<Wall>& cylinder_wall_fields() {
+  static const auto table = [] {
+    common::Section<Wall> t("walls[] (type: cylinder)",
+                            "The inside of a cylinder, besides its `type`, `material` and `axial_extent` ([min, max] along the "
+                            "axis from `point`, m; infinite when not given).");
+    t.text("name", &Wall::name, "names it in wall_forces.csv and for a load path's `wall`").required();
+    t.vector3("point", &Wall::point, "m", "a point on its axis").required();
+    t.vector3("axis", &Wall::direction, "", "its axis (any length)").required();
+    t.number("radius", &Wall::radius, positive("m"), "of its inside").required();
+    return t;
+  }();
+  return table;
+}
+
 std::vector<Wall> read_walls(const YamlReader& r, const YAML::Node& walls, const MaterialTable& table) {
   std::vector<Wall> out;
   r.expect_sequence(walls, "walls");
@@ -116,14 +141,11 @@ std::vector<Wall> read_walls(const YamlReader& r, const YAML::Node& walls, const
     Wall wall;
     const std::string type = r.string(r.require(w, "type", path), path + ".type");
     if (type == "plane") {
-      r.check_keys(w, path, {"name", "type", "point", "normal", "material"});
       wall.shape = WallShape::Plane;
-      wall.direction = r.vec3(r.require(w, "normal", path), path + ".normal");
+      plane_wall_fields().read(r, w, wall, path, {"type", "material"});
     } else if (type == "cylinder") {
-      r.check_keys(w, path, {"name", "type", "point", "axis", "radius", "material", "axial_extent"});
       wall.shape = WallShape::Cylinder;
-      wall.direction = r.vec3(r.require(w, "axis", path), path + ".axis");
-      wall.radius = r.number(r.require(w, "radius", path), path + ".radius", positive("m"));
+      cylinder_wall_fields().read(r, w, wall, path, {"type", "material", "axial_extent"});
       const YAML::Node ext = w["axial_extent"];
       if (ext.IsDefined()) {
         if (!ext.IsSequence() || ext.size() != 2) r.fail(ext, path + ".axial_extent", "expected [min, max] in m along the axis from `point`");
@@ -134,10 +156,8 @@ std::vector<Wall> read_walls(const YamlReader& r, const YAML::Node& walls, const
     } else {
       r.fail(w["type"], path + ".type", "unknown wall type '" + type + "' (allowed: plane, cylinder)");
     }
-    wall.name = r.string(r.require(w, "name", path), path + ".name");
     for (const Wall& o : out)
       if (o.name == wall.name) r.fail(w["name"], path + ".name", "wall name '" + wall.name + "' is used twice");
-    wall.point = r.vec3(r.require(w, "point", path), path + ".point");
     const double len = norm(wall.direction);
     if (!(len > 0.0)) r.fail(w, path, "direction vector must be non-zero");
     wall.direction *= 1.0 / len;

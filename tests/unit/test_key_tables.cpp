@@ -155,4 +155,18 @@ particles:
   std::string good_fill = fill;
   good_fill.replace(good_fill.find("count: 0"), 8, "count: 5");
   EXPECT_EQ(sim::load_scene_text(head + good_fill, "scene").particles.size(), 6u);  // the one listed and the five filled
+  // Walls by their type's table: a cylinder needs its radius, a plane has no radius.
+  std::string walls = head;
+  walls.replace(walls.find("interactions:"), 13, "walls:\n  - {name: tube, type: cylinder, point: [0, 0, 0], axis: [0, 0, 2], material: glass}\ninteractions:");
+  refused(walls, "walls[0].radius: required key is missing");
+  std::string plane = head;
+  plane.replace(plane.find("interactions:"), 13,
+                "walls:\n  - {name: base, type: plane, point: [0, 0, 0], normal: [0, 0, 1], radius: 0.1, material: glass}\ninteractions:");
+  refused(plane, "radius");
+  std::string tube = walls;
+  tube.replace(tube.find("axis: [0, 0, 2]"), 15, "axis: [0, 0, 2], radius: 0.03");
+  const sim::Scene t = sim::load_scene_text(tube, "scene");
+  ASSERT_EQ(t.walls.size(), 1u);
+  EXPECT_DOUBLE_EQ(t.walls[0].radius, 0.03);
+  EXPECT_DOUBLE_EQ(t.walls[0].direction.z, 1.0);  // the axis made a unit vector
 }
