@@ -15,6 +15,11 @@ using namespace detail;
 DemSystem::DemSystem(MaterialTable materials, SimulationSettings settings)
     : materials_(std::move(materials)), settings_(settings) {
   if (!(settings_.timestep > 0.0)) throw std::invalid_argument("time step must be positive");
+  // Counts that are unset for "never" (or "always the whole team"), so a given one is positive.
+  for (const auto& [name, v] : {std::pair{"energy_check_interval", settings_.energy_check_interval},
+                                std::pair{"sort_every", settings_.sort_every},
+                                std::pair{"min_grains_per_thread", settings_.min_grains_per_thread}})
+    if (v && *v <= 0) throw std::invalid_argument(std::string(name) + " must be positive when given (unset: never)");
   settings_.threads = std::max(1, settings_.threads);
   threads_.workers = settings_.threads;
   last_dt_ = settings_.timestep;
@@ -101,7 +106,7 @@ void DemSystem::rebuild_neighbors() {
     for (double r : p_.radius) rmax = std::max(rmax, r);
     settings_.skin = automatic_skin(2.0 * rmax);
   }
-  if (settings_.sort_every > 0 && diag_.neighbor_rebuilds % settings_.sort_every == 0) sort_grains_by_cell();
+  if (settings_.sort_every && diag_.neighbor_rebuilds % *settings_.sort_every == 0) sort_grains_by_cell();
   const bool mask = settings_.shortcuts.ballistic;
   try {
     list_.build(p_, settings_.skin.value_or(0.0), threads_.team, workers(), mask ? flight_.in_list.data() : nullptr);

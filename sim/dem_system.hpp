@@ -60,23 +60,23 @@ struct SimulationSettings {
   // Choose by measurement, every few seconds, whether one thread or the whole
   // team runs the blocks (WorkerChoice); off: the whole team runs them.
   bool choose_workers = false;
-  // Use the whole team only with at least this many grains per thread (a
-  // fork/join costs several microseconds: a small bed runs faster on one
-  // thread). 0 = always the whole team. Deterministic: it depends only on N.
-  int min_grains_per_thread = 0;
+  // Use the whole team only with at least this many grains per thread (the
+  // seam between the blocks costs more than it saves on a small bed: see
+  // docs/threads.md). Unset: always the whole team. Deterministic: it depends only on N.
+  std::optional<int> min_grains_per_thread;
   // Stop with an error when an overlap exceeds this fraction of the smaller radius.
   double max_overlap_ratio = 0.1;
-  // Energy guard: every this many steps (0 = never) the mechanical energy
+  // Energy guard: every this many steps (unset: never) the mechanical energy
   // (kinetic + gravitational + elastic in the contacts) is compared with the
   // last check plus what added grains brought; without a source it can only
   // fall (damping, friction), so a rise beyond energy_tolerance times the
   // kinetic + elastic energy stops the run (a blow-up, or a step too large).
-  int energy_check_interval = 1000;
+  std::optional<int> energy_check_interval = 1000;
   double energy_tolerance = 0.05;
-  // Every this many neighbour-list builds (0 = never), the grains are renumbered
+  // Every this many neighbour-list builds (unset: never), the grains are renumbered
   // in cell order (z, then y, then x) before the build, so that neighbours are
   // close in memory. Changes only the order of force sums; deterministic.
-  int sort_every = 0;
+  std::optional<int> sort_every;
   // The contact law on many contacts at once, as wide as the CPU allows
   // (wide_law.hpp: AVX-512 eight, AVX2 four; chosen at run time), with the
   // touching pairs found four at a time in AVX2 builds. Rows near a sleeping
@@ -160,8 +160,8 @@ class DemSystem {
   // The team for the current grain count.
   int team_threads() const {
     const int nt = settings_.threads;
-    if (settings_.min_grains_per_thread <= 0 || nt <= 1) return nt;
-    return static_cast<int>(p_.size()) >= nt * settings_.min_grains_per_thread ? nt : 1;
+    if (!settings_.min_grains_per_thread || nt <= 1) return nt;
+    return static_cast<int>(p_.size()) >= nt * *settings_.min_grains_per_thread ? nt : 1;
   }
   double kinetic_energy() const;   // translational + rotational, J
   double potential_energy() const; // gravitational, relative to the origin, J

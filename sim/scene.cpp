@@ -277,7 +277,7 @@ DemSystem build_system(const Scene& scene, int threads, bool choose_workers) {
   set.gravity = scene.gravity;
   set.law = scene.law;
   set.skin = scene.skin;
-  set.sort_every = scene.sort_every;
+  if (scene.sort_every > 0) set.sort_every = scene.sort_every;  // the file's 0: never
   set.threads = threads;
   set.choose_workers = choose_workers;
   DemSystem sys(scene.materials, set);

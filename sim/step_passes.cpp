@@ -38,7 +38,7 @@ void DemSystem::step() {
   time_ += dt;
   ++steps_;
   // The first step sets the guard's reference (so even a short run is checked).
-  if (settings_.energy_check_interval > 0 && (!energy_.valid || steps_ % settings_.energy_check_interval == 0)) check_energy();
+  if (settings_.energy_check_interval && (!energy_.valid || steps_ % *settings_.energy_check_interval == 0)) check_energy();
 }
 
 // Half kick and drift; the largest displacement since the last list build

@@ -18,7 +18,7 @@ std::vector<double> pour(int threads, int steps, int sort_every = 0, bool scramb
   sim::SimulationSettings set;
   set.timestep = 5e-7;
   set.threads = threads;
-  set.sort_every = sort_every;
+  if (sort_every > 0) set.sort_every = sort_every;
   if (shortcuts) {  // the grain-state variant of the step (nothing is slow enough to sleep here)
     set.shortcuts.sleeping = set.shortcuts.ballistic = set.shortcuts.adaptive_timestep = true;
     set.shortcuts.max_timestep = 5e-7;
