@@ -116,7 +116,7 @@ int scene(const RunOptions& o) {
         std::filesystem::create_directories(o.out_dir);
         acq->record_to(o.out_dir, false);  // the record on disk while the scene runs
       }
-      acq->after_step(sys);
+      acq->after_dem_step(sys);
     };
   const sim::RunSummary r = sim::run_scene(s, o.out_dir, opt);
   print_scene_summary(s, r, opt, o.out_dir);

@@ -126,7 +126,7 @@ class FillingStep {
 
   // The completed step into the realization's record and totals.
   void finish() {
-    r_.acq.end_step(k_);
+    r_.acq.end_fill_step(k_);
     r_.total += pour_.state.poured;
     r_.loaded_mass += pour_.state.poured_mass;
     sr_.dem_steps = r_.out.dem_steps - steps_t0_;
@@ -163,8 +163,8 @@ class FillingStep {
   // hanging tube moves under them.
   void advance() {
     sys_.step();
-    r_.acq.after_step(sys_);
-    if (r_.hanging) r_.hanging->after_step(sys_);
+    r_.acq.after_dem_step(sys_);
+    if (r_.hanging) r_.hanging->after_dem_step(sys_);
     ++r_.out.dem_steps;
     r_.out.max_timestep_used = std::max(r_.out.max_timestep_used, sys_.last_timestep());
     r_.out.min_timestep_used = std::min(r_.out.min_timestep_used, sys_.last_timestep());

@@ -37,16 +37,16 @@ Acquisition::Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys)
   step_end_samples_.assign(spec_.steps.size(), -1);
 }
 
-void Acquisition::end_step(int index) {
+void Acquisition::end_fill_step(int index) {
   if (index < 0 || index >= static_cast<int>(step_end_samples_.size())) return;
   std::size_t n = recorders_.empty() ? 0 : recorders_[0].samples();
   for (const auto& r : recorders_) n = std::min(n, r.samples());
   step_end_samples_[index] = static_cast<std::int64_t>(n);
 }
 
-void Acquisition::after_step(const sim::DemSystem& sys) {
+void Acquisition::after_dem_step(const sim::DemSystem& sys) {
   const double dt = sys.last_timestep();
-  for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].add_step(sys.walls()[wall_index_[k]].tally.force.z, dt);
+  for (std::size_t k = 0; k < recorders_.size(); ++k) recorders_[k].add_dem_step(sys.walls()[wall_index_[k]].tally.force.z, dt);
   if (layer_wall_ < 0) return;
   const double mid = sys.time() - 0.5 * dt;
   for (std::size_t s = 0; s < spec_.steps.size(); ++s) {

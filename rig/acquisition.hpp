@@ -22,14 +22,14 @@ namespace rig {
 class Acquisition {
  public:
   Acquisition(AcquisitionSpec spec, const sim::DemSystem& sys);
-  void after_step(const sim::DemSystem& sys);  // feed with every DEM step
+  void after_dem_step(const sim::DemSystem& sys);  // feed with every DEM step
   // A quiet interval of `duration` after the DEM's current time, with every
   // wall force frozen at its present value (the fast-forward of a bed at rest);
   // the mounts ring down and the gauges record as in a live window.
   void hold(const sim::DemSystem& sys, double duration);
   // Marks the end of filling step `index` (0-based): its window means use
   // only samples completed by now, so a step's values are final when it ends.
-  void end_step(int index);
+  void end_fill_step(int index);
   // Summarises the steps: runs the gauge chains over the whole record (its
   // tares and clipped counts go into the result).
   // The run has ended (not stopped to resume): each path keeps a last sample

@@ -9,7 +9,7 @@ void HangingTube::place(sim::DemSystem& sys) const {
   sys.move_wall(wall_, rest_ + common::Vec3{0, 0, displacement()}, common::Vec3{0, 0, velocity()});
 }
 
-void HangingTube::after_step(sim::DemSystem& sys) {
+void HangingTube::after_dem_step(sim::DemSystem& sys) {
   mount_.advance(sys.walls()[wall_].tally.force.z, sys.last_timestep());
   place(sys);
 }

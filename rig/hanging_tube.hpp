@@ -22,7 +22,7 @@ class HangingTube {
   HangingTube(const sim::DemSystem& sys, std::size_t wall, const MountSpec& mount);
   // After each DEM step: the mount advanced by the step with the grains'
   // force on the tube, the tube moved to its new displacement and velocity.
-  void after_step(sim::DemSystem& sys);
+  void after_dem_step(sim::DemSystem& sys);
   // A quiet interval with the force frozen (the fast-forward of a bed at rest).
   void hold(sim::DemSystem& sys, double duration);
   double displacement() const { return mount_.reading() / stiffness_; }  // m, upward

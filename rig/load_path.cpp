@@ -63,10 +63,10 @@ void LoadPathRecorder::accumulate(double load, double mount_mean, double dt) {
 
 void LoadPathRecorder::end_record(double max_gap) {
   const double missing = sub_period_ - sub_filled_;
-  if (sub_filled_ > 0.0 && missing > 0.0 && missing <= std::max(max_gap, 1e-3 * sub_period_)) add_step(last_force_z_, missing);
+  if (sub_filled_ > 0.0 && missing > 0.0 && missing <= std::max(max_gap, 1e-3 * sub_period_)) add_dem_step(last_force_z_, missing);
 }
 
-void LoadPathRecorder::add_step(double force_z, double dt) {
+void LoadPathRecorder::add_dem_step(double force_z, double dt) {
   last_force_z_ = force_z;
   const double load = spec_.sign * force_z;
   const double before = mount_.reading();
@@ -80,7 +80,7 @@ void LoadPathRecorder::add_constant(double force_z, double duration) {
   double left = duration;
   while (left > 0.0) {
     const double piece = std::min(left, sub_period_ - sub_filled_);
-    add_step(force_z, piece);
+    add_dem_step(force_z, piece);
     left -= piece;
   }
 }

@@ -41,7 +41,7 @@ class LoadPathRecorder {
   LoadPathRecorder(LoadPathRecorder&&) = default;
   LoadPathRecorder& operator=(LoadPathRecorder&&) = default;
   // One DEM step of length dt during which the wall's F_z was `force_z`.
-  void add_step(double force_z, double dt);
+  void add_dem_step(double force_z, double dt);
   // A quiet interval with a constant force (the mount still rings down).
   void add_constant(double force_z, double duration);
   // The run has ended: a last sub-period short of complete by no more than
@@ -85,7 +85,7 @@ class LoadPathRecorder {
   MountModel mount_;
   double time_ = 0.0;
   double sub_period_, sub_filled_ = 0.0, sub_sum_ = 0.0;  // current sub-period
-  double last_force_z_ = 0.0;                            // of the latest add_step
+  double last_force_z_ = 0.0;                            // of the latest add_dem_step
   double truth_sum_ = 0.0, mount_sum_ = 0.0;              // current sample period
   int subs_in_sample_ = 0;
   std::shared_ptr<SampleStore> record_ = std::make_shared<SampleStore>(kColumns);

@@ -56,7 +56,7 @@ TEST(LoadPath, TruthIsTheSamplePeriodAverageOfTheForce) {
   const double dt = 7e-5;
   while (t < 0.1) {
     const double f = -(1.0 + std::sin(2 * M_PI * 30.0 * (t + 0.5 * dt)));
-    rec.add_step(f, dt);
+    rec.add_dem_step(f, dt);
     t += dt;
   }
   const std::vector<double> truth = rec.truth();
@@ -87,7 +87,7 @@ TEST(LoadPath, StreamingAntiAliasingEqualsTheWholeRecordFilter) {
     const double f = (t > 0.5 ? 3.0 : 0.0) + 0.2 * std::sin(2 * M_PI * 120.0 * t);
     const double before = mount.reading();
     oversampled.push_back(0.5 * (before + mount.advance(f, dt)));
-    rec.add_step(f, dt);
+    rec.add_dem_step(f, dt);
   }
   const std::vector<double> whole = sensors::anti_alias(rec.anti_aliasing(), oversampled);
   ASSERT_GT(oversampled.size(), 20 * rec.anti_aliasing().taps.size());

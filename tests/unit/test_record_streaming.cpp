@@ -113,7 +113,7 @@ TEST(LoadPath, RecordOnFileEqualsTheRecordInMemoryAndRestarts) {
   on_file.record_to(file, false);
   double t = 0.0;
   auto feed = [&](rig::LoadPathRecorder& r, double until, double t0) {
-    for (double s = t0; s < until; s += 1e-4) r.add_step(1.0 + std::sin(7.0 * s), 1e-4);
+    for (double s = t0; s < until; s += 1e-4) r.add_dem_step(1.0 + std::sin(7.0 * s), 1e-4);
   };
   feed(memory, 12.0, t);
   feed(on_file, 12.0, t);
@@ -157,7 +157,7 @@ TEST(LoadPath, CheckpointWithTheRecordInsideStillLoads) {
   spec.name = "wall";
   const sensors::FilterSpec filter;
   rig::LoadPathRecorder original(spec, kRate, filter);
-  for (double s = 0.0; s < 3.0; s += 1e-4) original.add_step(2.0 + std::cos(5.0 * s), 1e-4);
+  for (double s = 0.0; s < 3.0; s += 1e-4) original.add_dem_step(2.0 + std::cos(5.0 * s), 1e-4);
   common::StateArchive now;
   original.save(now, "wall/");
   common::StateArchive legacy;

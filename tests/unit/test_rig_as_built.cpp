@@ -249,7 +249,7 @@ TubeRun hanging_run(sim::DemSystem sys, double mount_hz, bool hanging, double ki
     const double e0 = mech();
     for (int k = 0; k < 25000; ++k) {
       sys.step();
-      tube.after_step(sys);
+      tube.after_dem_step(sys);
       if (k % 100 == 0) out.largest_rise = std::max(out.largest_rise, mech() - e0);
     }
     out.tube_energy_end = tube.energy();
