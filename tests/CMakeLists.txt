@@ -47,6 +47,12 @@ add_test(NAME DemoPage.InHeadlessChromium
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/demo/tiny_demo.yaml ${CMAKE_BINARY_DIR}/demo_page_test)
 set_tests_properties(DemoPage.InHeadlessChromium PROPERTIES LABELS browser TIMEOUT 400)
 
+# An installed rig (cmake --install into a temporary prefix) runs the quick start
+# from a directory outside the checkout, with the scripts and examples installed beside it.
+add_test(NAME Install.QuickStartRunsFromOutsideTheCheckout
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/commands/installed_rig.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(Install.QuickStartRunsFromOutsideTheCheckout PROPERTIES LABELS commands TIMEOUT 300)
+
 # Fuzz targets (clang only; built and run by scripts/fuzz, not by CI).
 option(RIG_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 if(RIG_FUZZ)
