@@ -122,7 +122,7 @@ void describe_scene(const sim::Scene& s) {
   std::printf("particles    %zu\n", s.particles.size());
   std::printf("walls        %zu\n", s.walls.size());
   std::printf("duration     %g s\n", s.duration);
-  std::printf("contact law  %s\n", s.law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected");
+  std::printf("contact law  %s\n", sim::contact_law_name(s.law));
   std::printf("time step    %g s (%s); stable bound %g s set by the %s\n", s.effective_timestep(),
               s.timestep ? "given" : "automatic", b.stable, b.limiting.c_str());
   std::printf("             Rayleigh time %g s, Hertz time %g s\n", b.rayleigh, b.hertz);

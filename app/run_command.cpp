@@ -26,8 +26,8 @@ struct RunOptions {
 };
 
 void apply_law(const std::string& law, sim::ContactLaw& to) {
-  if (law == "corrected") to = sim::ContactLaw::Corrected;
-  if (law == "liggghts") to = sim::ContactLaw::Liggghts;
+  for (const auto& [name, l] : sim::contact_law_names())
+    if (name == law) to = l;
 }
 
 int resume_experiment(const RunOptions& o) {

@@ -59,7 +59,7 @@ std::string Numerics::text() const {
   o.precision(6);
   o << "dt " << timestep << " s (stable bound " << stable_bound << " s";
   if (adaptive) o << ", adaptive up to " << timestep_cap << " s";
-  o << "); law " << (law == sim::ContactLaw::Liggghts ? "liggghts" : "corrected") << ", ";
+  o << "); law " << sim::contact_law_name(law) << ", ";
   if (kernel_lanes > 0) o << kernel_lanes << " contacts at a time (" << kernel_target << ")";
   else o << "one contact at a time";
   o << "; team of " << team;

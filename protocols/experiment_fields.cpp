@@ -64,9 +64,7 @@ const common::Section<Experiment>& numerics_fields() {
     common::Section<Experiment> t("numerics", "The DEM's numerics.");
     t.optional_number("timestep", &Experiment::timestep, positive("s"), "the automatic bound",
                       "a fixed time step (larger than the stable bound is refused)");
-    t.choice("contact_law", &Experiment::law,
-             std::vector<std::pair<std::string, sim::ContactLaw>>{{"liggghts", sim::ContactLaw::Liggghts},
-                                                                 {"corrected", sim::ContactLaw::Corrected}},
+    t.choice("contact_law", &Experiment::law, sim::contact_law_names(),
              "liggghts: LIGGGHTS 3.8's Hertz-Mindlin; corrected: its tangential damping corrected");
     t.number("max_overlap", &Experiment::max_overlap, Range{0.0, 0.5, true, false, "of the radius"},
              "the overlap guard stops a run past this");

@@ -107,12 +107,8 @@ void set_gauges(PathChannels& pc, const PathSensors& ps, const AcquisitionSpec& 
   pc.gauges.resize(static_cast<std::size_t>(ps.gauges));
   for (std::size_t g = 0; g < pc.gauges.size(); ++g) {
     sensors::GaugeSpec& gs = pc.gauges[g].spec;
+    gs = gauge_spec(ps);
     gs.name = ps.path.name + " gauge " + std::to_string(g + 1);
-    gs.bridge = ps.bridge;
-    gs.adc = ps.adc;
-    gs.noise = ps.noise;
-    // The path's value sums its gauges' independent noise: each gets resolution / sqrt(gauges).
-    gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(static_cast<double>(ps.gauges));
     pc.gauges[g].rng = common::Xoshiro256::stream(spec.seed, spec.realization, first_stream + g);
     gs.mains_phase = mains;
   }

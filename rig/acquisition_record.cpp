@@ -57,11 +57,12 @@ bool RecordReader::next(std::vector<PathRecord>& out) {
     pc.record->read(next_, m, raw_.data());
     rec.truth_n.resize(m);
     rec.mount_n.resize(m);
+    const double each = gauge_share(pc);
     for (std::size_t i = 0; i < m; ++i) {
       rec.truth_n[i] = raw_[i * w + LoadPathRecorder::kTruth];
       rec.mount_n[i] = raw_[i * w + LoadPathRecorder::kMount];
       // Symmetric mount: each gauge carries its share of the load and is calibrated for it.
-      share_[i] = gauge_share(pc) * raw_[i * w + LoadPathRecorder::kFiltered];
+      share_[i] = each * raw_[i * w + LoadPathRecorder::kFiltered];
     }
     rec.gauges.resize(pc.gauges.size());
     for (std::size_t g = 0; g < pc.gauges.size(); ++g) {
@@ -75,7 +76,9 @@ bool RecordReader::next(std::vector<PathRecord>& out) {
       gr.tare = tare_[first_chain_[q] + g];
       for (double& v : gr.value) v -= gr.tare;
     }
-    rec.value_kg = rec.gauges.empty() ? std::vector<double>(m, 0.0) : rec.gauges[0].value;
+    // The first gauge's values, then the others added (gauge 1 + gauge 2 + ...).
+    if (rec.gauges.empty()) rec.value_kg.assign(m, 0.0);
+    else rec.value_kg.assign(rec.gauges[0].value.begin(), rec.gauges[0].value.end());
     for (std::size_t g = 1; g < rec.gauges.size(); ++g)
       for (std::size_t i = 0; i < m; ++i) rec.value_kg[i] += rec.gauges[g].value[i];
   }

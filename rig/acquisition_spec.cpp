@@ -1,5 +1,6 @@
 #include "rig/acquisition_spec.hpp"
 
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -30,6 +31,15 @@ namespace {
 using common::Range;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
+
+sensors::GaugeSpec gauge_spec(const PathSensors& ps) {
+  sensors::GaugeSpec gs;
+  gs.bridge = ps.bridge;
+  gs.adc = ps.adc;
+  gs.noise = ps.noise;
+  gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(static_cast<double>(ps.gauges));
+  return gs;
+}
 
 const common::Section<AcquisitionSpec>& sensors_fields() {
   static const auto table = [] {

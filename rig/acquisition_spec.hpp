@@ -50,6 +50,11 @@ struct AcquisitionSpec {
   LayerSpec layers;
 };
 
+// One of the path's gauges: its bridge, ADC and noise spectrum, the noise at
+// resolution / sqrt(gauges) (the path's value sums its gauges' independent
+// noise). Unnamed, without mains phases.
+sensors::GaugeSpec gauge_spec(const PathSensors& ps);
+
 // Defaults: the paper's rig (wall path on wall `tube`, base path on `base`).
 AcquisitionSpec default_acquisition();
 // The `sensors:` section's tables: its own keys, each load path's, a path's

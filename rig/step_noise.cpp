@@ -16,11 +16,7 @@ double step_noise_sd(const AcquisitionSpec& spec, const PathSensors& ps, int ste
   for (int rr = 0; rr < records; ++rr) {
     std::vector<double> path;
     for (int g = 0; g < ps.gauges; ++g) {
-      sensors::GaugeSpec gs;
-      gs.bridge = ps.bridge;
-      gs.adc = ps.adc;
-      gs.noise = ps.noise;
-      gs.noise.sigma = ps.resolution_kg * common::kGravity / std::sqrt(static_cast<double>(ps.gauges));
+      const sensors::GaugeSpec gs = gauge_spec(ps);
       common::Xoshiro256 rng = common::Xoshiro256::stream(spec.seed + 1000003, static_cast<std::uint64_t>(rr), g);
       const sensors::GaugeRecord r = sensors::acquire_gauge(gs, spec.filter, rate, zero, rng, spec.tare);
       if (path.empty()) path.assign(r.value.size(), 0.0);

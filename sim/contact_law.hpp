@@ -26,7 +26,10 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "common/vec3.hpp"
 #include "sim/material.hpp"
@@ -36,6 +39,14 @@ namespace sim {
 using common::Vec3;
 
 enum class ContactLaw { Liggghts, Corrected };
+
+// The laws by the names files and the command line give them.
+inline const std::vector<std::pair<std::string, ContactLaw>>& contact_law_names() {
+  static const std::vector<std::pair<std::string, ContactLaw>> names{{"liggghts", ContactLaw::Liggghts},
+                                                                     {"corrected", ContactLaw::Corrected}};
+  return names;
+}
+inline const char* contact_law_name(ContactLaw law) { return law == ContactLaw::Liggghts ? "liggghts" : "corrected"; }
 
 // The Hertz constants. With s = sqrt(R* delta):
 //   k_n = 4/3 E* s (F_n = k_n delta),  k_t = 8 G* s,

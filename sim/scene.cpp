@@ -182,9 +182,7 @@ const common::Section<Scene>& scene_fields() {
     t.number("duration", &Scene::duration, positive("s"), "simulated time").required();
     t.optional_number("timestep", &Scene::timestep, positive("s"), "the recommended bound", "the DEM step (checked against the bound)");
     t.vector3("gravity", &Scene::gravity, "m/s^2", "the acceleration of gravity");
-    t.choice("contact_law", &Scene::law,
-             std::vector<std::pair<std::string, ContactLaw>>{{"liggghts", ContactLaw::Liggghts}, {"corrected", ContactLaw::Corrected}},
-             "LIGGGHTS 3.8's Hertz-Mindlin, or the corrected one");
+    t.choice("contact_law", &Scene::law, contact_law_names(), "LIGGGHTS 3.8's Hertz-Mindlin, or the corrected one");
     t.optional_number("skin", &Scene::skin, positive("m"), "10 % of the largest grain diameter", "the neighbour list's margin");
     t.optional_number("max_impact_speed", &Scene::max_impact_speed, positive("m/s"),
                       "twice the fastest grain's speed plus a free fall over the scene's height",
@@ -293,7 +291,7 @@ void write_scene_state(const Scene& scene, const DemSystem& sys, double duration
   std::fprintf(f, "# State at t = %.17g s of %s\nscene:\n  duration: %.17g\n", sys.time(), scene.source.c_str(), duration);
   if (scene.timestep) std::fprintf(f, "  timestep: %.17g\n", *scene.timestep);
   std::fprintf(f, "  gravity: [%.17g, %.17g, %.17g]\n  contact_law: %s\n", scene.gravity.x, scene.gravity.y,
-               scene.gravity.z, scene.law == ContactLaw::Liggghts ? "liggghts" : "corrected");
+               scene.gravity.z, contact_law_name(scene.law));
   if (scene.skin) std::fprintf(f, "  skin: %.17g\n", *scene.skin);
   if (scene.sort_every > 0) std::fprintf(f, "  sort_every: %d\n", scene.sort_every);
   std::fprintf(f, "  allowed_initial_overlap: 0.05  # static contacts of the saved state\n");

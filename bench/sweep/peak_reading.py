@@ -15,7 +15,7 @@ import csv
 import glob
 import math
 import os
-import random
+import statistics
 
 from scipy import stats
 
@@ -39,11 +39,11 @@ def runs_of(results, point, partial):
 
 
 def mean_sd(v):
-    m = sum(v) / len(v)
-    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
-    return m, sd
+    return statistics.mean(v), statistics.stdev(v) if len(v) > 1 else float("nan")
 
 
+# The difference of means, its standard error and Welch's degrees of freedom
+# (this SciPy's ttest_ind does not report the degrees of freedom).
 def welch(a, b):
     (ma, sa), (mb, sb) = mean_sd(a), mean_sd(b)
     va, vb = sa * sa / len(a), sb * sb / len(b)
@@ -91,14 +91,10 @@ def main():
     d, se, df = welch(peaks[ref], peaks[low])
     q = stats.t.ppf(0.975, df)
     print(f"difference {d:+.4f} +- {se:.4f}, Welch df {df:.1f}, 95 % interval {d - q * se:+.3f} to {d + q * se:+.3f}")
-    rng = random.Random(1)
-    ratios = []
-    for _ in range(a.bootstrap):
-        br = [rng.choice(peaks[ref]) for _ in peaks[ref]]
-        bl = [rng.choice(peaks[low]) for _ in peaks[low]]
-        ratios.append(sum(br) / len(br) / (sum(bl) / len(bl)))
-    ratios.sort()
-    lo, hi = ratios[int(0.025 * len(ratios))], ratios[int(0.975 * len(ratios)) - 1]
+    # The realizations of each case resampled apart (percentile interval).
+    boot = stats.bootstrap((peaks[ref], peaks[low]), lambda r, l: statistics.mean(r) / statistics.mean(l), vectorized=False,
+                           n_resamples=a.bootstrap, method="percentile", random_state=1)
+    lo, hi = boot.confidence_interval
     print(f"ratio {mr / ml:.2f}, bootstrap 95 % interval {lo:.2f} to {hi:.2f} ({a.bootstrap} resamples of the realizations; "
           f"with {len(peaks[ref])} and {len(peaks[low])} realizations it cannot be wider than their range)")
 
