@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The peak campaign's reading from its results directory (bench/sweep/peak.sh collect):
-per filling step, each case's DEM wall force / M g (mean, sd, n) and Welch's t of
+per filling step, each case's DEM wall force / M g (mean, SE, sd, n) and Welch's t of
 reference - low pour with its degrees of freedom; then each realization's own peak, the two
 cases' peaks (mean, SE), their difference with a Welch 95 % interval, and their ratio with a
 bootstrap 95 % interval over the realizations.
@@ -64,7 +64,7 @@ def main():
     low = next(p for p, c in cases.items() if "3.5" in c)
     runs = {p: runs_of(a.results, p, a.partial) for p in (ref, low)}
     steps = sorted({s for p in runs for r in runs[p].values() for s in r[0]})
-    print("| step | h/d | reference: mean (sd, n) | 3.5 cm pour: mean (sd, n) | Welch t (df) |")
+    print("| step | h/d | reference: mean (SE; sd, n) | 3.5 cm pour: mean (SE; sd, n) | Welch t (df) |")
     print("|---:|---:|---:|---:|---:|")
     for s in steps:
         v = {p: [r[0][s][0] for r in runs[p].values() if s in r[0]] for p in (ref, low)}
@@ -72,7 +72,7 @@ def main():
         cells = []
         for p in (ref, low):
             m, sd = mean_sd(v[p])
-            cells.append(f"{m:+.4f} ({sd:.4f}, {len(v[p])})")
+            cells.append(f"{m:+.4f} ({sd / math.sqrt(len(v[p])):.4f}; {sd:.4f}, {len(v[p])})")
         t = ""
         if len(v[ref]) > 1 and len(v[low]) > 1:
             d, se, df = welch(v[ref], v[low])
