@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "command_inputs.hpp"
 #include "commands.hpp"
@@ -24,6 +26,12 @@ struct RunOptions {
   std::vector<std::string> overrides;
   double checkpoint_every = 600.0;
 };
+
+std::vector<std::string> law_names() {
+  std::vector<std::string> names;
+  for (const auto& [name, l] : sim::contact_law_names()) names.push_back(name);
+  return names;
+}
 
 void apply_law(const std::string& law, sim::ContactLaw& to) {
   for (const auto& [name, l] : sim::contact_law_names())
@@ -143,7 +151,7 @@ Command add_run_command(CLI::App& app) {
                   "is measured faster; the results are the team's either way)")
       ->check(CLI::Range(0, 1024));
   run->add_option("--law", o->law, "contact law: liggghts (default) or corrected")
-      ->check(CLI::IsMember({"liggghts", "corrected"}));
+      ->check(CLI::IsMember(law_names()));
   run->add_flag("--quiet,-q", o->quiet, "no progress lines");
   run->add_flag("--force", o->force, "write into an existing, non-empty output directory");
   run->add_flag("--brute-force", o->brute_force,

@@ -12,11 +12,11 @@ double step_noise_sd(const AcquisitionSpec& spec, const PathSensors& ps, int ste
   const double rate = spec.sample_rate, record = spec.pre_record + steps * step_time;
   const std::size_t n_os = static_cast<std::size_t>(record * rate * spec.filter.oversampling);
   const std::vector<double> zero(n_os, 0.0);
+  const sensors::GaugeSpec gs = gauge_spec(ps);  // every gauge of the path alike
   std::vector<double> means;
   for (int rr = 0; rr < records; ++rr) {
     std::vector<double> path;
     for (int g = 0; g < ps.gauges; ++g) {
-      const sensors::GaugeSpec gs = gauge_spec(ps);
       common::Xoshiro256 rng = common::Xoshiro256::stream(spec.seed + 1000003, static_cast<std::uint64_t>(rr), g);
       const sensors::GaugeRecord r = sensors::acquire_gauge(gs, spec.filter, rate, zero, rng, spec.tare);
       if (path.empty()) path.assign(r.value.size(), 0.0);

@@ -46,7 +46,11 @@ inline const std::vector<std::pair<std::string, ContactLaw>>& contact_law_names(
                                                                      {"corrected", ContactLaw::Corrected}};
   return names;
 }
-inline const char* contact_law_name(ContactLaw law) { return law == ContactLaw::Liggghts ? "liggghts" : "corrected"; }
+inline const char* contact_law_name(ContactLaw law) {
+  for (const auto& [name, l] : contact_law_names())
+    if (l == law) return name.c_str();
+  return "unknown";
+}
 
 // The Hertz constants. With s = sqrt(R* delta):
 //   k_n = 4/3 E* s (F_n = k_n delta),  k_t = 8 G* s,
