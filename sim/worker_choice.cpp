@@ -10,6 +10,7 @@ void WorkerChoice::begin(Phase p, int workers, double now) {
   phase_start_ = window_start_ = now;
   phase_steps_ = window_steps_ = 0;
   window_rate_ = 0.0;
+  warm_ = p == Phase::Hold || s_.warmup_steps == 0;
 }
 
 int WorkerChoice::at_step(double now, int team) {
@@ -26,6 +27,15 @@ int WorkerChoice::at_step(double now, int team) {
   // The step since the last call belongs to the current phase.
   ++phase_steps_;
   ++window_steps_;
+  if (!warm_) {
+    // A trial is timed from the end of its untimed steps.
+    if (phase_steps_ >= s_.warmup_steps) {
+      warm_ = true;
+      phase_start_ = now;
+      phase_steps_ = 0;
+    }
+    return workers_;
+  }
   const double spent = now - phase_start_;
   const bool trial_done = phase_steps_ >= s_.trial_min_steps && spent >= s_.trial_seconds;
   switch (phase_) {

@@ -5,7 +5,9 @@
 // the run time. A busy machine can make a second thread a loss (a worker
 // descheduled behind another job stalls the whole team at every barrier), so
 // the choice is measured, not assumed: a short trial of one thread, then one
-// of the whole team (cut short when it is clearly losing), the faster held for
+// of the whole team (cut short when it is clearly losing), each timed after a
+// few untimed steps (a worker that blocked during the other trial wakes, and
+// on a VM the host may have halted its idle vCPU), the faster held for
 // a while, then tried again (the grain count grows and the machine's load
 // changes). A clear loser is tried less often; a step time that jumps between
 // two windows of the held choice starts new trials at once.
@@ -18,6 +20,7 @@ class WorkerChoice {
   struct Settings {
     double trial_seconds = 0.2;      // wall time of each trial
     int trial_min_steps = 20;        // and at least this many steps
+    int warmup_steps = 3;            // untimed steps at the start of each trial
     double hold_seconds = 10.0;      // the faster is kept this long before the next trials,
     double max_hold_seconds = 80.0;  // doubled up to this after a clear loss
     double losing_factor = 2.0;      // a clear loss: this many times slower
@@ -50,6 +53,7 @@ class WorkerChoice {
   Phase phase_ = Phase::Hold;
   double phase_start_ = 0.0;
   int phase_steps_ = 0;
+  bool warm_ = true;  // a trial's untimed steps are over
   double window_start_ = 0.0;  // the held choice's current check window
   int window_steps_ = 0;
   double window_rate_ = 0.0;   // seconds per step of the last complete window (0: none yet)

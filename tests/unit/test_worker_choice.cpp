@@ -52,6 +52,39 @@ TEST(WorkerChoice, AFasterTeamIsKept) {
   EXPECT_EQ(c.workers(), 2);
 }
 
+// A team whose worker has been idle: its first steps pay the worker's wake-up
+// (1.3 ms, as bench/threads/wake_after_idle.cpp measures on a 2-core VM) and
+// its cold caches, then it runs 1.5x faster than one thread (a 3000-grain bed). Timed from its first step, the trial is cut as a clear loss and one
+// thread is held for longer and longer; timed after the untimed steps, the
+// team is kept.
+TEST(WorkerChoice, AWorkerWakingFromIdleDoesNotLoseTheTrial) {
+  constexpr double kOne = 80e-6, kTeam = kOne / 1.5;
+  const double wake[] = {1.3e-3, 0.3e-3};  // extra cost of the first and second team step
+  for (const int warmup : {0, 3}) {
+    sim::WorkerChoice::Settings s;
+    s.warmup_steps = warmup;
+    sim::WorkerChoice c(s);
+    int previous = 1, since_switch = 0;
+    const auto cost = [&](int w) {
+      since_switch = w == previous ? since_switch + 1 : 0;
+      previous = w;
+      return w == 1 ? kOne : kTeam + (since_switch < 2 ? wake[since_switch] : 0.0);
+    };
+    double now = 0.0, team_time = 0.0;
+    for (int step = 0; step < 200000; ++step) {
+      const double dt = cost(c.at_step(now, 2));
+      if (c.workers() == 2) team_time += dt;
+      now += dt;
+    }
+    if (warmup == 0) {
+      EXPECT_LT(team_time, 0.05 * now) << "timed from the first step, the team loses";
+    } else {
+      EXPECT_GT(team_time, 0.9 * now) << "with untimed steps, the team is kept";
+      EXPECT_LT(now, 200000 * kTeam * 1.05);
+    }
+  }
+}
+
 // Held choices are measured again: after the hold, and at once when the held
 // choice's step time jumps between two windows (the machine became busy) but
 // not when it drifts (a bed that grows makes every step a little dearer).
