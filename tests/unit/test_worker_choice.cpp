@@ -54,9 +54,10 @@ TEST(WorkerChoice, AFasterTeamIsKept) {
 
 // A team whose worker has been idle: its first steps pay the worker's wake-up
 // (1.3 ms, as bench/threads/wake_after_idle.cpp measures on a 2-core VM) and
-// its cold caches, then it runs 1.5x faster than one thread (a 3000-grain bed). Timed from its first step, the trial is cut as a clear loss and one
-// thread is held for longer and longer; timed after the untimed steps, the
-// team is kept.
+// its cold caches, then it runs 1.5x faster than one thread (80 us per step,
+// a 2000-grain filling bed). Timed from its first step, the trial is cut as a
+// clear loss and one thread is held for longer and longer; timed after the
+// untimed steps, the team is kept.
 TEST(WorkerChoice, AWorkerWakingFromIdleDoesNotLoseTheTrial) {
   constexpr double kOne = 80e-6, kTeam = kOne / 1.5;
   const double wake[] = {1.3e-3, 0.3e-3};  // extra cost of the first and second team step
