@@ -52,15 +52,15 @@ TEST(WorkerChoice, AFasterTeamIsKept) {
   EXPECT_EQ(c.workers(), 2);
 }
 
-// A team whose worker has been idle: its first steps pay the worker's wake-up
-// (1.3 ms, as bench/threads/wake_after_idle.cpp measures on a 2-core VM) and
-// its cold caches, then it runs 1.5x faster than one thread (80 us per step,
-// a 2000-grain filling bed). Timed from its first step, the trial is cut as a
+// A team whose worker has been idle: its first step pays the worker's wake-up
+// (1.3 ms, as bench/threads/wake_after_idle.cpp measures on a 2-core VM), then
+// it runs 1.5x faster than one thread (80 us per step, a 2000-grain filling
+// bed). Timed from its first step, the trial is cut as a
 // clear loss and one thread is held for longer and longer; timed after the
 // untimed steps, the team is kept.
 TEST(WorkerChoice, AWorkerWakingFromIdleDoesNotLoseTheTrial) {
   constexpr double kOne = 80e-6, kTeam = kOne / 1.5;
-  const double wake[] = {1.3e-3, 0.3e-3};  // extra cost of the first and second team step
+  constexpr double kWake = 1.3e-3;  // extra cost of the team's first step
   for (const int warmup : {0, 3}) {
     sim::WorkerChoice::Settings s;
     s.warmup_steps = warmup;
@@ -69,7 +69,7 @@ TEST(WorkerChoice, AWorkerWakingFromIdleDoesNotLoseTheTrial) {
     const auto cost = [&](int w) {
       since_switch = w == previous ? since_switch + 1 : 0;
       previous = w;
-      return w == 1 ? kOne : kTeam + (since_switch < 2 ? wake[since_switch] : 0.0);
+      return w == 1 ? kOne : kTeam + (since_switch == 0 ? kWake : 0.0);
     };
     double now = 0.0, team_time = 0.0;
     for (int step = 0; step < 200000; ++step) {
