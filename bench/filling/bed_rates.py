@@ -114,14 +114,19 @@ def make_pour_beds(rig, beds, into):
             run = prepare(beds, bed, work)
             ck = os.path.join(run, "realization_1", "checkpoint.h5")
             target = probe(ck)["time"] + into
-            while probe(ck)["time"] < target:
+            while (before := probe(ck)["time"]) < target:
                 p = subprocess.Popen([rig, "run", "--resume", run, "-j", "1", "-q"], stdout=subprocess.DEVNULL,
-                                     stderr=subprocess.DEVNULL)
+                                     stderr=subprocess.PIPE)
                 try:
                     p.wait(timeout=20)
                 except subprocess.TimeoutExpired:
                     p.terminate()
-                    p.wait()
+                err = p.communicate()[1].decode()
+                # A build that cannot read the bed's experiment file, or a bed after the
+                # experiment's last step, ends at once: say so instead of retrying forever.
+                if probe(ck)["time"] <= before:
+                    sys.exit(f"bed_rates: {rig} made no progress on {bed} (is it before the experiment's last "
+                             f"step, and was it made by a build that reads its experiment file?):\n{err}")
             shutil.copy(ck, out + ".part")
             os.replace(out + ".part", out)
             print(f"# made {out} ({probe(out)['grains']} grains, t = {probe(out)['time']:.3f} s)", flush=True)

@@ -4,14 +4,19 @@
 # realization's checkpoint kept after each of the steps listed, so that a bed
 # is what the reference has poured by then and the next pour is its own.
 #   bench/filling/make_beds.sh RIG DIR [LAST [STEPS...]]
-# Defaults: LAST = 9, STEPS = 1 3 5 9 (the beds before steps 2, 4, 6 and 10:
+# Defaults: LAST = 10, STEPS = 1 3 5 9 (the beds before steps 2, 4, 6 and 10:
 # about 600, 1800, 3000 and 5400 grains). DIR/bed_after_step_K.h5 is a
 # checkpoint that `rig run --resume` continues with step K + 1 (see
-# bed_rates.sh). The run resumes when rerun with the same DIR.
+# bed_rates.py), so every K must be below LAST; the run stops once every bed
+# is kept. The run resumes when rerun with the same DIR.
 set -euo pipefail
-rig=$1; dir=$2; last=${3:-9}
+rig=$1; dir=$2; last=${3:-10}
 shift $(( $# < 3 ? $# : 3 ))
 steps=("$@"); [ ${#steps[@]} -gt 0 ] || steps=(1 3 5 9)
+for k in "${steps[@]}"; do
+  # bed_rates.py pours step K + 1 onto bed K, so that step must be in the experiment.
+  [ "$k" -lt "$last" ] || { echo "make_beds: step $k is not before LAST = $last: nothing would follow its bed" >&2; exit 2; }
+done
 mkdir -p "$dir"
 run="$dir/run"
 cmd=("$rig" run --set protocol.steps="$last" -j1 --checkpoint-every 0 -q)
@@ -35,6 +40,13 @@ keep() {
     fi
   done
 }
-while kill -0 "$pid" 2>/dev/null; do keep; sleep 5; done
+all_kept() {
+  for k in "${steps[@]}"; do [ -f "$dir/bed_after_step_$k.h5" ] || return 1; done
+}
+while kill -0 "$pid" 2>/dev/null; do
+  keep
+  if all_kept; then kill "$pid"; break; fi
+  sleep 5
+done
 wait "$pid" || true
 keep
