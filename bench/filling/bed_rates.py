@@ -77,23 +77,36 @@ def prepare(beds, bed, work):
     return run
 
 
+def run_for(rig, run, threads, seconds, prefix=()):
+    """Resumes RUN for at most SECONDS of wall time (SIGTERM then makes rig write its
+    checkpoint); returns what rig wrote on stderr."""
+    p = subprocess.Popen([*prefix, rig, "run", "--resume", run, "-j", str(threads), "-q"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        p.wait(timeout=seconds)
+    except subprocess.TimeoutExpired:
+        p.terminate()
+    return p.communicate()[1].decode()
+
+
+def no_progress(rig, bed, err):
+    # A build that cannot read the bed's experiment file, or a bed after the
+    # experiment's last step, ends at once: say so instead of measuring nothing.
+    sys.exit(f"bed_rates: {rig} made no progress on {bed} (is it before the experiment's last step, "
+             f"and made by a build that reads its experiment file?):\n{err}")
+
+
 def resume(rig, beds, bed, threads, seconds, prefix=()):
     with tempfile.TemporaryDirectory() as work:
         run = prepare(beds, bed, work)
         ck = os.path.join(run, "realization_1", "checkpoint.h5")
         a = probe(ck)
         t0 = time.monotonic()
-        p = subprocess.Popen([*prefix, rig, "run", "--resume", run, "-j", str(threads), "-q"],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        try:
-            p.wait(timeout=seconds)
-        except subprocess.TimeoutExpired:
-            p.terminate()
-        err = p.communicate()[1].decode()
+        err = run_for(rig, run, threads, seconds, prefix)
         wall = time.monotonic() - t0
         b = probe(ck)
         if b["steps"] <= a["steps"]:
-            sys.exit(f"bed_rates: {rig} made no progress on {bed}:\n{err}")
+            no_progress(rig, bed, err)
         steps = b["steps"] - a["steps"]
         awake = 0.5 * (a["awake"] + b["awake"])
         return {"wall": wall, "steps": steps, "sim": b["time"] - a["time"], "grains": b["grains"], "awake": awake,
@@ -115,18 +128,9 @@ def make_pour_beds(rig, beds, into):
             ck = os.path.join(run, "realization_1", "checkpoint.h5")
             target = probe(ck)["time"] + into
             while (before := probe(ck)["time"]) < target:
-                p = subprocess.Popen([rig, "run", "--resume", run, "-j", "1", "-q"], stdout=subprocess.DEVNULL,
-                                     stderr=subprocess.PIPE)
-                try:
-                    p.wait(timeout=20)
-                except subprocess.TimeoutExpired:
-                    p.terminate()
-                err = p.communicate()[1].decode()
-                # A build that cannot read the bed's experiment file, or a bed after the
-                # experiment's last step, ends at once: say so instead of retrying forever.
+                err = run_for(rig, run, 1, 20)
                 if probe(ck)["time"] <= before:
-                    sys.exit(f"bed_rates: {rig} made no progress on {bed} (is it before the experiment's last "
-                             f"step, and was it made by a build that reads its experiment file?):\n{err}")
+                    no_progress(rig, bed, err)
             shutil.copy(ck, out + ".part")
             os.replace(out + ".part", out)
             print(f"# made {out} ({probe(out)['grains']} grains, t = {probe(out)['time']:.3f} s)", flush=True)
